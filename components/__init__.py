@@ -1,0 +1,5 @@
+"""The sepp-net component library (installed as ``sepp_net.components``).
+
+Importing it registers every type: ``pneumatic.*``, ``mechanical.*``, ``signal.*``.
+"""
+from . import mechanical, pneumatic, signal  # noqa: F401

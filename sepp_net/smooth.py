@@ -1,0 +1,48 @@
+"""C¹ regularised functions for DAE-friendly models (CasADi SX or floats).
+
+Non-smooth terms (sign, |x|, max, sqrt near 0) make IDAS crawl or fail
+(``../shared/reference/casadi_notes.md`` §2.3); components use these instead.
+"""
+from __future__ import annotations
+
+import casadi as ca
+
+
+def softplus(a, eps):
+    """Smooth ``max(a, 0)``: ``eps*log(1+exp(a/eps))`` written without overflow."""
+    return eps * ca.log1p(ca.exp(-ca.fabs(a) / eps)) + ca.fmax(a, 0)
+
+
+def smooth_max(a, b, eps):
+    """Smooth ``max(a, b)`` with transition width ``eps``."""
+    return b + softplus(a - b, eps)
+
+
+def smooth_min(a, b, eps):
+    """Smooth ``min(a, b)`` with transition width ``eps``."""
+    return a - softplus(a - b, eps)
+
+
+def smooth_sat(a, lo, hi, eps):
+    """Smooth saturation of ``a`` to ``[lo, hi]`` (softplus corners of width ``eps``)."""
+    return lo + softplus(a - lo, eps) - softplus(a - hi, eps)
+
+
+def smooth_sign(x, x_eps):
+    """``tanh(x/x_eps)``: a sign with a linear core of width ``x_eps``."""
+    return ca.tanh(x / x_eps)
+
+
+def reg_root(x, delta):
+    """Modelica ``regRoot``: ``sqrt(|x|)*sign(x)`` with a linear core, ``x/(x²+δ²)^¼``."""
+    return x / (x * x + delta * delta) ** 0.25
+
+
+def smooth_abs(x, eps):
+    """``sqrt(x² + eps²)``: |x| with a round bottom of width ``eps``."""
+    return ca.sqrt(x * x + eps * eps)
+
+
+def sat(a, lo, hi):
+    """Hard saturation (C⁰); use for command limits that are physical clamps."""
+    return ca.fmin(ca.fmax(a, lo), hi)

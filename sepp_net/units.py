@@ -1,0 +1,81 @@
+"""Quantities with units (pint): ``"7 bar"``, ``"50 cm^3"``, ``"20 degC"`` -> SI floats.
+
+A bare number is taken as SI. A quantity whose dimension differs from the expected
+unit raises :class:`UnitError`; the caller adds file and line.
+"""
+from __future__ import annotations
+
+import re
+from functools import lru_cache
+
+import pint
+
+ureg = pint.UnitRegistry()
+ureg.define("barA = bar")            # absolute bar: all sepp-net pressures are absolute
+ureg.define("normal_litre = 1.185e-3 kg = NL")   # ISO 8778 normal litre of air (rho0 = 1.185)
+
+_NUMBER = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
+
+
+class UnitError(ValueError):
+    """A quantity that cannot be parsed, or has the wrong dimension."""
+
+
+@lru_cache(maxsize=None)
+def unit(spec: str) -> pint.Unit:
+    """The pint unit of a unit string such as ``"m^2"`` or ``"1"`` (dimensionless)."""
+    if spec in ("", "1", "-"):
+        return ureg.dimensionless
+    try:
+        return ureg.Unit(spec)
+    except Exception as exc:  # pint raises several kinds
+        raise UnitError(f"unknown unit '{spec}'") from exc
+
+
+def to_si(value, expected: str = "1") -> float:
+    """Convert ``value`` (number or string with unit) to an SI float of unit ``expected``.
+
+    >>> to_si("7 bar", "Pa")
+    700000.0
+    >>> to_si(0.5, "m")
+    0.5
+    """
+    if isinstance(value, bool):
+        raise UnitError(f"expected a number with unit [{expected}], got {value!r}")
+    if isinstance(value, (int, float)):
+        return float(value)
+    if not isinstance(value, str):
+        raise UnitError(f"expected a number with unit [{expected}], got {value!r}")
+    m = _NUMBER.match(value)
+    if not m:
+        raise UnitError(f"cannot read '{value}' as a quantity (write e.g. '7 bar' or '0.5')")
+    number, ustr = float(m.group(1)), m.group(2)
+    target = unit(expected)
+    if not ustr:
+        return number
+    try:
+        q = ureg.Quantity(number, unit(ustr))
+    except UnitError:
+        raise UnitError(f"cannot read the unit of '{value}'") from None
+    try:
+        si = q.to(target)
+    except pint.DimensionalityError:
+        raise UnitError(f"'{value}' has dimension {q.dimensionality}, expected [{expected}] "
+                        f"({target.dimensionality})") from None
+    base = ureg.Quantity(1.0, target).to_base_units()
+    return float(si.magnitude * base.magnitude)
+
+
+def si_unit(expected: str) -> str:
+    """The SI base unit string equivalent to ``expected`` (for CSV headers and docs)."""
+    q = ureg.Quantity(1.0, unit(expected)).to_base_units()
+    return f"{q.units:~}" or "1"
+
+
+def is_dimension_of(value, expected: str) -> bool:
+    """True if ``value`` converts to ``expected`` without error."""
+    try:
+        to_si(value, expected)
+        return True
+    except UnitError:
+        return False
