@@ -186,6 +186,10 @@ class Component:
         """The algebraic equation ``lhs = rhs`` (residual ``lhs - rhs``)."""
         self._eqs.append(lhs - rhs)
 
+    def connected(self, port: str) -> bool:
+        """Whether ``port`` is connected in the netlist (known at compile time)."""
+        return port in getattr(self, "_connected", ())
+
     def equations(self) -> None:
         """Write the component's equations with :meth:`der` and :meth:`eq`."""
         raise NotImplementedError(f"{type(self).__name__} must define equations()")

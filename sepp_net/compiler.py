@@ -1,0 +1,394 @@
+"""Netlist -> one flat semi-explicit DAE in CasADi SX.
+
+Steps:
+
+1. Instantiate every component with SX symbols for its parameters, states, variables
+   and port variables; call its ``equations()``.
+2. Connection sets (networkx connected components of the port graph): across variables
+   equal, through variables sum to zero; signal inputs equal their one driving output.
+   The storage rule: two storage ports of one domain in a set are an error.
+3. Structural analysis: a full bipartite matching of equations to unknowns (preferring
+   equations that are linear with a constant coefficient in their variable), block
+   ordering (strongly connected components) and tearing. Explicit assignments are
+   substituted away (alias elimination included); only tearing variables remain as
+   algebraic states ``z`` with their residuals ``alg``.
+
+The result, :class:`DAE`, holds ``der(x) = ode(t, x, z, p)``, ``0 = alg(t, x, z, p)``, and
+an expression of every named variable, so any of them can be recorded.
+"""
+from __future__ import annotations
+
+import difflib
+from dataclasses import dataclass, field
+from typing import Any
+
+import casadi as ca
+import networkx as nx
+import numpy as np
+
+from .component import REQUIRED, Component, PortVars
+from .errors import NetlistError, Problems
+from .netlist import Expr, Netlist
+
+
+@dataclass
+class Symbol:
+    sym: Any
+    name: str
+    nominal: float = 1.0
+    start: Any = 0.0          # number, or a param name (states), or guess (unknowns)
+    unit: str = "1"
+    owner: str = ""
+
+
+@dataclass
+class DAE:
+    """The compiled system. Vectors are CasADi SX; names are 'component.item[.var]'."""
+    t: Any
+    x: Any
+    z: Any
+    p: Any
+    ode: Any
+    alg: Any
+    states: list[Symbol]
+    algebraics: list[Symbol]
+    params: list[Symbol]                      # name 'comp.param'; start = component spec
+    x0: Any                                   # start values of x as an expression of p
+    var_names: list[str]
+    var_exprs: Any                            # every named variable, functions of t, x, z, p
+    var_units: dict[str, str]
+    alg_owners: list[str]
+    instances: dict[str, Component]
+    counts: dict[str, int] = field(default_factory=dict)
+    aliases: dict[str, str] = field(default_factory=dict)
+
+
+def _loc(spec):
+    return spec.loc.file, spec.loc.line
+
+
+def compile_netlist(net: Netlist) -> DAE:
+    """Compile a :class:`Netlist`; raises :class:`NetlistError` for structural mistakes."""
+    problems = Problems()
+    t = ca.SX.sym("time")
+    params: list[Symbol] = []
+    states: list[Symbol] = []
+    unknowns: list[Symbol] = []
+    nodes: dict[tuple[str, str], Any] = {}          # (comp, port) -> declaration
+    bound_of: dict[str, dict] = {}
+    structural_values = _structural_defaults(net)
+
+    for spec in net.components.values():
+        bound: dict[str, Any] = {}
+        for key, d in spec.cls.declarations.items():
+            full = f"{spec.name}.{key}"
+            if d.kind == "param":
+                if d.structural:
+                    value = spec.values.get(key, d.default)
+                    if isinstance(value, Expr):
+                        value = value.evaluate(structural_values)
+                    bound[key] = value
+                else:
+                    s = ca.SX.sym(full)
+                    bound[key] = s
+                    params.append(Symbol(s, full, unit=d.unit, owner=spec.name))
+            elif d.kind == "state":
+                s = ca.SX.sym(full)
+                bound[key] = s
+                states.append(Symbol(s, full, d.nominal, d.start, d.unit, spec.name))
+            elif d.kind == "var":
+                s = ca.SX.sym(full)
+                bound[key] = s
+                unknowns.append(Symbol(s, full, d.nominal, d.start, d.unit, spec.name))
+            elif d.kind == "port":
+                pv = PortVars(d.domain)
+                for v in d.domain.variables:
+                    s = ca.SX.sym(f"{full}.{v.name}")
+                    pv.symbols[v.name] = s
+                    unknowns.append(Symbol(s, f"{full}.{v.name}", v.nominal, v.nominal, v.unit,
+                                           spec.name))
+                bound[key] = pv
+                nodes[(spec.name, key)] = d
+            elif d.kind in ("input", "output"):
+                s = ca.SX.sym(full)
+                bound[key] = s
+                nom = getattr(d, "nominal", 1.0)
+                unknowns.append(Symbol(s, full, nom, 0.0, d.unit, spec.name))
+                nodes[(spec.name, key)] = d
+        bound_of[spec.name] = bound
+
+    # -- connection sets ------------------------------------------------------------------
+    graph = nx.Graph()
+    graph.add_nodes_from(nodes)
+    edge_loc = {}
+    for conn in net.connections:
+        first = conn.ends[0]
+        for other in conn.ends[1:]:
+            graph.add_edge(first, other)
+            edge_loc[frozenset((first, other))] = conn.loc
+        for end in conn.ends:
+            edge_loc.setdefault(end, conn.loc)
+    connected = {n for n in graph.nodes if graph.degree(n) > 0}
+
+    residuals: list[Any] = []
+    owners: list[str] = []
+    instances: dict[str, Component] = {}
+    for spec in net.components.values():
+        inst = spec.cls(spec.name, bound_of[spec.name], t)
+        inst._connected = {p for (c, p) in connected if c == spec.name}
+        try:
+            inst.equations()
+        except NetlistError as exc:
+            problems.items.extend(exc.problems)
+            continue
+        except Exception as exc:  # a component's own code failed: name it
+            problems.add(f"{spec.type}.equations() failed: {type(exc).__name__}: {exc}",
+                         *_loc(spec), spec.name)
+            continue
+        instances[spec.name] = inst
+        for r in inst._eqs:
+            residuals.append(ca.SX(r))
+            owners.append(spec.name)
+
+    n_sets = 0
+    for members in nx.connected_components(graph):
+        n_sets += 1
+        members = sorted(members)
+        decls = [nodes[m] for m in members]
+        names = [f"{c}.{p}" for c, p in members]
+        loc = next((edge_loc[m] for m in members if m in edge_loc), None)
+        file, line = (loc.file, loc.line) if loc else (net.file, None)
+        doms = {d.domain.name for d in decls}
+        if len(doms) > 1:
+            kinds = ", ".join(f"{n} ({d.domain.name})" for n, d in zip(names, decls))
+            problems.add(f"ports of different domains are connected: {kinds}", file, line,
+                         hint="connect pneumatic to pneumatic, translational to translational")
+            continue
+        if decls[0].domain.causal:
+            _signal_set(members, decls, names, bound_of, net, residuals, owners, problems,
+                        file, line)
+            continue
+        if len(members) == 1:
+            (c, p), d = members[0], decls[0]
+            if d.required:
+                spec = net.components[c]
+                problems.add(f"required port '{c}.{p}' ({d.domain.name}) is not connected",
+                             *_loc(spec), f"{c}.{p}",
+                             d.doc or "connect it; only optional ports may be left open")
+                continue
+        storages = [n for n, d in zip(names, decls) if d.storage]
+        if len(storages) > 1:
+            types = [f"'{n}' ({net.components[n.rsplit('.', 1)[0]].type})" for n in storages]
+            problems.add(f"two storages in one connection set: {' and '.join(types)} both set "
+                         f"the node's {'/'.join(v.name for v in decls[0].domain.across)}",
+                         file, line, hint=decls[0].domain.storage_hint)
+            continue
+        pvs = [bound_of[c][p] for c, p in members]
+        where = f"node {' '.join(names)}"
+        for v in decls[0].domain.across:
+            for pv in pvs[1:]:
+                residuals.append(pv.symbols[v.name] - pvs[0].symbols[v.name])
+                owners.append(where)
+        for v in decls[0].domain.through:
+            residuals.append(ca.sum1(ca.vertcat(*[pv.symbols[v.name] for pv in pvs])))
+            owners.append(where)
+    problems.raise_if_any()
+
+    # -- states ---------------------------------------------------------------------------
+    state_index = {str(s.sym): i for i, s in enumerate(states)}
+    ode = [None] * len(states)
+    for name, inst in instances.items():
+        for s, expr in inst._der:
+            key = str(s) if isinstance(s, ca.SX) and s.is_symbolic() else None
+            if key not in state_index:
+                problems.add(f"der() of '{s}' which is not a State of this component",
+                             *_loc(net.components[name]), name)
+                continue
+            i = state_index[key]
+            if ode[i] is not None:
+                problems.add(f"der({key}) is given twice", *_loc(net.components[name]), name)
+            ode[i] = ca.SX(expr)
+    for i, s in enumerate(states):
+        if ode[i] is None:
+            problems.add(f"state '{s.name}' has no der() equation", *_loc(net.components[s.owner]),
+                         s.owner)
+    problems.raise_if_any()
+
+    # -- structure: matching, blocks, tearing ----------------------------------------------
+    order, tears = _causalize(residuals, owners, unknowns, net, problems)
+    problems.raise_if_any()
+    solved_vars = [unknowns[j].sym for j, _ in order]
+    solved_defs = [expr for _, expr in order]
+    z_syms = [unknowns[j].sym for j, _ in tears]
+    alg = [residuals[i] for _, i in tears]
+    var_syms = [u.sym for u in unknowns]
+    ex = [ca.vertcat(*ode) if ode else ca.SX(0, 1), ca.vertcat(*alg) if alg else ca.SX(0, 1),
+          ca.vertcat(*var_syms)]
+    if solved_vars:
+        _, ex = ca.substitute_inplace(solved_vars, solved_defs, ex, False)
+    ode_v, alg_v, var_v = ex
+
+    x0 = []
+    pindex = {s.name: s.sym for s in params}
+    for s in states:
+        if isinstance(s.start, str):
+            key = f"{s.owner}.{s.start}"
+            if key not in pindex:
+                problems.add(f"state '{s.name}' starts at unknown parameter '{s.start}'",
+                             *_loc(net.components[s.owner]), s.owner)
+                continue
+            x0.append(pindex[key])
+        else:
+            x0.append(ca.SX(float(s.start)))
+    problems.raise_if_any()
+
+    var_names = [s.name for s in states] + [u.name for u in unknowns]
+    var_units = {s.name: s.unit for s in states}
+    var_units.update({u.name: u.unit for u in unknowns})
+    var_exprs = ca.vertcat(*[s.sym for s in states], var_v)
+    aliases = {}
+    known = set(var_names)
+    for alias, (target, loc) in net.outputs.items():
+        if target not in known:
+            close = difflib.get_close_matches(target, known, n=1)
+            problems.add(f"output '{alias}' refers to unknown variable '{target}'", loc.file,
+                         loc.line, hint=f"did you mean '{close[0]}'?" if close else
+                         "use component.variable or component.port.variable")
+        aliases[alias] = target
+    problems.raise_if_any()
+
+    tear_syms = [unknowns[j] for j, _ in tears]
+    dae = DAE(t=t, x=ca.vertcat(*[s.sym for s in states]) if states else ca.SX(0, 1),
+              z=ca.vertcat(*z_syms) if z_syms else ca.SX(0, 1),
+              p=ca.vertcat(*[s.sym for s in params]) if params else ca.SX(0, 1),
+              ode=ode_v, alg=alg_v, states=states, algebraics=tear_syms, params=params,
+              x0=ca.vertcat(*x0) if x0 else ca.SX(0, 1), var_names=var_names,
+              var_exprs=var_exprs, var_units=var_units,
+              alg_owners=[owners[i] for _, i in tears], instances=instances, aliases=aliases)
+    dae.counts = {"components": len(net.components), "connection sets": n_sets,
+                  "states": len(states), "algebraic variables": len(tears),
+                  "equations": len(residuals) + len(states),
+                  "eliminated variables": len(order)}
+    return dae
+
+
+def _signal_set(members, decls, names, bound_of, net, residuals, owners, problems, file, line):
+    outs = [(m, n) for m, d, n in zip(members, decls, names) if d.kind == "output"]
+    ins = [(m, d, n) for m, d, n in zip(members, decls, names) if d.kind == "input"]
+    if len(outs) > 1:
+        problems.add(f"signal node driven by {len(outs)} outputs: "
+                     f"{', '.join(n for _, n in outs)}", file, line,
+                     hint="a signal has exactly one source; add a signal.Sum to combine them")
+        return
+    if not outs:
+        for (c, p), d, n in ins:
+            spec = net.components[c]
+            if len(members) == 1 and d.default is not REQUIRED:
+                default = d.default
+                value = (bound_of[c][default] if isinstance(default, str) else float(default))
+                residuals.append(bound_of[c][p] - value)
+                owners.append(n)
+            else:
+                problems.add(f"signal input '{n}' is driven by no output", spec.loc.file,
+                             spec.loc.line if len(members) == 1 else line, n,
+                             "connect it to an output (e.g. a signal.Constant's y)")
+        return
+    (oc, op), _ = outs[0]
+    for (c, p), _, n in ins:
+        residuals.append(bound_of[c][p] - bound_of[oc][op])
+        owners.append(n)
+
+
+def _structural_defaults(net: Netlist) -> dict[str, float]:
+    """Netlist parameter values at their defaults (for structural parameters)."""
+    from .values import resolve_netlist_params
+    try:
+        return resolve_netlist_params(net, {})
+    except NetlistError:
+        return {}
+
+
+def _causalize(residuals, owners, unknowns, net, problems):
+    """Match, order and tear. Returns (explicit [(var index, expr)], tears [(var, eq)])."""
+    n_eq, n_var = len(residuals), len(unknowns)
+    index = {u.name: j for j, u in enumerate(unknowns)}
+    deps: list[list[int]] = []
+    for r in residuals:
+        deps.append(sorted({index[str(s)] for s in ca.symvar(r) if str(s) in index}))
+
+    explicit_coef: dict[tuple[int, int], float] = {}
+    graph = nx.Graph()
+    eq_nodes = [("e", i) for i in range(n_eq)]
+    graph.add_nodes_from(eq_nodes, bipartite=0)
+    graph.add_nodes_from([("v", j) for j in range(n_var)], bipartite=1)
+    for i, r in enumerate(residuals):
+        for j in deps[i]:
+            jac = ca.jacobian(r, unknowns[j].sym)
+            w = 10.0
+            if jac.is_constant() and float(ca.DM(jac)) != 0.0:
+                explicit_coef[(i, j)] = float(ca.DM(jac))
+                w = 1.0
+            graph.add_edge(("e", i), ("v", j), weight=w)
+
+    matching = None
+    if n_eq == n_var:
+        try:
+            matching = nx.bipartite.minimum_weight_full_matching(graph, eq_nodes, "weight")
+        except ValueError:
+            matching = None
+    if matching is None:
+        mm = nx.bipartite.hopcroft_karp_matching(graph, eq_nodes)
+        bad_eq = [i for i in range(n_eq) if ("e", i) not in mm]
+        bad_var = [j for j in range(n_var) if ("v", j) not in mm]
+        detail = []
+        if bad_var:
+            detail.append("variables no equation determines: "
+                          + ", ".join(unknowns[j].name for j in bad_var[:8]))
+        if bad_eq:
+            detail.append("equations with nothing left to determine (from "
+                          + ", ".join(sorted({owners[i] for i in bad_eq})[:8]) + ")")
+        problems.add(f"the system is structurally singular ({n_eq} equations, {n_var} "
+                     f"unknowns): " + "; ".join(detail), net.file, None,
+                     hint="check for a missing connection, a port that should be connected, "
+                          "or two components that both fix the same quantity")
+        return [], []
+
+    var_of = {i: matching[("e", i)][1] for i in range(n_eq)}
+    eq_of = {j: i for i, j in var_of.items()}
+    dg = nx.DiGraph()
+    dg.add_nodes_from(range(n_eq))
+    for i in range(n_eq):
+        for j in deps[i]:
+            k = eq_of[j]
+            if k != i:
+                dg.add_edge(k, i)
+    cond = nx.condensation(dg)
+    explicit: list[tuple[int, Any]] = []
+    tears: list[tuple[int, int]] = []
+
+    def solve(i):
+        j = var_of[i]
+        c = explicit_coef[(i, j)]
+        return j, -ca.substitute(residuals[i], unknowns[j].sym, ca.SX(0.0)) / c
+
+    for c in nx.topological_sort(cond):
+        block = cond.nodes[c]["members"]
+        if len(block) == 1:
+            (i,) = block
+            if (i, var_of[i]) in explicit_coef:
+                explicit.append(solve(i))
+            else:
+                tears.append((var_of[i], i))
+            continue
+        torn = {i for i in block if (i, var_of[i]) not in explicit_coef}
+        while True:
+            sub = dg.subgraph([i for i in block if i not in torn])
+            loops = [s for s in nx.strongly_connected_components(sub) if len(s) > 1]
+            if not loops:
+                break
+            for s in loops:
+                torn.add(max(s, key=lambda i: (sub.in_degree(i) + sub.out_degree(i), -i)))
+        for i in nx.topological_sort(sub):
+            explicit.append(solve(i))
+        tears.extend((var_of[i], i) for i in sorted(torn))
+    return explicit, tears

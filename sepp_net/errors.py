@@ -1,0 +1,63 @@
+"""The two kinds of failure a user sees: a mistake in their input, and a solver failure."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One mistake: where (file, line, component/port), what is wrong, and a hint."""
+    message: str
+    file: str | None = None
+    line: int | None = None
+    where: str | None = None
+    hint: str | None = None
+
+    def __str__(self) -> str:
+        loc = f"{self.file or '<netlist>'}:{self.line if self.line is not None else '?'}"
+        where = f" {self.where}:" if self.where else ""
+        hint = f" ({self.hint})" if self.hint else ""
+        return f"{loc}:{where} {self.message}{hint}"
+
+
+class NetlistError(Exception):
+    """One or more mistakes in a netlist (or in parameters given to a model)."""
+
+    def __init__(self, problems: list[Problem] | Problem | str, **kw):
+        if isinstance(problems, str):
+            problems = [Problem(problems, **kw)]
+        elif isinstance(problems, Problem):
+            problems = [problems]
+        self.problems = list(problems)
+        super().__init__("\n".join(map(str, self.problems)))
+
+
+class SolverError(RuntimeError):
+    """The integrator failed: at what time, which states misbehave, and what to try."""
+
+    def __init__(self, message: str, time: float | None = None, culprits: list[str] = (),
+                 hint: str = "", partial=None):
+        self.time, self.culprits, self.hint, self.partial = time, list(culprits), hint, partial
+        parts = [message]
+        if time is not None:
+            parts.append(f"at t = {time:.6g} s")
+        if culprits:
+            parts.append("misbehaving: " + ", ".join(culprits))
+        text = "; ".join(parts)
+        if hint:
+            text += f" (try: {hint})"
+        super().__init__(text)
+
+
+class Problems:
+    """Collects problems and raises them together, so a user sees every mistake at once."""
+
+    def __init__(self):
+        self.items: list[Problem] = []
+
+    def add(self, message, file=None, line=None, where=None, hint=None):
+        self.items.append(Problem(message, file, line, where, hint))
+
+    def raise_if_any(self):
+        if self.items:
+            raise NetlistError(self.items)

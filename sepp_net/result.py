@@ -1,0 +1,99 @@
+"""Result of a run: time series by name, CSV export (atomic), run metadata."""
+from __future__ import annotations
+
+import csv
+import io
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+
+def write_atomic(path: str | Path, text: str | bytes) -> None:
+    """Write to a temporary file in the same folder, then rename: a failure leaves the
+    old file intact."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    mode = "wb" if isinstance(text, bytes) else "w"
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    try:
+        with os.fdopen(fd, mode) as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+class Result:
+    """Named time series. ``res.time``, ``res["x"]`` (an output alias), ``res["cylinder.x"]``.
+
+    ``names`` lists every variable that can be read; ``recorded`` the ones written to CSV
+    by default (the netlist's ``outputs`` aliases, then its states, or its ``record`` list).
+    """
+
+    def __init__(self, time, data: dict[str, np.ndarray], aliases: dict[str, str],
+                 recorded: list[str], units: dict[str, str] | None = None,
+                 meta: dict | None = None):
+        self.time = np.asarray(time)
+        self._data = data
+        self.aliases = dict(aliases)
+        self.recorded = list(recorded)
+        self.units = dict(units or {})
+        self.meta = dict(meta or {})
+
+    @property
+    def names(self) -> list[str]:
+        return list(self.aliases) + [n for n in self._data if n not in self.aliases]
+
+    def __contains__(self, name) -> bool:
+        return name in self.aliases or name in self._data
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        if name == "time":
+            return self.time
+        key = self.aliases.get(name, name)
+        try:
+            return self._data[key]
+        except KeyError:
+            import difflib
+            close = difflib.get_close_matches(name, self.names, n=3)
+            raise KeyError(f"no variable '{name}' in the result"
+                           + (f"; did you mean {', '.join(close)}?" if close else "")) from None
+
+    def unit(self, name: str) -> str:
+        return self.units.get(self.aliases.get(name, name), "1")
+
+    def to_csv(self, path: str | Path | None = None, names: list[str] | None = None) -> str:
+        """CSV with header ``time,`` + names (SI units); written atomically if ``path``."""
+        names = list(names or self.recorded)
+        cols = [self.time] + [self[n] for n in names]
+        buf = io.StringIO()
+        w = csv.writer(buf, lineterminator="\n")
+        w.writerow(["time"] + names)
+        for row in np.column_stack(cols):
+            w.writerow([f"{v:.10g}" for v in row])
+        text = buf.getvalue()
+        if path is not None:
+            write_atomic(path, text)
+        return text
+
+    def to_dataframe(self, names: list[str] | None = None):
+        import pandas as pd  # optional
+        names = list(names or self.recorded)
+        return pd.DataFrame({"time": self.time, **{n: self[n] for n in names}})
+
+    @classmethod
+    def from_csv(cls, path: str | Path) -> "Result":
+        """Read a CSV written by :meth:`to_csv` (or measured data of that shape)."""
+        with open(path, newline="") as fh:
+            rows = list(csv.reader(fh))
+        header, body = rows[0], np.array(rows[1:], dtype=float)
+        data = {n: body[:, i] for i, n in enumerate(header) if n != "time"}
+        return cls(body[:, header.index("time")], data, {}, list(data))
+
+    def __repr__(self):
+        return (f"<Result {len(self.time)} points, t = {self.time[0]:g}..{self.time[-1]:g} s, "
+                f"{len(self._data)} variables>")

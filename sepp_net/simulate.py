@@ -1,0 +1,246 @@
+"""The compiled model and its IDAS runs.
+
+:class:`Model` wraps the :class:`~sepp_net.compiler.DAE` in CasADi Functions built once.
+A run resolves the parameter vector (no recompilation), finds consistent algebraic
+values by Newton, integrates with IDAS segment by segment between the breakpoints that
+the sources declare (one integrator call per segment over its whole output grid), and
+evaluates every named variable on the grid in one mapped call.
+"""
+from __future__ import annotations
+
+import time as _time
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from .compiler import DAE, compile_netlist
+from .component import Component
+from .errors import NetlistError, SolverError
+from .netlist import Netlist
+from .result import Result
+from .values import component_values, display_name, resolve_netlist_params, split_overrides
+
+DEFAULTS = {"t_end": 1.0, "output_step": 1e-3, "rtol": 1e-6, "atol": 1e-6, "max_step": 0.0}
+
+
+def compile(net: Netlist) -> "Model":  # noqa: A001 - the public name of the API
+    """Compile a netlist once into a :class:`Model`."""
+    return Model(net, compile_netlist(net))
+
+
+class Model:
+    """A compiled netlist. ``simulate()`` as often as you like with other parameters."""
+
+    def __init__(self, net: Netlist, dae: DAE):
+        self.netlist, self.dae = net, dae
+        self.param_names = [s.name for s in dae.params]
+        t, x, z, p = dae.t, dae.x, dae.z, dae.p
+        u = ca.SX(0, 1)
+        self.dae_function = ca.Function(
+            "dae", [t, x, z, p, u], [dae.ode, dae.alg, ca.SX(0, 1), ca.SX(0, 1)],
+            ca.dyn_in(), ca.dyn_out())
+        self.output_function = ca.Function("out", [t, x, z, p], [dae.var_exprs])
+        self.x0_function = ca.Function("x0", [p], [dae.x0])
+        self.nx, self.nz = dae.x.numel(), dae.z.numel()
+        if self.nz:
+            g = ca.Function("g", [z, ca.vertcat(t, x, p)], [dae.alg])
+            self._init = ca.rootfinder("init", "newton", g,
+                                       {"abstol": 1e-10, "max_iter": 100,
+                                        "error_on_fail": True})
+        self.z_guess = np.array([s.start for s in dae.algebraics], dtype=float)
+        self.nominal = np.array([s.nominal for s in dae.states]
+                                + [s.nominal for s in dae.algebraics], dtype=float)
+        self._integrators: dict[Any, ca.Function] = {}
+        self._breakpoint_sources = [(n, i) for n, i in dae.instances.items()
+                                    if type(i).breakpoints is not Component.breakpoints]
+        self._var_index = {n: k for k, n in enumerate(dae.var_names)}
+
+    # -- parameters ---------------------------------------------------------------------
+    @property
+    def parameters(self) -> dict[str, float]:
+        """Every parameter a run can change: netlist-level names, then 'component.param'."""
+        net_values, values = self._values({})
+        out = {display_name(k): v for k, v in net_values.items()}
+        out.update(values)
+        return out
+
+    def _values(self, params):
+        net_over, comp_over = split_overrides(self.netlist, self.param_names, params)
+        net_values = resolve_netlist_params(self.netlist, net_over)
+        return net_values, component_values(self.netlist, self.param_names, net_values,
+                                            comp_over)
+
+    def param_vector(self, params: dict | None = None) -> np.ndarray:
+        """The numeric vector ``p`` for ``params`` (names as in :attr:`parameters`)."""
+        _, values = self._values(params)
+        return np.array([values[n] for n in self.param_names], dtype=float)
+
+    def breakpoints(self, pvec: np.ndarray, t_end: float) -> list[float]:
+        """Times in (0, t_end) where a source jumps, from each source's ``breakpoints()``."""
+        values = dict(zip(self.param_names, pvec))
+        times: set[float] = set()
+        for name, inst in self._breakpoint_sources:
+            bound = dict(inst._bound)
+            for key, d in type(inst).of_kind("param").items():
+                if not d.structural:
+                    bound[key] = values[f"{name}.{key}"]
+            numeric = type(inst)(name, bound, None)
+            numeric._connected = inst._connected
+            times.update(float(b) for b in numeric.breakpoints(t_end))
+        eps = 1e-9 * max(t_end, 1.0)
+        return sorted(b for b in times if eps < b < t_end - eps)
+
+    # -- runs ---------------------------------------------------------------------------
+    def initial_state(self, pvec: np.ndarray) -> np.ndarray:
+        return np.array(self.x0_function(pvec)).ravel()
+
+    def consistent_z(self, t: float, x: np.ndarray, pvec: np.ndarray,
+                     guess: np.ndarray | None = None) -> np.ndarray:
+        """Solve ``0 = alg(t, x, z, p)`` for z by Newton from ``guess``."""
+        if not self.nz:
+            return np.zeros(0)
+        guess = self.z_guess if guess is None else guess
+        try:
+            z = self._init(guess, np.concatenate([[t], x, pvec]))
+        except RuntimeError:
+            res = np.array(ca.Function("g", [self.dae.z, self.dae.t, self.dae.x, self.dae.p],
+                                       [self.dae.alg])(guess, t, x, pvec)).ravel()
+            worst = np.argsort(-np.abs(res))[:3]
+            raise SolverError("no consistent values for the algebraic variables",
+                              time=t, culprits=[f"{self.dae.algebraics[k].name} (residual from "
+                                                f"{self.dae.alg_owners[k]})" for k in worst],
+                              hint="check that every node without storage has a path for flow "
+                                   "or force; give better starting values") from None
+        return np.array(z).ravel()
+
+    def _integrator(self, t0: float, grid: np.ndarray, rtol, atol, max_step, jit):
+        key = (t0, grid.tobytes(), rtol, atol, max_step, jit)
+        F = self._integrators.get(key)
+        if F is None:
+            opts = {"reltol": rtol, "abstolv": list(atol * self.nominal),
+                    "max_num_steps": 200000, "calc_ic": True,
+                    "disable_internal_warnings": True, "max_step_size": max_step}
+            if jit:
+                opts.update(jit_options(jit))
+            F = ca.integrator("F", "idas", self.dae_function, t0, list(grid), opts)
+            if len(self._integrators) > 64:
+                self._integrators.clear()
+            self._integrators[key] = F
+        return F
+
+    def simulate(self, t_end: float | None = None, output_step: float | None = None,
+                 params: dict | None = None, *, rtol: float | None = None,
+                 atol: float | None = None, max_step: float | None = None,
+                 t_grid=None, x0=None, jit: bool | str = False) -> Result:
+        """Integrate from t = 0 and return a :class:`Result` on the output grid.
+
+        Settings default to the netlist's ``simulation:`` block. ``params`` changes
+        parameter values (SI, or strings with units) without recompiling. ``t_grid``
+        gives the output times explicitly (e.g. the time base of measured data).
+        """
+        sim = {**DEFAULTS, **self.netlist.simulation}
+        rtol = sim["rtol"] if rtol is None else rtol
+        atol = sim["atol"] if atol is None else atol
+        max_step = sim["max_step"] if max_step is None else max_step
+        if t_grid is not None:
+            grid = np.asarray(t_grid, dtype=float)
+            t_end = float(grid[-1])
+        else:
+            t_end = float(sim["t_end"] if t_end is None else t_end)
+            dt = float(sim["output_step"] if output_step is None else output_step)
+            if t_end <= 0 or dt <= 0:
+                raise NetlistError(f"t_end ({t_end:g} s) and output_step ({dt:g} s) must be "
+                                   "positive", file=self.netlist.file)
+            n = int(np.floor(t_end / dt + 1e-9))
+            grid = np.arange(n + 1) * dt
+            if t_end - grid[-1] > 1e-9 * t_end:
+                grid = np.append(grid, t_end)
+        start = _time.perf_counter()
+        pvec = self.param_vector(params)
+        x = self.initial_state(pvec) if x0 is None else np.asarray(x0, dtype=float)
+        t0 = float(grid[0])
+        z = self.consistent_z(t0, x, pvec)
+        cuts = [t0] + [b for b in self.breakpoints(pvec, t_end) if b > t0] + [t_end]
+        X, Z, T = [x[:, None]], [z[:, None]], [t0]
+        steps = 0
+        for ta, tb in zip(cuts[:-1], cuts[1:]):
+            inner = grid[(grid > ta + 1e-12) & (grid < tb - 1e-12)]
+            seg = np.append(inner, tb)
+            keep = np.ones(len(seg), bool)
+            keep[-1] = np.any(np.isclose(grid, tb, rtol=0, atol=1e-12))
+            F = self._integrator(ta, seg, rtol, atol, max_step, jit)
+            if ta > t0:   # a source jumped: re-solve the algebraic variables
+                z = self._restart_z(ta, x, z, pvec, T, X, Z, grid)
+            try:
+                r = F(x0=x, z0=z, p=pvec)
+            except RuntimeError as exc:
+                raise self._failure(exc, ta, tb, x, z, pvec, T, X, Z) from None
+            steps += int(F.stats().get("nsteps", 0))
+            xf, zf = np.array(r["xf"]), np.array(r["zf"])
+            X.append(xf[:, keep]); Z.append(zf[:, keep]); T.extend(seg[keep])
+            x, z = xf[:, -1], zf[:, -1]
+        return self._result(np.array(T), np.hstack(X), np.hstack(Z), pvec,
+                            {"wall_time": _time.perf_counter() - start, "steps": steps,
+                             "t_end": t_end, "segments": len(cuts) - 1, "rtol": rtol,
+                             "params": dict(zip(self.param_names, pvec.tolist()))})
+
+    def _restart_z(self, ta, x, z, pvec, T, X, Z, grid):
+        try:
+            return self.consistent_z(ta, x, pvec, guess=z)
+        except SolverError as exc:
+            exc.partial = self._result(np.array(T), np.hstack(X), np.hstack(Z), pvec, {})
+            raise
+
+    def _failure(self, exc, ta, tb, x, z, pvec, T, X, Z) -> SolverError:
+        """Say where and what: the worst state rates at the start of the failed segment."""
+        msg = str(exc).strip().splitlines()
+        flag = next((w for line in msg for w in line.split() if w.startswith("IDA_")), "")
+        culprits = []
+        if self.nx:
+            f = ca.Function("f", [self.dae.t, self.dae.x, self.dae.z, self.dae.p],
+                            [self.dae.ode])
+            rate = np.abs(np.array(f(ta, x, z, pvec)).ravel()) / self.nominal[:self.nx]
+            bad = np.where(~np.isfinite(rate))[0].tolist() or np.argsort(-rate)[:3].tolist()
+            culprits = [self.dae.states[k].name for k in bad]
+        t_fail = ta
+        partial = self._result(np.array(T), np.hstack(X), np.hstack(Z), pvec, {})
+        if len(partial.time):
+            t_fail = float(partial.time[-1])
+        return SolverError(f"the integrator (IDAS) failed{' with ' + flag if flag else ''} in "
+                           f"[{ta:g}, {tb:g}] s", time=t_fail, culprits=culprits,
+                           hint="tighter rtol, a smaller max_step, or check the parameters of "
+                                "the components named", partial=partial)
+
+    def _result(self, T, X, Z, pvec, meta) -> Result:
+        n = len(T)
+        if n:
+            Y = np.array(self.output_function.map(n)(T[None, :], X, Z,
+                                                     np.repeat(pvec[:, None], n, axis=1)))
+        else:
+            Y = np.zeros((len(self.dae.var_names), 0))
+        data = {name: Y[k] for k, name in enumerate(self.dae.var_names)}
+        return Result(T, data, self.dae.aliases, self.recorded(), self.dae.var_units, meta)
+
+    def recorded(self) -> list[str]:
+        """What the CSV holds: outputs aliases, then the record list or the states."""
+        names = list(self.dae.aliases)
+        rest = self.netlist.record if self.netlist.record is not None else [
+            s.name for s in self.dae.states]
+        return names + [n for n in rest if n not in names]
+
+    @property
+    def names(self) -> list[str]:
+        return list(self.dae.aliases) + list(self.dae.var_names)
+
+    def __repr__(self):
+        c = self.dae.counts
+        return (f"<Model {self.netlist.name}: {c['states']} states, "
+                f"{c['algebraic variables']} algebraic, {len(self.param_names)} parameters>")
+
+
+def jit_options(jit) -> dict:
+    """CasADi options that compile the DAE functions to C with gcc (``jit=True``)."""
+    flags = ["-O1"] if jit is True else [str(jit)]
+    return {"jit": True, "compiler": "shell", "jit_cleanup": True,
+            "jit_options": {"compiler": "gcc", "flags": flags}}
