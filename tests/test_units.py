@@ -1,0 +1,35 @@
+"""Units: quantities to SI, dimension errors."""
+import pytest
+
+from sepp_net.units import UnitError, si_unit, to_si
+
+
+@pytest.mark.parametrize("text, unit, si", [
+    ("7 bar", "Pa", 7e5), ("50 cm^3", "m^3", 50e-6), ("7 mm^2", "m^2", 7e-6),
+    ("20 degC", "K", 293.15), ("80 Hz", "Hz", 80.0), ("100 mm", "m", 0.1), ("1 L", "m^3", 1e-3),
+    ("50 W/(m^2*K)", "W/(m^2*K)", 50.0), ("1 atm", "Pa", 101325.0), ("10 V", "V", 10.0),
+    ("1 ms", "s", 1e-3), ("75 N*s/m", "N*s/m", 75.0), ("8 barA", "Pa", 8e5), ("1e-7", "1", 1e-7),
+])
+def test_quantities_to_si(text, unit, si):
+    assert to_si(text, unit) == pytest.approx(si, rel=1e-12)
+
+
+def test_bare_number_is_si():
+    assert to_si(0.5, "m") == 0.5
+    assert to_si(3, "Pa") == 3.0
+
+
+def test_wrong_dimension_is_an_error():
+    with pytest.raises(UnitError, match="dimension"):
+        to_si("7 m", "Pa")
+
+
+@pytest.mark.parametrize("bad", ["seven bar", "7 blargs", "", True, [1, 2]])
+def test_unparsable_quantities(bad):
+    with pytest.raises(UnitError):
+        to_si(bad, "Pa")
+
+
+def test_si_unit_strings():
+    assert si_unit("bar") == "kg / m / s ** 2"
+    assert si_unit("1") == "1"
