@@ -37,6 +37,7 @@ In :meth:`Component.equations` attribute access gives CasADi SX symbols: ``self.
 from __future__ import annotations
 
 import difflib
+import inspect
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
@@ -210,7 +211,7 @@ class Component:
             if d.default is REQUIRED:
                 return None
             return d.default
-        out = {"type": cls.type_name, "doc": (cls.__doc__ or "").strip(), "ports": {},
+        out = {"type": cls.type_name, "doc": inspect.cleandoc(cls.__doc__ or ""), "ports": {},
                "params": {}, "states": {}, "outputs": {}}
         for k, d in cls.declarations.items():
             if d.kind == "port":
@@ -261,7 +262,7 @@ def load_library() -> None:
     """
     global _library_loaded
     if not _library_loaded:
-        _library_loaded = True
         from importlib.metadata import entry_points
         for ep in entry_points(group="sepp_net.libraries"):
             ep.load()
+        _library_loaded = True
