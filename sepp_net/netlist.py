@@ -35,7 +35,7 @@ import yaml
 
 from .component import REQUIRED, Component, Param, lookup
 from .errors import NetlistError, Problems
-from .units import UnitError, to_si
+from .units import ANY, UnitError, to_si
 
 
 # -- YAML with line numbers ---------------------------------------------------------------
@@ -297,7 +297,7 @@ class Netlist:
 def _param_value(raw):
     if _is_expr(raw):
         return Expr(raw)
-    return to_si(raw, "1") if isinstance(raw, str) else (float(raw) if isinstance(
+    return to_si(raw, ANY) if isinstance(raw, str) else (float(raw) if isinstance(
         raw, (int, float)) and not isinstance(raw, bool) else _raise_bad(raw))
 
 

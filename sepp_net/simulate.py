@@ -36,20 +36,25 @@ class Model:
         self.netlist, self.dae = net, dae
         self.param_names = [s.name for s in dae.params]
         t, x, z, p = dae.t, dae.x, dae.z, dae.p
+        ode, x0 = dae.ode, dae.x0
+        if not x.numel():        # IDAS needs a state: a purely algebraic model gets a dummy
+            x, ode, x0 = ca.SX.sym("_dummy"), ca.SX(0.0), ca.SX(0.0)
         u = ca.SX(0, 1)
         self.dae_function = ca.Function(
-            "dae", [t, x, z, p, u], [dae.ode, dae.alg, ca.SX(0, 1), ca.SX(0, 1)],
+            "dae", [t, x, z, p, u], [ode, dae.alg, ca.SX(0, 1), ca.SX(0, 1)],
             ca.dyn_in(), ca.dyn_out())
         self.output_function = ca.Function("out", [t, x, z, p], [dae.var_exprs])
-        self.x0_function = ca.Function("x0", [p], [dae.x0])
-        self.nx, self.nz = dae.x.numel(), dae.z.numel()
+        self.x0_function = ca.Function("x0", [p], [x0])
+        self.nx, self.nz = x.numel(), dae.z.numel()
+        self._x, self._ode = x, ode
         if self.nz:
             g = ca.Function("g", [z, ca.vertcat(t, x, p)], [dae.alg])
+            self._alg_function = ca.Function("alg", [z, t, x, p], [dae.alg])
             self._init = ca.rootfinder("init", "newton", g,
                                        {"abstol": 1e-10, "max_iter": 100,
                                         "error_on_fail": True})
         self.z_guess = np.array([s.start for s in dae.algebraics], dtype=float)
-        self.nominal = np.array([s.nominal for s in dae.states]
+        self.nominal = np.array([s.nominal for s in dae.states] + [1.0] * (not dae.states)
                                 + [s.nominal for s in dae.algebraics], dtype=float)
         self._integrators: dict[Any, ca.Function] = {}
         self._breakpoint_sources = [(n, i) for n, i in dae.instances.items()
@@ -104,8 +109,7 @@ class Model:
         try:
             z = self._init(guess, np.concatenate([[t], x, pvec]))
         except RuntimeError:
-            res = np.array(ca.Function("g", [self.dae.z, self.dae.t, self.dae.x, self.dae.p],
-                                       [self.dae.alg])(guess, t, x, pvec)).ravel()
+            res = np.array(self._alg_function(guess, t, x, pvec)).ravel()
             worst = np.argsort(-np.abs(res))[:3]
             raise SolverError("no consistent values for the algebraic variables",
                               time=t, culprits=[f"{self.dae.algebraics[k].name} (residual from "
@@ -159,10 +163,14 @@ class Model:
         start = _time.perf_counter()
         pvec = self.param_vector(params)
         x = self.initial_state(pvec) if x0 is None else np.asarray(x0, dtype=float)
-        t0 = float(grid[0])
+        if grid[0] < 0 or np.any(np.diff(grid) <= 0):
+            raise NetlistError("output times must start at t >= 0 and increase",
+                               file=self.netlist.file)
+        t0 = 0.0                 # runs always start at t = 0; the grid may start later
         z = self.consistent_z(t0, x, pvec)
         cuts = [t0] + [b for b in self.breakpoints(pvec, t_end) if b > t0] + [t_end]
-        X, Z, T = [x[:, None]], [z[:, None]], [t0]
+        first = int(grid[0] <= 1e-12)
+        X, Z, T = [x[:, None][:, :first]], [z[:, None][:, :first]], [t0] if first else []
         steps = 0
         for ta, tb in zip(cuts[:-1], cuts[1:]):
             inner = grid[(grid > ta + 1e-12) & (grid < tb - 1e-12)]
@@ -197,9 +205,8 @@ class Model:
         msg = str(exc).strip().splitlines()
         flag = next((w for line in msg for w in line.split() if w.startswith("IDA_")), "")
         culprits = []
-        if self.nx:
-            f = ca.Function("f", [self.dae.t, self.dae.x, self.dae.z, self.dae.p],
-                            [self.dae.ode])
+        if self.dae.states:
+            f = ca.Function("f", [self.dae.t, self._x, self.dae.z, self.dae.p], [self._ode])
             rate = np.abs(np.array(f(ta, x, z, pvec)).ravel()) / self.nominal[:self.nx]
             bad = np.where(~np.isfinite(rate))[0].tolist() or np.argsort(-rate)[:3].tolist()
             culprits = [self.dae.states[k].name for k in bad]

@@ -17,6 +17,9 @@ ureg.define("normal_litre = 1.185e-3 kg = NL")   # ISO 8778 normal litre of air 
 _NUMBER = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
 
 
+ANY = "*"   # a unit of any dimension (signals carry volts, metres, newtons ...): SI of its own
+
+
 class UnitError(ValueError):
     """A quantity that cannot be parsed, or has the wrong dimension."""
 
@@ -50,9 +53,15 @@ def to_si(value, expected: str = "1") -> float:
     if not m:
         raise UnitError(f"cannot read '{value}' as a quantity (write e.g. '7 bar' or '0.5')")
     number, ustr = float(m.group(1)), m.group(2)
-    target = unit(expected)
     if not ustr:
         return number
+    if expected == ANY:
+        try:
+            q = ureg.Quantity(number, unit(ustr)).to_base_units()
+        except UnitError:
+            raise UnitError(f"cannot read the unit of '{value}'") from None
+        return float(q.magnitude)
+    target = unit(expected)
     try:
         q = ureg.Quantity(number, unit(ustr))
     except UnitError:
@@ -68,6 +77,8 @@ def to_si(value, expected: str = "1") -> float:
 
 def si_unit(expected: str) -> str:
     """The SI base unit string equivalent to ``expected`` (for CSV headers and docs)."""
+    if expected == ANY:
+        return ANY
     q = ureg.Quantity(1.0, unit(expected)).to_base_units()
     return f"{q.units:~}" or "1"
 

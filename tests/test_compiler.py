@@ -201,3 +201,19 @@ def test_result_csv_round_trip(tmp_path):
     back = sepp_net.Result.from_csv(path)
     assert list(back.names) == res.recorded
     np.testing.assert_allclose(back["mass.x"], res["mass.x"], rtol=1e-9)
+
+
+def test_model_without_states_runs():
+    net = sepp_net.Netlist("gains")
+    net.add("c", "ctest.Const", k=2.0)
+    net.add("g", "ctest.Gain", k=1.5)
+    net.connect("c.y", "g.u")
+    res = sepp_net.compile(net).simulate(t_end=0.1, output_step=0.05)
+    np.testing.assert_allclose(res["g.y"], 3.0)
+
+
+def test_output_grid_may_start_after_zero():
+    model = sepp_net.compile(msd())
+    full = model.simulate(t_end=1.0, output_step=0.25, rtol=1e-9, atol=1e-10)
+    late = model.simulate(t_grid=[0.5, 0.75, 1.0], rtol=1e-9, atol=1e-10)
+    np.testing.assert_allclose(late["mass.x"], full["mass.x"][2:], atol=1e-8)

@@ -1,0 +1,185 @@
+"""Translational mechanics: masses, springs, dampers, forces, friction, end stops, sensors.
+
+Sign convention (DESIGN.md): a port's force ``f`` is positive *into* the component, i.e.
+it is the force the node exerts on the component, in +x. A force element that pushes
+its node in +x with a force F therefore has ``flange.f = -F``; a mass obeys
+``m dv/dt = flange.f`` (the connection equation Σf = 0 makes ``flange.f`` the sum of
+the forces the other elements put on the node).
+"""
+from __future__ import annotations
+
+import casadi as ca
+
+from sepp_net import smooth
+from sepp_net.component import Component, Input, Output, Param, Port, State, Var
+
+
+class Mass(Component, type_name="mechanical.Mass"):
+    """Point mass (sliding, no gravity).
+
+    ``m dv/dt = flange.f``, ``dx/dt = v``; the flange takes the mass's x and v.
+    Units: m [kg], x [m], v [m/s]. Source: Newton's second law, reference §3.1
+    (the cylinder's moving mass M).
+    """
+    flange = Port("translational", storage=True, doc="the mass's flange (x, v of the mass)")
+    m = Param("kg", default=1.0, min=0, min_open=True, doc="mass")
+    x0 = Param("m", default=0.0, doc="initial position")
+    v0 = Param("m/s", default=0.0, doc="initial velocity")
+    x = State("m", start="x0", nominal=0.1, doc="position")
+    v = State("m/s", start="v0", nominal=0.1, doc="velocity")
+
+    def equations(self):
+        self.eq(self.flange.x, self.x)
+        self.eq(self.flange.v, self.v)
+        self.der(self.x, self.v)
+        self.der(self.v, self.flange.f / self.m)
+
+
+class Fixed(Component, type_name="mechanical.Fixed"):
+    """Fixed point (ground): ``x = x0``, ``v = 0``; takes any reaction force ``flange.f``.
+
+    Units: x0 [m]. Source: Modelica.Mechanics.Translational.Components.Fixed.
+    """
+    flange = Port("translational", storage=True, doc="the fixed flange")
+    x0 = Param("m", default=0.0, doc="position of the fixed point")
+
+    def equations(self):
+        self.eq(self.flange.x, self.x0)
+        self.eq(self.flange.v, 0.0)
+
+
+class Spring(Component, type_name="mechanical.Spring"):
+    """Linear spring between flanges a and b.
+
+    ``F = k (x_a - x_b - l0)``, ``f_a = F``, ``f_b = -F``: for F > 0 (x_a - x_b longer
+    than l0) the spring pulls a towards b and b towards a. Units: k [N/m], l0 [m],
+    F [N]. Source: Hooke's law; reference §7 (load spring k_s of S2/S3).
+    """
+    a = Port("translational", doc="flange a")
+    b = Port("translational", doc="flange b")
+    k = Param("N/m", default=1e3, min=0, doc="stiffness")
+    l0 = Param("m", default=0.0, doc="free length: F = 0 when x_a - x_b = l0")
+    F = Var("N", nominal=100.0, doc="spring force, > 0 when stretched (x_a - x_b > l0)")
+
+    def equations(self):
+        self.eq(self.F, self.k * (self.a.x - self.b.x - self.l0))
+        self.eq(self.a.f, self.F)
+        self.eq(self.b.f, -self.F)
+
+
+class Damper(Component, type_name="mechanical.Damper"):
+    """Linear viscous damper between flanges a and b.
+
+    ``F = d (v_a - v_b)``, ``f_a = F``, ``f_b = -F``. Units: d [N*s/m], F [N].
+    Source: reference §3.3 (viscous friction F = b·v).
+    """
+    a = Port("translational", doc="flange a")
+    b = Port("translational", doc="flange b")
+    d = Param("N*s/m", default=100.0, min=0, doc="damping coefficient")
+    F = Var("N", nominal=100.0, doc="damper force, > 0 when a moves away from b (v_a > v_b)")
+
+    def equations(self):
+        self.eq(self.F, self.d * (self.a.v - self.b.v))
+        self.eq(self.a.f, self.F)
+        self.eq(self.b.f, -self.F)
+
+
+class Force(Component, type_name="mechanical.Force"):
+    """Ideal force source: pushes its node in +x with ``F + F_in``.
+
+    ``flange.f = -(F + F_in)``; ``F_in`` is an optional signal input (0 when open).
+    Units: F, F_in [N]. Source: Modelica.Mechanics.Translational.Sources.Force;
+    reference §3.1 (constant load F_0).
+    """
+    flange = Port("translational", doc="the flange the force acts on")
+    F = Param("N", default=0.0, doc="constant force on the node, in +x")
+    F_in = Input("N", default=0.0, doc="additional force from a signal (0 when open)")
+
+    def equations(self):
+        self.eq(self.flange.f, -(self.F + self.F_in))
+
+
+class Friction(Component, type_name="mechanical.Friction"):
+    """Stribeck friction against the ground, thesis eq. (4.8) with a tanh sign.
+
+    ``F = tanh(v/v_eps) [f_coulomb + (f_static - f_coulomb) exp(-(v/v_stribeck)^2)]
+    + b_visc v``; the friction element resists with F, so the node receives -F
+    (``flange.f = F``). Units: forces [N], b_visc [N*s/m], speeds [m/s].
+    Source: thesis §4 eq. (4.8); reference §3.3 (sgn -> tanh(v/v_eps), DAE friendly).
+    Note: linearised at v = 0 the tanh acts as a viscous damper of f_static/v_eps.
+    """
+    flange = Port("translational", doc="the sliding flange (friction against ground)")
+    b_visc = Param("N*s/m", default=0.0, min=0, doc="viscous coefficient b")
+    f_coulomb = Param("N", default=0.0, min=0, doc="Coulomb (sliding) friction force F_C")
+    f_static = Param("N", default="f_coulomb", min=0,
+                     doc="static (breakaway) friction force F_S (default: f_coulomb)")
+    v_stribeck = Param("m/s", default=0.01, min=0, min_open=True,
+                       doc="Stribeck velocity V_S")
+    v_eps = Param("m/s", default=1e-3, min=0, min_open=True,
+                  doc="regularisation velocity of the tanh sign")
+    F = Var("N", nominal=100.0, doc="friction force, same sign as v (the node receives -F)")
+
+    def equations(self):
+        v = self.flange.v
+        stribeck = self.f_coulomb + (self.f_static - self.f_coulomb) * ca.exp(
+            -(v / self.v_stribeck) ** 2)
+        self.eq(self.F, smooth.smooth_sign(v, self.v_eps) * stribeck + self.b_visc * v)
+        self.eq(self.flange.f, self.F)
+
+
+def contact_force(pen, pen_rate, k, c, x_eps):
+    """One-sided, C∞ penalty contact force (≥ 0) for penetration ``pen`` [m].
+
+    In contact (pen ≫ x_eps) it is ``max(0, k pen + c dpen/dt)`` of reference §3.2;
+    the max is a softplus of width ``k x_eps`` and the whole force is faded in by a
+    logistic gate ``(1 + tanh(pen / (2 x_eps)))/2``, so it vanishes (exponentially) a
+    few x_eps away from contact and never pulls.
+    """
+    gate = 0.5 * (1 + ca.tanh(pen / (2 * x_eps)))
+    return gate * smooth.softplus(k * pen + c * pen_rate, k * x_eps)
+
+
+class EndStop(Component, type_name="mechanical.EndStop"):
+    """Two end stops (x_min, x_max) of a flange, as one-sided spring-dampers.
+
+    Penetrations ``d_lo = x_min - x``, ``d_hi = x - x_max``; each stop pushes outwards
+    with ``gate(d) softplus(k_stop d + c_stop dd/dt, k_stop x_eps)``, which is
+    ``max(0, k_stop d + c_stop dd/dt)`` in contact and vanishes a few ``x_eps`` outside.
+    ``F`` is the force on the node in +x (``flange.f = -F``). Units: k_stop [N/m],
+    c_stop [N*s/m], x [m]. Source: reference §3.2 option 1 (penalty contact,
+    k_c = 1e7 N/m, c_c = 2e4 N*s/m); casadi_notes §2.3 (smooth one-sided contact).
+    At rest against a stop under a force P the penetration is P/k_stop.
+    """
+    flange = Port("translational", doc="the flange that hits the stops")
+    x_min = Param("m", default=0.0, doc="lower stop position")
+    x_max = Param("m", doc="upper stop position (> x_min)")
+    k_stop = Param("N/m", default=1e7, min=0, min_open=True, doc="contact stiffness")
+    c_stop = Param("N*s/m", default=2e4, min=0, doc="contact damping")
+    x_eps = Param("m", default=1e-6, min=0, min_open=True,
+                  doc="smoothing length of the contact onset")
+    F = Var("N", nominal=100.0, doc="stop force on the node in +x (> 0 at x_min, < 0 at x_max)")
+
+    def equations(self):
+        x, v = self.flange.x, self.flange.v
+        f_lo = contact_force(self.x_min - x, -v, self.k_stop, self.c_stop, self.x_eps)
+        f_hi = contact_force(x - self.x_max, v, self.k_stop, self.c_stop, self.x_eps)
+        self.eq(self.F, f_lo - f_hi)
+        self.eq(self.flange.f, -self.F)
+
+
+class PositionSensor(Component, type_name="mechanical.PositionSensor"):
+    """Ideal position and velocity sensor: ``x = flange.x - offset``, ``v = flange.v``.
+
+    Takes no force (``flange.f = 0``). Units: x [m], v [m/s]. Source:
+    Modelica.Mechanics.Translational.Sensors; the thesis transducer (25 V/m) is this
+    sensor followed by a signal.Gain.
+    """
+    flange = Port("translational", doc="the measured flange")
+    offset = Param("m", default=0.0, doc="position that reads as zero")
+    x = Output("m", nominal=0.1, doc="measured position, flange.x - offset")
+    v = Output("m/s", nominal=0.1, doc="measured velocity")
+
+    def equations(self):
+        self.eq(self.flange.f, 0.0)
+        self.eq(self.x, self.flange.x - self.offset)
+        self.eq(self.v, self.flange.v)

@@ -1,0 +1,136 @@
+"""pneumatic.Cylinder: double-acting cylinder with both chambers inside (reference §3, §2.1)."""
+from __future__ import annotations
+
+import math
+
+import casadi as ca
+
+from sepp_net import smooth
+from sepp_net.component import Component, Param, Port, State, Var
+
+from . import flow
+from .volume import V_MIN_FRACTION, chamber_rates
+
+F_EPS = 1.0          # N: corner width of the one-sided (max(0, .)) contact force
+
+
+def stop_force(delta, delta_dot, k, c, x_eps):
+    """One-sided penalty contact force ≥ 0 (reference §3.2, option 1).
+
+    δ is the penetration (> 0 in contact). F = max(0, k δ⁺ + c δ̇ g(δ)) with a smooth
+    penetration δ⁺ = softplus(δ, x_eps), a contact gate g = (1 + tanh(δ/x_eps))/2 on the
+    damping (no damping force out of contact), and a softplus corner of width F_EPS for
+    the max(0, .) (no sticking when the piston leaves the stop). Out of contact the force
+    is the constant F_EPS ln 2, which cancels between the two stops of a cylinder.
+    """
+    pen = smooth.softplus(delta, x_eps)
+    gate = 0.5 * (1.0 + ca.tanh(delta / x_eps))
+    return smooth.softplus(k * pen + c * delta_dot * gate, F_EPS)
+
+
+class Cylinder(Component, type_name="pneumatic.Cylinder"):
+    """Double-acting pneumatic cylinder, chambers A (cap side) and B (rod side) inside.
+
+    Geometry (reference §3.1): asymmetric A_A = π D²/4, A_B = π (D² - d²)/4; symmetric
+    (through rod) A_A = A_B = π (D² - d²)/4. x = rod.x, 0 at the cap end, positive =
+    extension; V_A = V0_A + A_A x, V_B = V0_B + A_B (L - x).
+    Chambers: reference §2.1 energy balance with wall heat Q̇ = h A_w (T_wall - T),
+    A_w = 2 A + π D V/A (h = 0: adiabatic). States pA, TA, pB, TB.
+    Force on the rod node in +x (reference §3.1): F = F_pressure - F_friction + F_stop,
+    F_pressure = pA A_A - pB A_B - p_atm (A_A - A_B), so rod.f = -F. The cylinder owns no
+    x/v: put a mechanical.Mass (piston + rod + load mass) on the rod node.
+    Friction (reference §3.3, thesis eq. 4.8): b v + tanh(v/v_eps) [Fc + (Fs - Fc)
+    exp(-(v/v_s)²)]. End stops (reference §3.2): smooth one-sided penalty at x = 0 and
+    x = stroke, k_stop 1e7 N/m, c_stop 2e4 N s/m. Leakage (reference §3.4): laminar
+    K_leak (pA - pB) A -> B, K_leak_ext (pB - p_atm) B -> atmosphere, upwind enthalpy.
+    """
+    A = Port("pneumatic", doc="cap-side chamber port", storage=True)
+    B = Port("pneumatic", doc="rod-side chamber port", storage=True)
+    rod = Port("translational", doc="rod (x = 0 at the cap end, + = extension)")
+    kind = Param(default="asymmetric", structural=True, choices=("asymmetric", "symmetric"),
+                 doc="single rod, or through rod (equal areas)")
+    bore = Param("m", default=0.1, min=0, min_open=True, doc="piston diameter D")
+    rod_diameter = Param("m", default=0.05, min=0, doc="rod diameter d")
+    stroke = Param("m", default=0.4, min=0, min_open=True, doc="stroke L")
+    V0_A = Param("m^3", default=50e-6, min=0, min_open=True, doc="dead volume of chamber A")
+    V0_B = Param("m^3", default=50e-6, min=0, min_open=True, doc="dead volume of chamber B")
+    pA0 = Param("Pa", default=101325.0, min=0, min_open=True, doc="initial pressure in A")
+    pB0 = Param("Pa", default=101325.0, min=0, min_open=True, doc="initial pressure in B")
+    T0 = Param("K", default=293.15, min=0, min_open=True, doc="initial gas temperature")
+    h = Param("W/(m^2*K)", default=50.0, min=0, doc="wall heat-transfer coefficient (0: adiabatic)")
+    T_wall = Param("K", default=293.15, min=0, min_open=True, doc="wall temperature")
+    p_atm = Param("Pa", default=101325.0, min=0, doc="ambient pressure on the rod")
+    b_visc = Param("N*s/m", default=0.0, min=0, doc="viscous friction coefficient")
+    f_coulomb = Param("N", default=0.0, min=0, doc="Coulomb friction force")
+    f_static = Param("N", default="f_coulomb", min=0, doc="static (breakaway) friction force")
+    v_stribeck = Param("m/s", default=0.01, min=0, min_open=True, doc="Stribeck velocity")
+    v_eps = Param("m/s", default=1e-3, min=0, min_open=True, doc="smooth-sign velocity width")
+    k_stop = Param("N/m", default=1e7, min=0, doc="end-stop stiffness")
+    c_stop = Param("N*s/m", default=2e4, min=0, doc="end-stop damping")
+    x_eps = Param("m", default=1e-5, min=0, min_open=True, doc="end-stop smoothing width")
+    K_leak = Param("kg/(s*Pa)", default=0.0, min=0, doc="internal leakage conductance A <-> B")
+    K_leak_ext = Param("kg/(s*Pa)", default=0.0, min=0, doc="rod-seal leakage B -> atmosphere")
+    pA = State("Pa", start="pA0", nominal=1e5, doc="pressure in chamber A")
+    TA = State("K", start="T0", nominal=300.0, doc="temperature in chamber A")
+    pB = State("Pa", start="pB0", nominal=1e5, doc="pressure in chamber B")
+    TB = State("K", start="T0", nominal=300.0, doc="temperature in chamber B")
+    x = Var("m", nominal=0.1, doc="rod position (alias of rod.x)")
+    V_A = Var("m^3", nominal=1e-3, doc="volume of chamber A")
+    V_B = Var("m^3", nominal=1e-3, doc="volume of chamber B")
+    F_pressure = Var("N", nominal=1e3, doc="pressure force pA A_A - pB A_B - p_atm (A_A - A_B)")
+    F_friction = Var("N", nominal=1e2, doc="friction force (opposes v)")
+    F_stop = Var("N", nominal=1e3, doc="end-stop force (+: pushes towards extension)")
+    m_A = Var("kg", nominal=1e-3, doc="gas mass in A")
+    m_B = Var("kg", nominal=1e-3, doc="gas mass in B")
+
+    def equations(self):
+        D, d, L = self.bore, self.rod_diameter, self.stroke
+        A_full = math.pi * D ** 2 / 4.0
+        A_ann = math.pi * (D ** 2 - d ** 2) / 4.0
+        A_A = A_ann if self.kind == "symmetric" else A_full
+        A_B = A_ann
+        x, v = self.rod.x, self.rod.v
+        V_A = ca.fmax(self.V0_A + A_A * x, V_MIN_FRACTION * self.V0_A)
+        V_B = ca.fmax(self.V0_B + A_B * (L - x), V_MIN_FRACTION * self.V0_B)
+        pA, TA, pB, TB = self.pA, self.TA, self.pB, self.TB
+
+        # leakage (reference §3.4), laminar, upwind enthalpy
+        m_ab = self.K_leak * (pA - pB)
+        H_ab = flow.upwind_enthalpy(m_ab, TA, TB, g_th=0.0)
+        m_ext = self.K_leak_ext * (pB - self.p_atm)
+        H_ext = flow.upwind_enthalpy(m_ext, TB, self.T_wall, g_th=0.0)
+
+        m_inA = self.A.m_flow - m_ab
+        H_inA = self.A.H_flow - H_ab
+        m_inB = self.B.m_flow + m_ab - m_ext
+        H_inB = self.B.H_flow + H_ab - H_ext
+
+        QA = self.h * (2.0 * A_A + math.pi * D * V_A / A_A) * (self.T_wall - TA)
+        QB = self.h * (2.0 * A_B + math.pi * D * V_B / A_B) * (self.T_wall - TB)
+        dpA, dTA = chamber_rates(pA, TA, V_A, A_A * v, m_inA, H_inA, QA)
+        dpB, dTB = chamber_rates(pB, TB, V_B, -A_B * v, m_inB, H_inB, QB)
+        self.der(pA, dpA)
+        self.der(TA, dTA)
+        self.der(pB, dpB)
+        self.der(TB, dTB)
+
+        F_p = pA * A_A - pB * A_B - self.p_atm * (A_A - A_B)
+        sgn = smooth.smooth_sign(v, self.v_eps)
+        F_f = self.b_visc * v + sgn * (self.f_coulomb + (self.f_static - self.f_coulomb)
+                                       * ca.exp(-(v / self.v_stribeck) ** 2))
+        F_s = (stop_force(-x, -v, self.k_stop, self.c_stop, self.x_eps)
+               - stop_force(x - L, v, self.k_stop, self.c_stop, self.x_eps))
+
+        self.eq(self.rod.f, -(F_p - F_f + F_s))
+        self.eq(self.A.p, pA)
+        self.eq(self.A.T, TA)
+        self.eq(self.B.p, pB)
+        self.eq(self.B.T, TB)
+        self.eq(self.x, x)
+        self.eq(self.V_A, V_A)
+        self.eq(self.V_B, V_B)
+        self.eq(self.F_pressure, F_p)
+        self.eq(self.F_friction, F_f)
+        self.eq(self.F_stop, F_s)
+        self.eq(self.m_A, pA * V_A / (flow.R_AIR * TA))
+        self.eq(self.m_B, pB * V_B / (flow.R_AIR * TB))

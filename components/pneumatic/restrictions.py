@@ -1,0 +1,128 @@
+"""R-type pneumatic elements (no storage): pneumatic.Orifice, pneumatic.Diffuser, pneumatic.Pipe.
+
+Each computes the mass flow and the upwind enthalpy flow from the p and T it sees at its
+ports (reference §1, §1.5, §6). Put a pneumatic.Volume (or a cylinder chamber) on at
+least one side; two restrictions in series make a volume-less junction, which is legal
+(the compiler solves its p and T) but slower than a small Volume.
+"""
+from __future__ import annotations
+
+import casadi as ca
+
+from sepp_net.component import Component, Param, Port, Var
+
+from . import flow
+
+
+def orifice_flow(law, cd_model, area, cd, C, b_cr, m_iso, b_lam, pa, Ta, pb, Tb):
+    """Mass flow a -> b for the Orifice's parameter set (shared with Diffuser)."""
+    if law == "iso6358":
+        C_eff = ca.if_else(C > 0, C, flow.sonic_conductance(cd * area))
+        return flow.mdot_iso6358(C_eff, pa, Ta, pb, Tb, b=b_cr, m=m_iso, b_lam=b_lam)
+    if cd_model == "perry":
+        return flow.mdot_eq44(area, pa, Ta, pb, Tb, b_lam=b_lam, perry=True)
+    return flow.mdot_eq44(cd * area, pa, Ta, pb, Tb, b_lam=b_lam)
+
+
+class Orifice(Component, type_name="pneumatic.Orifice"):
+    """Fixed compressible orifice a <-> b.
+
+    ``law="eq44"`` (default): thesis eq. (4.4), ṁ = Cd A pu/sqrt(R Tu) ψ(pd/pu), choke clamp
+    at r_cr = 0.5283 (reference §1.1). ``cd_model="perry"`` replaces the constant ``cd`` by
+    Perry's Cd(r), thesis eq. (4.5) (reference §1.2).
+    ``law="iso6358"``: ṁ = C ρ0 pu sqrt(T0/Tu) [1-((r-b)/(1-b))²]^m, ρ0 = 1.185 kg/m³,
+    T0 = 293.15 K (reference §1.3); C = 0 (default) takes the sonic conductance equivalent
+    to cd·area (C = S ψ_max/(ρ0 sqrt(R T0)), 1.992e-9 m³/(s Pa) per mm²).
+    Both laws get the C¹ cubic laminar blend for r > ``b_lam`` (reference §1.4(b)), reverse
+    flow by symmetry and the upwind enthalpy flow ṁ cp T_up (reference §1.5).
+    Units: ṁ kg/s (a -> b positive), Ḣ W.
+    """
+    a = Port("pneumatic", doc="port a")
+    b = Port("pneumatic", doc="port b")
+    area = Param("m^2", default=7e-6, min=0, doc="geometric area A")
+    cd = Param("1", default=0.72, min=0, max=1, doc="discharge coefficient (constant model)")
+    law = Param(default="eq44", structural=True, choices=("eq44", "iso6358"),
+                doc="flow law: thesis eq. (4.4) or ISO 6358 (C, b, m)")
+    cd_model = Param(default="constant", structural=True, choices=("constant", "perry"),
+                     doc="eq44 only: constant cd, or Perry's Cd(r) (thesis eq. 4.5)")
+    C = Param("m^3/(s*Pa)", default=0.0, min=0,
+              doc="ISO 6358 sonic conductance (iso6358 law); 0 = from cd*area")
+    b_cr = Param("1", default=flow.B_ISO, min=0, max=0.999, doc="ISO 6358 critical pressure ratio b")
+    m_iso = Param("1", default=0.5, min=0, min_open=True, doc="ISO 6358 subsonic index m")
+    b_lam = Param("1", default=flow.B_LAM, min=0.6, max=0.99999,
+                  doc="pressure ratio where the laminar (linear) blend starts")
+    m_flow = Var("kg/s", nominal=1e-3, start=0.0, doc="mass flow a -> b")
+    H_flow = Var("W", nominal=300.0, start=0.0, doc="enthalpy flow a -> b")
+
+    def equations(self):
+        a, b = self.a, self.b
+        m = orifice_flow(self.law, self.cd_model, self.area, self.cd, self.C, self.b_cr,
+                         self.m_iso, self.b_lam, a.p, a.T, b.p, b.T)
+        H = flow.upwind_enthalpy(m, a.T, b.T)
+        self.eq(self.m_flow, m)
+        self.eq(self.H_flow, H)
+        self.eq(a.m_flow, m)
+        self.eq(b.m_flow, -m)
+        self.eq(a.H_flow, H)
+        self.eq(b.H_flow, -H)
+
+
+class Diffuser(Component, type_name="pneumatic.Diffuser"):
+    """Orifice from port a to a fixed back-pressure (an aeration diffuser, reference §6).
+
+    ṁ = Cd A pu/sqrt(R Tu) ψ_reg(r) of thesis eq. (4.4) between (a.p, a.T) and
+    (p_back, T_back), reverse flow by symmetry (gas coming back enters at T_back).
+    Thesis §5.6 diffusers: 325 / 375 / 200 mm²; Cd 0.7 and p_back = p_atm are proposals
+    (reference §6, §7 S5). ``m_flow`` is positive out of the node into the diffuser [kg/s].
+    """
+    a = Port("pneumatic", doc="inlet")
+    area = Param("m^2", default=325e-6, min=0, doc="orifice area")
+    cd = Param("1", default=0.7, min=0, max=1, doc="discharge coefficient")
+    p_back = Param("Pa", default=101325.0, min=0, min_open=True,
+                   doc="back-pressure (atmosphere, or + water head)")
+    T_back = Param("K", default=293.15, min=0, min_open=True, doc="temperature of the back side")
+    b_lam = Param("1", default=flow.B_LAM, min=0.6, max=0.99999, doc="laminar blend start")
+    m_flow = Var("kg/s", nominal=1e-2, start=0.0, doc="mass flow out of a through the diffuser")
+
+    def equations(self):
+        m = flow.mdot_eq44(self.cd * self.area, self.a.p, self.a.T, self.p_back, self.T_back,
+                           b_lam=self.b_lam)
+        self.eq(self.m_flow, m)
+        self.eq(self.a.m_flow, m)
+        self.eq(self.a.H_flow, flow.upwind_enthalpy(m, self.a.T, self.T_back))
+
+
+class Pipe(Component, type_name="pneumatic.Pipe"):
+    """A pipe or hose as a pure resistance a <-> b (no storage; reference §6).
+
+    Isothermal line at the mean density, ρ_m Δp = (pa² - pb²)/(2 R T_m), with Darcy
+    friction: laminar 64/Re, turbulent Colebrook (solved explicitly for the flow), a smooth
+    min of the two Reynolds numbers, plus minor losses ``zeta`` as a series quadratic
+    resistance. Linear at Δp = 0 (Hagen-Poiseuille), C¹. No choking and no acceleration
+    term: keep Δp/p moderate (use an Orifice for short high-Δp restrictions).
+    Add a pneumatic.Volume of V = π D² L/4 next to it (or split the line into
+    Volume-Pipe-Volume cells) for the line capacitance.
+    Units: m, Pa·s; ṁ kg/s (a -> b positive).
+    """
+    a = Port("pneumatic", doc="port a")
+    b = Port("pneumatic", doc="port b")
+    length = Param("m", default=1.0, min=0, min_open=True, doc="length L")
+    diameter = Param("m", default=0.006, min=0, min_open=True, doc="inner diameter D")
+    roughness = Param("m", default=1.5e-6, min=0, doc="absolute wall roughness ε")
+    zeta = Param("1", default=0.0, min=0, doc="sum of minor-loss coefficients ζ")
+    mu = Param("Pa*s", default=flow.MU_AIR, min=0, min_open=True, doc="dynamic viscosity of air")
+    m_flow = Var("kg/s", nominal=1e-3, start=0.0, doc="mass flow a -> b")
+    Re = Var("1", nominal=1e4, start=0.0, doc="Reynolds number |ṁ| D/(A μ)")
+
+    def equations(self):
+        a, b = self.a, self.b
+        m = flow.mdot_pipe(a.p, a.T, b.p, b.T, self.length, self.diameter, self.roughness,
+                           self.zeta, self.mu)
+        H = flow.upwind_enthalpy(m, a.T, b.T)
+        area = ca.pi * self.diameter ** 2 / 4.0
+        self.eq(self.m_flow, m)
+        self.eq(self.Re, ca.sqrt(m * m + 1e-20) * self.diameter / (area * self.mu))
+        self.eq(a.m_flow, m)
+        self.eq(b.m_flow, -m)
+        self.eq(a.H_flow, H)
+        self.eq(b.H_flow, -H)

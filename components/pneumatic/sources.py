@@ -1,0 +1,46 @@
+"""Ideal pressure sources: pneumatic.PressureSource and pneumatic.Atmosphere.
+
+Both are storages (they set p and T of their node; the network decides the flows).
+Reference §6 "Compressor / supply": an ideal source at 293.15 K.
+"""
+from __future__ import annotations
+
+from sepp_net.component import Component, Input, Param, Port, Var
+
+
+class PressureSource(Component, type_name="pneumatic.PressureSource"):
+    """Ideal pressure source: port.p = p (or the signal p_in when connected), port.T = T.
+
+    Absolute pressure [Pa]. Inflowing gas (reverse flow into the source) is absorbed at any
+    temperature; outflowing gas leaves at T. ``m_flow`` is the mass flow delivered to the
+    network (positive out of the source) [kg/s]. A time-varying supply (compressor,
+    reference §6) is a signal.Sine (or any signal) driving ``p_in``.
+    Source: reference §6, §7 (S2: 7 barA, S4: 8 barA, 293.15 K).
+    """
+    port = Port("pneumatic", doc="supply port (the source sets its p and T)", storage=True)
+    p = Param("Pa", default=7e5, min=0, min_open=True, doc="absolute supply pressure")
+    T = Param("K", default=293.15, min=0, min_open=True, doc="supply temperature")
+    p_in = Input("Pa", doc="pressure command; overrides p when connected", default="p")
+    m_flow = Var("kg/s", nominal=1e-3, start=0.0, doc="mass flow delivered (out of the source)")
+
+    def equations(self):
+        p = self.p_in if self.connected("p_in") else self.p
+        self.eq(self.port.p, p)
+        self.eq(self.port.T, self.T)
+        self.eq(self.m_flow, -self.port.m_flow)
+
+
+class Atmosphere(Component, type_name="pneumatic.Atmosphere"):
+    """Ambient air: an infinite reservoir at p (101325 Pa) and T (293.15 K) (reference §6).
+
+    ``m_flow`` is the mass flow into the atmosphere (exhaust positive) [kg/s].
+    """
+    port = Port("pneumatic", doc="ambient port (sets p and T)", storage=True)
+    p = Param("Pa", default=101325.0, min=0, min_open=True, doc="ambient absolute pressure")
+    T = Param("K", default=293.15, min=0, min_open=True, doc="ambient temperature")
+    m_flow = Var("kg/s", nominal=1e-3, start=0.0, doc="mass flow exhausted into the atmosphere")
+
+    def equations(self):
+        self.eq(self.port.p, self.p)
+        self.eq(self.port.T, self.T)
+        self.eq(self.m_flow, self.port.m_flow)
