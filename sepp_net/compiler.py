@@ -311,6 +311,8 @@ def _structural_defaults(net: Netlist) -> dict[str, float]:
 def _causalize(residuals, owners, unknowns, net, problems):
     """Match, order and tear. Returns (explicit [(var index, expr)], tears [(var, eq)])."""
     n_eq, n_var = len(residuals), len(unknowns)
+    if n_eq == n_var == 0:
+        return [], []
     index = {u.name: j for j, u in enumerate(unknowns)}
     deps: list[list[int]] = []
     for r in residuals:

@@ -8,6 +8,7 @@ evaluates every named variable on the grid in one mapped call.
 """
 from __future__ import annotations
 
+import re
 import time as _time
 from typing import Any
 
@@ -124,10 +125,13 @@ class Model:
         if F is None:
             opts = {"reltol": rtol, "abstolv": list(atol * self.nominal),
                     "max_num_steps": 200000, "calc_ic": True,
-                    "disable_internal_warnings": True, "max_step_size": max_step}
-            if jit:
-                opts.update(jit_options(jit))
-            F = ca.integrator("F", "idas", self.dae_function, t0, list(grid), opts)
+                    "disable_internal_warnings": True, "show_eval_warnings": False,
+                    "max_step_size": max_step}
+            dae = self.dae_function
+            if jit:   # compiled once per model, cached on disk (sepp_net/jit.py)
+                from .jit import compiled_dae
+                dae = compiled_dae(self.dae_function, jit)
+            F = ca.integrator("F", "idas", dae, t0, list(grid), opts)
             if len(self._integrators) > 64:
                 self._integrators.clear()
             self._integrators[key] = F
@@ -177,13 +181,14 @@ class Model:
             seg = np.append(inner, tb)
             keep = np.ones(len(seg), bool)
             keep[-1] = np.any(np.isclose(grid, tb, rtol=0, atol=1e-12))
-            F = self._integrator(ta, seg, rtol, atol, max_step, jit)
+            opts = (rtol, atol, max_step, jit)
+            F = self._integrator(ta, seg, *opts)
             if ta > t0:   # a source jumped: re-solve the algebraic variables
                 z = self._restart_z(ta, x, z, pvec, T, X, Z, grid)
             try:
                 r = F(x0=x, z0=z, p=pvec)
             except RuntimeError as exc:
-                raise self._failure(exc, ta, tb, x, z, pvec, T, X, Z) from None
+                raise self._failure(exc, ta, tb, seg, keep, x, z, pvec, T, X, Z, opts) from None
             steps += int(F.stats().get("nsteps", 0))
             xf, zf = np.array(r["xf"]), np.array(r["zf"])
             X.append(xf[:, keep]); Z.append(zf[:, keep]); T.extend(seg[keep])
@@ -200,22 +205,34 @@ class Model:
             exc.partial = self._result(np.array(T), np.hstack(X), np.hstack(Z), pvec, {})
             raise
 
-    def _failure(self, exc, ta, tb, x, z, pvec, T, X, Z) -> SolverError:
-        """Say where and what: the worst state rates at the start of the failed segment."""
-        msg = str(exc).strip().splitlines()
-        flag = next((w for line in msg for w in line.split() if w.startswith("IDA_")), "")
+    def _failure(self, exc, ta, tb, seg, keep, x, z, pvec, T, X, Z, opts) -> SolverError:
+        """Say where and what: re-run the failed segment in chunks to keep every point up
+        to the failure, then name the states changing fastest there."""
+        found = re.findall(r"IDA_[A-Z_]+", str(exc))
+        flag = found[-1] if found else ""
+        t_last = ta
+        chunks = np.array_split(np.arange(len(seg)), min(20, len(seg)))
+        for idx in chunks:
+            if not len(idx):
+                continue
+            try:
+                F = self._integrator(t_last, seg[idx], *opts)
+                r = F(x0=x, z0=z, p=pvec)
+            except RuntimeError:
+                break
+            xf, zf = np.array(r["xf"]), np.array(r["zf"])
+            k = keep[idx]
+            X.append(xf[:, k]); Z.append(zf[:, k]); T.extend(seg[idx][k])
+            x, z, t_last = xf[:, -1], zf[:, -1], float(seg[idx][-1])
         culprits = []
         if self.dae.states:
             f = ca.Function("f", [self.dae.t, self._x, self.dae.z, self.dae.p], [self._ode])
-            rate = np.abs(np.array(f(ta, x, z, pvec)).ravel()) / self.nominal[:self.nx]
+            rate = np.abs(np.array(f(t_last, x, z, pvec)).ravel()) / self.nominal[:self.nx]
             bad = np.where(~np.isfinite(rate))[0].tolist() or np.argsort(-rate)[:3].tolist()
-            culprits = [self.dae.states[k].name for k in bad]
-        t_fail = ta
+            culprits = [f"{self.dae.states[k].name} = {x[k]:.4g}" for k in bad]
         partial = self._result(np.array(T), np.hstack(X), np.hstack(Z), pvec, {})
-        if len(partial.time):
-            t_fail = float(partial.time[-1])
         return SolverError(f"the integrator (IDAS) failed{' with ' + flag if flag else ''} in "
-                           f"[{ta:g}, {tb:g}] s", time=t_fail, culprits=culprits,
+                           f"[{ta:g}, {tb:g}] s", time=t_last, culprits=culprits,
                            hint="tighter rtol, a smaller max_step, or check the parameters of "
                                 "the components named", partial=partial)
 
@@ -247,7 +264,11 @@ class Model:
 
 
 def jit_options(jit) -> dict:
-    """CasADi options that compile the DAE functions to C with gcc (``jit=True``)."""
+    """CasADi's own integrator JIT options (recompiles at every ``ca.integrator``).
+
+    ``Model.simulate(jit=...)`` no longer uses them: it loads the DAE compiled once and
+    cached by :mod:`sepp_net.jit`. Kept for code that builds its own integrators.
+    """
     flags = ["-O1"] if jit is True else [str(jit)]
     return {"jit": True, "compiler": "shell", "jit_cleanup": True,
             "jit_options": {"compiler": "gcc", "flags": flags}}

@@ -202,9 +202,12 @@ def test_upwind_enthalpy():
         0.01 * 1004.5 * 300.0)
     assert f(flow.upwind_enthalpy(-0.01, 300.0, 250.0, g_th=0.0)) == pytest.approx(
         -0.01 * 1004.5 * 250.0)
-    # the default conduction floor is tiny and conserves energy (odd in Ta - Tb)
-    assert f(flow.upwind_enthalpy(0.0, 300.0, 250.0)) == pytest.approx(flow.G_TH * 50.0)
-    assert flow.G_TH * 100.0 < 0.1
+    # the conduction floor is tiny (1e-4 W/K for 5 mm²), zero for a plug, and odd in Ta - Tb
+    g = flow.conduction(5e-6)
+    assert g == pytest.approx(1e-4)
+    assert flow.conduction(0.0) == 0.0
+    assert f(flow.upwind_enthalpy(0.0, 300.0, 250.0, g)) == pytest.approx(g * 50.0)
+    assert f(flow.upwind_enthalpy(0.0, 250.0, 300.0, g)) == pytest.approx(-g * 50.0)
 
 
 # -- valve edge ramps (§4.3) ---------------------------------------------------------------

@@ -1,0 +1,102 @@
+"""Step-response metrics of a servo (thesis §5.4, Table 5.2).
+
+Definitions, with ``y0`` the value at the step (the last sample at or before ``t_step``),
+``final`` the last sample of the record and ``Δ = final − y0`` the change:
+
+=============  ===========================================================================
+``T63``        time from the step until y first reaches ``y0 + 0.632 Δ`` (the thesis's
+               time constant *T*; equals τ for a first-order lag)
+``T90``        time until y first reaches ``y0 + 0.90 Δ`` (the thesis's rise time *Tr*)
+``Td``         delay: time until y first reaches ``y0 + 0.05 Δ``
+``Ts``         2 % settling time: time after which ``|y − final| ≤ 0.02 |Δ|`` for good
+``overshoot``  ``100 · max(sign(Δ) (y − final)) / |Δ|`` in %, 0 if y never passes final
+``final``      the last value of the record
+``ss_error``   ``y_ref − final`` (NaN when no ``y_ref`` is given)
+=============  ===========================================================================
+
+Times are measured from ``t_step`` and interpolated linearly between samples. The bands
+are relative to the *reached* final value (as MATLAB's ``stepinfo`` does), so a
+response with a steady-state error still gets a rise time; ``ss_error`` reports the
+error itself. A time that is never reached is NaN; a record with no change (Δ = 0) has
+NaN times and zero overshoot. Use a record long enough for the response to settle:
+``final`` is the last sample, not an extrapolation.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+METRIC_NAMES = ("T63", "T90", "Td", "Ts", "overshoot", "final", "ss_error")
+
+
+def _first_crossing(t, d, level):
+    """First time where d (increasing-direction, d[0] < level) reaches ``level``."""
+    idx = np.nonzero(d >= level)[0]
+    if not len(idx):
+        return math.nan
+    k = int(idx[0])
+    if k == 0:
+        return float(t[0])
+    t0, t1, d0, d1 = t[k - 1], t[k], d[k - 1], d[k]
+    if d1 == d0:
+        return float(t1)
+    return float(t0 + (level - d0) * (t1 - t0) / (d1 - d0))
+
+
+def step_metrics(t, y, t_step: float = 0.0, y_ref: float | None = None,
+                 y0: float | None = None, *, settle: float = 0.02, delay: float = 0.05,
+                 t63: float = 0.632, t90: float = 0.90) -> dict[str, float]:
+    """Step metrics of the response ``y(t)`` to a step at ``t_step``.
+
+    ``y_ref`` is the commanded final value in the units of ``y`` (for ``ss_error``);
+    ``y0`` overrides the value at the step. ``settle`` (0.02), ``delay`` (0.05), ``t63``
+    and ``t90`` are the fractions of the change used for Ts, Td, T63 and T90. Returns a
+    dict with the keys of :data:`METRIC_NAMES` (module docstring for the definitions).
+
+    >>> t = np.linspace(0, 10, 10001); m = step_metrics(t, 1 - np.exp(-t))
+    >>> round(m["T63"], 3), round(m["T90"], 3)
+    (0.998, 2.303)
+    """
+    t = np.asarray(t, dtype=float).ravel()
+    y = np.asarray(y, dtype=float).ravel()
+    if t.shape != y.shape or len(t) < 2:
+        raise ValueError(f"t and y must be 1-D of the same length >= 2 (got {t.shape}, "
+                         f"{y.shape})")
+    if not np.all(np.diff(t) >= 0):
+        raise ValueError("t must be non-decreasing")
+    before = np.nonzero(t <= t_step)[0]
+    k0 = int(before[-1]) if len(before) else 0
+    if y0 is None:
+        y0 = float(y[k0])
+    final = float(y[-1])
+    out = dict.fromkeys(METRIC_NAMES, math.nan)
+    out["final"] = final
+    out["ss_error"] = math.nan if y_ref is None else float(y_ref) - final
+    change = final - y0
+    tt, yy = t[k0:], y[k0:]
+    scale = max(abs(final), abs(y0), 1e-300)
+    if not np.isfinite(change) or abs(change) <= 1e-12 * scale:
+        out["overshoot"] = 0.0
+        return out
+    sign = 1.0 if change > 0 else -1.0
+    d = sign * (yy - y0)              # rises from ~0 to |change|
+    mag = abs(change)
+    out["T63"] = _first_crossing(tt, d, t63 * mag) - t_step
+    out["T90"] = _first_crossing(tt, d, t90 * mag) - t_step
+    out["Td"] = _first_crossing(tt, d, delay * mag) - t_step
+    out["overshoot"] = max(0.0, float(np.max(sign * (yy - final)))) / mag * 100.0
+    err = np.abs(yy - final)
+    band = settle * mag
+    outside = np.nonzero(err > band)[0]
+    if not len(outside):
+        out["Ts"] = max(0.0, float(tt[0]) - t_step)
+    else:
+        k = int(outside[-1])
+        if k + 1 < len(tt):
+            e0, e1 = err[k], err[k + 1]
+            frac = (e0 - band) / (e0 - e1) if e0 != e1 else 1.0
+            out["Ts"] = float(tt[k] + frac * (tt[k + 1] - tt[k])) - t_step
+        else:
+            out["Ts"] = float(tt[k]) - t_step
+    return out

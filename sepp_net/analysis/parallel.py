@@ -1,0 +1,170 @@
+"""Run many independent tasks on one compiled model: serially, on local processes, or on
+a Dask cluster.
+
+A *task* is a picklable callable ``task(model, item) -> result``. The model is never
+compiled per run:
+
+* ``serial``: the caller's model.
+* ``processes``: a ``multiprocessing`` pool whose initializer gives each worker its
+  model once. ``transport`` says how: ``"fork"`` (POSIX default) hands the caller's
+  compiled model to the forked workers as it is (no pickling, no compile);
+  ``"path"`` loads and compiles the netlist file once per worker (spawned processes);
+  ``"pickle"`` sends the pickled :class:`~sepp_net.Netlist` and compiles it once per
+  worker (netlists built in Python; their component classes must be importable).
+* ``dask``: ``dask.distributed`` (a ``LocalCluster`` of ``jobs`` single-threaded worker
+  processes, or the scheduler at ``scheduler``). Each worker process compiles the model
+  at its first task and keeps it (``path`` or ``pickle`` transport).
+"""
+from __future__ import annotations
+
+import hashlib
+import multiprocessing as mp
+import os
+import pickle
+import time as _time
+from pathlib import Path
+from typing import Any, Callable
+
+from ._common import Progress
+
+BACKENDS = ("serial", "processes", "dask")
+TRANSPORTS = ("auto", "fork", "path", "pickle")
+
+_WORKER: dict[str, Any] = {"model": None, "task": None, "compiles": 0}
+_DASK_CACHE: dict[str, Any] = {}
+_DASK_COMPILES = {"n": 0}
+
+
+def _compile_payload(mode: str, payload):
+    from .. import compile as compile_model, load
+    if mode == "path":
+        return compile_model(load(payload))
+    if mode == "pickle":
+        return compile_model(pickle.loads(payload))
+    raise ValueError(mode)
+
+
+def _init_worker(mode, payload, task):
+    if mode == "fork":
+        _WORKER["model"] = payload
+    else:
+        _WORKER["model"] = _compile_payload(mode, payload)
+        _WORKER["compiles"] += 1
+    _WORKER["task"] = task
+
+
+def _worker_run(indexed):
+    i, item = indexed
+    return i, _WORKER["task"](_WORKER["model"], item), os.getpid(), _WORKER["compiles"]
+
+
+def _dask_run(token, mode, payload, task, i, item):
+    model = _DASK_CACHE.get(token)
+    if model is None:
+        model = _compile_payload(mode, payload)
+        _DASK_CACHE[token] = model
+        _DASK_COMPILES["n"] += 1
+    return i, task(model, item), os.getpid(), _DASK_COMPILES["n"]
+
+
+def resolve_transport(model, transport: str, backend: str) -> str:
+    if transport not in TRANSPORTS:
+        raise ValueError(f"transport must be one of {', '.join(TRANSPORTS)}, got {transport!r}")
+    if transport != "auto":
+        return transport
+    if backend == "processes" and "fork" in mp.get_all_start_methods():
+        return "fork"
+    file = model.netlist.file
+    return "path" if file and Path(file).is_file() else "pickle"
+
+
+def _payload(model, mode):
+    if mode == "fork":
+        return model
+    if mode == "path":
+        file = model.netlist.file
+        if not file or not Path(file).is_file():
+            raise ValueError("transport 'path' needs a netlist loaded from a file")
+        return str(Path(file).resolve())
+    return pickle.dumps(model.netlist)
+
+
+def run_tasks(model, task: Callable, items: list, *, jobs: int = 1, backend: str | None = None,
+              progress: bool | None = None, desc: str = "runs", transport: str = "auto",
+              scheduler: str | None = None) -> tuple[list, dict]:
+    """``[task(model, item) for item in items]`` on the chosen backend, in order.
+
+    Returns ``(results, info)``; ``info`` has ``backend``, ``jobs``, ``transport``,
+    ``wall_time``, ``pids`` (worker process of each item) and ``compiles`` (compiles per
+    worker process: 0 for the caller's model or forked workers, 1 otherwise).
+    """
+    backend = backend or ("serial" if jobs <= 1 else "processes")
+    if backend not in BACKENDS:
+        raise ValueError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}")
+    jobs = max(1, int(jobs))
+    n = len(items)
+    start = _time.perf_counter()
+    results: list = [None] * n
+    pids: list = [os.getpid()] * n
+    compiles: dict[int, int] = {}
+    info = {"backend": backend, "jobs": jobs, "transport": None}
+    bar = Progress(n, desc, progress)
+    try:
+        if backend == "serial" or n == 0:
+            info["backend"], info["jobs"] = "serial", 1
+            for i, item in enumerate(items):
+                results[i] = task(model, item)
+                bar.update()
+        elif backend == "processes":
+            mode = resolve_transport(model, transport, backend)
+            info["transport"] = mode
+            ctx = mp.get_context("fork" if mode == "fork" else "spawn")
+            workers = min(jobs, n)
+            with ctx.Pool(workers, initializer=_init_worker,
+                          initargs=(mode, _payload(model, mode), task)) as pool:
+                for i, res, pid, nc in pool.imap_unordered(_worker_run, list(enumerate(items))):
+                    results[i], pids[i] = res, pid
+                    compiles[pid] = nc
+                    bar.update()
+        else:
+            mode = resolve_transport(model, transport, backend)
+            if mode == "fork":
+                raise ValueError("the dask backend cannot use transport 'fork'")
+            info["transport"] = mode
+            _run_dask(model, task, items, jobs, scheduler, mode, results, pids, compiles, bar)
+    finally:
+        bar.close()
+    info.update(wall_time=_time.perf_counter() - start, pids=pids, compiles=compiles)
+    return results, info
+
+
+def _run_dask(model, task, items, jobs, scheduler, mode, results, pids, compiles, bar):
+    try:
+        from dask.distributed import Client, LocalCluster, as_completed
+    except ImportError:
+        raise ImportError("the dask backend needs dask.distributed: "
+                          "pip install 'sepp-net[dask]' (or use --backend processes)") from None
+    payload = _payload(model, mode)
+    token = hashlib.sha1(payload if isinstance(payload, bytes)
+                         else payload.encode()).hexdigest()
+    cluster = None
+    if scheduler:
+        client = Client(scheduler)
+    else:
+        cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
+                               dashboard_address=None)
+        client = Client(cluster)
+    try:
+        [payload_f] = client.scatter([payload], broadcast=True)
+        [task_f] = client.scatter([task], broadcast=True)
+        futures = [client.submit(_dask_run, token, mode, payload_f, task_f, i, item,
+                                 pure=False) for i, item in enumerate(items)]
+        for fut in as_completed(futures):
+            i, res, pid, nc = fut.result()
+            results[i], pids[i] = res, pid
+            compiles[pid] = nc
+            bar.update()
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()

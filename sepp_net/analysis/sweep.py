@@ -1,0 +1,244 @@
+"""Parameter sweeps on one compiled model (thesis Table 5.2: Kp × step size).
+
+    from sepp_net.analysis import sweep
+    table = sweep(model, {"kp": [2, 5, 8], "u_ref": [0.1, 1, 10]}, output="x",
+                  y_ref="$u_ref / 25", jobs=2)
+    table.to_csv("table.csv"); table.to_dataframe()
+
+The grid is the Cartesian product of the value lists (first name slowest), or an explicit
+list of parameter dicts. Every run uses the same compiled model (see
+:mod:`sepp_net.analysis.parallel` for how workers get it), and a run that fails becomes a
+row whose metrics are NaN and whose ``error`` says why, instead of aborting the sweep.
+"""
+from __future__ import annotations
+
+import csv
+import io
+import itertools
+import math
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from ..errors import NetlistError, SolverError
+from ..netlist import Expr
+from ..result import write_atomic
+from ._common import check_param, default_output, output_name, param_value
+from .metrics import METRIC_NAMES, step_metrics
+from .parallel import run_tasks
+
+
+class Table(list):
+    """Rows (dicts) of a sweep: the varied parameters, then the metrics, then ``error``
+    for runs that failed. ``columns`` is the column order; ``meta`` the run information
+    (backend, wall time, worker processes and their compile counts)."""
+
+    def __init__(self, rows=(), columns=None, meta=None):
+        super().__init__(rows)
+        cols = list(columns or [])
+        for row in self:
+            cols.extend(k for k in row if k not in cols)
+        self.columns = cols
+        self.meta = dict(meta or {})
+
+    @property
+    def failures(self) -> list[dict]:
+        return [r for r in self if r.get("error")]
+
+    def column(self, name: str) -> np.ndarray:
+        return np.array([_as_float(r.get(name, math.nan)) for r in self])
+
+    def to_csv(self, path: str | Path | None = None) -> str:
+        """CSV with the columns in order; ``error`` only when a run failed."""
+        cols = [c for c in self.columns if c != "error"]
+        if self.failures:
+            cols.append("error")
+        buf = io.StringIO()
+        w = csv.writer(buf, lineterminator="\n")
+        w.writerow(cols)
+        for row in self:
+            w.writerow([_fmt(row.get(c, "")) for c in cols])
+        text = buf.getvalue()
+        if path is not None:
+            write_atomic(path, text)
+        return text
+
+    def to_dataframe(self):
+        import pandas as pd  # optional
+        return pd.DataFrame(list(self), columns=self.columns)
+
+    def __repr__(self):
+        return f"<Table {len(self)} rows: {', '.join(self.columns)}>"
+
+
+def _as_float(v):
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def _fmt(v):
+    if v is None:
+        return ""
+    if isinstance(v, float):
+        return f"{v:.10g}"
+    return str(v)
+
+
+def expand_grid(grid) -> list[dict]:
+    """A dict of value lists -> the list of every combination (first key slowest);
+    a list of dicts is returned as it is."""
+    if isinstance(grid, dict):
+        names = list(grid)
+        lists = [list(v) if isinstance(v, (list, tuple, np.ndarray)) else [v]
+                 for v in grid.values()]
+        return [dict(zip(names, combo)) for combo in itertools.product(*lists)]
+    runs = [dict(r) for r in grid]
+    if not all(isinstance(r, dict) for r in runs):
+        raise TypeError("a sweep grid is a dict of value lists or a list of dicts")
+    return runs
+
+
+def resolve_spec(model, spec, params: dict, res=None):
+    """A number; ``"$expr"`` of netlist parameters; a parameter name (its value in this
+    run); or a variable name (its final value in ``res``)."""
+    if spec is None or isinstance(spec, (int, float)):
+        return spec
+    text = str(spec).strip()
+    try:
+        return float(text)
+    except ValueError:
+        pass
+    if "$" in text:
+        net_values, _ = model._values(params)
+        return Expr(text).evaluate(net_values)
+    if text in model.parameters:
+        return param_value(model, text, params)
+    if res is not None and text in res:
+        return float(res[text][-1])
+    raise NetlistError(f"'{spec}' is not a number, a $expression, a parameter or a variable",
+                       file=model.netlist.file)
+
+
+class StepMetric:
+    """Default sweep metric: :func:`step_metrics` of ``output`` (picklable).
+
+    ``t_step`` and ``y_ref`` are numbers, ``$expressions`` of netlist parameters
+    (``"$u_ref / 25"``), parameter names, or (``y_ref`` only) variable names whose final
+    value is the reference. They are evaluated per run, with that run's parameters.
+    """
+
+    names = METRIC_NAMES
+
+    def __init__(self, output: str, t_step=0.0, y_ref=None):
+        self.output, self.t_step, self.y_ref = output, t_step, y_ref
+
+    def __call__(self, res, model=None, params=None):
+        params = params or {}
+        t_step = resolve_spec(model, self.t_step, params, res) if model else self.t_step
+        y_ref = resolve_spec(model, self.y_ref, params, res) if model else self.y_ref
+        return step_metrics(res.time, res[self.output], t_step=float(t_step or 0.0),
+                            y_ref=y_ref)
+
+
+class SweepTask:
+    """One run of a sweep: simulate with the run's parameters, then the metrics."""
+
+    def __init__(self, metrics: list[Callable], names: list[str], base: dict, sim: dict):
+        self.metrics, self.names, self.base, self.sim = metrics, names, base, sim
+
+    def __call__(self, model, run: dict) -> dict:
+        params = {**self.base, **run}
+        row: dict[str, Any] = dict(run)
+        try:
+            res = model.simulate(params=params, **self.sim)
+            for m in self.metrics:
+                row.update(_call_metric(m, res, model, params))
+        except (SolverError, NetlistError, RuntimeError, ValueError, ArithmeticError,
+                KeyError) as exc:
+            row.update({n: math.nan for n in self.names if n not in row})
+            msg = str(exc).strip().replace("\n", "; ")
+            row["error"] = f"{type(exc).__name__}: {msg}"
+        return row
+
+
+def _call_metric(m, res, model, params):
+    if isinstance(m, StepMetric):
+        return m(res, model, params)
+    out = m(res)
+    if not isinstance(out, dict):
+        raise TypeError(f"a metric returns a dict of values, {m!r} returned {type(out)}")
+    return out
+
+
+def default_t_step(model) -> Any:
+    """``$t_step`` if the netlist has that parameter, else the ``t_step`` of its only
+    step source, else 0."""
+    if "t_step" in model.netlist.parameters:
+        return "$t_step"
+    steps = [n for n, spec in model.netlist.components.items()
+             if "Step" in spec.type and "t_step" in spec.cls.declarations]
+    if len(steps) == 1:
+        return f"{steps[0]}.t_step"
+    return 0.0
+
+
+def sweep(model, grid, metrics=None, output: str | None = None, *, jobs: int = 1,
+          backend: str | None = None, params: dict | None = None, t_end: float | None = None,
+          output_step: float | None = None, rtol: float | None = None,
+          atol: float | None = None, t_step=None, y_ref=None, progress: bool | None = None,
+          transport: str = "auto", scheduler: str | None = None) -> Table:
+    """Run every parameter combination of ``grid`` on one compiled ``model``.
+
+    ``grid``: ``{"kp": [2, 5, 8], "u_ref": [0.1, 1, 10]}`` (all combinations) or a list
+    of dicts. Values are SI numbers or quantity strings (``"6 bar"``). ``params`` are
+    fixed overrides for every run.
+
+    ``metrics``: ``None`` (step metrics of ``output``: T63, T90, Td, Ts, overshoot,
+    final, ss_error, with ``t_step`` and ``y_ref`` as in :class:`StepMetric`; ``t_step``
+    defaults to :func:`default_t_step`), or a callable ``f(result) -> dict``, or a list of
+    them. ``output`` defaults to the netlist's first output alias.
+
+    ``jobs``/``backend``: ``"serial"`` (default for jobs = 1), ``"processes"`` (default
+    for jobs > 1) or ``"dask"`` (``scheduler`` = address of a running scheduler, else a
+    LocalCluster of ``jobs`` workers). ``transport``: see
+    :mod:`sepp_net.analysis.parallel`. ``progress``: a bar on stderr (default: when it is
+    a terminal).
+
+    Returns a :class:`Table` (a list of row dicts, in grid order).
+    """
+    model = _as_model(model)
+    runs = expand_grid(grid)
+    names_varied: list[str] = []
+    for r in runs:
+        for k in r:
+            if k not in names_varied:
+                names_varied.append(k)
+    for k in list(names_varied) + list(params or {}):
+        check_param(model, k)
+    if metrics is None or metrics == "step":
+        out = output or default_output(model)
+        output_name(model, out)                  # NetlistError if unknown
+        mlist: list = [StepMetric(out, default_t_step(model) if t_step is None else t_step,
+                                  y_ref)]
+        mnames = list(METRIC_NAMES)
+    else:
+        mlist = list(metrics) if isinstance(metrics, (list, tuple)) else [metrics]
+        mnames = []
+        for m in mlist:
+            mnames.extend(getattr(m, "names", ()))
+    sim = {k: v for k, v in dict(t_end=t_end, output_step=output_step, rtol=rtol,
+                                 atol=atol).items() if v is not None}
+    task = SweepTask(mlist, mnames, dict(params or {}), sim)
+    rows, info = run_tasks(model, task, runs, jobs=jobs, backend=backend, progress=progress,
+                           desc="sweep", transport=transport, scheduler=scheduler)
+    return Table(rows, columns=names_varied + mnames, meta=info)
+
+
+def _as_model(model):
+    if isinstance(model, (str, Path)):
+        from .. import compile as compile_model, load
+        return compile_model(load(model))
+    return model

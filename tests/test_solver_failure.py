@@ -1,0 +1,55 @@
+"""A solver failure exits with 3 and says when, which state, and what to try."""
+import textwrap
+
+import pytest
+
+import sepp_net
+from sepp_net.cli import main
+
+PARTS = '''
+from sepp_net import Component, Param, State
+
+class Blowup(Component, type_name="failtest.Blowup"):
+    """der(x) = x^2: from x0 = 1 the solution 1/(1 - t) explodes at t = 1."""
+    x0 = Param("1", default=1.0)
+    x = State("1", start="x0", nominal=1.0)
+
+    def equations(self):
+        self.der(self.x, self.x ** 2)
+'''
+
+NET = """\
+imports: [parts.py]
+components:
+  b: {type: failtest.Blowup}
+simulation: {t_end: 2 s, output_step: 10 ms}
+"""
+
+
+@pytest.fixture
+def netlist(tmp_path):
+    (tmp_path / "parts.py").write_text(textwrap.dedent(PARTS))
+    path = tmp_path / "net.yaml"
+    path.write_text(NET)
+    return path
+
+
+def test_solver_failure_exit_3_names_time_and_state(netlist, tmp_path, capsys):
+    out = tmp_path / "out.csv"
+    out.write_text("previous\n")
+    code = main(["simulate", str(netlist), "-o", str(out)])
+    err = capsys.readouterr().err
+    assert code == 3
+    assert "Traceback" not in err
+    assert "b.x" in err and "t = " in err and "try" in err
+    assert out.read_text() == "previous\n"          # nothing overwritten
+
+
+def test_solver_error_keeps_the_partial_result(netlist):
+    model = sepp_net.compile(sepp_net.load(netlist))
+    with pytest.raises(sepp_net.SolverError) as err:
+        model.simulate()
+    assert 0.5 < err.value.time <= 1.0
+    part = err.value.partial
+    assert part is not None and part.time[-1] == pytest.approx(err.value.time)
+    assert part["b.x"][-1] == pytest.approx(1.0 / (1.0 - part.time[-1]), rel=1e-3)
