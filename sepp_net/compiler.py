@@ -349,8 +349,12 @@ def _causalize(residuals, owners, unknowns, net, problems):
         if bad_eq:
             detail.append("equations with nothing left to determine (from "
                           + ", ".join(sorted({owners[i] for i in bad_eq})[:8]) + ")")
+        owner = unknowns[bad_var[0]].owner if bad_var else owners[bad_eq[0]].split()[-1]
+        owner = owner.rsplit(".", 1)[0] if owner not in net.components else owner
+        spec = net.components.get(owner)
         problems.add(f"the system is structurally singular ({n_eq} equations, {n_var} "
-                     f"unknowns): " + "; ".join(detail), net.file, None,
+                     f"unknowns): " + "; ".join(detail), spec.loc.file if spec else net.file,
+                     spec.loc.line if spec else None, owner if spec else None,
                      hint="check for a missing connection, a port that should be connected, "
                           "or two components that both fix the same quantity")
         return [], []

@@ -123,3 +123,16 @@ def test_simulate_writes_csv(tmp_path, capsys):
     header = out_csv.read_text().splitlines()[0].split(",")
     assert header[0] == "time" and "tank.p" in header
     assert "simulated 0.05 s" in out
+
+
+def test_structurally_singular_system(tmp_path, capsys):
+    text = """\
+    components:
+      push: {type: mechanical.Force, F: 10 N}
+      pull: {type: mechanical.Force, F: -10 N}
+    connections:
+      - [push.flange, pull.flange]
+    """
+    code, _, err, path = run(tmp_path, text, capsys)
+    assert code == 2 and "structurally singular" in err
+    assert "pull.flange.x" in err and f"{path}:3:" in err

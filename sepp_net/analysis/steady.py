@@ -1,0 +1,271 @@
+"""Operating points: a consistent equilibrium ``0 = ode(t, x, z, p)``, ``0 = alg(t, x, z, p)``.
+
+Time-dependent sources are frozen at ``t`` (default: the end of the netlist's simulation,
+i.e. after its steps). The solution is sought in three stages:
+
+1. Newton (``ca.rootfinder("newton")``) on the states and algebraic variables together,
+   scaled by their nominal values, from the model's start values;
+2. if that fails, a pseudo-transient: the DAE with time frozen is integrated by IDAS over
+   growing horizons (1 ms ... ``horizon``) and Newton is retried from each end point;
+3. a Gauss–Newton polish (least squares, so a family of equilibria such as a free
+   position with a damper returns the nearest member).
+
+A point counts as steady when every state rate is below ``tol`` in units of its nominal
+value per second and every algebraic residual is below ``tol`` (rows scaled by their
+Jacobian). Otherwise :class:`~sepp_net.SolverError` names the largest residuals.
+"""
+from __future__ import annotations
+
+import math
+import weakref
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from ..errors import SolverError
+from ..simulate import Model
+from ._common import operating_time, output_name
+
+_SOLVERS: "weakref.WeakKeyDictionary[Model, _Solver]" = weakref.WeakKeyDictionary()
+
+
+@dataclass
+class OperatingPoint:
+    """An equilibrium: time ``t`` at which sources were frozen, states ``x``, algebraic
+    variables ``z``, parameter vector ``p``; ``values`` of every variable and alias
+    (``op["x"]``, ``op["cylinder.A.p"]``); ``method`` says how it was found; ``rate`` is
+    the largest state rate [nominal/s] and ``residual`` the largest scaled algebraic
+    residual left."""
+    t: float
+    x: np.ndarray
+    z: np.ndarray
+    p: np.ndarray
+    params: dict
+    method: str
+    rate: float
+    residual: float
+    state_names: list[str]
+    values: dict[str, float] = field(default_factory=dict)
+    units: dict[str, str] = field(default_factory=dict)
+
+    def __getitem__(self, name: str) -> float:
+        try:
+            return self.values[name]
+        except KeyError:
+            import difflib
+            close = difflib.get_close_matches(name, self.values, n=3)
+            raise KeyError(f"no variable '{name}' in the operating point"
+                           + (f"; did you mean {', '.join(close)}?" if close else "")) from None
+
+    def __contains__(self, name) -> bool:
+        return name in self.values
+
+    def table(self, names: list[str] | None = None) -> str:
+        """Name, value, unit: the states (or ``names``), one per line."""
+        names = list(names or self.state_names)
+        w = max((len(n) for n in names), default=4)
+        return "\n".join(f"  {n:{w}s} = {self.values[n]:.8g} {self.units.get(n, '')}".rstrip()
+                         for n in names)
+
+
+class _Solver:
+    """Scaled residual functions and integrators of one model, built once."""
+
+    def __init__(self, model: Model):
+        dae = model.dae
+        self.model = model
+        nx, nz = model.nx, model.nz
+        self.nx, self.nz = nx, nz
+        self.scale = np.where(model.nominal > 0, model.nominal, 1.0)
+        w = ca.SX.sym("w", nx + nz)
+        ra = ca.SX.sym("ra", nz)
+        tp = ca.SX.sym("t_op")
+        xs = w[:nx] * self.scale[:nx]
+        zs = w[nx:] * self.scale[nx:]
+        ode, alg = ca.substitute([dae.ode, dae.alg], [dae.x, dae.z, dae.t],
+                                 [xs, zs, tp]) if nx + nz else (dae.ode, dae.alg)
+        if not (nx + nz):
+            ode = ca.substitute(dae.ode, dae.t, tp)
+            alg = ca.substitute(dae.alg, dae.t, tp)
+        r = ca.vertcat(ode / self.scale[:nx], alg * ra) if nz else ode / self.scale[:nx]
+        par = ca.vertcat(tp, dae.p, ra)
+        self.residual = ca.Function("res", [w, par], [r])
+        self.jac = ca.Function("jac", [w, par], [r, ca.jacobian(r, w)])
+        self.alg_jac = ca.Function("ajac", [w, par], [ca.jacobian(alg, w)]) if nz else None
+        self.newton = ca.rootfinder("steady", "newton", self.residual,
+                                    {"abstol": 1e-12, "abstolStep": 1e-14, "max_iter": 60,
+                                     "error_on_fail": False})
+        # the DAE with time frozen, for the pseudo-transient
+        pe = ca.vertcat(dae.p, tp)
+        tau = ca.SX.sym("tau")
+        self.frozen = ca.Function(
+            "frozen", [tau, dae.x, dae.z, pe, ca.SX(0, 1)],
+            [ca.substitute(dae.ode, dae.t, tp), ca.substitute(dae.alg, dae.t, tp),
+             ca.SX(0, 1), ca.SX(0, 1)], ca.dyn_in(), ca.dyn_out())
+        self._integrators: dict[float, ca.Function] = {}
+
+    def par(self, t, p, w):
+        ra = np.ones(self.nz)
+        if self.nz:
+            J = np.array(self.alg_jac(w, np.concatenate([[t], p, ra])))
+            rowmax = np.max(np.abs(J), axis=1) if J.size else np.ones(self.nz)
+            ra = 1.0 / np.where(rowmax > 1e-300, rowmax, 1.0)
+        return np.concatenate([[t], p, ra])
+
+    def rates(self, w, par):
+        r = np.array(self.residual(w, par)).ravel()
+        rate = float(np.max(np.abs(r[:self.nx]))) if self.nx else 0.0
+        resid = float(np.max(np.abs(r[self.nx:]))) if self.nz else 0.0
+        return r, rate, resid
+
+    def solve_newton(self, w0, par):
+        try:
+            w = np.array(self.newton(w0, par)).ravel()
+        except RuntimeError:
+            return None
+        return w if np.all(np.isfinite(w)) else None
+
+    def polish_lstsq(self, w, par, iters=30):
+        r, J = (np.array(a) for a in self.jac(w, par))
+        r = r.ravel()
+        best = float(np.max(np.abs(r))) if r.size else 0.0
+        for _ in range(iters):
+            if best < 1e-13 or not np.all(np.isfinite(J)):
+                break
+            step = np.linalg.lstsq(J, -r, rcond=1e-12)[0]
+            lam = 1.0
+            while lam > 1e-4:
+                wn = w + lam * step
+                rn = np.array(self.residual(wn, par)).ravel()
+                nn = float(np.max(np.abs(rn))) if rn.size else 0.0
+                if np.isfinite(nn) and nn < best:
+                    break
+                lam *= 0.5
+            else:
+                break
+            w, best = wn, nn
+            r, J = (np.array(a) for a in self.jac(w, par))
+            r = r.ravel()
+        return w
+
+    def integrate(self, dt, x, z, p, t, rtol, atol):
+        F = self._integrators.get(dt)
+        if F is None:
+            opts = {"reltol": rtol, "abstolv": list(atol * self.scale),
+                    "max_num_steps": 100000, "calc_ic": True,
+                    "disable_internal_warnings": True}
+            F = ca.integrator("pt", "idas", self.frozen, 0.0, dt, opts)
+            self._integrators[dt] = F
+        r = F(x0=x, z0=z, p=np.concatenate([p, [t]]))
+        return np.array(r["xf"]).ravel(), np.array(r["zf"]).ravel()
+
+
+def _solver(model: Model) -> _Solver:
+    s = _SOLVERS.get(model)
+    if s is None:
+        s = _Solver(model)
+        _SOLVERS[model] = s
+    return s
+
+
+def steady_state(model: Model, params: dict | None = None, *, t: float | None = None,
+                 x0=None, z0=None, tol: float = 1e-7, horizon: float = 1e4,
+                 rtol: float = 1e-8, atol: float = 1e-10) -> OperatingPoint:
+    """A consistent equilibrium of ``model`` with ``params`` (module docstring).
+
+    ``t``: time at which sources are evaluated (default: the netlist's ``t_end``);
+    ``x0``/``z0``: starting guesses (default: the model's start values);
+    ``tol``: steadiness threshold (rates in nominal/s, scaled algebraic residuals);
+    ``horizon``: longest pseudo-transient [s]; ``rtol``/``atol``: its tolerances.
+    """
+    s = _solver(model)
+    pvec = model.param_vector(params)
+    t_op = operating_time(model, t)
+    x = model.initial_state(pvec) if x0 is None else np.asarray(x0, dtype=float).ravel()
+    if z0 is not None:
+        z = np.asarray(z0, dtype=float).ravel()
+    else:
+        try:
+            z = model.consistent_z(t_op, x, pvec)
+        except SolverError:
+            z = model.z_guess.copy()
+    w0 = np.concatenate([x, z]) / s.scale
+    par = s.par(t_op, pvec, w0)
+
+    def accept(w, method):
+        _, rate, resid = s.rates(w, par)
+        if rate <= tol and resid <= tol:
+            return _point(model, s, w, t_op, pvec, params, method, rate, resid)
+        return None
+
+    w = s.solve_newton(w0, par)
+    if w is not None and (op := accept(w, "newton")):
+        return op
+    # pseudo-transient with time frozen, Newton from each end point
+    xs, zs = x, z
+    tau, last_w = 0.0, w0
+    dts = [1e-3 * 10.0 ** k for k in range(int(math.log10(horizon / 1e-3)) + 1)]
+    failure = None
+    for dt in dts:
+        try:
+            xs, zs = s.integrate(dt, xs, zs, pvec, t_op, rtol, atol)
+        except RuntimeError as exc:
+            failure = str(exc).strip().splitlines()[-1] if str(exc).strip() else "IDAS failed"
+            break
+        tau += dt
+        last_w = np.concatenate([xs, zs]) / s.scale
+        _, rate, _ = s.rates(last_w, s.par(t_op, pvec, last_w))
+        if rate < 1e-2 or dt == dts[-1]:
+            par = s.par(t_op, pvec, last_w)
+            w = s.solve_newton(last_w, par)
+            if w is not None and (op := accept(w, "simulate+newton")):
+                op.method += f" (settled {tau:.3g} s)"
+                return op
+    par = s.par(t_op, pvec, last_w)
+    w = s.polish_lstsq(last_w, par)
+    op = accept(w, f"simulate+least-squares (settled {tau:.3g} s)")
+    if op is not None:
+        return op
+    r, rate, resid = s.rates(w, par)
+    raise SolverError(
+        "no steady state found: " + ("the pseudo-transient failed (" + failure + "); "
+                                     if failure else "")
+        + f"largest state rate {rate:.3g} nominal/s, algebraic residual {resid:.3g}",
+        time=t_op, culprits=_culprits(model, s, w, par, r),
+        hint="the system may have no equilibrium for these parameters (a constant force on "
+             "a free mass, a tank filled through an open path); check the inputs at t, or "
+             "pass a better x0")
+
+
+def _culprits(model, s, w, par, r):
+    dae = model.dae
+    items = []
+    for k in range(s.nx):
+        st = dae.states[k]
+        raw = r[k] * s.scale[k]
+        items.append((abs(r[k]), f"der({st.name}) = {raw:.3g} {st.unit}/s"))
+    for k in range(s.nz):
+        a = dae.algebraics[k]
+        items.append((abs(r[s.nx + k]), f"{a.name} (equation of {dae.alg_owners[k]}): "
+                                         f"scaled residual {r[s.nx + k]:.3g}"))
+    items.sort(key=lambda it: -it[0])
+    return [text for mag, text in items[:4] if mag > 0]
+
+
+def _point(model, s, w, t_op, pvec, params, method, rate, resid) -> OperatingPoint:
+    xz = w * s.scale
+    x, z = xz[:s.nx], xz[s.nx:]
+    vals = np.array(model.output_function(t_op, x, z, pvec)).ravel()
+    values = dict(zip(model.dae.var_names, vals.tolist()))
+    units = dict(model.dae.var_units)
+    for alias, target in model.dae.aliases.items():
+        values[alias] = values[target]
+        units[alias] = units.get(target, "1")
+    return OperatingPoint(t_op, x, z, pvec, dict(params or {}), method, rate, resid,
+                          [st.name for st in model.dae.states], values, units)
+
+
+def value_at(op: OperatingPoint, model: Model, name: str) -> float:
+    """The value of output ``name`` (alias or variable) at the operating point."""
+    return op.values[output_name(model, name)]
