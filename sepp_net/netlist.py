@@ -26,6 +26,7 @@ import difflib
 import importlib.util
 import math
 import operator
+import re
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -472,6 +473,10 @@ def _add_subsystem(net: Netlist, name, raw: dict[str, Node], loc, path: Path, st
                      "e.g. {type: subsystem, file: axis.yaml}")
         return
     sub_path = (path.parent / str(fnode.value)).resolve()
+    if not sub_path.is_file():
+        problems.add(f"subsystem file '{fnode.value}' not found", loc.file, fnode.line, name,
+                     f"the path is relative to the folder of {Path(path).name} ({path.parent})")
+        return
     if sub_path in stack:
         problems.add(f"subsystem '{sub_path.name}' includes itself", loc.file, fnode.line, name)
         return
@@ -493,11 +498,9 @@ def _add_subsystem(net: Netlist, name, raw: dict[str, Node], loc, path: Path, st
     rename = lambda s: prefix + s  # noqa: E731
 
     def requalify(value):
-        if isinstance(value, Expr):
-            code = value.text
-            for ref in sorted(value.refs, key=len, reverse=True):
-                code = code.replace("$" + ref, "$" + _qual(prefix + ref))
-            return Expr(code)
+        if isinstance(value, Expr):       # whole names only: '$a' must not touch '$ab'
+            return Expr(re.sub(r"\$\s*([A-Za-z_]\w*)",
+                               lambda m: "$" + _qual(prefix + m.group(1)), value.text))
         return value
 
     for key, p in sub.parameters.items():
@@ -506,6 +509,15 @@ def _add_subsystem(net: Netlist, name, raw: dict[str, Node], loc, path: Path, st
                 value = _param_value(plain(raw[key]))
             except (UnitError, ValueError) as exc:
                 problems.add(f"parameter '{key}': {exc}", loc.file, raw[key].line, name)
+                continue
+            unknown = value.refs - set(net.parameters) if isinstance(value, Expr) else set()
+            if unknown:                   # the value is written in the parent's parameters
+                bad = sorted(unknown)[0]
+                close = difflib.get_close_matches(bad, net.parameters, n=1)
+                problems.add(f"parameter '{key}' refers to undefined netlist parameter "
+                             f"'${bad}'", loc.file, raw[key].line, name,
+                             f"did you mean '${close[0]}'?" if close else
+                             "define it under 'parameters:' of this netlist")
                 continue
             net.parameters[_qual(prefix + key)] = NetParam(value, Loc(loc.file, raw[key].line))
         else:

@@ -140,12 +140,14 @@ class Model:
     def simulate(self, t_end: float | None = None, output_step: float | None = None,
                  params: dict | None = None, *, rtol: float | None = None,
                  atol: float | None = None, max_step: float | None = None,
-                 t_grid=None, x0=None, jit: bool | str = False) -> Result:
+                 t_grid=None, x0=None, p=None, jit: bool | str = False) -> Result:
         """Integrate from t = 0 and return a :class:`Result` on the output grid.
 
         Settings default to the netlist's ``simulation:`` block. ``params`` changes
         parameter values (SI, or strings with units) without recompiling. ``t_grid``
-        gives the output times explicitly (e.g. the time base of measured data).
+        gives the output times explicitly (e.g. the time base of measured data). ``p`` is a
+        ready parameter vector (order of :attr:`param_names`, from :meth:`param_vector`),
+        for fits and sweeps that set it directly.
         """
         sim = {**DEFAULTS, **self.netlist.simulation}
         rtol = sim["rtol"] if rtol is None else rtol
@@ -165,7 +167,7 @@ class Model:
             if t_end - grid[-1] > 1e-9 * t_end:
                 grid = np.append(grid, t_end)
         start = _time.perf_counter()
-        pvec = self.param_vector(params)
+        pvec = self.param_vector(params) if p is None else np.asarray(p, dtype=float)
         x = self.initial_state(pvec) if x0 is None else np.asarray(x0, dtype=float)
         if grid[0] < 0 or np.any(np.diff(grid) <= 0):
             raise NetlistError("output times must start at t >= 0 and increase",

@@ -21,10 +21,10 @@ def at(res, name, t):
 
 
 # -- sources, volume: reference §2.5 -------------------------------------------------------
-def charge_net(heat="adiabatic", law="eq44"):
+def charge_net(heat="adiabatic", law="eq44", **orifice):
     net = sepp_net.Netlist(name="charge")
     net.add("src", "pneumatic.PressureSource", p="8 bar", T=T20)
-    net.add("orf", "pneumatic.Orifice", area="7.30 mm^2", cd=0.82, law=law)
+    net.add("orf", "pneumatic.Orifice", area="7.30 mm^2", cd=0.82, law=law, **orifice)
     net.add("tank", "pneumatic.Volume", V="1 L", p0="1 atm", heat=heat)
     net.connect("src.port", "orf.a")
     net.connect("orf.b", "tank.a")
@@ -80,6 +80,16 @@ def test_iso6358_orifice_charges_like_eq44():
     res = sepp_net.compile(charge_net(law="iso6358")).simulate(t_end=0.05, output_step=1e-3,
                                                                rtol=1e-8, atol=1e-8)
     assert (res["tank.p"][20] - res["tank.p"][0]) / 0.02 / 1e5 == pytest.approx(13.32, rel=2e-3)
+
+
+def test_iso6358_orifice_with_given_sonic_conductance():
+    """C = 1.5 dm³/(s bar): choked ṁ = C ρ0 ps sqrt(T0/Ts), dp/dt = k R Ts ṁ / V."""
+    net = charge_net(law="iso6358", C="1.5 dm^3/(s*bar)")
+    res = sepp_net.compile(net).simulate(t_end=0.05, output_step=1e-3, rtol=1e-8, atol=1e-8)
+    m = 1.5e-8 * 1.185 * 8e5
+    assert res["orf.m_flow"][5] == pytest.approx(m, rel=1e-9)
+    assert (res["tank.p"][20] - res["tank.p"][0]) / 0.02 == pytest.approx(K * R * T20 * m / 1e-3,
+                                                                          rel=2e-3)
 
 
 def test_isothermal_charging():
@@ -251,6 +261,41 @@ def test_valve_full_opening_reproduces_case_a():
     assert res["vb.p"][-1] == pytest.approx(ATM, rel=1e-3)
 
 
+def test_valve_with_volume_less_junctions():
+    """Exhaust through a silencer orifice and A through a hose orifice: the junctions have
+    no volume (algebraic p, T); closed centre first (leakage only), then a 10 V step."""
+    net = sepp_net.Netlist(name="junctions")
+    net.add("cmd", "signal.Step", height=10.0, t_step=0.5)
+    net.add("src", "pneumatic.PressureSource", p="7 bar")
+    net.add("atm", "pneumatic.Atmosphere")
+    net.add("sil", "pneumatic.Orifice", area="20 mm^2")
+    net.add("valve", "pneumatic.ProportionalValve43")
+    net.add("hose", "pneumatic.Orifice", area="10 mm^2")
+    net.add("va", "pneumatic.Volume", V="0.2 L")
+    net.add("vb", "pneumatic.Volume", V="0.2 L", p0="3 bar")
+    net.connect("cmd.y", "valve.u")
+    net.connect("src.port", "valve.P")
+    net.connect("valve.T", "sil.a")
+    net.connect("sil.b", "atm.port")
+    net.connect("valve.A", "hose.a")
+    net.connect("hose.b", "va.a")
+    net.connect("valve.B", "vb.a")
+    model = sepp_net.compile(net)
+    assert model.dae.counts["algebraic variables"] >= 2
+    res = model.simulate(t_end=2.0, output_step=1e-3)
+    # closed centre: B holds 3 bar, A stays at 1 atm (leakage of order 1e-7 kg/s only)
+    assert abs(at(res, "vb.p", 0.49) - 3e5) < 50 and abs(at(res, "va.p", 0.49) - ATM) < 50
+    assert abs(at(res, "valve.T.p", 0.49) - ATM) < 1.0
+    # the junction balances (to the solver's tolerance): what the valve exhausts passes the
+    # silencer
+    scale = np.abs(res["sil.m_flow"]).max()
+    assert scale > 1e-3
+    assert np.max(np.abs(res["sil.m_flow"] + res["valve.T.m_flow"])) < 1e-4 * scale
+    # open: A fills to the supply, B vents to the atmosphere
+    assert res["va.p"][-1] == pytest.approx(7e5, rel=1e-3)
+    assert res["vb.p"][-1] == pytest.approx(ATM, rel=1e-3)
+
+
 # -- cylinder: reference §3 ----------------------------------------------------------------
 def cylinder_net(pA="5 bar", pB="2 bar", kind="asymmetric", fixed_x=None, mass=None, x0=0.2,
                  v0=0.0, big="1 cm^2", **cyl):
@@ -379,11 +424,11 @@ def test_pchip_log_cv_through_table_and_monotone():
     assert 4.0 < float(fun(15.0)) < 148.0
 
 
-def butterfly_net(angle_deg=90.0, p1="1.2 bar", law="iec60534", Ct=0.0, use_flange=False):
+def butterfly_net(angle_deg=90.0, p1="1.2 bar", law="iec60534", Ct=0.0, use_flange=False, **kw):
     net = sepp_net.Netlist(name="bfv")
     net.add("src", "pneumatic.PressureSource", p=p1)
     net.add("bfv", "pneumatic.ButterflyValve", law=law, Ct=Ct,
-            angle=math.radians(angle_deg))
+            angle=math.radians(angle_deg), **kw)
     net.add("atm", "pneumatic.Atmosphere")
     net.connect("src.port", "bfv.a")
     net.connect("bfv.b", "atm.port")
@@ -411,6 +456,17 @@ def test_butterfly_iec_subsonic_and_choked():
     assert res["bfv.theta"][0] == pytest.approx(40.0, rel=1e-9)
     assert res["bfv.Cv"][0] == pytest.approx(420.0, rel=1e-9)
     assert res["bfv.m_flow"][0] == pytest.approx(iec_flow(420.0, 0.4375, 3e5, ATM), rel=1e-6)
+
+
+def test_butterfly_linear_cv_interpolation():
+    net = butterfly_net(11.7, "1.2 bar", interp="linear")
+    res = sepp_net.compile(net).simulate(t_end=0.01, output_step=1e-2)
+    from scipy.interpolate import PchipInterpolator
+    assert res["bfv.Cv"][0] == pytest.approx(float(PchipInterpolator(THETA_TABLE, CV_TABLE)(11.7)),
+                                             rel=1e-6)
+    res = sepp_net.compile(butterfly_net(11.7, "1.2 bar")).simulate(t_end=0.01, output_step=1e-2)
+    assert res["bfv.Cv"][0] == pytest.approx(math.exp(float(PchipInterpolator(
+        THETA_TABLE, np.log(CV_TABLE))(11.7))), rel=1e-6)
 
 
 def test_butterfly_orifice_law_and_torque():

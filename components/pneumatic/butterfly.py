@@ -53,8 +53,11 @@ class ButterflyValve(Component, type_name="pneumatic.ButterflyValve"):
 
     Angle θ = flange.phi [rad] (0 closed, π/2 open), smoothly clamped to the table range;
     with the flange open (unconnected) θ = ``angle``. Cv(θ): PCHIP (monotone, C¹) on
-    log Cv of the structural table ``cv_table`` at ``theta_table`` [deg] (default: Valmate
-    DN200 with a 0.1 % seat-leakage floor at 0°, reference §5.1). Av = 2.4027e-5 Cv m².
+    log Cv (``interp="log"``, default, reference §5.1) or on Cv (``interp="linear"``) of the
+    structural table ``cv_table`` at ``theta_table`` [deg] (default: Valmate DN200 with a
+    0.1 % seat-leakage floor at 0°, reference §5.1). Av = 2.4027e-5 Cv m².
+    Note: near 10° the two differ a lot (Cv(11.7°) = 5.4 log, 12.4 linear; the table
+    jumps 4 -> 148 between 10° and 20°), so a flow loop settles at a different angle.
     ``law="iec60534"`` (default, reference §5.2a, Modelica ValveCompressible):
     x = Δp/pu, x_s = min(x, Fγ x_T), Y = 1 - x_s/(3 Fγ x_T), ṁ = Av Y sqrt(ρu) regRoot(pu x_s),
     Fγ = k/1.4, x_T(θ) PCHIP of ``xt_table`` (proposed 0.55 at 10° -> 0.25 at 90°).
@@ -75,6 +78,8 @@ class ButterflyValve(Component, type_name="pneumatic.ButterflyValve"):
                      doc="pressure differential ratio factor x_T at theta_table")
     law = Param(default="iec60534", structural=True, choices=("iec60534", "orifice"),
                 doc="gas-flow law")
+    interp = Param(default="log", structural=True, choices=("log", "linear"),
+                   doc="PCHIP on log Cv (default) or on Cv itself")
     angle = Param("rad", default=math.pi / 2, doc="disc angle when the flange is not connected")
     D = Param("m", default=0.2, min=0, min_open=True, doc="nominal diameter (torque)")
     Ct = Param("1", default=0.0, doc="hydrodynamic torque coefficient (self-closing if > 0)")
@@ -101,7 +106,10 @@ class ButterflyValve(Component, type_name="pneumatic.ButterflyValve"):
             self.eq(self.flange.phi, self.angle)
             self.eq(self.flange.w, 0.0)
         theta = smooth.smooth_sat(phi * 180.0 / math.pi, th_tab[0], th_tab[-1], 0.05)
-        cv = ca.exp(pchip_expr(th_tab, np.log(cv_tab), theta))
+        if self.interp == "log":
+            cv = ca.exp(pchip_expr(th_tab, np.log(cv_tab), theta))
+        else:
+            cv = ca.fmax(pchip_expr(th_tab, cv_tab, theta), 1e-9)
         Av = AV_PER_CV * cv
         a, b = self.a, self.b
         if self.law == "orifice":
@@ -118,10 +126,11 @@ class ButterflyValve(Component, type_name="pneumatic.ButterflyValve"):
                 return Av * Y * ca.sqrt(pu / (flow.R_AIR * Tu)) * smooth.reg_root(pu * xs, dp_small)
 
             m = flow.two_way(a.p, a.T, b.p, b.T, mag)
-        H = flow.upwind_enthalpy(m, a.T, b.T)
+        H = flow.upwind_enthalpy(m, a.T, b.T, flow.conduction(Av))
         dp = a.p - b.p
         T_h = self.Ct * self.D ** 3 * dp * ca.tanh(dp / self.dp_small)
-        self.eq(self.flange.tau, T_h)
+        if self.connected("flange"):
+            self.eq(self.flange.tau, T_h)       # (an open flange has tau = 0 already)
         self.eq(self.theta, theta)
         self.eq(self.Cv, cv)
         self.eq(self.m_flow, m)

@@ -96,9 +96,9 @@ class Cylinder(Component, type_name="pneumatic.Cylinder"):
 
         # leakage (reference §3.4), laminar, upwind enthalpy
         m_ab = self.K_leak * (pA - pB)
-        H_ab = flow.upwind_enthalpy(m_ab, TA, TB, g_th=0.0)
+        H_ab = flow.upwind_enthalpy(m_ab, TA, TB)
         m_ext = self.K_leak_ext * (pB - self.p_atm)
-        H_ext = flow.upwind_enthalpy(m_ext, TB, self.T_wall, g_th=0.0)
+        H_ext = flow.upwind_enthalpy(m_ext, TB, self.T_wall)
 
         m_inA = self.A.m_flow - m_ab
         H_inA = self.A.H_flow - H_ab

@@ -156,16 +156,25 @@ def mdot_iso6358(C, pa, Ta, pb, Tb, b=B_ISO, m=0.5, b_lam=B_LAM):
     return two_way(pa, Ta, pb, Tb, mag)
 
 
-G_TH = 1e-4      # W/K: conduction floor of a restriction (keeps zero-flow nodes regular)
+G_TH_PER_AREA = 20.0    # W/(K m²): conduction floor per m² of restriction area (see below)
 
 
-def upwind_enthalpy(mdot, Ta, Tb, g_th=G_TH):
+def conduction(S):
+    """Thermal conductance [W/K] of the conduction floor of a restriction of area S [m²].
+
+    20 W/(K m²) × S: 1e-4 W/K for a 5 mm² orifice (milliwatts for tens of kelvin), zero for
+    a zero area (a plug conducts nothing).
+    """
+    return G_TH_PER_AREA * S
+
+
+def upwind_enthalpy(mdot, Ta, Tb, g_th=0.0):
     """Enthalpy flow a -> b [W] carried by ``mdot`` (a -> b): ṁ cp T_upstream (§1.5).
 
-    Plus a tiny conduction ``g_th (Ta - Tb)`` (default 1e-4 W/K, i.e. milliwatts for tens
-    of kelvin). It conserves energy (what leaves a enters b) and keeps the temperature of a
-    volume-less junction determined when every flow through it vanishes (reference §2.4,
-    the ε of the inStream mixing rule). Pass ``g_th=0`` for pure upwinding.
+    Plus an optional tiny conduction ``g_th (Ta - Tb)`` [W/K] (the components pass
+    :func:`conduction` of their area). It conserves energy (what leaves a enters b) and
+    keeps the temperature of a volume-less junction determined when every flow through it
+    vanishes (reference §2.4, the ε of the inStream mixing rule).
     """
     return mdot * CP * ca.if_else(mdot >= 0, Ta, Tb) + g_th * (Ta - Tb)
 

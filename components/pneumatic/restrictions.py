@@ -58,7 +58,7 @@ class Orifice(Component, type_name="pneumatic.Orifice"):
         a, b = self.a, self.b
         m = orifice_flow(self.law, self.cd_model, self.area, self.cd, self.C, self.b_cr,
                          self.m_iso, self.b_lam, a.p, a.T, b.p, b.T)
-        H = flow.upwind_enthalpy(m, a.T, b.T)
+        H = flow.upwind_enthalpy(m, a.T, b.T, flow.conduction(self.area))
         self.eq(self.m_flow, m)
         self.eq(self.H_flow, H)
         self.eq(a.m_flow, m)
@@ -89,7 +89,8 @@ class Diffuser(Component, type_name="pneumatic.Diffuser"):
                            b_lam=self.b_lam)
         self.eq(self.m_flow, m)
         self.eq(self.a.m_flow, m)
-        self.eq(self.a.H_flow, flow.upwind_enthalpy(m, self.a.T, self.T_back))
+        self.eq(self.a.H_flow, flow.upwind_enthalpy(m, self.a.T, self.T_back,
+                                                    flow.conduction(self.area)))
 
 
 class Pipe(Component, type_name="pneumatic.Pipe"):
@@ -118,8 +119,8 @@ class Pipe(Component, type_name="pneumatic.Pipe"):
         a, b = self.a, self.b
         m = flow.mdot_pipe(a.p, a.T, b.p, b.T, self.length, self.diameter, self.roughness,
                            self.zeta, self.mu)
-        H = flow.upwind_enthalpy(m, a.T, b.T)
         area = ca.pi * self.diameter ** 2 / 4.0
+        H = flow.upwind_enthalpy(m, a.T, b.T, flow.conduction(area))
         self.eq(self.m_flow, m)
         self.eq(self.Re, ca.sqrt(m * m + 1e-20) * self.diameter / (area * self.mu))
         self.eq(a.m_flow, m)

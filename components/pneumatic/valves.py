@@ -87,7 +87,7 @@ class ProportionalValve43(Component, type_name="pneumatic.ProportionalValve43"):
 
         def orifice(area, up, dn):
             m = flow.mdot_eq44(self.cd * area, up.p, up.T, dn.p, dn.T, b_lam=self.b_lam)
-            return m, flow.upwind_enthalpy(m, up.T, dn.T)
+            return m, flow.upwind_enthalpy(m, up.T, dn.T, flow.conduction(area))
 
         m_PA, H_PA = orifice(A_PA, P, A)
         m_PB, H_PB = orifice(A_PB, P, B)
