@@ -149,6 +149,16 @@ def compile_netlist(net: Netlist) -> DAE:
         for r in inst._eqs:
             residuals.append(ca.SX(r))
             owners.append(spec.name)
+        for s, value in inst._dropped:       # a state that is a plain variable in this mode
+            k = next((k for k, st in enumerate(states) if st.sym is s or
+                      (st.owner == spec.name and str(st.sym) == str(s))), None)
+            if k is None:
+                problems.add(f"drop() of '{s}' which is not a State of this component",
+                             *_loc(spec), spec.name)
+                continue
+            unknowns.append(states.pop(k))
+            residuals.append(s - value)
+            owners.append(spec.name)
 
     n_sets = 0
     for members in nx.connected_components(graph):

@@ -32,7 +32,8 @@ Declarations (class attributes, in order):
 
 In :meth:`Component.equations` attribute access gives CasADi SX symbols: ``self.area``,
 ``self.a.p``, ``self.x``; ``self.time`` is time. Write ``self.der(state, expr)`` for
-``der(state) = expr`` and ``self.eq(lhs, rhs)`` for ``0 = lhs - rhs``.
+``der(state) = expr`` and ``self.eq(lhs, rhs)`` for ``0 = lhs - rhs``;
+``self.drop(state, value)`` turns a state into a plain variable in a structural mode.
 """
 from __future__ import annotations
 
@@ -177,11 +178,17 @@ class Component:
         self.time = time
         self._der: list[tuple[Any, Any]] = []
         self._eqs: list[Any] = []
+        self._dropped: list[tuple[Any, Any]] = []
 
     # -- what components write in equations() -------------------------------------
     def der(self, state, expr) -> None:
         """``der(state) = expr``."""
         self._der.append((state, expr))
+
+    def drop(self, state, value) -> None:
+        """In this structural mode ``state`` is not a state: it is the variable ``= value``
+        (e.g. an isothermal volume's T, a first-order spool's velocity)."""
+        self._dropped.append((state, value))
 
     def eq(self, lhs, rhs=0.0) -> None:
         """The algebraic equation ``lhs = rhs`` (residual ``lhs - rhs``)."""

@@ -217,3 +217,29 @@ def test_output_grid_may_start_after_zero():
     full = model.simulate(t_end=1.0, output_step=0.25, rtol=1e-9, atol=1e-10)
     late = model.simulate(t_grid=[0.5, 0.75, 1.0], rtol=1e-9, atol=1e-10)
     np.testing.assert_allclose(late["mass.x"], full["mass.x"][2:], atol=1e-8)
+
+
+class TLag(Component, type_name="ctest.Lag"):
+    """First or second order lag; in order 1 the velocity state is dropped."""
+    u = Input("1", default=1.0)
+    order = Param(default=2, structural=True, choices=(1, 2))
+    x = State("1", nominal=1.0)
+    w = State("1/s", nominal=1.0)
+
+    def equations(self):
+        if self.order == 2:
+            self.der(self.x, self.w)
+            self.der(self.w, 100 * (self.u - self.x) - 20 * self.w)
+        else:
+            self.der(self.x, (self.u - self.x) / 0.1)
+            self.drop(self.w, 0.0)
+
+
+def test_dropped_state_becomes_a_variable():
+    net = sepp_net.Netlist("lag")
+    net.add("lag", "ctest.Lag", order=1)
+    model = sepp_net.compile(net)
+    assert [s.name for s in model.dae.states] == ["lag.x"]
+    res = model.simulate(t_end=0.1, output_step=0.1, rtol=1e-9, atol=1e-10)
+    assert res["lag.x"][-1] == pytest.approx(1 - math.exp(-1), rel=1e-6)
+    assert res["lag.w"][-1] == 0.0

@@ -17,7 +17,7 @@ class ProportionalValve43(Component, type_name="pneumatic.ProportionalValve43"):
     Command (reference §4.1, Amesim convention): s_cmd = u/u_max, u in ±u_max (±10 V);
     s > 0 opens P->A and B->T, s < 0 opens P->B and A->T.
     Spool (reference §4.2): order 2, ẍs + 2ζωn ẋs + ωn² xs = ωn² s_cmd (ωn = 2π f_n),
-    states xs, vs; order 1, τ ẋs = s_cmd - xs (τ = 0: 1/(2π f_n); vs is then unused and
+    states xs, vs; order 1, τ ẋs = s_cmd - xs (τ = 0: 1/(2π f_n); vs is then a variable,
     stays 0). The spool position is saturated smoothly to [-1, 1]: s = smooth_sat(xs).
     Metering edges (reference §4.3): A_PA = area_PA sat((s - o_P)/(1 - o_P)),
     A_BT = area_BT sat((s - o_T)/(1 - o_T)), A_PB = area_PB sat((-s - o_P)/(1 - o_P)),
@@ -72,7 +72,7 @@ class ProportionalValve43(Component, type_name="pneumatic.ProportionalValve43"):
         else:
             tau = ca.if_else(self.tau > 0, self.tau, 1.0 / wn)
             self.der(self.xs, (s_cmd - self.xs) / tau)
-            self.der(self.vs, -self.vs * wn)        # unused, stays 0
+            self.drop(self.vs, 0.0)                  # no spool velocity state in order 1
         s = smooth.smooth_sat(self.xs, -1.0, 1.0, self.eps)
 
         def edge(a_max, z, o):

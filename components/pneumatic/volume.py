@@ -21,7 +21,6 @@ from . import flow
 
 K, R = flow.KAPPA, flow.R_AIR
 V_MIN_FRACTION = 1e-3           # volumes are kept above this fraction of their dead volume
-TAU_ISO = 1e-3                  # s: relaxation of the (unused) T state in isothermal mode
 
 
 def chamber_rates(p, T, V, dV, m_in, H_in, Q):
@@ -42,7 +41,7 @@ class Volume(Component, type_name="pneumatic.Volume"):
     States p [Pa abs] and T [K]; reference §2.1 balances (module docstring). ``heat``:
     ``"wall"`` (default) Q̇ = h A_w (T_wall - T) with A_w = ``A_w`` or, when A_w = 0, the
     area of a sphere of volume V; ``"adiabatic"`` Q̇ = 0; ``"isothermal"`` the gas stays at
-    T_wall: ṗ = R T_wall Σṁ / V (the state T then only relaxes to T_wall, ports carry
+    T_wall: ṗ = R T_wall Σṁ / V (T is then a variable equal to T_wall; ports carry
     T_wall). Both ports see the same p and T (a well-mixed volume); b may stay open
     (plugged). Var ``m`` = p V/(R T) is the gas mass [kg].
     Source: reference §2.1, §2.4; thesis §5.4 (h = 50 W/(m² K), T_wall = 293.15 K).
@@ -71,7 +70,7 @@ class Volume(Component, type_name="pneumatic.Volume"):
         if self.heat == "isothermal":
             T_gas = self.T_wall
             self.der(p, R * T_gas * m_in / V)
-            self.der(T, (self.T_wall - T) / TAU_ISO)
+            self.drop(T, self.T_wall)
             # the heat the wall supplies to hold T: dU/dt = cv T Σṁ = ΣḢ + Q
             Q = flow.CV * T_gas * m_in - H_in
         else:

@@ -1,0 +1,30 @@
+"""Engineering analyses on one compiled model (docs/analyses.md).
+
+    from sepp_net.analysis import (sweep, step_metrics, steady_state, linearize,
+                                   frequency_response, static_characteristic,
+                                   air_consumption)
+
+* :func:`sweep` — parameter grids on serial / process / Dask backends, never recompiling;
+* :func:`step_metrics` — T63, T90, Td, Ts, overshoot, final, ss_error;
+* :func:`steady_state` — a consistent equilibrium (Newton, pseudo-transient fallback);
+* :func:`linearize` — DAE-correct A, B, C, D, eigenvalues, transfer functions;
+* :func:`frequency_response` (:func:`bode_linear`, :func:`bode_sweep`) — Bode by
+  linearisation or by sine simulations with first-harmonic extraction;
+* :func:`static_characteristic` — slow triangle of an input against an output;
+* :func:`air_consumption` — air drawn per source, work, mass closure.
+"""
+from .energy import AirReport, air_consumption, air_consumption_report
+from .frequency import (BodeResult, bode_linear, bode_sweep, find_sine_source,
+                        frequency_response, log_frequencies)
+from .linearize import LinearModel, linearize
+from .metrics import METRIC_NAMES, step_metrics
+from .parallel import run_tasks
+from .static import StaticResult, static_characteristic
+from .steady import OperatingPoint, steady_state
+from .sweep import StepMetric, Table, expand_grid, sweep
+
+__all__ = ["sweep", "Table", "StepMetric", "expand_grid", "run_tasks", "step_metrics",
+           "METRIC_NAMES", "steady_state", "OperatingPoint", "linearize", "LinearModel",
+           "frequency_response", "bode_linear", "bode_sweep", "BodeResult",
+           "find_sine_source", "log_frequencies", "static_characteristic", "StaticResult",
+           "air_consumption", "air_consumption_report", "AirReport"]

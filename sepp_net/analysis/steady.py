@@ -81,17 +81,13 @@ class _Solver:
         w = ca.SX.sym("w", nx + nz)
         ra = ca.SX.sym("ra", nz)
         tp = ca.SX.sym("t_op")
-        xs = w[:nx] * self.scale[:nx]
-        zs = w[nx:] * self.scale[nx:]
-        ode, alg = ca.substitute([dae.ode, dae.alg], [dae.x, dae.z, dae.t],
-                                 [xs, zs, tp]) if nx + nz else (dae.ode, dae.alg)
-        if not (nx + nz):
-            ode = ca.substitute(dae.ode, dae.t, tp)
-            alg = ca.substitute(dae.alg, dae.t, tp)
-        r = ca.vertcat(ode / self.scale[:nx], alg * ra) if nz else ode / self.scale[:nx]
+        sx, sz = ca.DM(self.scale[:nx]), ca.DM(self.scale[nx:])
+        xs, zs = w[:nx] * sx, w[nx:] * sz
+        ode, alg = ca.substitute([dae.ode, dae.alg], [dae.x, dae.z, dae.t], [xs, zs, tp])
+        r = ca.vertcat(ode / sx, alg * ra)
         par = ca.vertcat(tp, dae.p, ra)
         self.residual = ca.Function("res", [w, par], [r])
-        self.jac = ca.Function("jac", [w, par], [r, ca.jacobian(r, w)])
+        self.jac = ca.Function("rjac", [w, par], [r, ca.jacobian(r, w)])
         self.alg_jac = ca.Function("ajac", [w, par], [ca.jacobian(alg, w)]) if nz else None
         self.newton = ca.rootfinder("steady", "newton", self.residual,
                                     {"abstol": 1e-12, "abstolStep": 1e-14, "max_iter": 60,

@@ -1,0 +1,117 @@
+"""Static characteristic: a slow triangle of an input parameter against an output.
+
+The input parameter θ (a netlist parameter such as ``u_ref`` or a component parameter
+such as ``valve.u_bias``) becomes ``θ(t) = a + (b − a) · tri(t / period)`` by
+substitution in the compiled DAE: it rises from ``a`` to ``b`` in half a period and
+returns to ``a`` (the corners are breakpoints). The run starts from the steady state at
+``θ = a``. With a period long against the system's time constants the curve is the
+quasi-static characteristic, and the gap between the rising and falling branches is the
+hysteresis (friction, valve overlap: thesis Fig. 5.4, a 0.05 Hz triangle, i.e.
+``period = 20 s``).
+"""
+from __future__ import annotations
+
+import csv
+import io
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import NetlistError, SolverError
+from ..result import write_atomic
+from ..simulate import Model
+from ._common import InjectedModel, TriangleWave, output_name, sensitivity, unit_of
+from .steady import steady_state
+
+
+@dataclass
+class StaticResult:
+    """``u`` (input) and ``y`` (output) against ``time``; ``rising`` marks the samples of
+    the rising branches."""
+    time: np.ndarray
+    u: np.ndarray
+    y: np.ndarray
+    rising: np.ndarray
+    input: str
+    output: str
+    units: tuple[str, str] = ("1", "1")
+    meta: dict = field(default_factory=dict)
+
+    def branches(self):
+        """((u, y) rising, (u, y) falling) of the last cycle."""
+        period = self.meta.get("period")
+        t_last = self.time[-1] - period if period else self.time[0]
+        last = self.time >= t_last - 1e-12
+        r = last & self.rising
+        f = last & ~self.rising
+        return (self.u[r], self.y[r]), (self.u[f], self.y[f])
+
+    def hysteresis(self, points: int = 200) -> float:
+        """Largest gap in y between the rising and the falling branch of the last cycle,
+        on a common grid of u (in output units; 0 for a single-valued characteristic)."""
+        (ur, yr), (uf, yf) = self.branches()
+        if len(ur) < 2 or len(uf) < 2:
+            return float("nan")
+        lo = max(ur.min(), uf.min())
+        hi = min(ur.max(), uf.max())
+        if not hi > lo:
+            return float("nan")
+        grid = np.linspace(lo, hi, points)[1:-1]
+        ir = np.argsort(ur)
+        jf = np.argsort(uf)
+        return float(np.max(np.abs(np.interp(grid, ur[ir], yr[ir])
+                                   - np.interp(grid, uf[jf], yf[jf]))))
+
+    def to_csv(self, path: str | Path | None = None) -> str:
+        """``time,<input>,<output>,direction`` (direction +1 rising, -1 falling)."""
+        buf = io.StringIO()
+        w = csv.writer(buf, lineterminator="\n")
+        w.writerow(["time", self.input, self.output, "direction"])
+        for t, u, y, r in zip(self.time, self.u, self.y, self.rising):
+            w.writerow([f"{t:.10g}", f"{u:.10g}", f"{y:.10g}", "1" if r else "-1"])
+        text = buf.getvalue()
+        if path is not None:
+            write_atomic(path, text)
+        return text
+
+    def plot(self, path=None, title: str = ""):
+        from .plots import plot_static
+        return plot_static(self, path, title)
+
+
+def static_characteristic(model: Model, input: str, output: str, lo: float, hi: float, *,
+                          period: float = 20.0, cycles: int = 1, params: dict | None = None,
+                          points_per_period: int = 2000, start_steady: bool = True,
+                          rtol: float | None = None, atol: float | None = None
+                          ) -> StaticResult:
+    """Triangle of ``input`` between ``lo`` and ``hi`` (SI) over ``cycles`` periods of
+    ``period`` seconds, and ``output`` against it (module docstring)."""
+    if not np.isfinite(lo) or not np.isfinite(hi) or lo == hi:
+        raise NetlistError(f"static range {lo:g}:{hi:g} must be two different numbers")
+    if period <= 0 or cycles < 1:
+        raise NetlistError("period must be positive and cycles >= 1")
+    params = dict(params or {})
+    out_var = output_name(model, output)
+    base = {**params, input: lo}
+    _, s = sensitivity(model, input, base)
+    injected = InjectedModel(model, input, s, TriangleWave())
+    x0 = None
+    if start_steady:
+        try:
+            x0 = steady_state(model, base, t=0.0).x
+        except SolverError:
+            x0 = None
+    n = int(cycles * points_per_period)
+    grid = np.linspace(0.0, cycles * period, n + 1)
+    sim = {k: v for k, v in dict(rtol=rtol, atol=atol).items() if v is not None}
+    res = injected.simulate(t_grid=grid, x0=x0, max_step=period / 200.0,
+                            params={**base, "~span": hi - lo, "~period": period}, **sim)
+    t = res.time
+    ph = (t / period + 1e-12) % 1.0
+    u = lo + (hi - lo) * (1 - np.abs(2 * ph - 1))
+    rising = ph < 0.5
+    return StaticResult(t, u, np.asarray(res[out_var]), rising, input, output,
+                        (unit_of(model, input), unit_of(model, output)),
+                        {"period": period, "cycles": cycles, "range": (lo, hi),
+                         "steps": res.meta.get("steps")})

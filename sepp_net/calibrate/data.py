@@ -1,0 +1,139 @@
+"""Measured data: read and validate a CSV, estimate its noise.
+
+Format: a header line with a ``time`` column [s] and one column per measured signal,
+named like the netlist's outputs (``x``, ``pA`` ...), values in SI units (m, Pa, V,
+m/s); any sampling (need not be uniform); lines starting with ``#`` are comments.
+Every mistake is a :class:`DataError` (exit status 2) that names the file, the line and
+the column.
+"""
+from __future__ import annotations
+
+import csv
+import difflib
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..cli import UserError
+
+
+class DataError(UserError):
+    """A mistake in measured data (exit status 2)."""
+
+
+@dataclass
+class Measured:
+    """Measured time series: ``time`` (strictly increasing) and ``columns`` by name."""
+    time: np.ndarray
+    columns: dict[str, np.ndarray]
+    file: str = "<data>"
+    lines: np.ndarray = field(default_factory=lambda: np.zeros(0, int))  # file line per row
+
+    @property
+    def names(self) -> list[str]:
+        return list(self.columns)
+
+    def __getitem__(self, name):
+        return self.time if name == "time" else self.columns[name]
+
+    def __len__(self):
+        return len(self.time)
+
+
+def read_csv(path: str | Path) -> Measured:
+    """Read and validate measured data; raises :class:`DataError` saying where."""
+    path = Path(path)
+    file = str(path)
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise DataError(f"{file}: data file not found") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise DataError(f"{file}: cannot read the data: {exc}") from None
+    rows, lines = [], []
+    for lineno, row in enumerate(csv.reader(text.splitlines()), start=1):
+        if not row or all(not c.strip() for c in row) or row[0].lstrip().startswith("#"):
+            continue
+        rows.append([c.strip() for c in row])
+        lines.append(lineno)
+    if not rows:
+        raise DataError(f"{file}: the data file is empty")
+    header, hline = rows[0], lines[0]
+    seen = {}
+    for k, name in enumerate(header):
+        if not name:
+            raise DataError(f"{file}:{hline}: column {k + 1} has no name")
+        if name in seen:
+            raise DataError(f"{file}:{hline}: column '{name}' appears twice "
+                            f"(columns {seen[name] + 1} and {k + 1})")
+        seen[name] = k
+    if "time" not in header:
+        close = difflib.get_close_matches("time", [h.lower() for h in header], n=1, cutoff=0.5)
+        hint = ""
+        if close:
+            hint = f"; rename '{header[[h.lower() for h in header].index(close[0])]}' to 'time'"
+        elif any(h.lower() in ("t", "t [s]", "time [s]", "time_s", "seconds") for h in header):
+            hint = "; name the time column exactly 'time' (seconds)"
+        raise DataError(f"{file}:{hline}: no 'time' column (columns: {', '.join(header)})"
+                        + (hint or "; the first line must name the columns, one of them "
+                                   "'time' in seconds"))
+    body = rows[1:]
+    if len(body) < 2:
+        raise DataError(f"{file}: need at least 2 data rows, found {len(body)}")
+    n, m = len(body), len(header)
+    values = np.empty((n, m))
+    for i, (row, lineno) in enumerate(zip(body, lines[1:])):
+        if len(row) != m:
+            raise DataError(f"{file}:{lineno}: {len(row)} values, the header has {m} columns")
+        for k, cell in enumerate(row):
+            try:
+                v = float(cell)
+            except ValueError:
+                what = "is empty" if cell == "" else f"is not a number ('{cell}')"
+                raise DataError(f"{file}:{lineno}: column '{header[k]}' {what}") from None
+            if not math.isfinite(v):
+                raise DataError(f"{file}:{lineno}: column '{header[k]}' is {cell} "
+                                "(NaN or infinite values are not allowed: drop or "
+                                "interpolate the sample)")
+            values[i, k] = v
+    rowlines = np.array(lines[1:])
+    t = values[:, header.index("time")]
+    bad = np.where(np.diff(t) <= 0)[0]
+    if len(bad):
+        i = bad[0] + 1
+        how = "repeats" if t[i] == t[i - 1] else "goes backwards"
+        raise DataError(f"{file}:{rowlines[i]}: time {how}: t = {t[i]:g} s after "
+                        f"t = {t[i - 1]:g} s on line {rowlines[i - 1]} (time must increase "
+                        "strictly)")
+    if t[0] < 0:
+        raise DataError(f"{file}:{rowlines[0]}: time starts at {t[0]:g} s; the model starts "
+                        "at t = 0 (shift the time column)")
+    cols = {h: values[:, k].copy() for k, h in enumerate(header) if h != "time"}
+    if not cols:
+        raise DataError(f"{file}:{hline}: no measured signals besides 'time'")
+    return Measured(t.copy(), cols, file, rowlines)
+
+
+def noise_sigma(y: np.ndarray) -> float:
+    """Robust estimate of white measurement noise in ``y``: the MAD of the second
+    differences, scaled (var(y[i+1] - 2 y[i] + y[i-1]) = 6 sigma^2 for white noise).
+    Smooth parts of the signal contribute almost nothing at usual sampling rates."""
+    y = np.asarray(y, float)
+    if len(y) < 5:
+        return 0.0
+    d2 = y[2:] - 2 * y[1:-1] + y[:-2]
+    mad = np.median(np.abs(d2 - np.median(d2)))
+    return float(1.4826 * mad / math.sqrt(6.0))
+
+
+def signal_scale(y: np.ndarray) -> float:
+    """A robust span of a signal (5th to 95th percentile)."""
+    lo, hi = np.percentile(y, [5, 95])
+    return float(hi - lo)
+
+
+def closest(name: str, choices) -> str:
+    close = difflib.get_close_matches(name, list(choices), n=1)
+    return f" (did you mean '{close[0]}'?)" if close else ""
