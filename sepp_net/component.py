@@ -170,6 +170,9 @@ class Component:
         cls.declarations = decls
         cls.type_name = type_name
         if type_name is not None:
+            if cls.equations is Component.equations:
+                raise TypeError(f"component {cls.__name__} ({type_name}) must define "
+                                "equations()")
             register(cls, type_name)
 
     def __init__(self, name: str, bound: dict[str, Any], time=None):
@@ -199,8 +202,8 @@ class Component:
         return port in getattr(self, "_connected", ())
 
     def equations(self) -> None:
-        """Write the component's equations with :meth:`der` and :meth:`eq`."""
-        raise NotImplementedError(f"{type(self).__name__} must define equations()")
+        """Write the component's equations with :meth:`der` and :meth:`eq` (every
+        registered component overrides it; registration checks that)."""
 
     def breakpoints(self, t_end: float) -> list[float]:
         """Times in [0, t_end] where the inputs this component makes jump (numeric params)."""
