@@ -259,6 +259,10 @@ def compile_netlist(net: Netlist) -> DAE:
     aliases = {}
     known = set(var_names)
     for alias, (target, loc) in net.outputs.items():
+        seen = {alias}
+        while target in net.outputs and target not in seen:   # an alias of an alias
+            seen.add(target)
+            target = net.outputs[target][0]
         if target not in known:
             close = difflib.get_close_matches(target, known, n=1)
             problems.add(f"output '{alias}' refers to unknown variable '{target}'", loc.file,

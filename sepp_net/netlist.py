@@ -418,9 +418,10 @@ def load(path: str | Path, _stack: tuple = ()) -> Netlist:
     if outs is not None:
         if not isinstance(outs.value, dict):
             problems.add("'outputs' must be a mapping alias: component.variable", file, outs.line)
-        else:
-            for alias, node in outs.value.items():
-                net.outputs[alias] = (str(node.value), Loc(file, node.line))
+        else:       # the netlist's own outputs first, then those of its subsystems
+            own = {alias: (str(node.value), Loc(file, node.line))
+                   for alias, node in outs.value.items()}
+            net.outputs = {**own, **{k: v for k, v in net.outputs.items() if k not in own}}
     rec = top.get("record")
     if rec is not None:
         net.record = [str(n.value) for n in rec.value] if isinstance(rec.value, list) else None

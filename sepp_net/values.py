@@ -17,7 +17,7 @@ import difflib
 from .component import REQUIRED
 from .errors import NetlistError, Problem
 from .netlist import Expr, Netlist
-from .units import UnitError, to_si
+from .units import ANY, UnitError, to_si
 
 
 def display_name(internal: str) -> str:
@@ -62,7 +62,7 @@ def split_overrides(net: Netlist, component_params: list[str], params: dict | No
     for name, raw in (params or {}).items():
         internal = name.replace(".", "__")
         if internal in net.parameters:
-            target, unit = net_over, "1"
+            target, unit = net_over, ANY
             key = internal
         elif name in comp_set:
             cname, pname = name.rsplit(".", 1)
