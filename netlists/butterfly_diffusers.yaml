@@ -15,7 +15,7 @@ parameters:
   m_flow_set: 0.15 kg/s   # supply-flow set point (~65 % of the fully open capacity)
   p_comp: 1.6 bar         # mean compressor pressure (absolute)
   p_comp_amp: 0.1 bar     # amplitude of the compressor pressure swing
-  f_comp: 0.0166667 Hz    # frequency of the compressor pressure swing (1/60 Hz)
+  f_comp: 1/60 Hz    # frequency of the compressor pressure swing (1/60 Hz)
   kp_flow: 0.3            # PI proportional gain [V/(kg/s)]
   ki_flow: 0.5            # PI integral gain [V/(kg/s)/s]
 components:

@@ -14,7 +14,8 @@ ureg = pint.UnitRegistry()
 ureg.define("barA = bar")            # absolute bar: all sepp-net pressures are absolute
 ureg.define("normal_litre = 1.185e-3 kg = NL")   # ISO 8778 normal litre of air (rho0 = 1.185)
 
-_NUMBER = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
+_NUM = r"(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+_NUMBER = re.compile(rf"^\s*([-+]?{_NUM}(?:\s*/\s*{_NUM})?)\s*(.*?)\s*$")   # "1/60 Hz" too
 
 
 ANY = "*"   # a unit of any dimension (signals carry volts, metres, newtons ...): SI of its own
@@ -52,7 +53,8 @@ def to_si(value, expected: str = "1") -> float:
     m = _NUMBER.match(value)
     if not m:
         raise UnitError(f"cannot read '{value}' as a quantity (write e.g. '7 bar' or '0.5')")
-    number, ustr = float(m.group(1)), m.group(2)
+    num, _, den = m.group(1).partition("/")
+    number, ustr = float(num) / (float(den) if den else 1.0), m.group(2)
     if not ustr:
         return number
     if expected == ANY:

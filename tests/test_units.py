@@ -9,6 +9,7 @@ from sepp_net.units import UnitError, si_unit, to_si
     ("20 degC", "K", 293.15), ("80 Hz", "Hz", 80.0), ("100 mm", "m", 0.1), ("1 L", "m^3", 1e-3),
     ("50 W/(m^2*K)", "W/(m^2*K)", 50.0), ("1 atm", "Pa", 101325.0), ("10 V", "V", 10.0),
     ("1 ms", "s", 1e-3), ("75 N*s/m", "N*s/m", 75.0), ("8 barA", "Pa", 8e5), ("1e-7", "1", 1e-7),
+    ("1/60 Hz", "Hz", 1 / 60), ("-2.5 V", "*", -2.5), ("3 bar", "*", 3e5),
 ])
 def test_quantities_to_si(text, unit, si):
     assert to_si(text, unit) == pytest.approx(si, rel=1e-12)
