@@ -24,7 +24,6 @@ from typing import Any
 
 import casadi as ca
 import networkx as nx
-import numpy as np
 
 from .component import REQUIRED, Component, PortVars
 from .errors import NetlistError, Problems

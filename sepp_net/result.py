@@ -20,6 +20,9 @@ def write_atomic(path: str | Path, text: str | bytes) -> None:
     try:
         with os.fdopen(fd, mode) as fh:
             fh.write(text)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)       # mkstemp makes 0600; give the usual mode
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
@@ -36,9 +39,11 @@ class Result:
 
     def __init__(self, time, data: dict[str, np.ndarray], aliases: dict[str, str],
                  recorded: list[str], units: dict[str, str] | None = None,
-                 meta: dict | None = None):
+                 meta: dict | None = None, names: list[str] | None = None, evaluate=None):
         self.time = np.asarray(time)
-        self._data = data
+        self._data = dict(data)
+        self._names = list(names) if names is not None else list(self._data)
+        self._evaluate = evaluate      # names -> {name: values}: variables computed on demand
         self.aliases = dict(aliases)
         self.recorded = list(recorded)
         self.units = dict(units or {})
@@ -46,15 +51,25 @@ class Result:
 
     @property
     def names(self) -> list[str]:
-        return list(self.aliases) + [n for n in self._data if n not in self.aliases]
+        return list(self.aliases) + [n for n in self._names if n not in self.aliases]
 
     def __contains__(self, name) -> bool:
-        return name in self.aliases or name in self._data
+        return name in self.aliases or name in self._data or name in self._names
+
+    def load(self, names) -> None:
+        """Evaluate several variables at once (faster than one by one)."""
+        keys = [self.aliases.get(n, n) for n in names]
+        todo = [k for k in dict.fromkeys(keys) if k not in self._data and k in self._names]
+        if todo and self._evaluate is not None:
+            self._data.update(self._evaluate(todo))
 
     def __getitem__(self, name: str) -> np.ndarray:
         if name == "time":
             return self.time
         key = self.aliases.get(name, name)
+        if key not in self._data and key in self._names:
+            first = not self._data
+            self.load([key] + (self.recorded if first else []))
         try:
             return self._data[key]
         except KeyError:
@@ -69,12 +84,11 @@ class Result:
     def to_csv(self, path: str | Path | None = None, names: list[str] | None = None) -> str:
         """CSV with header ``time,`` + names (SI units); written atomically if ``path``."""
         names = list(names or self.recorded)
+        self.load(names)
         cols = [self.time] + [self[n] for n in names]
         buf = io.StringIO()
-        w = csv.writer(buf, lineterminator="\n")
-        w.writerow(["time"] + names)
-        for row in np.column_stack(cols):
-            w.writerow([f"{v:.10g}" for v in row])
+        buf.write(",".join(["time"] + names) + "\n")
+        np.savetxt(buf, np.column_stack(cols), fmt="%.10g", delimiter=",")
         text = buf.getvalue()
         if path is not None:
             write_atomic(path, text)
@@ -92,8 +106,8 @@ class Result:
             rows = list(csv.reader(fh))
         header, body = rows[0], np.array(rows[1:], dtype=float)
         data = {n: body[:, i] for i, n in enumerate(header) if n != "time"}
-        return cls(body[:, header.index("time")], data, {}, list(data))
+        return cls(body[:, header.index("time")], data, {}, list(data), names=list(data))
 
     def __repr__(self):
         return (f"<Result {len(self.time)} points, t = {self.time[0]:g}..{self.time[-1]:g} s, "
-                f"{len(self._data)} variables>")
+                f"{len(self._names)} variables>")

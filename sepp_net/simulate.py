@@ -61,6 +61,15 @@ class Model:
         self._breakpoint_sources = [(n, i) for n, i in dae.instances.items()
                                     if type(i).breakpoints is not Component.breakpoints]
         self._var_index = {n: k for k, n in enumerate(dae.var_names)}
+        self._evaluators: dict[Any, ca.Function] = {}
+        # variables that are a state, an algebraic or a parameter are copied, not evaluated
+        where = {str(s.sym): ("x", i) for i, s in enumerate(dae.states)}
+        where.update({str(s.sym): ("z", i) for i, s in enumerate(dae.algebraics)})
+        where.update({str(s.sym): ("p", i) for i, s in enumerate(dae.params)})
+        self._direct = []
+        for k in range(dae.var_exprs.numel()):
+            e = dae.var_exprs[k]
+            self._direct.append(where.get(str(e)) if e.is_symbolic() else None)
 
     # -- parameters ---------------------------------------------------------------------
     @property
@@ -175,6 +184,8 @@ class Model:
         t0 = 0.0                 # runs always start at t = 0; the grid may start later
         z = self.consistent_z(t0, x, pvec)
         cuts = [t0] + [b for b in self.breakpoints(pvec, t_end) if b > t0] + [t_end]
+        if t_end <= t0:                         # only the initial point was asked for
+            cuts = [t0]
         first = int(grid[0] <= 1e-12)
         X, Z, T = [x[:, None][:, :first]], [z[:, None][:, :first]], [t0] if first else []
         steps = 0
@@ -239,14 +250,40 @@ class Model:
                                 "the components named", partial=partial)
 
     def _result(self, T, X, Z, pvec, meta) -> Result:
-        n = len(T)
-        if n:
-            Y = np.array(self.output_function.map(n)(T[None, :], X, Z,
-                                                     np.repeat(pvec[:, None], n, axis=1)))
-        else:
-            Y = np.zeros((len(self.dae.var_names), 0))
-        data = {name: Y[k] for k, name in enumerate(self.dae.var_names)}
-        return Result(T, data, self.dae.aliases, self.recorded(), self.dae.var_units, meta)
+        """A Result whose variables are evaluated on demand (states are copied)."""
+        T, X, Z = np.asarray(T, float), np.asarray(X, float), np.asarray(Z, float)
+        return Result(T, {}, self.dae.aliases, self.recorded(), self.dae.var_units, meta,
+                      names=self.dae.var_names,
+                      evaluate=lambda names: self.evaluate(names, T, X, Z, pvec))
+
+    def evaluate(self, names, T, X, Z, pvec) -> dict[str, np.ndarray]:
+        """Values of the variables ``names`` on the points ``T`` of a run (X, Z, p)."""
+        out, idx = {}, []
+        for name in names:
+            k = self._var_index[name]
+            src = self._direct[k]
+            if src is None:
+                idx.append(k)
+            elif src[0] == "x":
+                out[name] = X[src[1]].copy()
+            elif src[0] == "z":
+                out[name] = Z[src[1]].copy()
+            else:
+                out[name] = np.full(len(T), pvec[src[1]])
+        if idx and len(T):
+            key = tuple(idx)
+            f = self._evaluators.get(key)
+            if f is None:
+                f = ca.Function("out", [self.dae.t, self._x, self.dae.z, self.dae.p],
+                                [self.dae.var_exprs[idx]])
+                if len(self._evaluators) > 64:
+                    self._evaluators.clear()
+                self._evaluators[key] = f
+            Y = f(T[None, :], X, Z, pvec).full()     # CasADi maps over the columns
+            out.update({self.dae.var_names[k]: Y[i] for i, k in enumerate(idx)})
+        elif idx:
+            out.update({self.dae.var_names[k]: np.zeros(0) for k in idx})
+        return out
 
     def recorded(self) -> list[str]:
         """What the CSV holds: outputs aliases, then the record list or the states."""

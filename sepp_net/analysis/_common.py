@@ -2,6 +2,7 @@
 inputs injected as functions of time, progress reporting."""
 from __future__ import annotations
 
+import abc
 import dataclasses
 import difflib
 import math
@@ -124,12 +125,13 @@ def operating_time(model: Model, t: float | None) -> float:
 
 
 # -- an input parameter made a function of time ----------------------------------------
-class Waveform:
+class Waveform(abc.ABC):
     """δθ(t) added to an input parameter: ``expr(t, syms)`` with extra parameters."""
     extra: tuple[str, ...] = ()
 
+    @abc.abstractmethod
     def expr(self, t, syms):
-        raise NotImplementedError
+        """δθ as an SX expression of time ``t`` and the waveform's symbols ``syms``."""
 
     def breakpoints(self, values: dict, t_end: float) -> list[float]:
         return []

@@ -106,8 +106,9 @@ def cmd_sweep(args):
         table.to_csv(args.output)
         _wrote(args.output)
     if args.plot:
-        plot_sweep(table, list(grid), args.plot, title=f"{model.netlist.name}: sweep of "
-                   f"{args.metric or 'the first output'}",
+        from ._common import default_output
+        plot_sweep(table, list(grid), args.plot, title=f"{model.netlist.name}: step "
+                   f"metrics of {args.metric or default_output(model)}",
                    units={k: unit_of(model, k) for k in grid})
         _wrote(args.plot)
 
@@ -179,7 +180,7 @@ def cmd_steady(args):
             shown.append(n)
     print(op.table(shown))
     ev = None
-    if model.nx:
+    if model.dae.states:
         try:
             ev = linearize(model, [], [], params, op=op).eigenvalues
         except Exception as exc:  # the operating point is the result; eigenvalues extra
@@ -259,6 +260,17 @@ def cmd_plot(args):
     for n in names:
         u = units.get(n) or guess_unit(n, res[n])
         groups.setdefault(u, []).append(n)
+    if args.step_metrics:
+        from .metrics import step_metrics
+        from .plots import plot_step
+        name = names[0]
+        m = step_metrics(res.time, res[name], t_step=args.t_step)
+        print(f"{name}: " + ", ".join(f"{k} {v:.4g}" for k, v in m.items()
+                                      if k != "ss_error"))
+        plot_step(res.time, res[name], m, args.t_step, args.output, title=args.title or "",
+                  name=name, unit=units.get(name) or guess_unit(name, res[name]))
+        _wrote(args.output)
+        return
     fig = figure()
     axes = fig.subplots(len(groups), 1, sharex=True, squeeze=False)[:, 0]
     for ax, (unit, members) in zip(axes, groups.items()):
@@ -354,4 +366,7 @@ def register(sub) -> None:
     p.add_argument("--netlist", help="take the units from this netlist (else guessed from "
                    "the names)")
     p.add_argument("--title")
+    p.add_argument("--step-metrics", action="store_true", help="mark T63, T90, Td, Ts of "
+                   "the first --y column (a step at --t-step)")
+    p.add_argument("--t-step", type=float, default=0.0, help="time of the step [s] (0)")
     p.set_defaults(func=_import_guard(cmd_plot))

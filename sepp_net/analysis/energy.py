@@ -34,6 +34,14 @@ R_AIR = 287.05         # J/(kg K)
 P_AMB = 101325.0       # Pa
 
 
+def _cumtrapz(y, t):
+    y, t = np.asarray(y, dtype=float), np.asarray(t, dtype=float)
+    out = np.zeros(len(t))
+    if len(t) > 1:
+        out[1:] = np.cumsum(0.5 * (y[1:] + y[:-1]) * np.diff(t))
+    return out
+
+
 def _trapz(y, t):
     y, t = np.asarray(y, dtype=float), np.asarray(t, dtype=float)
     if len(t) < 2:
@@ -68,9 +76,34 @@ class AirReport:
     t1: float
     sources: list[SourceUse] = field(default_factory=list)
     sinks: dict[str, float] = field(default_factory=dict)          # name -> kg exhausted
-    storages: dict[str, float] = field(default_factory=dict)       # name -> Δm [kg] (NaN: no mass var)
+    storages: dict[str, float] = field(default_factory=dict)   # name -> Δm [kg]; NaN: no mass var
     storage_inflow_kg: float = 0.0
     work_J: dict[str, float] = field(default_factory=dict)
+    series: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
+
+    def plot(self, path=None, title: str = ""):
+        """Cumulative mass drawn per source, exhausted per sink, and stored, in grams."""
+        from .plots import figure, _save
+        fig = figure()
+        ax = fig.subplots()
+        t = self.series.get("time", np.zeros(0))
+        for key, y in self.series.items():
+            if key == "time":
+                continue
+            kind, _, name = key.partition(":")
+            words = {"drawn": "drawn from", "exhausted": "exhausted through",
+                     "stored": "stored in"}
+            ax.plot(t, np.asarray(y) * 1e3, ls="-" if kind == "drawn" else "--",
+                    label=f"{words.get(kind, kind)} {name}")
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel("mass of air [g]")
+        ax2 = ax.secondary_yaxis("right", functions=(lambda g: g / RHO_N,
+                                                     lambda nl: nl * RHO_N))
+        ax2.set_ylabel("normal litres [NL]")
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="best", fontsize="small")
+        ax.set_title(title or "air consumption")
+        return _save(fig, path)
 
     @property
     def stored_change_kg(self) -> float:
@@ -134,6 +167,7 @@ def air_consumption(model: Model, res) -> AirReport:
     (module docstring)."""
     t = np.asarray(res.time, dtype=float)
     rep = AirReport(float(t[0]) if len(t) else 0.0, float(t[-1]) if len(t) else 0.0)
+    rep.series["time"] = t
     comps = model.netlist.components
     instances = model.dae.instances
     units = model.dae.var_units
@@ -167,6 +201,7 @@ def air_consumption(model: Model, res) -> AirReport:
                 pp = np.asarray(res[f"{name}.{p}.p"], dtype=float)
                 Tp = np.asarray(res[f"{name}.{p}.T"], dtype=float)
                 iso += _trapz(mp * R_AIR * Tp * np.log(np.maximum(pp, 1.0) / p_amb), t)
+            rep.series[f"drawn:{name}"] = _cumtrapz(m, t)
             rep.sources.append(SourceUse(name, spec.type, _trapz(pos, t),
                                          _trapz(np.maximum(-m, 0.0), t),
                                          float(np.max(pos)) if len(pos) else 0.0,
@@ -181,6 +216,7 @@ def air_consumption(model: Model, res) -> AirReport:
         if mass_vars:
             M = sum(np.asarray(res[v], dtype=float) for v in mass_vars)
             rep.storages[name] = float(M[-1] - M[0])
+            rep.series[f"stored:{name}"] = M - M[0]
             rep.storage_inflow_kg += _trapz(q, t)
         elif cancels:
             continue                       # restriction, valve: internal
@@ -189,6 +225,7 @@ def air_consumption(model: Model, res) -> AirReport:
             rep.storage_inflow_kg += _trapz(q, t)
         else:
             rep.sinks[name] = _trapz(q, t)
+            rep.series[f"exhausted:{name}"] = _cumtrapz(q, t)
     for name, spec in comps.items():
         if not _pneumatic_ports(spec):
             continue
@@ -196,10 +233,12 @@ def air_consumption(model: Model, res) -> AirReport:
         found = False
         for k, d in spec.cls.of_kind("port").items():
             if d.domain.name == "translational":
-                power = power - np.asarray(res[f"{name}.{k}.f"]) * np.asarray(res[f"{name}.{k}.v"])
+                power = power - (np.asarray(res[f"{name}.{k}.f"])
+                                 * np.asarray(res[f"{name}.{k}.v"]))
                 found = True
             elif d.domain.name == "rotational":
-                power = power - np.asarray(res[f"{name}.{k}.tau"]) * np.asarray(res[f"{name}.{k}.w"])
+                power = power - (np.asarray(res[f"{name}.{k}.tau"])
+                                 * np.asarray(res[f"{name}.{k}.w"]))
                 found = True
         if found:
             rep.work_J[name] = _trapz(power, t)

@@ -14,7 +14,8 @@ starts from the steady state at the offset (amplitude 0); the gain is the ratio 
 output's first harmonic to the sine's, both taken on the same samples.
 
 Gains are in dB of (output unit)/(input unit); ``BodeResult.cutoff()`` is the frequency
-where the gain has dropped ``drop`` dB below its value at the lowest frequency.
+where the gain has dropped ``drop`` dB (3) below the DC gain of the linearisation
+(linear method) or below the gain at the lowest frequency of the sweep (sweep method).
 """
 from __future__ import annotations
 
@@ -29,8 +30,8 @@ import numpy as np
 from ..errors import NetlistError, SolverError
 from ..result import write_atomic
 from ..simulate import Model
-from ._common import (InjectedModel, SineWave, output_name, param_value, sensitivity,
-                      unit_of)
+from ._common import (InjectedModel, SineWave, output_name, param_value,
+                      sensitivity, unit_of)
 from .linearize import linearize
 from .parallel import run_tasks
 from .steady import steady_state
@@ -63,21 +64,32 @@ class BodeResult:
             out[ok] = np.degrees(ph)
         return out
 
+    @property
+    def reference_dB(self) -> float:
+        """The gain the cutoff is measured from: the linearisation's DC gain (linear
+        method), else the gain at the lowest frequency."""
+        dc = self.meta.get("dc_gain")
+        if dc is not None and np.isfinite(dc) and dc != 0 and abs(dc) < 1e12:
+            return float(20 * np.log10(abs(dc)))
+        g = self.gain_dB
+        ok = np.isfinite(g)
+        return float(g[ok][0]) if ok.any() else math.nan
+
     def cutoff(self, drop: float = 3.0) -> float:
-        """First frequency where the gain is ``drop`` dB below the gain at the lowest
-        frequency (log-linear interpolation); NaN if it never drops that far."""
+        """First frequency where the gain is ``drop`` dB below :attr:`reference_dB`
+        (log-linear interpolation); NaN if it never drops that far."""
         g = self.gain_dB
         ok = np.isfinite(g)
         f, g = self.f_Hz[ok], g[ok]
-        if len(g) < 2:
+        if len(g) < 1:
             return math.nan
-        level = g[0] - drop
+        level = self.reference_dB - drop
         below = np.nonzero(g <= level)[0]
         if not len(below):
             return math.nan
         k = int(below[0])
         if k == 0:
-            return float(f[0])
+            return float(f[0]) if len(g) == 1 or g[0] == level else math.nan
         lf0, lf1 = np.log10(f[k - 1]), np.log10(f[k])
         frac = (g[k - 1] - level) / (g[k - 1] - g[k])
         return float(10 ** (lf0 + frac * (lf1 - lf0)))
@@ -161,12 +173,13 @@ class _SinePoint:
     worker process when needed)."""
 
     def __init__(self, input, output, base, src, amplitude, x0, settle_periods,
-                 measure_periods, ppp, t_settle, t_start, sim, inject_s):
+                 measure_periods, ppp, t_start, sim, inject_s, src_output=None):
         self.input, self.output, self.base, self.src = input, output, base, src
         self.amplitude, self.x0 = amplitude, x0
         self.settle_periods, self.measure_periods, self.ppp = (settle_periods,
                                                                measure_periods, ppp)
-        self.t_settle, self.t_start, self.sim, self.inject_s = t_settle, t_start, sim, inject_s
+        self.t_start, self.sim, self.inject_s = t_start, sim, inject_s
+        self.src_output = src_output
         self._injected = None
 
     def _model(self, model):
@@ -176,9 +189,10 @@ class _SinePoint:
             self._injected = InjectedModel(model, self.input, self.inject_s, SineWave())
         return self._injected
 
-    def __call__(self, model, f):
+    def __call__(self, model, item):
+        f, t_settle = item                  # frequency [Hz], settling time [s]
         model = self._model(model)
-        n_settle = max(self.settle_periods, int(math.ceil(self.t_settle * f)))
+        n_settle = max(self.settle_periods, int(math.ceil(t_settle * f - 1e-9)))
         n_total = n_settle + self.measure_periods
         ppp = self.ppp
         t0 = self.t_start
@@ -208,6 +222,37 @@ class _SinePoint:
         return Y / U, None
 
 
+def settle_times(lin, f_Hz, eps: float = 1e-3, cap: float = 120.0) -> np.ndarray:
+    """Time for the start transient of a sine run to fall below ``eps`` × the steady
+    response, per frequency, from the modes of the linearisation: mode i (eigenvalue λi,
+    residue ri of the input–output path) starts at about |ri / (jω − λi)| and decays as
+    exp(Re λi t). Modes the path does not see (ri ≈ 0) and modes that do not decay are
+    ignored; at most ``cap`` seconds."""
+    f = np.atleast_1d(np.asarray(f_Hz, dtype=float))
+    A, B, C, D = lin._scaled()
+    if not len(A):
+        return np.zeros(len(f))
+    lam, V = np.linalg.eig(A)
+    try:
+        if np.linalg.cond(V) > 1e12:
+            raise np.linalg.LinAlgError("defective")
+        r = (C[0] @ V) * np.linalg.solve(V, B[:, 0])
+    except np.linalg.LinAlgError:
+        stable = -lam.real[lam.real < -1e-9]
+        t = min(8.0 / float(np.min(stable)), cap) if len(stable) else 0.0
+        return np.full(len(f), t)
+    out = np.zeros(len(f))
+    for k, fk in enumerate(f):
+        s = 2j * np.pi * fk
+        G = abs(np.sum(r / (s - lam)) + D[0, 0])
+        for li, ri in zip(lam, r):
+            if li.real < -1e-9 and abs(ri) > 0:
+                a = abs(ri) / abs(s - li) / (eps * max(G, 1e-300))
+                if a > 1:
+                    out[k] = max(out[k], math.log(a) / -li.real)
+    return np.minimum(out, cap)
+
+
 def bode_sweep(model: Model, input: str, output: str, f_Hz, params: dict | None = None, *,
                amplitude: float | None = None, settle_periods: int = 3,
                measure_periods: int = 2, points_per_period: int = 200,
@@ -220,9 +265,10 @@ def bode_sweep(model: Model, input: str, output: str, f_Hz, params: dict | None 
     the sine is injected, 10 % of |θ0| or 1 if θ0 = 0). Each point simulates
     ``max(settle_periods, t_settle·f)`` periods to settle, then ``measure_periods``
     periods for the harmonic, sampled ``points_per_period`` times per period.
-    ``t_settle`` defaults to 4 × the slowest time constant of the linearisation (at most
-    30 s). ``excitation``: ``"auto"``, ``"source"`` (require a sine source) or
-    ``"inject"``. ``jobs``/``backend`` as in :func:`sweep`.
+    ``t_settle`` [s] (a number or one per frequency) defaults to :func:`settle_times` of
+    the linearisation at the start point (transient below 0.1 % of the response).
+    ``excitation``: ``"auto"``, ``"source"`` (require a sine source) or ``"inject"``.
+    ``jobs``/``backend`` as in :func:`sweep`.
     """
     params = dict(params or {})
     f = np.atleast_1d(np.asarray(f_Hz, dtype=float))
@@ -249,36 +295,35 @@ def bode_sweep(model: Model, input: str, output: str, f_Hz, params: dict | None 
             (0.1 * abs(theta0) if theta0 != 0 else 1.0)
     try:
         op = steady_state(model, op_params, t=0.0)
-        x0 = op.x
+        x0 = op.x if len(op.x) == model.nx else None
     except SolverError:
         op, x0 = None, None
     if t_settle is None:
-        t_settle = 0.0
+        t_settle = np.zeros(len(f))
         if op is not None:
             try:
-                ev = linearize(model, input, output, op_params, op=op).eigenvalues
-                stable = -ev.real[ev.real < -1e-6]
-                if len(stable):
-                    t_settle = min(4.0 / float(np.min(stable)), 30.0)
+                lin = linearize(model, input, output, op_params, op=op)
+                t_settle = settle_times(lin, f)
             except (ValueError, NetlistError, np.linalg.LinAlgError):
                 pass
+    t_settle = np.broadcast_to(np.asarray(t_settle, dtype=float), f.shape)
     sim = {k: v for k, v in dict(rtol=rtol, atol=atol).items() if v is not None}
     task = _SinePoint(input, out_var, params, comp, amp_used if comp is None else amplitude,
-                      x0, settle_periods, measure_periods, points_per_period, t_settle,
-                      t_start, sim, inject_s)
-    task.src_output = src_out
+                      x0, settle_periods, measure_periods, points_per_period, t_start, sim,
+                      inject_s, src_out)
     run_model = model
     if inject_s is not None and (backend or ("serial" if jobs <= 1 else "processes")) \
             in ("serial", "processes"):
         run_model = InjectedModel(model, input, inject_s, SineWave())
-    results, info = run_tasks(run_model, task, list(f), jobs=jobs, backend=backend,
-                              progress=progress, desc="sine sweep")
+    results, info = run_tasks(run_model, task, list(zip(f, t_settle)), jobs=jobs,
+                              backend=backend, progress=progress, desc="sine sweep")
     G = np.array([r[0] for r in results]) * ds
     errors = {float(fk): r[1] for fk, r in zip(f, results) if r[1]}
     return BodeResult(f, G, input, output, "sweep",
                       (unit_of(model, input), unit_of(model, output)),
                       {"amplitude": amp_used, "source": comp, "errors": errors,
-                       "t_settle": t_settle, **{k: info[k] for k in ("backend", "wall_time")}})
+                       "t_settle": np.array(t_settle), "backend": info["backend"],
+                       "wall_time": info["wall_time"]})
 
 
 def frequency_response(model: Model, input: str, output: str, *, method: str = "linear",

@@ -83,15 +83,16 @@ class LinearModel:
         return out
 
     def dc_gain(self, input=0, output=0) -> float:
-        """``G(0) = D − C A⁻¹ B`` (inf if A is singular and the path integrates)."""
+        """``G(0)``, evaluated at s = 1e-9 rad/s so that a mode that the input does not
+        excite (a zero eigenvalue of an unused integrator) does not make it undefined;
+        a true integrator on the path gives a huge value."""
         i, o = self._io(input, output)
         A, B, C, D = self._scaled()
         if not len(A):
             return float(D[o, i])
-        try:
-            return float(D[o, i] - C[o] @ np.linalg.solve(A, B[:, i]))
-        except np.linalg.LinAlgError:
-            return float("inf")
+        s = 1e-9
+        return float(np.real(C[o] @ np.linalg.solve(s * np.eye(len(A)) - A, B[:, i])
+                             + D[o, i]))
 
     def transfer_function(self, input=0, output=0) -> tuple[np.ndarray, np.ndarray]:
         """``(num, den)``: polynomial coefficients in s (highest power first) of the
@@ -112,8 +113,9 @@ def linearize(model: Model, inputs, outputs, params: dict | None = None, *,
               z=None) -> LinearModel:
     """Linearise ``model`` from parameter ``inputs`` to variable ``outputs``.
 
-    ``inputs``: a parameter name or a list (may be empty: A and the eigenvalues only) (``"ref.offset"``, a netlist parameter such as
-    ``"u_ref"``); ``outputs``: output aliases or variable names. The operating point is
+    ``inputs``: a parameter name or a list (``"ref.offset"``, a netlist parameter such as
+    ``"u_ref"``; may be empty: A and the eigenvalues only); ``outputs``: output aliases or
+    variable names. The operating point is
     ``op``, or the state ``x`` given (with consistent ``z``), or else
     :func:`~sepp_net.analysis.steady_state` with ``params`` at time ``t``.
     """
@@ -138,8 +140,7 @@ def linearize(model: Model, inputs, outputs, params: dict | None = None, *,
     fx, fz, fp, gx, gz, gp, hx, hz, hp, h0 = (np.array(m, dtype=float) for m in
                                              jac(op.t, op.x, op.z, op.p))
     S = np.column_stack([s for _, s in sens]) if sens else np.zeros((len(op.p), 0))
-    nz = model.nz
-    if nz:
+    if model.nz:
         try:
             Kx = np.linalg.solve(gz, gx)
             Kp = np.linalg.solve(gz, gp)
@@ -152,13 +153,15 @@ def linearize(model: Model, inputs, outputs, params: dict | None = None, *,
         Dp = hp - hz @ Kp
     else:
         A, Bp, C, Dp = fx, fp, hx, hp
-    nx = model.nx
+    nx = len(dae.states)
     A = A.reshape(nx, nx)
     C = C.reshape(len(idx), nx)
-    return LinearModel(A, Bp.reshape(nx, -1) @ S, C, Dp.reshape(len(idx), -1) @ S,
+    npar = len(op.p)
+    return LinearModel(A, Bp.reshape(nx, npar) @ S, C, Dp.reshape(len(idx), npar) @ S,
                        [s.name for s in dae.states], inputs, outputs, op,
                        np.array([u0 for u0, _ in sens]), h0.ravel(),
-                       nominal=np.where(model.nominal[:nx] > 0, model.nominal[:nx], 1.0))
+                       nominal=np.array([max(st.nominal, 1e-300) if st.nominal > 0 else 1.0
+                                         for st in dae.states]))
 
 
 def _point_at(model, params, t, x, z):
@@ -167,8 +170,10 @@ def _point_at(model, params, t, x, z):
     s = _solver(model)
     pvec = model.param_vector(params)
     t_op = operating_time(model, t)
-    x = np.asarray(x, dtype=float).ravel()
-    z = model.consistent_z(t_op, x, pvec, guess=None if z is None else np.asarray(z, float))
+    x = np.asarray(x, dtype=float).ravel()[:s.nx]
+    from .steady import model_x
+    z = model.consistent_z(t_op, model_x(model, x), pvec,
+                           guess=None if z is None else np.asarray(z, float))
     w = np.concatenate([x, z]) / s.scale
     _, rate, resid = s.rates(w, s.par(t_op, pvec, w))
     return _point(model, s, w, t_op, pvec, params, "given", rate, resid)

@@ -21,6 +21,7 @@ import hashlib
 import multiprocessing as mp
 import os
 import pickle
+import sys
 import time as _time
 from pathlib import Path
 from typing import Any, Callable
@@ -45,17 +46,40 @@ def _compile_payload(mode: str, payload):
 
 
 def _init_worker(mode, payload, task):
-    if mode == "fork":
-        _WORKER["model"] = payload
-    else:
-        _WORKER["model"] = _compile_payload(mode, payload)
-        _WORKER["compiles"] += 1
-    _WORKER["task"] = task
+    # an initializer that raises makes multiprocessing.Pool respawn workers for ever:
+    # keep the error and report it with the first task instead
+    try:
+        if mode == "fork":
+            _WORKER["model"] = payload
+        else:
+            _WORKER["model"] = _compile_payload(mode, payload)
+            _WORKER["compiles"] += 1
+        _WORKER["task"] = task if not isinstance(task, bytes) else pickle.loads(task)
+        _WORKER["error"] = None
+    except BaseException as exc:  # noqa: BLE001 - reported to the parent
+        _WORKER["error"] = f"{type(exc).__name__}: {exc}"
 
 
 def _worker_run(indexed):
+    if _WORKER.get("error"):
+        raise _WorkerInitError(_WORKER["error"])
     i, item = indexed
     return i, _WORKER["task"](_WORKER["model"], item), os.getpid(), _WORKER["compiles"]
+
+
+class _WorkerInitError(RuntimeError):
+    """A worker process could not build its model."""
+
+
+def _unimportable_classes(net) -> list[str]:
+    """Component classes that a fresh process cannot import by name (defined in a file
+    that a netlist's ``imports:`` loaded)."""
+    bad = []
+    for spec in net.components.values():
+        mod = spec.cls.__module__
+        if mod.startswith("sepp_net_user_") or mod not in sys.modules:
+            bad.append(f"{spec.type} ({mod})")
+    return sorted(set(bad))
 
 
 def _dask_run(token, mode, payload, task, i, item):
@@ -75,7 +99,10 @@ def resolve_transport(model, transport: str, backend: str) -> str:
     if backend == "processes" and "fork" in mp.get_all_start_methods():
         return "fork"
     file = model.netlist.file
-    return "path" if file and Path(file).is_file() else "pickle"
+    if file and Path(file).is_file() and (_unimportable_classes(model.netlist)
+                                          or backend == "processes"):
+        return "path"
+    return "pickle"
 
 
 def _payload(model, mode):
@@ -86,6 +113,11 @@ def _payload(model, mode):
         if not file or not Path(file).is_file():
             raise ValueError("transport 'path' needs a netlist loaded from a file")
         return str(Path(file).resolve())
+    bad = _unimportable_classes(model.netlist)
+    if bad:
+        raise ValueError("transport 'pickle' cannot send component classes that other "
+                         f"processes cannot import: {', '.join(bad)}; use transport "
+                         "'path' (a netlist file) or 'fork'")
     return pickle.dumps(model.netlist)
 
 
@@ -120,12 +152,36 @@ def run_tasks(model, task: Callable, items: list, *, jobs: int = 1, backend: str
             info["transport"] = mode
             ctx = mp.get_context("fork" if mode == "fork" else "spawn")
             workers = min(jobs, n)
-            with ctx.Pool(workers, initializer=_init_worker,
-                          initargs=(mode, _payload(model, mode), task)) as pool:
-                for i, res, pid, nc in pool.imap_unordered(_worker_run, list(enumerate(items))):
-                    results[i], pids[i] = res, pid
-                    compiles[pid] = nc
-                    bar.update()
+            if mode == "fork":
+                init_task = task
+            else:
+                try:
+                    init_task = pickle.dumps(task)
+                except Exception as exc:
+                    raise ValueError(f"the task cannot be sent to spawned processes "
+                                     f"({exc}); define metrics at module level, or use "
+                                     "transport='fork'") from None
+            from concurrent.futures import ProcessPoolExecutor, as_completed
+            from concurrent.futures.process import BrokenProcessPool
+            with ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init_worker,
+                                     initargs=(mode, _payload(model, mode),
+                                               init_task)) as pool:
+                futures = [pool.submit(_worker_run, (i, item)) for i, item in enumerate(items)]
+                try:
+                    for fut in as_completed(futures):
+                        i, res, pid, nc = fut.result()
+                        results[i], pids[i] = res, pid
+                        compiles[pid] = nc
+                        bar.update()
+                except (_WorkerInitError, BrokenProcessPool) as exc:
+                    for fut in futures:
+                        fut.cancel()
+                    from ..errors import NetlistError
+                    raise NetlistError(f"the worker processes could not build the model: "
+                                       f"{exc}", file=model.netlist.file,
+                                       hint="component classes and metrics must be "
+                                            "importable by name in a new process; try "
+                                            "transport='fork' or 'path'") from None
         else:
             mode = resolve_transport(model, transport, backend)
             if mode == "fork":

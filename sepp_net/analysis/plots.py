@@ -5,7 +5,7 @@ import re
 
 import numpy as np
 
-from ..plot import _DISPLAY, figure, save
+from ..plot import _DISPLAY, figure, save  # noqa: F401 (figure re-exported)
 
 
 def display(unit: str) -> tuple[float, str]:
@@ -27,17 +27,18 @@ def plot_bode(results, path=None, title: str = ""):
     for r in results:
         label = f"{r.method}" + (f", amplitude {r.meta['amplitude']:.3g}"
                                  if r.meta.get("amplitude") is not None else "")
+        fc = r.cutoff()
+        if np.isfinite(fc):
+            label += f" (-3 dB: {fc:.3g} Hz)"
         marker = "o" if r.method == "sweep" else None
         line, = ax_g.semilogx(r.f_Hz, r.gain_dB, marker=marker, ms=3, label=label)
         ax_p.semilogx(r.f_Hz, r.phase_deg, marker=marker, ms=3, color=line.get_color())
-        fc = r.cutoff()
         if np.isfinite(fc):
             ax_g.axvline(fc, color=line.get_color(), ls=":", lw=1)
-            ax_g.annotate(f"-3 dB: {fc:.3g} Hz", (fc, r.gain_dB[0] - 3),
-                          textcoords="offset points", xytext=(4, 4), fontsize="small",
-                          color=line.get_color())
     r0 = results[0]
-    ax_g.set_ylabel(f"gain [dB re 1 {r0.units[1]}/{r0.units[0]}]".replace("1/1", "1"))
+    uo, ui = r0.units[1], r0.units[0]
+    ratio = uo if ui in ("1", "") else f"{uo}/{ui}"
+    ax_g.set_ylabel(f"gain [dB re 1 {ratio}]" if ratio not in ("1", "") else "gain [dB]")
     ax_p.set_ylabel("phase [deg]")
     ax_p.set_xlabel("frequency [Hz]")
     for ax in (ax_g, ax_p):
@@ -105,6 +106,43 @@ def plot_sweep(table, varied: list[str], path=None, title: str = "", units=None)
     return _save(fig, path)
 
 
+def plot_step(t, y, metrics: dict, t_step: float = 0.0, path=None, title: str = "",
+              name: str = "y", unit: str = "1"):
+    """A step response with its T63, T90, Td and Ts marked (metrics from step_metrics)."""
+    f, label = display(unit)
+    t, y = np.asarray(t), np.asarray(y) * f
+    fig = figure()
+    ax = fig.subplots()
+    ax.plot(t, y, label=name)
+    final = metrics["final"] * f
+    before = np.nonzero(t <= t_step)[0]
+    y0 = y[before[-1]] if len(before) else y[0]
+    change = final - y0
+    marks = [("Td", 0.05), ("T63", 0.632), ("T90", 0.90)]
+    for key, frac in marks:
+        tk = metrics.get(key)
+        if tk is not None and np.isfinite(tk):
+            ax.plot([t_step + tk], [y0 + frac * change], "o", ms=5)
+            ax.annotate(f"{key} = {tk:.3g} s", (t_step + tk, y0 + frac * change),
+                        textcoords="offset points", xytext=(6, -10), fontsize="small")
+    ts = metrics.get("Ts")
+    if ts is not None and np.isfinite(ts):
+        ax.axvline(t_step + ts, ls=":", lw=1, color="gray")
+        ax.axhspan(final - 0.02 * abs(change), final + 0.02 * abs(change), color="gray",
+                   alpha=0.15, label="2 % band")
+        ax.annotate(f"Ts = {ts:.3g} s", (t_step + ts, y0 + 0.3 * change),
+                    textcoords="offset points", xytext=(4, 0), fontsize="small")
+    if metrics.get("overshoot", 0) > 0.05:
+        ax.set_title(title or f"overshoot {metrics['overshoot']:.3g} %")
+    elif title:
+        ax.set_title(title)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel(f"{name} [{label}]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize="small")
+    return _save(fig, path)
+
+
 def plot_poles(eigenvalues, path=None, title: str = ""):
     """Eigenvalues in the complex plane [1/s]."""
     ev = np.asarray(eigenvalues)
@@ -117,7 +155,10 @@ def plot_poles(eigenvalues, path=None, title: str = ""):
     ax.set_ylabel("imaginary part [rad/s]")
     re_abs = np.abs(ev.real[ev.real != 0])
     if len(re_abs) > 1 and re_abs.max() / re_abs.min() > 1e3:
-        ax.set_xscale("symlog", linthresh=float(re_abs.min()))
+        lin = 1e-3 * float(re_abs.max())
+        ax.set_xscale("symlog", linthresh=lin)
+        right = max(float(np.max(ev.real)) * 1.5, lin)
+        ax.set_xlim(left=-float(re_abs.max()) * 2, right=right)
     ax.grid(True, alpha=0.3)
     ax.set_title(title or "eigenvalues of the linearisation")
     return _save(fig, path)

@@ -42,7 +42,9 @@ class StaticResult:
         """((u, y) rising, (u, y) falling) of the last cycle."""
         period = self.meta.get("period")
         t_last = self.time[-1] - period if period else self.time[0]
-        last = self.time >= t_last - 1e-12
+        last = self.time > t_last + 1e-9 * (period or 1.0)
+        if period and t_last <= 0:
+            last |= self.time <= 0
         r = last & self.rising
         f = last & ~self.rising
         return (self.u[r], self.y[r]), (self.u[f], self.y[f])
@@ -100,6 +102,7 @@ def static_characteristic(model: Model, input: str, output: str, lo: float, hi: 
     if start_steady:
         try:
             x0 = steady_state(model, base, t=0.0).x
+            x0 = x0 if len(x0) == model.nx else None
         except SolverError:
             x0 = None
     n = int(cycles * points_per_period)
@@ -109,6 +112,7 @@ def static_characteristic(model: Model, input: str, output: str, lo: float, hi: 
                             params={**base, "~span": hi - lo, "~period": period}, **sim)
     t = res.time
     ph = (t / period + 1e-12) % 1.0
+    ph[(ph < 1e-9) & (t > 0.5 * period)] = 1.0      # the end of a cycle closes it
     u = lo + (hi - lo) * (1 - np.abs(2 * ph - 1))
     rising = ph < 0.5
     return StaticResult(t, u, np.asarray(res[out_var]), rising, input, output,

@@ -122,6 +122,34 @@ def resolve_spec(model, spec, params: dict, res=None):
                        file=model.netlist.file)
 
 
+def check_spec(model, spec, what: str) -> None:
+    """NetlistError now, rather than an error row per run, for a spec that cannot work."""
+    if spec is None or isinstance(spec, (int, float)):
+        return
+    text = str(spec).strip()
+    try:
+        float(text)
+        return
+    except ValueError:
+        pass
+    if "$" in text:
+        try:
+            refs = Expr(text).refs
+        except SyntaxError:
+            raise NetlistError(f"{what} '{spec}' is not a valid expression",
+                               file=model.netlist.file) from None
+        unknown = sorted(refs - set(model.netlist.parameters))
+        if unknown:
+            raise NetlistError(f"{what} '{spec}' uses unknown netlist parameter "
+                               f"'${unknown[0]}'", file=model.netlist.file,
+                               hint="netlist parameters: " + ", ".join(
+                                   f"${n}" for n in model.netlist.parameters))
+        return
+    if text in model.parameters or text in model.names:
+        return
+    output_name(model, text)          # raises with the nearest names
+
+
 class StepMetric:
     """Default sweep metric: :func:`step_metrics` of ``output`` (picklable).
 
@@ -135,6 +163,14 @@ class StepMetric:
     def __init__(self, output: str, t_step=0.0, y_ref=None):
         self.output, self.t_step, self.y_ref = output, t_step, y_ref
 
+    @property
+    def needs(self) -> list[str]:
+        """The variables a run must provide (the output, and y_ref if it names one)."""
+        out = [self.output]
+        if isinstance(self.y_ref, str) and "$" not in self.y_ref:
+            out.append(self.y_ref)
+        return out
+
     def __call__(self, res, model=None, params=None):
         params = params or {}
         t_step = resolve_spec(model, self.t_step, params, res) if model else self.t_step
@@ -144,10 +180,22 @@ class StepMetric:
 
 
 class SweepTask:
-    """One run of a sweep: simulate with the run's parameters, then the metrics."""
+    """One run of a sweep: simulate with the run's parameters, then the metrics.
+
+    When every metric declares the variables it ``needs`` (StepMetric does; a callable
+    may carry a ``needs`` list), runs evaluate only those (:func:`lean_model`).
+    """
 
     def __init__(self, metrics: list[Callable], names: list[str], base: dict, sim: dict):
         self.metrics, self.names, self.base, self.sim = metrics, names, base, sim
+        needs: list[str] | None = []
+        for m in metrics:
+            got = getattr(m, "needs", None)
+            if got is None:
+                needs = None
+                break
+            needs.extend(got)
+        self.needs = needs
 
     def __call__(self, model, run: dict) -> dict:
         params = {**self.base, **run}
@@ -221,6 +269,8 @@ def sweep(model, grid, metrics=None, output: str | None = None, *, jobs: int = 1
     if metrics is None or metrics == "step":
         out = output or default_output(model)
         output_name(model, out)                  # NetlistError if unknown
+        check_spec(model, t_step, "t_step")
+        check_spec(model, y_ref, "y_ref")
         mlist: list = [StepMetric(out, default_t_step(model) if t_step is None else t_step,
                                   y_ref)]
         mnames = list(METRIC_NAMES)
