@@ -14,10 +14,7 @@ NETLISTS = Path(__file__).resolve().parents[1] / "netlists"
 
 
 def _model(name):
-    try:
-        return sepp_net.compile(sepp_net.load(NETLISTS / name))
-    except (sepp_net.NetlistError, FileNotFoundError) as exc:
-        pytest.skip(f"{name} does not compile yet: {exc}")
+    return sepp_net.compile(sepp_net.load(NETLISTS / name))
 
 
 @pytest.fixture(scope="module")

@@ -119,11 +119,6 @@ def test_rc_tank_linearised_about_a_pressure():
 def test_library_pneumatic_tank_time_constant():
     """The library's source, orifice and isothermal volume, linearised at a pressure with
     flow: the eigenvalue equals −R T (∂ṁ/∂p) / V with ∂ṁ/∂p from the linearisation."""
-    from sepp_net.component import REGISTRY, load_library
-    load_library()
-    if not {"pneumatic.Volume", "pneumatic.Orifice", "pneumatic.PressureSource",
-            "pneumatic.Atmosphere"} <= set(REGISTRY):
-        pytest.skip("the pneumatic library is not there")
     net = sepp_net.Netlist("lib_tank")
     net.add("supply", "pneumatic.PressureSource", p="6 bar")
     net.add("inlet", "pneumatic.Orifice", area="1 mm^2")
