@@ -235,6 +235,7 @@ def compile_netlist(net: Netlist) -> DAE:
           ca.vertcat(*var_syms)]
     if solved_vars:
         _, ex = ca.substitute_inplace(solved_vars, solved_defs, ex, False)
+    ex = ca.cse(ex)          # merge equal subexpressions built separately by the components
     ode_v, alg_v, var_v = ex
 
     x0 = []
@@ -336,19 +337,33 @@ def _causalize(residuals, owners, unknowns, net, problems):
     eq_nodes = [("e", i) for i in range(n_eq)]
     graph.add_nodes_from(eq_nodes, bipartite=0)
     graph.add_nodes_from([("v", j) for j in range(n_var)], bipartite=1)
+    rows, cols, weights = [], [], []
     for i, r in enumerate(residuals):
-        for j in deps[i]:
-            jac = ca.jacobian(r, unknowns[j].sym)
+        if not deps[i]:
+            continue
+        # one Jacobian row per equation (not one call per variable)
+        jac = ca.jacobian(r, ca.vertcat(*[unknowns[j].sym for j in deps[i]]))
+        for k, j in enumerate(deps[i]):
+            d = jac[0, k]
             w = 10.0
-            if jac.is_constant() and float(ca.DM(jac)) != 0.0:
-                explicit_coef[(i, j)] = float(ca.DM(jac))
-                w = 1.0
+            if d.is_constant():
+                c = float(ca.evalf(d))
+                if c != 0.0:
+                    explicit_coef[(i, j)] = c
+                    w = 1.0
             graph.add_edge(("e", i), ("v", j), weight=w)
+            rows.append(i); cols.append(j); weights.append(w)
 
     matching = None
     if n_eq == n_var:
+        # sparse and deterministic (networkx's dense matching iterates over sets of
+        # tuple nodes whose order changes with PYTHONHASHSEED, and allocates n_eq x n_var)
+        from scipy.sparse import csr_matrix
+        from scipy.sparse.csgraph import min_weight_full_bipartite_matching
         try:
-            matching = nx.bipartite.minimum_weight_full_matching(graph, eq_nodes, "weight")
+            _, col = min_weight_full_bipartite_matching(
+                csr_matrix((weights, (rows, cols)), shape=(n_eq, n_var)))
+            matching = {("e", i): ("v", int(col[i])) for i in range(n_eq)}
         except ValueError:
             matching = None
     if matching is None:

@@ -16,10 +16,14 @@ The library holds two functions:
 
 - ``dae``: (t, x, z, p, u) -> (ode, alg, quad, zero), the model's ``dae_function``;
 - ``jac_dae``: its Jacobian in CasADi's naming convention (``casadi.external`` looks the
-  derivative up by that name). Each block is ``ca.jacobian(output, input)``, which is
+  derivative up by that name), with the blocks w.r.t. x and z only: that is all IDAS
+  uses, and the blocks w.r.t. the parameters would make the library several times
+  larger (ten times at 50 axes). Each block is ``ca.jacobian(output, input)``, which is
   what IDAS builds from an SX model itself, so a compiled run reproduces the plain run to
   the last bit (with ``Function.jacobian()`` the rounding differs and the trajectories
-  differ at the level of the tolerances).
+  differ at the level of the tolerances). The loaded function therefore declares its
+  inputs t and p non-differentiable; ``compile_function(f, derivatives="all")`` builds
+  the full Jacobian for code that needs parameter sensitivities.
 
 Cache key: SHA-256 of ``dae_function.serialize()``, the CasADi version, the compiler
 and its flags, and :data:`FORMAT` (bumped when the generated code changes). The cache
@@ -47,8 +51,9 @@ from pathlib import Path
 
 import casadi as ca
 
-FORMAT = "sepp-net-jit-1"
+FORMAT = "sepp-net-jit-3"
 DEFAULT_FLAGS = ("-O1",)
+JAC_FLAGS = ("-O0",)          # the Jacobian: rarely called, compiled fast
 
 
 @dataclass
@@ -63,7 +68,7 @@ class JitInfo:
 
 
 _loaded: dict[str, ca.Function] = {}          # key -> external Function (per process)
-_by_function: dict[tuple[int, str], tuple[ca.Function, str]] = {}   # (id(f), flags) -> (f, key)
+_by_function: dict[tuple, tuple[ca.Function, str]] = {}   # (id(f), flags, derivs) -> (f, key)
 _info: dict[str, JitInfo] = {}
 _warned = False
 
@@ -97,49 +102,81 @@ def parse_flags(jit) -> tuple[str, ...]:
     return tuple(str(f) for f in jit)
 
 
-def model_key(function: ca.Function, compiler: list[str], flags: tuple[str, ...]) -> str:
+def model_key(function: ca.Function, compiler: list[str], flags: tuple[str, ...],
+              derivatives: str = "states") -> str:
     h = hashlib.sha256()
-    for part in (FORMAT, ca.__version__, " ".join(compiler), " ".join(flags)):
+    for part in (FORMAT, ca.__version__, " ".join(compiler), " ".join(flags),
+                 " ".join(JAC_FLAGS), derivatives):
         h.update(part.encode())
         h.update(b"\0")
     h.update(function.serialize().encode())
     return h.hexdigest()[:24]
 
 
-def jacobian_function(function: ca.Function) -> ca.Function:
-    """``jac_<name>`` with the signature of ``function.jacobian()``, block by block."""
+def state_inputs(function: ca.Function) -> tuple[int, ...]:
+    """Indices of the inputs named x and z (the DAE scheme); all inputs otherwise."""
+    names = function.name_in()
+    idx = tuple(i for i, n in enumerate(names) if n in ("x", "z"))
+    return idx if idx else tuple(range(function.n_in()))
+
+
+def jacobian_function(function: ca.Function, wrt=None) -> ca.Function:
+    """``jac_<name>`` with the signature of ``function.jacobian()``, block by block.
+
+    ``wrt``: indices of the inputs to differentiate (default: all); the blocks of the
+    other inputs are structurally zero. Each block is ``ca.jacobian(output, input)``.
+    """
     ref = function.jacobian()
     args = ref.sx_in()
     n_in = function.n_in()
+    wrt = range(n_in) if wrt is None else set(wrt)
     outs = function.call(args[:n_in])
     blocks = []
     for o in outs:
-        for i in args[:n_in]:
-            blocks.append(ca.jacobian(o, i))
+        for i, a in enumerate(args[:n_in]):
+            blocks.append(ca.jacobian(o, a) if i in wrt else ca.SX(o.numel(), a.numel()))
     jac = ca.Function(ref.name(), args, blocks, ref.name_in(), ref.name_out())
-    for k in range(jac.n_out()):   # casadi.external trusts these sparsities: check them
-        if jac.sparsity_out(k) != ref.sparsity_out(k):
+    for k in range(jac.n_out()):   # casadi.external trusts these shapes: check them
+        if jac.size_out(k) != ref.size_out(k):
             return ref
     return jac
 
 
-def _generate_and_compile(function: ca.Function, compiler, flags, key: str, folder: Path) -> float:
-    """Write C into a private temp folder, compile, rename into place. Returns codegen s."""
+def _generate_and_compile(function: ca.Function, compiler, flags, key: str, folder: Path,
+                          wrt=None) -> float:
+    """Write C into a private temp folder, compile, rename into place. Returns codegen s.
+
+    The DAE function (called at every IDAS residual) is compiled with ``flags``; its
+    Jacobian (called at a few percent of the steps, and three to four times larger) with
+    :data:`JAC_FLAGS`, in a second gcc process running at the same time, then both
+    objects are linked into one library.
+    """
     lib = folder / f"{key}.so"
     with tempfile.TemporaryDirectory(dir=folder, prefix=f".{key}-") as tmp:
         t0 = time.perf_counter()
-        name = f"sepp_{key}"
-        gen = ca.CodeGenerator(f"{name}.c", {"with_header": False})
-        gen.add(function)
-        gen.add(jacobian_function(function))
-        src = gen.generate(tmp + os.sep)
+        units = []
+        for tag, fun, fl in (("f", function, flags),
+                             ("j", jacobian_function(function, wrt), JAC_FLAGS)):
+            gen = ca.CodeGenerator(f"sepp_{tag}{key}.c", {"with_header": False})
+            gen.add(fun)
+            units.append((gen.generate(tmp + os.sep), fl))
         codegen = time.perf_counter() - t0
-        out = Path(tmp) / f"{name}.so"
-        cmd = [*compiler, *flags, "-fPIC", "-shared", src, "-o", str(out), "-lm"]
+        procs, objs = [], []
+        for src, fl in units:
+            obj = src[:-2] + ".o"
+            cmd = [*compiler, *fl, "-fPIC", "-c", src, "-o", obj]
+            procs.append((cmd, subprocess.Popen(cmd, stdout=subprocess.PIPE,
+                                                stderr=subprocess.STDOUT, text=True)))
+            objs.append(obj)
+        for cmd, proc in procs:
+            out, _ = proc.communicate()
+            if proc.returncode != 0:
+                raise RuntimeError(f"{' '.join(cmd[:2])} ... failed: {out.strip()[:500]}")
+        out = Path(tmp) / f"sepp_{key}.so"
+        cmd = [*compiler, "-shared", *objs, "-o", str(out), "-lm"]
         proc = subprocess.run(cmd, capture_output=True, text=True)
         if proc.returncode != 0 or not out.exists():
-            raise RuntimeError(f"{' '.join(cmd[:2])} ... failed: "
-                               f"{(proc.stderr or proc.stdout).strip()[:500]}")
+            raise RuntimeError(f"linking failed: {(proc.stderr or proc.stdout).strip()[:500]}")
         os.replace(out, lib)
     return codegen
 
@@ -166,20 +203,30 @@ class _Lock:
             self.fh.close()
 
 
-def compile_function(function: ca.Function, jit=True) -> ca.Function:
+def compile_function(function: ca.Function, jit=True, derivatives: str = "states") -> ca.Function:
     """The compiled (external) twin of ``function``, from the cache or compiled now.
+
+    ``derivatives="states"`` (what IDAS needs, and what ``simulate`` uses): the library's
+    Jacobian has the blocks w.r.t. x and z only; derivatives w.r.t. t and p of the
+    returned function are declared absent (``is_diff_in``) and come out as zero, so do
+    not take parameter sensitivities through it. ``derivatives="all"``: the full
+    Jacobian (2-10x larger, slower to compile), correct for sensitivities w.r.t. p.
 
     Raises RuntimeError when no compiler is found or compilation fails; see
     :func:`compiled_dae` for the forgiving variant used by ``simulate``.
     """
+    if derivatives not in ("states", "all"):
+        raise ValueError(f"derivatives must be 'states' or 'all', not {derivatives!r}")
     flags = parse_flags(jit)
-    memo = _by_function.get((id(function), " ".join(flags)))
+    mkey = (id(function), " ".join(flags), derivatives)
+    memo = _by_function.get(mkey)
     if memo is not None and memo[0] is function and memo[1] in _loaded:
         return _loaded[memo[1]]
     compiler = find_compiler()
     if compiler is None:
         raise RuntimeError("no C compiler found (gcc, cc, clang; or set SEPP_NET_CC)")
-    key = model_key(function, compiler, flags)
+    key = model_key(function, compiler, flags, derivatives)
+    wrt = state_inputs(function) if derivatives == "states" else None
     ext = _loaded.get(key)
     if ext is None:
         folder = cache_dir()
@@ -190,19 +237,22 @@ def compile_function(function: ca.Function, jit=True) -> ca.Function:
             if not lib.exists():
                 hit = False
                 t0 = time.perf_counter()
-                t_codegen = _generate_and_compile(function, compiler, flags, key, folder)
+                t_codegen = _generate_and_compile(function, compiler, flags, key, folder, wrt)
                 t_compile = time.perf_counter() - t0
         t0 = time.perf_counter()
+        opts = {}
+        if wrt is not None:
+            opts["is_diff_in"] = [i in wrt for i in range(function.n_in())]
         try:
-            ext = ca.external(function.name(), str(lib))
+            ext = ca.external(function.name(), str(lib), opts)
         except RuntimeError:        # a damaged file in the cache: rebuild it once
             lib.unlink(missing_ok=True)
-            return compile_function(function, jit)
+            return compile_function(function, jit, derivatives)
         _info[key] = JitInfo(key, str(lib), hit, t_compile, time.perf_counter() - t0, t_codegen)
         _loaded[key] = ext
     if len(_by_function) > 64:
         _by_function.clear()
-    _by_function[(id(function), " ".join(flags))] = (function, key)
+    _by_function[mkey] = (function, key)
     return ext
 
 
@@ -216,16 +266,16 @@ def compiled_dae(function: ca.Function, jit=True) -> ca.Function:
     try:
         return compile_function(function, jit)
     except RuntimeError as exc:
-        if not _warned:
-            warnings.warn(f"sepp-net: JIT unavailable, running without it ({exc})",
-                          RuntimeWarning, stacklevel=3)
+        if not _warned:    # one line: a pseudo file name has no source line to show
+            warnings.warn_explicit(f"JIT unavailable, running without it ({exc})",
+                                   RuntimeWarning, "sepp-net", 0)
             _warned = True
         return function
 
 
-def last_info(function: ca.Function, jit=True) -> JitInfo | None:
+def last_info(function: ca.Function, jit=True, derivatives: str = "states") -> JitInfo | None:
     """How ``function`` was last obtained in this process: hit or miss, times, path."""
-    memo = _by_function.get((id(function), " ".join(parse_flags(jit))))
+    memo = _by_function.get((id(function), " ".join(parse_flags(jit)), derivatives))
     return _info.get(memo[1]) if memo else None
 
 

@@ -199,11 +199,10 @@ class Model:
             if ta > t0:   # a source jumped: re-solve the algebraic variables
                 z = self._restart_z(ta, x, z, pvec, T, X, Z, grid)
             try:
-                r = F(x0=x, z0=z, p=pvec)
+                xf, zf, stats = _call_integrator(F, x, z, pvec, len(seg))
             except RuntimeError as exc:
                 raise self._failure(exc, ta, tb, seg, keep, x, z, pvec, T, X, Z, opts) from None
-            steps += int(F.stats().get("nsteps", 0))
-            xf, zf = np.array(r["xf"]), np.array(r["zf"])
+            steps += int(stats.get("nsteps", 0))
             X.append(xf[:, keep]); Z.append(zf[:, keep]); T.extend(seg[keep])
             x, z = xf[:, -1], zf[:, -1]
         return self._result(np.array(T), np.hstack(X), np.hstack(Z), pvec,
@@ -300,6 +299,26 @@ class Model:
         c = self.dae.counts
         return (f"<Model {self.netlist.name}: {c['states']} states, "
                 f"{c['algebraic variables']} algebraic, {len(self.param_names)} parameters>")
+
+
+def _call_integrator(F: ca.Function, x, z, pvec, n: int):
+    """One IDAS call over n output points -> (xf [nx, n], zf [nz, n], stats).
+
+    Through ``Function.buffer()``: the results are written straight into numpy arrays
+    (C-contiguous (n, nx) memory is CasADi's column-major (nx, n)), which saves the
+    DM -> numpy conversion of xf (about 5 ms of a 25 ms run of the closed loop).
+    """
+    args = [np.ascontiguousarray(x, dtype=float), np.ascontiguousarray(z, dtype=float),
+            np.ascontiguousarray(pvec, dtype=float)]
+    xf = np.empty((n, F.size1_out(0)))
+    zf = np.empty((n, F.size1_out(1)))
+    buf, trigger = F.buffer()
+    for i, a in enumerate(args):
+        buf.set_arg(i, memoryview(a))
+    buf.set_res(0, memoryview(xf))
+    buf.set_res(1, memoryview(zf))
+    trigger()                    # raises RuntimeError when IDAS fails, like F(...)
+    return xf.T, zf.T, buf.stats()
 
 
 def jit_options(jit) -> dict:

@@ -5,7 +5,6 @@ import math
 
 import casadi as ca
 import numpy as np
-from scipy.interpolate import PchipInterpolator
 
 from sepp_net import smooth
 from sepp_net.component import Component, Param, Port, Var
@@ -36,6 +35,7 @@ def pchip_expr(x_table, y_table, xq):
                          f"got {len(x)} and {len(y)}")
     if np.any(np.diff(x) <= 0):
         raise ValueError("the table's abscissae must be strictly increasing")
+    from scipy.interpolate import PchipInterpolator   # slow import: only when used
     p = PchipInterpolator(x, y)
     dp = p.derivative()
     s0, sN = float(dp(x[0])), float(dp(x[-1]))
