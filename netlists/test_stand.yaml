@@ -2,12 +2,12 @@ name: test_stand
 description: >
   SEPP closed position loop (thesis section 5.4, scenario S2 hardware; reference
   pneumatic_physics.md section 7) driven the way a test stand drives it (thesis ch. 6,
-  Table 6.1): a 30 s reference sequence of steps up and down of several sizes with holds
+  Table 6.1): a 28.5 s reference sequence of steps up and down of several sizes with holds
   long enough to settle, a slow triangle and a sine segment. Nominal model: no Coulomb
   friction, no leakage, no spool dead band. The default experiment of
   `sepp-net diagnose` (docs/diagnosis.md). Reference in volts: 25 V/m, 10 V = 0.4 m.
 parameters:
-  kp: 4            # controller gain [V/V] (thesis ch. 6 test stand: Kp = 2 or 4)
+  kp: 2            # controller gain [V/V] (thesis ch. 6 test stand: Kp = 2 or 4)
 components:
   supply:    {type: pneumatic.PressureSource, p: 7 bar, T: 293.15 K}
   exhaust:   {type: pneumatic.Atmosphere}
@@ -20,13 +20,13 @@ components:
   load:      {type: mechanical.Force, F: -2000 N}
   sensor:    {type: mechanical.PositionSensor}
   transducer: {type: signal.Gain, k: 25}          # 25 V/m
-  # reference = table + sine [V]: steps 0 -> 2 -> 6 -> 5 -> 5.5 -> 8.5 -> 1 V (40 ms edges,
-  # holds of 2-3 s), then a slow triangle 1 -> 7 -> 4 V (1.5 V/s = 60 mm/s, 16-22 s),
-  # a hold, and a 0.2 Hz sine of 2 V about 4 V (23-30 s)
+  # reference = table + sine [V]: steps 0 -> 2 -> 6 -> 5.5 -> 1 V (40 ms edges, holds of
+  # 2.5-3.5 s), a slow triangle 1 -> 7 -> 4 V (2 V/s = 80 mm/s, 13-17.5 s), a hold, and a
+  # 0.1 Hz sine of 2 V about 4 V (one period, 18.5-28.5 s)
   steps:     {type: signal.Table, method: linear,
-              t:      [0, 0.5, 0.54, 3.0, 3.04, 6.0, 6.04, 8.0, 8.04, 10.0, 10.04, 13.0, 13.04, 16.0, 20.0, 22.0],
-              values: [0, 0,   2,    2,   6,    6,   5,    5,   5.5,  5.5,  8.5,   8.5,  1,     1,    7,    4]}
-  wave:      {type: signal.Sine, amplitude: 2, freq: 0.2 Hz, offset: 0, t_start: 23 s}
+              t:      [0, 0.5, 0.54, 3.5, 3.54, 7.0, 7.04, 9.5, 9.54, 13.0, 16.0, 17.5],
+              values: [0, 0,   2,    2,   6,    6,   5.5,  5.5, 1,    1,    7,    4]}
+  wave:      {type: signal.Sine, amplitude: 2, freq: 0.1 Hz, offset: 0, t_start: 18.5 s}
   ref:       {type: signal.Sum, k1: 1, k2: 1}
   error:     {type: signal.Sum, k1: 1, k2: -1}
   ctrl:      {type: signal.PID, kp: $kp, ki: 0, kd: 0, y_min: -10 V, y_max: 10 V}
@@ -51,4 +51,4 @@ outputs:
   pB: cylinder.B.p
   u: ctrl.y
   ref: ref.y
-simulation: {t_end: 30 s, output_step: 10 ms, rtol: 1e-6}
+simulation: {t_end: 28.5 s, output_step: 10 ms, rtol: 1e-6}

@@ -7,7 +7,6 @@ hidden effect to netlists/test_stand.yaml, simulate, add sensor noise (position
 that CSV to ``sepp-net diagnose``.
 """
 import json
-import math
 import textwrap
 from pathlib import Path
 
@@ -192,6 +191,10 @@ def test_noise_estimate():
     t = np.linspace(0, 10, 5001)
     y = 0.1 * np.sin(t) + rng.normal(0, 1e-4, len(t))
     assert noise_sigma(y) == pytest.approx(1e-4, rel=0.1)
+    # irregular sampling: the neighbours' straight line, weighted
+    t = np.sort(rng.uniform(0, 10, 3000))
+    y = 0.1 * np.sin(3 * t) + rng.normal(0, 1e-4, len(t))
+    assert noise_sigma(y, t) == pytest.approx(1e-4, rel=0.1)
 
 
 def test_nominal_failure_exits_3(tmp_path, capsys):
@@ -352,3 +355,25 @@ def test_dump_netlist_round_trip():
     doc = fx.read_doc(STAND)
     again = plain(parse_yaml(fx.dump_netlist(doc), "x"))
     assert again == doc
+
+
+@pytest.mark.slow
+def test_diagnose_with_the_measured_reference_driving_the_model(tmp_path, capsys):
+    csv = make_data(tmp_path, capsys, "valve.lag", {"tau": "30 ms"}, seed=6)
+    fixed = tmp_path / "fixed.yaml"
+    report, _ = diagnose_json(tmp_path, capsys, csv, "--drive", "ref", "--signals", "x,pA,pB",
+                              "--write-netlist", fixed)
+    assert report["drive"] == ["ref"] and report["signals"] == ["x", "pA", "pB"]
+    check_case(report, "valve.lag", "tau", 0.03)
+    net = sepp_net.load(fixed)             # the netlist's own reference is back
+    assert not any(n.startswith("drive_") for n in net.components)
+    assert sepp_net.compile(net).parameters["valve_lag.tau"] == pytest.approx(
+        report["added"][0]["params"]["tau"], rel=1e-6)
+
+
+def test_the_docs_list_every_effect():
+    text = (ROOT / "docs" / "diagnosis.md").read_text()
+    for eid in fx.EFFECTS:
+        assert f"`{eid}`" in text, eid
+    for fig in ("signals", "residuals", "ranking", "report"):
+        assert (ROOT / "docs" / "figures" / f"diagnosis_{fig}.png").is_file()

@@ -70,12 +70,14 @@ def read_csv(path: str | Path) -> Measured:
                             f"(columns {seen[name] + 1} and {k + 1})")
         seen[name] = k
     if "time" not in header:
-        close = difflib.get_close_matches("time", [h.lower() for h in header], n=1, cutoff=0.5)
+        lower = [h.lower() for h in header]
+        close = difflib.get_close_matches("time", lower, n=1, cutoff=0.5)
+        likely = [h for h, lo in zip(header, lower)
+                  if lo in ("t", "t [s]", "t_s", "time [s]", "time_s", "seconds", "sec", "s")]
         hint = ""
-        if close:
-            hint = f"; rename '{header[[h.lower() for h in header].index(close[0])]}' to 'time'"
-        elif any(h.lower() in ("t", "t [s]", "time [s]", "time_s", "seconds") for h in header):
-            hint = "; name the time column exactly 'time' (seconds)"
+        if close or likely:
+            name = header[lower.index(close[0])] if close else likely[0]
+            hint = f"; rename '{name}' to 'time' (in seconds)"
         raise DataError(f"{file}:{hline}: no 'time' column (columns: {', '.join(header)})"
                         + (hint or "; the first line must name the columns, one of them "
                                    "'time' in seconds"))
@@ -116,16 +118,23 @@ def read_csv(path: str | Path) -> Measured:
     return Measured(t.copy(), cols, file, rowlines)
 
 
-def noise_sigma(y: np.ndarray) -> float:
-    """Robust estimate of white measurement noise in ``y``: the MAD of the second
-    differences, scaled (var(y[i+1] - 2 y[i] + y[i-1]) = 6 sigma^2 for white noise).
+def noise_sigma(y: np.ndarray, t: np.ndarray | None = None) -> float:
+    """Robust estimate of white measurement noise in ``y``: each sample against the
+    straight line through its two neighbours, e_i = y_i - (w1 y_(i-1) + w2 y_(i+1)),
+    var(e_i) = sigma^2 (1 + w1^2 + w2^2) for white noise; sigma from the median
+    absolute deviation (1.4826 MAD). Uniform sampling: the usual second difference.
     Smooth parts of the signal contribute almost nothing at usual sampling rates."""
     y = np.asarray(y, float)
     if len(y) < 5:
         return 0.0
-    d2 = y[2:] - 2 * y[1:-1] + y[:-2]
-    mad = np.median(np.abs(d2 - np.median(d2)))
-    return float(1.4826 * mad / math.sqrt(6.0))
+    if t is None:
+        w1 = w2 = np.full(len(y) - 2, 0.5)
+    else:
+        t = np.asarray(t, float)
+        h1, h2 = t[1:-1] - t[:-2], t[2:] - t[1:-1]
+        w1, w2 = h2 / (h1 + h2), h1 / (h1 + h2)
+    e = (y[1:-1] - (w1 * y[:-2] + w2 * y[2:])) / np.sqrt(1 + w1 ** 2 + w2 ** 2)
+    return float(1.4826 * np.median(np.abs(e - np.median(e))))
 
 
 def signal_scale(y: np.ndarray) -> float:

@@ -34,11 +34,18 @@ from typing import Callable
 
 import yaml
 
-from ..errors import NetlistError
+from ..cli import UserError
 from ..netlist import load, parse_yaml, plain
 from ..units import to_si
 
 NETLIST = "netlist"    # the ``at`` of effects that apply to the netlist as a whole
+
+
+class EffectError(UserError):
+    """A mistake in using an effect (unknown id, wrong component, bad value): exit 2."""
+
+    def __init__(self, message: str, hint: str | None = None):
+        super().__init__(message + (f" ({hint})" if hint else ""))
 
 
 # -- effect parameters -----------------------------------------------------------------
@@ -54,6 +61,7 @@ class EffectParam:
     show: str = ""          # display unit (e.g. "cm^3"); "" = the SI unit
     scale: float = 0.0      # typical magnitude (fit normalisation); 0 = from the range
     start: float | None = None   # where a fit starts; None = the default
+    scan: tuple = ()        # other starting values tried (one run each) before a fit
 
     @property
     def typical(self) -> float:
@@ -108,11 +116,23 @@ class Effect:
 
     def __init__(self, id: str, description: str, applies_to: tuple[str, ...],
                  params: list[EffectParam], bind: Callable | None = None,
-                 hints: tuple[str, ...] = ()):
+                 hints: tuple[str, ...] = (), nests: dict | None = None):
         self.id, self.description, self.applies_to = id, description, tuple(applies_to)
         self.params = {p.name: p for p in params}
         self._bind = bind
         self.hints = hints    # finding features that make this effect a likely explanation
+        # effects this one contains as a special case: {effect id: f(values) -> start}
+        self.nests = dict(nests or {})
+
+    def warm_start(self, other: str, values: dict, current: dict) -> dict | None:
+        """A start for this effect from the fitted ``values`` of a nested effect."""
+        f = self.nests.get(other)
+        if f is None:
+            return None
+        return {**current, **f(values)}
+
+    def __reduce__(self):        # pickled by id: worker processes use their library
+        return (get, (self.id,))
 
     def defaults(self) -> dict[str, float]:
         return {k: p.default for k, p in self.params.items()}
@@ -134,18 +154,18 @@ class Effect:
             if len(cands) == 1:
                 return cands[0]
             if not cands:
-                raise NetlistError(f"effect '{self.id}' applies to {', '.join(self.applies_to)}"
+                raise EffectError(f"effect '{self.id}' applies to {', '.join(self.applies_to)}"
                                    f", and the netlist has no such component")
-            raise NetlistError(f"effect '{self.id}' fits several components "
+            raise EffectError(f"effect '{self.id}' fits several components "
                                f"({', '.join(cands)}): choose one with --at")
         if at not in cands:
             comps = doc.get("components") or {}
             if at in comps:
-                raise NetlistError(f"effect '{self.id}' applies to {', '.join(self.applies_to)}"
+                raise EffectError(f"effect '{self.id}' applies to {', '.join(self.applies_to)}"
                                    f", not to '{at}' ({comps[at].get('type')})",
                                    hint=f"candidates: {', '.join(cands) or 'none'}")
             close = difflib.get_close_matches(at, list(comps), n=1)
-            raise NetlistError(f"no component '{at}' in the netlist",
+            raise EffectError(f"no component '{at}' in the netlist",
                                hint=f"did you mean '{close[0]}'?" if close else
                                f"candidates: {', '.join(cands) or 'none'}")
         return at
@@ -160,6 +180,10 @@ class Effect:
 
     def start(self, pl: Placement, base: dict[str, float]) -> dict[str, float]:
         return {k: p.default if p.start is None else p.start for k, p in self.params.items()}
+
+    def scan_starts(self, start: dict[str, float]) -> list[dict[str, float]]:
+        """Other starting points: each ``scan`` value of a parameter, the rest at ``start``."""
+        return [{**start, k: v} for k, p in self.params.items() for v in p.scan]
 
 
 # -- the effects ------------------------------------------------------------------------
@@ -227,7 +251,7 @@ class _CommandInsert(Effect):
         conns = doc.setdefault("connections", [])
         i = _connection_with(doc, f"{at}.u")
         if i is None:
-            raise NetlistError(f"effect '{self.id}': '{at}.u' is not connected, nothing "
+            raise EffectError(f"effect '{self.id}': '{at}.u' is not connected, nothing "
                                "to insert the block into")
         conns[i] = [block_in if r == f"{at}.u" else r for r in conns[i]]
         conns.append([block_out, f"{at}.u"])
@@ -280,7 +304,7 @@ class _SupplyRestriction(Effect):
         conns = doc.setdefault("connections", [])
         i = _connection_with(doc, f"{at}.port")
         if i is None:
-            raise NetlistError(f"effect '{self.id}': '{at}.port' is not connected")
+            raise EffectError(f"effect '{self.id}': '{at}.port' is not connected")
         conns[i] = [f"{vol}.a" if r == f"{at}.port" else r for r in conns[i]]
         conns.append([f"{at}.port", f"{orf}.a"])
         conns.append([f"{orf}.b", f"{vol}.b"])
@@ -298,10 +322,10 @@ class _Recalibrate(Effect):
 
     def resolve_at(self, doc, at):
         if at not in (None, NETLIST):
-            raise NetlistError(f"effect '{self.id}' applies to the netlist as a whole "
+            raise EffectError(f"effect '{self.id}' applies to the netlist as a whole "
                                f"(--at {NETLIST} or no --at)")
         if not self.targets(doc):
-            raise NetlistError(f"effect '{self.id}' needs a {SOURCE} or a {VALVE}")
+            raise EffectError(f"effect '{self.id}' needs a {SOURCE} or a {VALVE}")
         return NETLIST
 
     @staticmethod
@@ -310,16 +334,24 @@ class _Recalibrate(Effect):
         return {t: [n for n, c in comps.items() if isinstance(c, dict) and c.get("type") == t]
                 for t in (SOURCE, VALVE, MASS)}
 
+    EDGES = ("area_PA", "area_PB", "area_AT", "area_BT")
+
     def place(self, doc, at):
-        return doc, Placement(self, NETLIST, targets=self._members(doc))
+        targets = self._members(doc)
+        comps = doc.get("components") or {}
+        # edge areas given explicitly are scaled too; the others follow 'area'
+        targets["edges"] = [f"{c}.{a}" for c in targets[VALVE] for a in self.EDGES
+                            if a in comps[c]]
+        return doc, Placement(self, NETLIST, targets=targets)
 
     def bind(self, pl, v, base):
         out = {}
         for c in pl.targets[SOURCE]:
             out[f"{c}.p"] = v["p_supply"]
         for c in pl.targets[VALVE]:
-            for a in ("area", "area_PA", "area_PB", "area_AT", "area_BT"):
-                out[f"{c}.{a}"] = base[f"{c}.{a}"] * v["cda_scale"]
+            out[f"{c}.area"] = base[f"{c}.area"] * v["cda_scale"]
+        for full in pl.targets.get("edges", []):
+            out[full] = base[full] * v["cda_scale"]
         for c in pl.targets[MASS]:
             out[f"{c}.m"] = base[f"{c}.m"] * v["m_scale"]
         return out
@@ -344,7 +376,7 @@ _add(Effect(
     "motion; sets Cylinder f_coulomb = f_static = f_c. Shows as a steady-state position "
     "error (the piston sticks before the target) and a pressure difference at rest.",
     (CYL,), [EffectParam("f_c", "N", 100.0, 0.0, 1500.0, "Coulomb friction force",
-                         scale=100.0)],
+                         scale=100.0, scan=(400.0,))],
     _coulomb, hints=("steady_error", "delay", "pressure_offset_rest")))
 _add(Effect(
     "friction.stribeck",
@@ -354,10 +386,11 @@ _add(Effect(
     (CYL,), [EffectParam("f_c", "N", 100.0, 0.0, 1500.0, "Coulomb (sliding) friction",
                          scale=100.0),
              EffectParam("f_s", "N", 150.0, 0.0, 2500.0, "static (breakaway) friction",
-                         scale=100.0),
+                         scale=100.0, start=100.0),
              EffectParam("v_s", "m/s", 0.01, 1e-3, 0.2, "Stribeck velocity", show="mm/s",
                          scale=0.01)],
-    _stribeck, hints=("steady_error", "delay", "pressure_offset_rest")))
+    _stribeck, hints=("steady_error", "delay", "pressure_offset_rest"),
+    nests={"friction.coulomb": lambda v: {"f_c": v["f_c"], "f_s": v["f_c"]}}))
 _add(Effect(
     "leakage.piston",
     "Leaking piston seal: laminar flow K (pA - pB) from chamber A to B (Cylinder K_leak). "
@@ -365,7 +398,7 @@ _add(Effect(
     "slightly open to hold position.",
     (CYL,), [EffectParam("K", "kg/(s*Pa)", 2e-10, 0.0, 1e-8,
                          "leakage conductance A <-> B (1e-10 ~ 1.5 l/min ANR at 3 bar)",
-                         show="kg/(s*Pa)", scale=1e-10)],
+                         show="kg/(s*Pa)", scale=1e-10, scan=(1e-9,))],
     _leak_piston, hints=("pressure_drift_rest", "pressure_offset_rest")))
 _add(Effect(
     "leakage.external",
@@ -373,7 +406,7 @@ _add(Effect(
     "(Cylinder K_leak_ext). Chamber B pressure sags at rest.",
     (CYL,), [EffectParam("K", "kg/(s*Pa)", 2e-10, 0.0, 1e-8,
                          "leakage conductance B -> atmosphere", show="kg/(s*Pa)",
-                         scale=1e-10)],
+                         scale=1e-10, scan=(1e-9,))],
     _leak_ext, hints=("pressure_drift_rest", "pressure_offset_rest")))
 _add(Effect(
     "valve.dead_band",
@@ -382,8 +415,8 @@ _add(Effect(
     "a steady-state position error and a delay when the command reverses.",
     (VALVE,), [EffectParam("overlap", "1", 0.03, 0.0, 0.4,
                            "edge overlap as a fraction of the spool stroke", show="%",
-                           scale=0.03)],
-    _dead_band, hints=("steady_error", "delay")))
+                           scale=0.03, scan=(0.1,))],
+    _dead_band, hints=("steady_error", "delay", "slow_slope", "position_shift")))
 _add(_ValveOffset(
     "valve.offset",
     "Spool null shift: the valve centres at a command of -offset instead of 0, modelled "
@@ -399,7 +432,7 @@ _add(_ValveLag(
     "signal.FirstOrder inserted before valve.u). Shows as a delay of the motion after "
     "command changes and more overshoot.",
     (VALVE,), [EffectParam("tau", "s", 0.02, 1e-4, 0.5, "time constant of the extra lag",
-                           show="ms", scale=0.02)],
+                           show="ms", scale=0.02, scan=(0.005, 0.08))],
     hints=("delay", "oscillation")))
 _add(Effect(
     "dead_volume",
@@ -407,9 +440,9 @@ _add(Effect(
     "V0_B += dV_B. Softer pneumatic spring: slower pressure build-up, lower natural "
     "frequency, different small-step response.",
     (CYL,), [EffectParam("dV_A", "m^3", 50e-6, 0.0, 2e-3, "extra volume at port A",
-                         show="cm^3", scale=50e-6, start=25e-6),
+                         show="cm^3", scale=50e-6, start=25e-6, scan=(200e-6,)),
              EffectParam("dV_B", "m^3", 0.0, 0.0, 2e-3, "extra volume at port B",
-                         show="cm^3", scale=50e-6, start=25e-6)],
+                         show="cm^3", scale=50e-6, start=25e-6, scan=(200e-6,))],
     _dead_volume, hints=("delay", "oscillation", "pressure_lag")))
 _add(_SupplyRestriction(
     "supply.restriction",
@@ -418,7 +451,8 @@ _add(_SupplyRestriction(
     "source and its consumers. The supply pressure at the valve sags during fast "
     "motion: slower slopes of large steps.",
     (SOURCE,), [EffectParam("area", "m^2", 5e-6, 0.2e-6, 200e-6,
-                            "geometric area of the restriction", show="mm^2", scale=5e-6)],
+                            "geometric area of the restriction", show="mm^2", scale=5e-6,
+                            scan=(2e-6, 20e-6))],
     hints=("slow_slope", "pressure_offset_moving")))
 _add(Effect(
     "sensor.offset",
@@ -433,7 +467,8 @@ _add(Effect(
     "load.mass",
     "Extra moving mass (a fixture or payload on the rod): Mass m += dm. More overshoot, "
     "lower natural frequency, slower accelerations.",
-    (MASS,), [EffectParam("dm", "kg", 10.0, 0.0, 500.0, "extra moving mass", scale=10.0)],
+    (MASS,), [EffectParam("dm", "kg", 10.0, 0.0, 500.0, "extra moving mass", scale=10.0,
+                         scan=(2.0, 5.0, 20.0, 35.0, 60.0, 100.0))],
     _load_mass, hints=("oscillation", "slow_slope")))
 _add(_Recalibrate(
     "nominal.recalibrate",
@@ -445,7 +480,8 @@ _add(_Recalibrate(
     [EffectParam("p_supply", "Pa", 7e5, 1.5e5, 1.6e6, "supply pressure (absolute)",
                  show="bar", scale=1e5),
      EffectParam("cda_scale", "1", 1.0, 0.3, 3.0, "factor on the valve's Cd*A", scale=0.1),
-     EffectParam("m_scale", "1", 1.0, 0.2, 5.0, "factor on the moving mass", scale=0.1)],
+     EffectParam("m_scale", "1", 1.0, 0.2, 5.0, "factor on the moving mass", scale=0.1,
+                 scan=(2.0,))],
     hints=("slow_slope", "pressure_offset_rest", "pressure_offset_moving")))
 
 
@@ -454,7 +490,7 @@ def get(effect_id: str) -> Effect:
         return EFFECTS[effect_id]
     except KeyError:
         close = difflib.get_close_matches(effect_id, list(EFFECTS), n=2)
-        raise NetlistError(f"unknown effect '{effect_id}'",
+        raise EffectError(f"unknown effect '{effect_id}'",
                            hint=(f"did you mean {' or '.join(close)}?" if close else
                                  "run 'sepp-net effects' for the list")) from None
 
@@ -516,7 +552,7 @@ def dump_netlist(doc: dict, header: str = "") -> str:
             lines.append(f"{key}:")
             width = max((len(str(k)) for k in value), default=0) + 1
             for k, v in value.items():
-                lines.append(f"  {(_scalar(k) + ':').ljust(width + 1)} {_flow(v)}")
+                lines.append(f"  {(_scalar(k) + ':').ljust(width)} {_flow(v)}")
         elif key in ("connections", "record", "imports") and isinstance(value, list):
             lines.append(f"{key}:")
             lines.extend(f"  - {_flow(v)}" for v in value)
@@ -543,7 +579,7 @@ def write_values(doc: dict, overrides: dict[str, float], units: dict[str, str]) 
     for full, value in overrides.items():
         cname, pname = full.rsplit(".", 1)
         if cname not in comps:
-            raise NetlistError(f"cannot set '{full}': '{cname}' is not a top-level component")
+            raise EffectError(f"cannot set '{full}': '{cname}' is not a top-level component")
         comps[cname][pname] = _format_value(value, units.get(full, "1"))
     return doc
 
@@ -580,14 +616,14 @@ def check_values(effect: Effect, values: dict[str, float]) -> None:
     for k, v in values.items():
         if k not in effect.params:
             close = difflib.get_close_matches(k, list(effect.params), n=1)
-            raise NetlistError(f"effect '{effect.id}' has no parameter '{k}'",
+            raise EffectError(f"effect '{effect.id}' has no parameter '{k}'",
                                hint=f"did you mean '{close[0]}'?" if close else
                                f"its parameters are {', '.join(effect.params)}")
         p = effect.params[k]
         if not (p.min <= v <= p.max):
             problems.append(f"{k} = {v:g} {p.unit} is outside [{p.min:g}, {p.max:g}]")
     if problems:
-        raise NetlistError(f"effect '{effect.id}': " + "; ".join(problems))
+        raise EffectError(f"effect '{effect.id}': " + "; ".join(problems))
 
 
 def parse_values(effect: Effect, items: dict[str, object]) -> dict[str, float]:
@@ -600,7 +636,7 @@ def parse_values(effect: Effect, items: dict[str, object]) -> dict[str, float]:
         try:
             out[k] = to_si(raw, unit) if isinstance(raw, str) else float(raw)
         except ValueError as exc:
-            raise NetlistError(f"effect '{effect.id}': --set {k}: {exc}") from None
+            raise EffectError(f"effect '{effect.id}': --set {k}: {exc}") from None
     check_values(effect, out)
     return out
 

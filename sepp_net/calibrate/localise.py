@@ -1,0 +1,258 @@
+"""Localise model-vs-measurement disagreement: where, in which regime, in what pattern.
+
+Input: the normalised residuals ``r_s(t) = (measured - simulated) / sigma_s`` of the
+nominal model (note the sign: positive = the measurement is above the model).
+
+* **Regimes** come from the measured position (the first compared signal in metres;
+  else the simulated one): *moving* when the smoothed speed exceeds
+  max(2 mm/s, 2 % of the peak speed), else *at rest*; *extending* / *retracting* by the
+  sign of the speed; *near an end stop* within 2 % of the stroke of a
+  pneumatic.Cylinder's ends.
+* **Segments**: the data are cut into regime segments (holds and motions, at least
+  0.15 s). A segment of a signal is a finding when the RMS of its residual smoothed
+  over 0.1 s exceeds 3 noise standard deviations. Each finding has its regime, mean
+  difference (SI), share of the signal's squared residual, and patterns: an offset at
+  rest (judged on the last 60 % of the hold: steady-state position error, pressure
+  offset, command offset), a drift at rest, a delay (cross-correlation lag while
+  moving), slower or faster slopes (regression of the measured on the simulated rate
+  while moving), an oscillation (residual about its 0.3 s moving average).
+* **Features** aggregate the windows into strengths (in noise standard deviations)
+  used to order the candidate effects (:func:`order_candidates`): effects list the
+  features they explain in ``Effect.hints``.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+
+def _movavg(y, n):
+    if n <= 1:
+        return np.asarray(y, float)
+    k = np.ones(int(n)) / int(n)
+    pad = int(n) // 2
+    yp = np.pad(y, (pad, int(n) - 1 - pad), mode="edge")
+    return np.convolve(yp, k, mode="valid")
+
+
+def _runs(mask):
+    """(start, stop) index pairs of True runs (stop exclusive)."""
+    m = np.concatenate([[False], np.asarray(mask, bool), [False]])
+    d = np.diff(m.astype(int))
+    return list(zip(np.where(d == 1)[0], np.where(d == -1)[0]))
+
+
+def _fmt(value, unit):
+    if unit == "m":
+        return f"{value * 1e3:.3g} mm"
+    if unit == "Pa":
+        return f"{value * 1e-5:.3g} bar"
+    if unit == "m/s":
+        return f"{value * 1e3:.3g} mm/s"
+    return f"{value:.3g}" if unit in ("1", "") else f"{value:.3g} {unit}"
+
+
+def regimes(exp, res):
+    """Boolean masks over the data grid: moving, rest, extending, retracting, near_stop."""
+    t = exp.data.time
+    pos = None
+    for s in exp.signals:
+        if res.unit(s) == "m":
+            pos = s
+            break
+    if pos is None:
+        for a in res.aliases:
+            if res.unit(a) == "m":
+                pos = a
+                break
+    n = len(t)
+    if pos is None:
+        z = np.zeros(n, bool)
+        return {"moving": z, "rest": ~z, "extending": z, "retracting": z, "near_stop": z,
+                "position": None}
+    x = exp.data.columns[pos] if pos in exp.data.columns else np.asarray(res[pos])
+    dt = float(np.median(np.diff(t)))
+    xs = _movavg(x, max(1, round(0.05 / dt)))
+    v = np.gradient(xs, t)
+    vmax = float(np.percentile(np.abs(v), 99)) if n > 10 else 0.0
+    vth = max(2e-3, 0.02 * vmax)
+    moving = np.abs(v) > vth
+    # fill short rests / moves (< 0.1 s) to avoid chatter
+    m = max(1, round(0.1 / dt))
+    moving = _movavg(moving.astype(float), m) > 0.5
+    near = np.zeros(n, bool)
+    stroke = None
+    for name, value in res.meta.get("params", {}).items():
+        if name.endswith(".stroke"):
+            stroke = value
+            break
+    if stroke:
+        near = (x < 0.02 * stroke) | (x > 0.98 * stroke)
+    return {"moving": moving, "rest": ~moving, "extending": moving & (v > 0),
+            "retracting": moving & (v < 0), "near_stop": near, "position": pos,
+            "speed": v}
+
+
+def _regime_name(reg, a, b):
+    frac = {k: float(np.mean(reg[k][a:b])) for k in ("moving", "rest", "extending",
+                                                       "retracting", "near_stop")}
+    if frac["near_stop"] > 0.5:
+        name = "near an end stop"
+        name += ", at rest" if frac["rest"] > 0.5 else ", moving"
+    elif frac["rest"] > 0.6:
+        name = "at rest"
+    elif frac["extending"] > 0.6:
+        name = "moving, extending"
+    elif frac["retracting"] > 0.6:
+        name = "moving, retracting"
+    elif frac["moving"] > 0.6:
+        name = "moving"
+    else:
+        name = "moving and at rest"
+    return name, frac
+
+
+def _delay(t, meas, sim, max_lag=0.3):
+    """Lag (s) that best aligns sim to meas (> 0: the measurement lags the model)."""
+    dt = float(np.median(np.diff(t)))
+    n = len(t)
+    kmax = int(min(max_lag / dt, n // 3))
+    if kmax < 1:
+        return 0.0, 0.0
+    m = meas - meas.mean()
+    best, best_k, base = None, 0, float(np.sum((meas - sim) ** 2))
+    for k in range(-kmax, kmax + 1):
+        if k >= 0:
+            e = meas[k:] - sim[:n - k]
+        else:
+            e = meas[:n + k] - sim[-k:]
+        c = float(np.mean(e ** 2))
+        if best is None or c < best:
+            best, best_k = c, k
+    gain = 1 - best / (base / n) if base > 0 else 0.0
+    del m
+    return best_k * dt, gain
+
+
+def _segments(reg, t, min_len=0.15):
+    """Regime segments: runs of moving / at rest (shorter runs merged into neighbours)."""
+    moving = reg["moving"]
+    runs = []
+    for a, b in _runs(moving):
+        runs.append((a, b, True))
+    for a, b in _runs(~moving):
+        runs.append((a, b, False))
+    runs.sort()
+    out = []
+    for a, b, mv in runs:
+        if out and (t[b - 1] - t[a] < min_len or out[-1][2] == mv):
+            out[-1] = (out[-1][0], b, out[-1][2])
+        else:
+            out.append((a, b, mv))
+    return [(a, b) for a, b, _ in out]
+
+
+def localise(exp, res, nominal_sim):
+    """Findings (list of dicts, largest first) and feature strengths (dict)."""
+    t = exp.data.time
+    dt = float(np.median(np.diff(t)))
+    reg = regimes(exp, res)
+    w = max(1, round(0.1 / dt))
+    findings, feats = [], {}
+    segments = _segments(reg, t)
+
+    def feat(name, strength):
+        feats[name] = feats.get(name, 0.0) + float(strength)
+
+    for s in exp.signals:
+        unit = res.unit(s)
+        kind = {"m": "position", "Pa": "pressure", "m/s": "velocity"}.get(unit, "command")
+        meas, sim = exp.data.columns[s], np.asarray(nominal_sim[s])
+        e = meas - sim
+        sig = exp.sigma[s]
+        r = e / sig
+        total = float(np.sum(r ** 2)) or 1.0
+        rs = _movavg(r, w)
+        hp_all = e - _movavg(e, max(1, round(0.3 / dt)))
+        for a, b in segments:
+            seg = slice(a, b)
+            if b - a < 3 or float(np.sqrt(np.mean(rs[seg] ** 2))) < 3.0:
+                continue
+            regime, frac = _regime_name(reg, a, b)
+            mean = float(np.mean(e[seg]))
+            share = float(np.sum(r[seg] ** 2)) / total
+            weight = share ** 0.5
+            pats = []
+            rest = frac["rest"] > 0.6
+            if rest:
+                # judge the settled part: the last 60 % of the hold
+                a2 = a + int(0.4 * (b - a))
+                tail = slice(a2, b)
+                m2 = float(np.mean(e[tail]))
+                if abs(m2) > 3 * sig:
+                    label = {"position": "steady-state position error",
+                             "pressure": "pressure offset at rest",
+                             "velocity": "velocity offset at rest"}.get(kind,
+                                                                       "command offset at rest")
+                    pats.append(f"{label}: measured {'above' if m2 > 0 else 'below'} the "
+                                f"model by {_fmt(abs(m2), unit)}")
+                    feat({"position": "steady_error", "pressure": "pressure_offset_rest",
+                          "velocity": "offset_rest"}.get(kind, "command_offset_rest"),
+                         abs(m2) / sig * weight)
+                if b - a2 > 10:
+                    slope = np.polyfit(t[tail] - t[a2], e[tail], 1)[0]
+                    change = slope * (t[b - 1] - t[a2])
+                    if abs(change) > max(3 * sig, 0.3 * abs(m2)):
+                        pats.append(f"drift at rest: the difference changes by "
+                                    f"{_fmt(change, unit)} over {t[b - 1] - t[a2]:.2g} s")
+                        feat("pressure_drift_rest" if kind == "pressure" else "drift_rest",
+                             abs(change) / sig * weight)
+            else:
+                if b - a > 20:
+                    lag, gain = _delay(t[seg], meas[seg], sim[seg])
+                    if abs(lag) >= 2 * dt and gain > 0.3:
+                        pats.append(f"{'delay' if lag > 0 else 'lead'}: the measurement "
+                                    f"{'lags' if lag > 0 else 'leads'} the model by "
+                                    f"{abs(lag) * 1e3:.0f} ms")
+                        feat("delay" if kind == "position" else "pressure_lag",
+                             gain * float(np.sqrt(np.mean(r[seg] ** 2))) * weight)
+                    if kind == "position":
+                        dm = _movavg(np.gradient(meas[seg], t[seg]), w)
+                        ds = _movavg(np.gradient(sim[seg], t[seg]), w)
+                        den = float(ds @ ds)
+                        if den > 0:
+                            ratio = float(dm @ ds) / den
+                            if abs(ratio - 1) > 0.05:
+                                pats.append(f"{'slower' if ratio < 1 else 'faster'} slopes: "
+                                            f"measured rate {ratio:.2f} x the model's")
+                                if ratio < 1:
+                                    feat("slow_slope", abs(1 - ratio) * 20 * weight)
+                if abs(mean) > 3 * sig:
+                    pats.append(f"measured {'above' if mean > 0 else 'below'} the model by "
+                                f"{_fmt(abs(mean), unit)} on average")
+                    feat({"pressure": "pressure_offset_moving",
+                          "position": "position_shift"}.get(kind, "offset_moving"),
+                         abs(mean) / sig * weight)
+            osc = float(np.sqrt(np.mean(hp_all[seg] ** 2)))
+            if osc > 3 * sig:
+                pats.append(f"oscillation: {_fmt(osc, unit)} rms about the mean difference")
+                feat("oscillation", osc / sig * weight)
+            if not pats:
+                pats.append(f"measured {'above' if mean > 0 else 'below'} the model by "
+                            f"{_fmt(abs(mean), unit)} on average")
+            findings.append({"signal": s, "t_start": float(t[a]), "t_end": float(t[b - 1]),
+                             "regime": regime, "pattern": "; ".join(pats),
+                             "mean_difference": mean, "unit": unit,
+                             "rms_sigma": float(np.sqrt(np.mean(r[seg] ** 2))),
+                             "share": share})
+    findings.sort(key=lambda f: -f["share"] * f["rms_sigma"])
+    return findings[:12], feats
+
+
+def order_candidates(cands, features):
+    """Sort (doc, placement) candidates: effects whose ``hints`` match the strongest
+    findings first (a stable sort: ties keep the library order)."""
+    def prio(c):
+        _, pl = c
+        return -sum(features.get(h, 0.0) for h in pl.effect.hints)
+    return sorted(cands, key=prio)

@@ -1,0 +1,55 @@
+"""Synthetic "measured" data with a hidden effect, for tests, benchmarks and the docs.
+
+``synthesize`` does what a user does by hand: ``sepp-net effects add`` (the same
+transform), simulate the result, add white sensor noise, write a CSV with only the
+measured columns. The diagnosis is then given the CSV alone.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..result import write_atomic
+from . import effects as fx
+
+# realistic sensor noise (standard deviation) by SI unit: position 0.1 mm, pressure
+# 2 kPa, command / signals 5 mV, velocity 5 mm/s
+NOISE = {"m": 1e-4, "Pa": 2e3, "1": 5e-3, "V": 5e-3, "m/s": 5e-3}
+
+
+def synthesize(netlist, out_csv, effect: str | None = None, values: dict | None = None,
+               at: str | None = None, signals=("x", "pA", "pB", "u", "ref"), seed: int = 0,
+               noise: dict | None = None, decoy: dict | None = None,
+               output_step: float | None = None, noiseless=("ref",)) -> dict:
+    """Write measured-like data of ``netlist`` with ``effect`` hidden in it.
+
+    ``decoy``: parameter changes of the hidden model besides the effect (a small error
+    in a nominal parameter, e.g. ``{"supply.p": 6.9e5}``). Signals in ``noiseless``
+    (the reference) are written exactly. Returns a description of the case.
+    """
+    from .. import compile as compile_model
+    src = Path(netlist)
+    doc = fx.read_doc(src)
+    over = {}
+    if effect:
+        eff = fx.get(effect)
+        doc, pl, over = fx.apply_effect(doc, src.parent, eff, at, fx.parse_values(
+            eff, values or {}))
+    net = fx.netlist_from_doc(doc, src.parent, "hidden")
+    model = compile_model(net)
+    res = model.simulate(output_step=output_step, params=dict(decoy or {}))
+    rng = np.random.default_rng(seed)
+    sd = {**NOISE, **(noise or {})}
+    cols = {}
+    for s in signals:
+        y = np.asarray(res[s], float)
+        if s not in noiseless:
+            y = y + rng.normal(0.0, sd.get(res.unit(s), 0.0), len(y))
+        cols[s] = y
+    lines = ["time," + ",".join(cols)]
+    for i, t in enumerate(res.time):
+        lines.append(f"{t:.9g}," + ",".join(f"{cols[s][i]:.9g}" for s in cols))
+    write_atomic(out_csv, "\n".join(lines) + "\n")
+    return {"effect": effect, "values": dict(values or {}), "overrides": over,
+            "decoy": dict(decoy or {}), "seed": seed, "file": str(out_csv)}
