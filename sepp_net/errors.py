@@ -61,3 +61,11 @@ class Problems:
     def raise_if_any(self):
         if self.items:
             raise NetlistError(self.items)
+
+
+def unknown_name(name: str, known, what: str) -> KeyError:
+    """A KeyError for a variable missing from ``what``, with the closest known names."""
+    import difflib
+    close = difflib.get_close_matches(name, list(known), n=3)
+    return KeyError(f"no variable '{name}' in {what}"
+                    + (f"; did you mean {', '.join(close)}?" if close else ""))

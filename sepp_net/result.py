@@ -9,6 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .errors import unknown_name
+
 
 def write_atomic(path: str | Path, text: str | bytes) -> None:
     """Write to a temporary file in the same folder, then rename: a failure leaves the
@@ -73,10 +75,7 @@ class Result:
         try:
             return self._data[key]
         except KeyError:
-            import difflib
-            close = difflib.get_close_matches(name, self.names, n=3)
-            raise KeyError(f"no variable '{name}' in the result"
-                           + (f"; did you mean {', '.join(close)}?" if close else "")) from None
+            raise unknown_name(name, self.names, "the result") from None
 
     def unit(self, name: str) -> str:
         return self.units.get(self.aliases.get(name, name), "1")

@@ -155,11 +155,16 @@ def cmd_bode(args):
     if res.meta.get("errors"):
         for fk, err in res.meta["errors"].items():
             print(f"  failed at {fk:.4g} Hz: {err[:120]}")
+    _save(args, res, f"{model.netlist.name}: {args.output} / {args.input}")
+
+
+def _save(args, result, title: str) -> None:
+    """``-o`` CSV and ``--plot`` figure of an analysis result (both written atomically)."""
     if args.output_file:
-        res.to_csv(args.output_file)
+        result.to_csv(args.output_file)
         _wrote(args.output_file)
     if args.plot:
-        res.plot(args.plot, title=f"{model.netlist.name}: {args.output} / {args.input}")
+        result.plot(args.plot, title=title)
         _wrote(args.plot)
 
 
@@ -223,12 +228,7 @@ def cmd_static(args):
           f"over {lo:g}..{hi:g}, period {args.period:g} s: output "
           f"{np.min(sr.y):.5g}..{np.max(sr.y):.5g}, hysteresis "
           + (f"{h:.4g}" if math.isfinite(h) else "n/a"))
-    if args.output_file:
-        sr.to_csv(args.output_file)
-        _wrote(args.output_file)
-    if args.plot:
-        sr.plot(args.plot, title=f"{model.netlist.name}: {args.output} vs {args.input}")
-        _wrote(args.plot)
+    _save(args, sr, f"{model.netlist.name}: {args.output} vs {args.input}")
 
 
 # -- plot -----------------------------------------------------------------------------

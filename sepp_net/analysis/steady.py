@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from ..errors import SolverError
+from ..errors import SolverError, unknown_name
 from ..simulate import Model
 from ._common import operating_time, output_name
 
@@ -59,10 +59,7 @@ class OperatingPoint:
         try:
             return self.values[name]
         except KeyError:
-            import difflib
-            close = difflib.get_close_matches(name, self.values, n=3)
-            raise KeyError(f"no variable '{name}' in the operating point"
-                           + (f"; did you mean {', '.join(close)}?" if close else "")) from None
+            raise unknown_name(name, self.values, "the operating point") from None
 
     def __contains__(self, name) -> bool:
         return name in self.values
