@@ -154,6 +154,10 @@ def main(argv=None) -> int:
     except SolverError as exc:
         print(f"sepp-net: solver failure: {exc}", file=sys.stderr)
         code = 3
+    except BrokenPipeError:                # output piped into e.g. head: stop quietly
+        import os
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except OSError as exc:
         print(f"sepp-net: {exc.strerror or exc}: {exc.filename or ''}", file=sys.stderr)
         code = 2

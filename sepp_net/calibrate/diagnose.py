@@ -176,6 +176,11 @@ def prepare(netlist: str | Path, data: Measured, signals: list[str] | None = Non
                 raise DataError(f"--signals {s}: '{s}' is driven by the data (--drive); it "
                                 "cannot also be compared")
     else:
+        # columns named like model variables (a CSV written by `sepp-net simulate` holds the
+        # states too) are left out; any other unknown name is a mistake (a typo: p_A)
+        variables = set(model.dae.var_names)
+        for c in [c for c in data.columns if c not in outputs and c in variables]:
+            del data.columns[c]
         unknown = [c for c in data.columns if c not in outputs]
         if unknown:
             raise DataError(f"{data.file}: unknown signal{'s' if len(unknown) > 1 else ''} "
