@@ -46,6 +46,7 @@ class Result:
         self._data = dict(data)
         self._names = list(names) if names is not None else list(self._data)
         self._evaluate = evaluate      # names -> {name: values}: variables computed on demand
+        self.model = None              # the Model of the run, when there is one
         self.aliases = dict(aliases)
         self.recorded = list(recorded)
         self.units = dict(units or {})
@@ -76,6 +77,14 @@ class Result:
             return self._data[key]
         except KeyError:
             raise unknown_name(name, self.names, "the result") from None
+
+    def air_consumption(self):
+        """Air drawn from each source, exhausted and stored, work, and the mass closure
+        (:func:`sepp_net.analysis.energy.air_consumption`); needs the result of a run."""
+        if self.model is None:
+            raise ValueError("air consumption needs the result of a model run")
+        from .analysis.energy import air_consumption
+        return air_consumption(self.model, self)
 
     def unit(self, name: str) -> str:
         return self.units.get(self.aliases.get(name, name), "1")

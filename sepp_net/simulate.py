@@ -251,9 +251,11 @@ class Model:
     def _result(self, T, X, Z, pvec, meta) -> Result:
         """A Result whose variables are evaluated on demand (states are copied)."""
         T, X, Z = np.asarray(T, float), np.asarray(X, float), np.asarray(Z, float)
-        return Result(T, {}, self.dae.aliases, self.recorded(), self.dae.var_units, meta,
-                      names=self.dae.var_names,
-                      evaluate=lambda names: self.evaluate(names, T, X, Z, pvec))
+        res = Result(T, {}, self.dae.aliases, self.recorded(), self.dae.var_units, meta,
+                     names=self.dae.var_names,
+                     evaluate=lambda names: self.evaluate(names, T, X, Z, pvec))
+        res.model = self
+        return res
 
     def evaluate(self, names, T, X, Z, pvec) -> dict[str, np.ndarray]:
         """Values of the variables ``names`` on the points ``T`` of a run (X, Z, p)."""

@@ -31,6 +31,8 @@ def test_charging_a_tank_draws_the_mass_it_stores():
     assert rep.storages == {"tank": pytest.approx(stored, rel=1e-6)}
     assert abs(rep.closure_rel) < 1e-6
     assert not rep.sinks
+    # the same report straight from the result
+    assert res.air_consumption().sources[0].drawn_kg == pytest.approx(src.drawn_kg, rel=1e-12)
 
 
 def test_a_vent_is_a_sink_and_the_balance_closes():
