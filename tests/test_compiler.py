@@ -1,7 +1,7 @@
 """The compiler on small networks with closed-form answers, and its structural checks.
 
-The components here are written in the test, as a user would write their own, so the
-core is tested without the library.
+The components here (and the mass and spring-damper of test_analysis_parts) are written
+in the tests, as a user would write their own, so the core is tested without the library.
 """
 import math
 
@@ -9,30 +9,8 @@ import numpy as np
 import pytest
 
 import sepp_net
+import test_analysis_parts  # noqa: F401  (registers atest.Mass, atest.SpringDamper)
 from sepp_net import Component, Input, Output, Param, Port, State, NetlistError
-
-
-class TMass(Component, type_name="ctest.Mass"):
-    flange = Port("translational", storage=True)
-    m = Param("kg", default=1.0, min=0, min_open=True)
-    x0 = Param("m", default=0.1)
-    x = State("m", start="x0", nominal=0.1)
-    v = State("m/s", nominal=0.1)
-
-    def equations(self):
-        self.eq(self.flange.x, self.x)
-        self.eq(self.flange.v, self.v)
-        self.der(self.x, self.v)
-        self.der(self.v, self.flange.f / self.m)
-
-
-class TSpringDamper(Component, type_name="ctest.SpringDamper"):
-    flange = Port("translational")
-    k = Param("N/m", default=100.0)
-    d = Param("N*s/m", default=1.0)
-
-    def equations(self):
-        self.eq(self.flange.f, self.k * self.flange.x + self.d * self.flange.v)
 
 
 class TSource(Component, type_name="ctest.Source"):
@@ -82,8 +60,8 @@ class TGain(Component, type_name="ctest.Gain"):
 
 def msd():
     net = sepp_net.Netlist("msd")
-    net.add("mass", "ctest.Mass", m=1.0)
-    net.add("sd", "ctest.SpringDamper", k="100 N/m", d=1.0)
+    net.add("mass", "atest.Mass", m=1.0, x0=0.1)
+    net.add("sd", "atest.SpringDamper", k="100 N/m", d=1.0)
     net.connect("mass.flange", "sd.flange")
     return net
 
@@ -117,8 +95,8 @@ def test_algebraic_node_is_torn_and_solved():
     net.add("lo", "ctest.Source", p=1e5)
     net.add("r1", "ctest.Resistor", G=1e-8, c3=1.0)
     net.add("r2", "ctest.Resistor", G=3e-8, c3=1.0)
-    net.add("mass", "ctest.Mass")        # a state, so the integrator has something to do
-    net.add("sd", "ctest.SpringDamper")
+    net.add("mass", "atest.Mass")        # a state, so the integrator has something to do
+    net.add("sd", "atest.SpringDamper")
     net.connect("mass.flange", "sd.flange")
     net.connect("hi.port", "r1.a")
     net.connect("r1.b", "r2.a")
@@ -137,8 +115,8 @@ def test_signal_chain_and_netlist_parameters():
     net.parameter("k", 3.0)
     net.add("c", "ctest.Const", k="$k * 2")
     net.add("g", "ctest.Gain", k=0.5)
-    net.add("mass", "ctest.Mass")
-    net.add("sd", "ctest.SpringDamper")
+    net.add("mass", "atest.Mass")
+    net.add("sd", "atest.SpringDamper")
     net.connect("mass.flange", "sd.flange")
     net.connect("c.y", "g.u")
     model = sepp_net.compile(net)
@@ -149,8 +127,8 @@ def test_signal_chain_and_netlist_parameters():
 
 def test_two_storages_in_one_node_are_named():
     net = sepp_net.Netlist("bad")
-    net.add("m1", "ctest.Mass")
-    net.add("m2", "ctest.Mass")
+    net.add("m1", "atest.Mass")
+    net.add("m2", "atest.Mass")
     net.connect("m1.flange", "m2.flange")
     with pytest.raises(NetlistError) as err:
         sepp_net.compile(net)
@@ -161,8 +139,8 @@ def test_two_storages_in_one_node_are_named():
 def test_structurally_singular_system_names_the_variables():
     net = sepp_net.Netlist("singular")
     net.add("r1", "ctest.Resistor")      # a resistor between two open ports: p undetermined
-    net.add("mass", "ctest.Mass")
-    net.add("sd", "ctest.SpringDamper")
+    net.add("mass", "atest.Mass")
+    net.add("sd", "atest.SpringDamper")
     net.connect("mass.flange", "sd.flange")
     with pytest.raises(NetlistError, match="required port 'r1.a'"):
         sepp_net.compile(net)
