@@ -377,3 +377,17 @@ def test_the_docs_list_every_effect():
         assert f"`{eid}`" in text, eid
     for fig in ("signals", "residuals", "ranking", "report"):
         assert (ROOT / "docs" / "figures" / f"diagnosis_{fig}.png").is_file()
+
+
+def test_a_simulate_csv_is_accepted_as_data(tmp_path):
+    """`sepp-net simulate -o` also writes the states (cylinder.pA, ...): those columns are
+    model variables and are left out of the comparison; the outputs are compared."""
+    from sepp_net.calibrate.diagnose import prepare
+    res = sepp_net.compile(sepp_net.load(STAND)).simulate(t_end=2.0, output_step=0.01)
+    path = tmp_path / "sim.csv"
+    res.to_csv(path)
+    data = read_csv(path)
+    assert "cylinder.pA" in data.columns
+    exp, _ = prepare(STAND, data)
+    assert set(exp.signals) == {"x", "v", "pA", "pB", "u"}     # ref is time only
+    assert "cylinder.pA" not in exp.data.columns
