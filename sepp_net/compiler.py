@@ -333,10 +333,6 @@ def _causalize(residuals, owners, unknowns, net, problems):
         deps.append(sorted({index[str(s)] for s in ca.symvar(r) if str(s) in index}))
 
     explicit_coef: dict[tuple[int, int], float] = {}
-    graph = nx.Graph()
-    eq_nodes = [("e", i) for i in range(n_eq)]
-    graph.add_nodes_from(eq_nodes, bipartite=0)
-    graph.add_nodes_from([("v", j) for j in range(n_var)], bipartite=1)
     rows, cols, weights = [], [], []
     for i, r in enumerate(residuals):
         if not deps[i]:
@@ -351,10 +347,9 @@ def _causalize(residuals, owners, unknowns, net, problems):
                 if c != 0.0:
                     explicit_coef[(i, j)] = c
                     w = 1.0
-            graph.add_edge(("e", i), ("v", j), weight=w)
             rows.append(i); cols.append(j); weights.append(w)
 
-    matching = None
+    var_of = None
     if n_eq == n_var:
         # sparse and deterministic (networkx's dense matching iterates over sets of
         # tuple nodes whose order changes with PYTHONHASHSEED, and allocates n_eq x n_var)
@@ -363,10 +358,15 @@ def _causalize(residuals, owners, unknowns, net, problems):
         try:
             _, col = min_weight_full_bipartite_matching(
                 csr_matrix((weights, (rows, cols)), shape=(n_eq, n_var)))
-            matching = {("e", i): ("v", int(col[i])) for i in range(n_eq)}
+            var_of = {i: int(col[i]) for i in range(n_eq)}
         except ValueError:
-            matching = None
-    if matching is None:
+            var_of = None
+    if var_of is None:        # no full matching: a maximum one says what is left over
+        graph = nx.Graph()
+        eq_nodes = [("e", i) for i in range(n_eq)]
+        graph.add_nodes_from(eq_nodes, bipartite=0)
+        graph.add_nodes_from([("v", j) for j in range(n_var)], bipartite=1)
+        graph.add_edges_from((("e", i), ("v", j)) for i, j in zip(rows, cols))
         mm = nx.bipartite.hopcroft_karp_matching(graph, eq_nodes)
         bad_eq = [i for i in range(n_eq) if ("e", i) not in mm]
         bad_var = [j for j in range(n_var) if ("v", j) not in mm]
@@ -387,7 +387,6 @@ def _causalize(residuals, owners, unknowns, net, problems):
                           "or two components that both fix the same quantity")
         return [], []
 
-    var_of = {i: matching[("e", i)][1] for i in range(n_eq)}
     eq_of = {j: i for i, j in var_of.items()}
     dg = nx.DiGraph()
     dg.add_nodes_from(range(n_eq))
