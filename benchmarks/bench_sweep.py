@@ -58,11 +58,6 @@ class JitStepTask:
 
     def __call__(self, model, kp):
         from sepp_net.analysis.metrics import step_metrics
-        try:        # the sweep's own trick: evaluate only the output it needs
-            from sepp_net.analysis._common import lean_model
-            model = lean_model(model, ["x"])
-        except ImportError:
-            pass
         res = model.simulate(params={"kp": kp}, jit=True)
         return step_metrics(res.time, res["x"], t_step=0.0, y_ref=0.4)
 

@@ -183,7 +183,7 @@ class SweepTask:
     """One run of a sweep: simulate with the run's parameters, then the metrics.
 
     When every metric declares the variables it ``needs`` (StepMetric does; a callable
-    may carry a ``needs`` list), runs evaluate only those (:func:`lean_model`).
+    may carry a ``needs`` list), runs evaluate only those (results are evaluated on demand).
     """
 
     def __init__(self, metrics: list[Callable], names: list[str], base: dict, sim: dict):
