@@ -43,6 +43,8 @@ def load_model(path):
 
 def cmd_simulate(args):
     from .plot import default_plot_names, plot_result
+    if args.t_end is not None and args.t_end <= 0:
+        raise UserError(f"--t-end {args.t_end:g}: the simulated time must be positive")
     model = load_model(args.netlist)
     res = model.simulate(t_end=args.t_end, params=parse_set(args.set), jit=args.jit)
     m = res.meta
@@ -61,6 +63,7 @@ def cmd_simulate(args):
 
 def cmd_check(args):
     model = load_model(args.netlist)
+    model.param_vector()          # every parameter value resolves and is within its bounds
     c = model.dae.counts
     print(f"{args.netlist}: ok: " + ", ".join(f"{v} {k}" for k, v in c.items())
           + f", {len(model.param_names)} parameters")

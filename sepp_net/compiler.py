@@ -269,6 +269,13 @@ def compile_netlist(net: Netlist) -> DAE:
                          loc.line, hint=f"did you mean '{close[0]}'?" if close else
                          "use component.variable or component.port.variable")
         aliases[alias] = target
+    for k, name in enumerate(net.record or []):
+        if name not in known and name not in net.outputs:
+            close = difflib.get_close_matches(name, known, n=1)
+            line = net.record_lines[k] if k < len(net.record_lines) else None
+            problems.add(f"record names unknown variable '{name}'", net.file, line,
+                         hint=f"did you mean '{close[0]}'?" if close else
+                         "use component.variable or component.port.variable")
     problems.raise_if_any()
 
     tear_syms = [unknowns[j] for j, _ in tears]

@@ -107,39 +107,53 @@ _FUNCS = {"sqrt": math.sqrt, "pi": math.pi, "sin": math.sin, "cos": math.cos,
 
 @dataclass(frozen=True)
 class Expr:
-    """A parameter value written with netlist parameters: ``$kp``, ``$kp * 2``."""
+    """A parameter value written with netlist parameters: ``$kp``, ``$kp * 2``.
+
+    Parsed and checked when it is made, so a malformed expression is a netlist error at
+    its line, not a failure at run time.
+    """
     text: str
 
-    @property
-    def code(self) -> str:
-        return self.text.replace("$", "")
+    def __post_init__(self):
+        try:
+            tree = ast.parse(self.text.replace("$", ""), mode="eval")
+        except SyntaxError:
+            raise ValueError(f"cannot read the expression '{self.text}'") from None
+        for n in ast.walk(tree):
+            ok = (isinstance(n, (ast.Expression, ast.Name, ast.Load, ast.BinOp, ast.UnaryOp))
+                  or type(n) in _OPS
+                  or (isinstance(n, ast.Constant) and isinstance(n.value, (int, float))
+                      and not isinstance(n.value, bool))
+                  or (isinstance(n, ast.Call) and isinstance(n.func, ast.Name)
+                      and n.func.id in _FUNCS and not n.keywords))
+            if not ok:
+                raise ValueError(f"'{self.text}': only numbers, $names, + - * / ** and "
+                                 f"{', '.join(_FUNCS)} are allowed")
+        object.__setattr__(self, "_tree", tree)
 
     @property
     def refs(self) -> set[str]:
-        tree = ast.parse(self.code, mode="eval")
-        return {n.id for n in ast.walk(tree) if isinstance(n, ast.Name) and n.id not in _FUNCS}
+        return {n.id for n in ast.walk(self._tree)
+                if isinstance(n, ast.Name) and n.id not in _FUNCS}
 
     def evaluate(self, values: dict[str, float]) -> float:
+        """The value for netlist parameter ``values``; ValueError if it cannot be computed."""
         def ev(n):
             if isinstance(n, ast.Expression):
                 return ev(n.body)
-            if isinstance(n, ast.Constant) and isinstance(n.value, (int, float)):
+            if isinstance(n, ast.Constant):
                 return n.value
             if isinstance(n, ast.Name):
-                if n.id in values:
-                    return values[n.id]
-                if n.id in _FUNCS:
-                    return _FUNCS[n.id]
-                raise KeyError(n.id)
-            if isinstance(n, ast.BinOp) and type(n.op) in _OPS:
+                return values[n.id] if n.id in values else _FUNCS[n.id]
+            if isinstance(n, ast.BinOp):
                 return _OPS[type(n.op)](ev(n.left), ev(n.right))
-            if isinstance(n, ast.UnaryOp) and type(n.op) in _OPS:
+            if isinstance(n, ast.UnaryOp):
                 return _OPS[type(n.op)](ev(n.operand))
-            if isinstance(n, ast.Call) and isinstance(n.func, ast.Name) and n.func.id in _FUNCS:
-                return _FUNCS[n.func.id](*[ev(a) for a in n.args])
-            raise ValueError(f"'{self.text}': only numbers, $names, + - * / ** and "
-                             f"{', '.join(_FUNCS)} are allowed")
-        return float(ev(ast.parse(self.code, mode="eval")))
+            return _FUNCS[n.func.id](*[ev(a) for a in n.args])
+        try:
+            return float(ev(self._tree))
+        except (ArithmeticError, ValueError, TypeError) as exc:
+            raise ValueError(f"'{self.text}' cannot be evaluated: {exc}") from None
 
 
 def _is_expr(value) -> bool:
@@ -193,6 +207,7 @@ class Netlist:
         self.connections: list[Connection] = []
         self.outputs: dict[str, tuple[str, Loc]] = {}
         self.record: list[str] | None = None
+        self.record_lines: list[int | None] = []
         self.simulation: dict[str, float] = {}
         self.ports: dict[str, tuple[str, str]] = {}      # exposed ports of a subsystem
         self.sim_lines: dict[str, int] = {}
@@ -424,7 +439,12 @@ def load(path: str | Path, _stack: tuple = ()) -> Netlist:
             net.outputs = {**own, **{k: v for k, v in net.outputs.items() if k not in own}}
     rec = top.get("record")
     if rec is not None:
-        net.record = [str(n.value) for n in rec.value] if isinstance(rec.value, list) else None
+        if isinstance(rec.value, list):
+            net.record = [str(n.value) for n in rec.value]
+            net.record_lines = [n.line for n in rec.value]
+        else:
+            problems.add("'record' must be a list of variables", file, rec.line,
+                         hint="record: [cylinder.A.p, valve.s]")
     ports = top.get("ports")
     if ports is not None and isinstance(ports.value, dict):
         for pname, node in ports.value.items():

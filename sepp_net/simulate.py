@@ -51,9 +51,12 @@ class Model:
         if self.nz:
             g = ca.Function("g", [z, ca.vertcat(t, x, p)], [dae.alg])
             self._alg_function = ca.Function("alg", [z, t, x, p], [dae.alg])
-            self._init = ca.rootfinder("init", "newton", g,
-                                       {"abstol": 1e-10, "max_iter": 100,
-                                        "error_on_fail": True})
+            # plain Newton first (fast); KINSOL with a line search when Newton diverges
+            self._init = [ca.rootfinder("init", "newton", g, {"abstol": 1e-10, "max_iter": 100,
+                                                              "error_on_fail": True}),
+                          ca.rootfinder("init_ls", "kinsol", g, {"strategy": "linesearch",
+                                                                 "abstol": 1e-10,
+                                                                 "error_on_fail": True})]
         self.z_guess = np.array([s.start for s in dae.algebraics], dtype=float)
         self.nominal = np.array([s.nominal for s in dae.states] + [1.0] * (not dae.states)
                                 + [s.nominal for s in dae.algebraics], dtype=float)
@@ -112,21 +115,22 @@ class Model:
 
     def consistent_z(self, t: float, x: np.ndarray, pvec: np.ndarray,
                      guess: np.ndarray | None = None) -> np.ndarray:
-        """Solve ``0 = alg(t, x, z, p)`` for z by Newton from ``guess``."""
+        """Solve ``0 = alg(t, x, z, p)`` for z from ``guess`` (Newton, then line search)."""
         if not self.nz:
             return np.zeros(0)
         guess = self.z_guess if guess is None else guess
-        try:
-            z = self._init(guess, np.concatenate([[t], x, pvec]))
-        except RuntimeError:
-            res = np.array(self._alg_function(guess, t, x, pvec)).ravel()
-            worst = np.argsort(-np.abs(res))[:3]
-            raise SolverError("no consistent values for the algebraic variables",
-                              time=t, culprits=[f"{self.dae.algebraics[k].name} (residual from "
-                                                f"{self.dae.alg_owners[k]})" for k in worst],
-                              hint="check that every node without storage has a path for flow "
-                                   "or force; give better starting values") from None
-        return np.array(z).ravel()
+        for solver in self._init:
+            try:
+                return np.array(solver(guess, np.concatenate([[t], x, pvec]))).ravel()
+            except RuntimeError:
+                continue
+        res = np.array(self._alg_function(guess, t, x, pvec)).ravel()
+        worst = np.argsort(-np.abs(res))[:3]
+        raise SolverError("no consistent values for the algebraic variables",
+                          time=t, culprits=[f"{self.dae.algebraics[k].name} (residual from "
+                                            f"{self.dae.alg_owners[k]})" for k in worst],
+                          hint="check that every node without storage has a path for flow "
+                               "or force; give better starting values")
 
     def _integrator(self, t0: float, grid: np.ndarray, rtol, atol, max_step, jit):
         key = (t0, grid.tobytes(), rtol, atol, max_step, jit)
@@ -169,8 +173,10 @@ class Model:
             t_end = float(sim["t_end"] if t_end is None else t_end)
             dt = float(sim["output_step"] if output_step is None else output_step)
             if t_end <= 0 or dt <= 0:
+                key = "t_end" if t_end <= 0 else "output_step"
                 raise NetlistError(f"t_end ({t_end:g} s) and output_step ({dt:g} s) must be "
-                                   "positive", file=self.netlist.file)
+                                   "positive", file=self.netlist.file,
+                                   line=self.netlist.sim_lines.get(key))
             n = int(np.floor(t_end / dt + 1e-9))
             grid = np.arange(n + 1) * dt
             if t_end - grid[-1] > 1e-9 * t_end:

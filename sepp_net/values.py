@@ -43,7 +43,11 @@ def resolve_netlist_params(net: Netlist, overrides: dict[str, float]) -> dict[st
         visiting.add(name)
         p = net.parameters[name]
         if isinstance(p.value, Expr):
-            values[name] = p.value.evaluate({r: value(r) for r in p.value.refs})
+            try:
+                values[name] = p.value.evaluate({r: value(r) for r in p.value.refs})
+            except ValueError as exc:
+                raise NetlistError(f"netlist parameter '{display_name(name)}': {exc}",
+                                   file=p.loc.file, line=p.loc.line) from None
         else:
             values[name] = float(p.value)
         return values[name]
@@ -100,7 +104,12 @@ def component_values(net: Netlist, names: list[str], net_values: dict[str, float
             v = comp_over[full]
         elif pname in spec.values:
             raw = spec.values[pname]
-            v = raw.evaluate(net_values) if isinstance(raw, Expr) else float(raw)
+            try:
+                v = raw.evaluate(net_values) if isinstance(raw, Expr) else float(raw)
+            except ValueError as exc:
+                raise NetlistError(f"parameter '{pname}': {exc}", file=spec.loc.file,
+                                   line=spec.lines.get(pname, spec.loc.line),
+                                   where=cname) from None
         elif isinstance(decl.default, str):
             if decl.default in stack:
                 raise NetlistError(f"defaults of '{full}' form a loop", file=spec.loc.file)

@@ -136,3 +136,26 @@ def test_structurally_singular_system(tmp_path, capsys):
     code, _, err, path = run(tmp_path, text, capsys)
     assert code == 2 and "structurally singular" in err
     assert "pull.flange.x" in err and f"{path}:3:" in err
+
+
+@pytest.mark.parametrize("value, words", [
+    ("$k *", ["cannot read the expression"]),
+    ("$k.real", ["only numbers"]),
+    ("$k / ($k - 1)", ["cannot be evaluated", "division by zero"]),
+])
+def test_bad_parameter_expressions(tmp_path, capsys, value, words):
+    text = "parameters: {k: 1}\n" + GOOD.replace("cd: 0.82}", f"cd: {value}}}")
+    code, _, err, path = run(tmp_path, text, capsys)
+    assert code == 2 and "Traceback" not in err and f"{path}:5:" in err, err
+    for w in words:
+        assert w in err, err
+
+
+def test_unknown_record_name_and_bad_t_end(tmp_path, capsys):
+    code, _, err, path = run(tmp_path, GOOD + "record: [tank.pp]\n", capsys)
+    assert code == 2 and f"{path}:10:" in err and "did you mean 'tank.p'" in err
+    code, _, err, path = run(tmp_path, GOOD.replace("t_end: 0.05 s", "t_end: -1 s"), capsys,
+                             command="simulate")
+    assert code == 2 and f"{path}:9:" in err and "must be positive" in err
+    code, _, err, _ = run(tmp_path, GOOD, capsys, "--t-end", "-2", command="simulate")
+    assert code == 2 and "--t-end" in err

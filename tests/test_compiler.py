@@ -221,3 +221,19 @@ def test_dropped_state_becomes_a_variable():
     res = model.simulate(t_end=0.1, output_step=0.1, rtol=1e-9, atol=1e-10)
     assert res["lag.x"][-1] == pytest.approx(1 - math.exp(-1), rel=1e-6)
     assert res["lag.w"][-1] == 0.0
+
+
+def test_algebraic_node_where_plain_newton_diverges():
+    """A linear divider started at p = 1e5, T = 300: Newton diverges on the node's
+    bilinear energy balance; the line-search fallback finds p = (G1 p1 + G2 p2)/(G1 + G2)."""
+    net = sepp_net.Netlist("linear_divider")
+    net.add("hi", "atest.PressureSource", p=3e5)
+    net.add("lo", "atest.PressureSource", p=1e5)
+    net.add("r1", "atest.Resistor", G=1e-8)
+    net.add("r2", "atest.Resistor", G=1e-8)
+    net.connect("hi.port", "r1.a")
+    net.connect("r1.b", "r2.a")
+    net.connect("r2.b", "lo.port")
+    res = sepp_net.compile(net).simulate(t_end=0.01, output_step=0.01)
+    assert res["r1.b.p"][-1] == pytest.approx(2e5, rel=1e-9)
+    assert res["r1.b.T"][-1] == pytest.approx(293.15, rel=1e-9)

@@ -1,7 +1,7 @@
 """JIT (sepp_net/jit.py): compiled runs equal plain runs, and compiled libraries are cached.
 
-The model is written here, as in test_compiler.py, so the test needs no component library:
-a mass-spring-damper (states) with a nonlinear damper, and a resistor divider whose middle
+The model is built from hand-written components (test_analysis_parts), so the test needs
+no component library: a mass-spring-damper (states) and a resistor divider whose middle
 node is an algebraic variable (z), so both the ODE and the algebraic part go through the
 compiled library. Each compile of this model takes gcc about 0.3 s.
 """
@@ -14,79 +14,27 @@ import numpy as np
 import pytest
 
 import sepp_net
+import test_analysis_parts  # noqa: F401  (registers the atest.* components)
 from sepp_net import jit
 
-MODEL_SRC = '''
-import sepp_net
-from sepp_net import Component, Param, Port, State
-
-
-class JMass(Component, type_name="jtest.Mass"):
-    flange = Port("translational", storage=True)
-    m = Param("kg", default=1.0, min=0, min_open=True)
-    x = State("m", start=0.1, nominal=0.1)
-    v = State("m/s", nominal=0.1)
-
-    def equations(self):
-        self.eq(self.flange.x, self.x)
-        self.eq(self.flange.v, self.v)
-        self.der(self.x, self.v)
-        self.der(self.v, self.flange.f / self.m)
-
-
-class JSpringDamper(Component, type_name="jtest.SpringDamper"):
-    flange = Port("translational")
-    k = Param("N/m", default=100.0)
-    d = Param("N*s/m", default=1.0)
-    d3 = Param("N*s^3/m^3", default=50.0)
-
-    def equations(self):
-        v = self.flange.v
-        self.eq(self.flange.f, self.k * self.flange.x + self.d * v + self.d3 * v ** 3)
-
-
-class JSource(Component, type_name="jtest.Source"):
-    port = Port("pneumatic", storage=True)
-    p = Param("Pa", default=2e5)
-
-    def equations(self):
-        self.eq(self.port.p, self.p)
-        self.eq(self.port.T, 293.15)
-
-
-class JResistor(Component, type_name="jtest.Resistor"):
-    a = Port("pneumatic")
-    b = Port("pneumatic")
-    G = Param("kg/(s*Pa)", default=1e-8)
-
-    def equations(self):
-        dp = self.a.p - self.b.p
-        m = self.G * (dp + dp ** 3 / 1e10)
-        self.eq(self.a.m_flow, m)
-        self.eq(self.b.m_flow, -m)
-        H = 1000 * self.a.T * m + 1e-3 * (self.a.T - self.b.T)
-        self.eq(self.a.H_flow, H)
-        self.eq(self.b.H_flow, -H)
+TESTS = os.path.dirname(os.path.abspath(__file__))
 
 
 def build():
+    """A mass on a spring-damper (states) and a resistor divider whose middle node is
+    algebraic (z), from the hand-written components of test_analysis_parts."""
     net = sepp_net.Netlist("jit_test")
-    net.add("mass", "jtest.Mass", m=0.5)
-    net.add("sd", "jtest.SpringDamper")
+    net.add("mass", "atest.Mass", m=0.5, x0=0.1)
+    net.add("sd", "atest.SpringDamper", d=1.0)
     net.connect("mass.flange", "sd.flange")
-    net.add("hi", "jtest.Source", p=3e5)
-    net.add("lo", "jtest.Source", p=1e5)
-    net.add("r1", "jtest.Resistor", G=1e-8)
-    net.add("r2", "jtest.Resistor", G=3e-8)
+    net.add("hi", "atest.PressureSource", p=3e5)
+    net.add("lo", "atest.PressureSource", p=1e5)
+    net.add("r1", "atest.Resistor", G=1e-8)
+    net.add("r2", "atest.Resistor", G=3e-8)
     net.connect("hi.port", "r1.a")
     net.connect("r1.b", "r2.a")
     net.connect("r2.b", "lo.port")
     return net
-'''
-
-_ns: dict = {}
-exec(MODEL_SRC, _ns)
-build = _ns["build"]
 
 
 @pytest.fixture
@@ -133,9 +81,10 @@ def test_a_new_process_hits_the_cache(cache):
     Both run with the same PYTHONHASHSEED: the key is a hash of the compiled DAE, so the
     hit needs the compiler to produce the same DAE in both processes.
     """
-    code = MODEL_SRC + (
-        "\nfrom sepp_net import jit\n"
-        "m = sepp_net.compile(build())\n"
+    code = (
+        f"import sys; sys.path.insert(0, {TESTS!r})\n"
+        "import sepp_net, test_jit\nfrom sepp_net import jit\n"
+        "m = sepp_net.compile(test_jit.build())\n"
         "jit.compile_function(m.dae_function)\n"
         "i = jit.last_info(m.dae_function)\n"
         "print(i.key, i.cache_hit)\n")
