@@ -327,14 +327,3 @@ def _call_integrator(F: ca.Function, x, z, pvec, n: int):
     buf.set_res(1, memoryview(zf))
     trigger()                    # raises RuntimeError when IDAS fails, like F(...)
     return xf.T, zf.T, buf.stats()
-
-
-def jit_options(jit) -> dict:
-    """CasADi's own integrator JIT options (recompiles at every ``ca.integrator``).
-
-    ``Model.simulate(jit=...)`` no longer uses them: it loads the DAE compiled once and
-    cached by :mod:`sepp_net.jit`. Kept for code that builds its own integrators.
-    """
-    flags = ["-O1"] if jit is True else [str(jit)]
-    return {"jit": True, "compiler": "shell", "jit_cleanup": True,
-            "jit_options": {"compiler": "gcc", "flags": flags}}

@@ -159,3 +159,9 @@ def test_unknown_record_name_and_bad_t_end(tmp_path, capsys):
     assert code == 2 and f"{path}:9:" in err and "must be positive" in err
     code, _, err, _ = run(tmp_path, GOOD, capsys, "--t-end", "-2", command="simulate")
     assert code == 2 and "--t-end" in err
+
+
+def test_sweep_value_with_a_bad_unit_stops_before_any_run(tmp_path, capsys):
+    code, out, err, _ = run(tmp_path, GOOD, capsys, "--vary", "supply.p=6 bar,7 m",
+                            command="sweep")
+    assert code == 2 and "supply.p" in err and "dimension" in err and "Traceback" not in err

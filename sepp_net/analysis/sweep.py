@@ -24,6 +24,7 @@ import numpy as np
 from ..errors import NetlistError, SolverError
 from ..netlist import Expr
 from ..result import write_atomic
+from ..values import split_overrides
 from ._common import check_param, default_output, output_name, param_value
 from .metrics import METRIC_NAMES, step_metrics
 from .parallel import run_tasks
@@ -266,6 +267,8 @@ def sweep(model, grid, metrics=None, output: str | None = None, *, jobs: int = 1
                 names_varied.append(k)
     for k in list(names_varied) + list(params or {}):
         check_param(model, k)
+    for r in runs:          # a value with a wrong unit stops before any run (bounds: a row)
+        split_overrides(model.netlist, model.param_names, {**(params or {}), **r})
     if metrics is None or metrics == "step":
         out = output or default_output(model)
         output_name(model, out)                  # NetlistError if unknown
