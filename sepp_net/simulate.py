@@ -78,7 +78,12 @@ class Model:
     @property
     def parameters(self) -> dict[str, float]:
         """Every parameter a run can change: netlist-level names, then 'component.param'."""
-        net_values, values = self._values({})
+        return self.parameter_values()
+
+    def parameter_values(self, params: dict | None = None) -> dict[str, float]:
+        """The SI value of every parameter (names as in :attr:`parameters`) with the
+        overrides ``params`` applied; NetlistError for unknown names, units or bounds."""
+        net_values, values = self._values(params or {})
         out = {display_name(k): v for k, v in net_values.items()}
         out.update(values)
         return out

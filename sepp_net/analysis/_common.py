@@ -58,11 +58,7 @@ def check_param(model: Model, name: str) -> None:
 def param_value(model: Model, name: str, params: dict | None) -> float:
     """The SI value that parameter ``name`` takes with the overrides ``params``."""
     check_param(model, name)
-    net_values, values = model._values(params or {})
-    internal = name.replace(".", "__")
-    if internal in model.netlist.parameters:
-        return float(net_values[internal])
-    return float(values[name])
+    return float(model.parameter_values(params)[name])
 
 
 def unit_of(model: Model, name: str) -> str:

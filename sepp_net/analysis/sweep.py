@@ -113,8 +113,8 @@ def resolve_spec(model, spec, params: dict, res=None):
     except ValueError:
         pass
     if "$" in text:
-        net_values, _ = model._values(params)
-        return Expr(text).evaluate(net_values)
+        values = model.parameter_values(params)
+        return Expr(text).evaluate({k.replace(".", "__"): v for k, v in values.items()})
     if text in model.parameters:
         return param_value(model, text, params)
     if res is not None and text in res:
