@@ -11,14 +11,10 @@ import importlib
 import sys
 import traceback
 
-from .errors import NetlistError, SolverError
+from .errors import NetlistError, SolverError, UserError
 
 # modules that add subcommands: each has register(subparsers, common)
 _EXTENSIONS = ("sepp_net.analysis.cli", "sepp_net.calibrate.cli")
-
-
-class UserError(Exception):
-    """A mistake in the command line or in input files (exit 2)."""
 
 
 def parse_set(items: list[str] | None) -> dict:

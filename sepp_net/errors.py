@@ -69,3 +69,7 @@ def unknown_name(name: str, known, what: str) -> KeyError:
     close = difflib.get_close_matches(name, list(known), n=3)
     return KeyError(f"no variable '{name}' in {what}"
                     + (f"; did you mean {', '.join(close)}?" if close else ""))
+
+
+class UserError(Exception):
+    """A mistake in the command line or in input files (exit 2)."""

@@ -11,9 +11,10 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import UserError
+
 
 def _user_error(msg):
-    from ..cli import UserError
     return UserError(msg)
 
 

@@ -16,7 +16,8 @@ import sys
 import textwrap
 from pathlib import Path
 
-from ..cli import UserError, parse_set
+from ..cli import parse_set
+from ..errors import UserError
 from ..result import write_atomic
 
 

@@ -34,7 +34,7 @@ from typing import Callable
 
 import yaml
 
-from ..cli import UserError
+from ..errors import UserError
 from ..netlist import load, parse_yaml, plain
 from ..units import to_si
 
