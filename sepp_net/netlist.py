@@ -353,8 +353,21 @@ def _read(path: Path) -> str:
 def load(path: str | Path, _stack: tuple = ()) -> Netlist:
     """Read and validate a YAML netlist; raises :class:`NetlistError` listing every mistake."""
     path = Path(path)
-    file = str(path)
-    root = parse_yaml(_read(path), file)
+    return _load_text(_read(path), path, str(path), _stack)
+
+
+def load_document(doc: dict, base_dir: str | Path, name: str = "document") -> Netlist:
+    """Validate a netlist given as a Python mapping (e.g. one a program generated).
+
+    ``imports:`` and subsystem files are relative to ``base_dir``; errors name the file
+    ``<name>`` and the line of the document as YAML would print it.
+    """
+    text = yaml.safe_dump(doc, sort_keys=False, allow_unicode=True)
+    return _load_text(text, Path(base_dir) / f"{name}.yaml", f"<{name}>", ())
+
+
+def _load_text(text: str, path: Path, file: str, _stack: tuple) -> Netlist:
+    root = parse_yaml(text, file)
     if not isinstance(root.value, dict):
         raise NetlistError("a netlist is a mapping with 'components:' and 'connections:'",
                            file=file, line=root.line)

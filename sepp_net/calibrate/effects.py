@@ -27,7 +27,6 @@ import copy
 import difflib
 import math
 import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
@@ -35,7 +34,7 @@ from typing import Callable
 import yaml
 
 from ..errors import UserError
-from ..netlist import load, parse_yaml, plain
+from ..netlist import load, load_document, parse_yaml, plain
 from ..units import to_si
 
 NETLIST = "netlist"    # the ``at`` of effects that apply to the netlist as a whole
@@ -586,13 +585,7 @@ def write_values(doc: dict, overrides: dict[str, float], units: dict[str, str]) 
 
 def netlist_from_doc(doc: dict, base_dir: str | Path, name: str = "candidate"):
     """Load a (generated) netlist document through the regular loader."""
-    text = dump_netlist(absolutize(doc, base_dir))
-    with tempfile.TemporaryDirectory(prefix="sepp-net-") as tmp:
-        path = Path(tmp) / f"{name}.yaml"
-        path.write_text(text)
-        net = load(path)
-    net.file = f"<{name}>"
-    return net
+    return load_document(absolutize(doc, base_dir), base_dir, name)
 
 
 def param_units(net) -> dict[str, str]:
