@@ -26,6 +26,8 @@ Declarations (class attributes, in order):
 * :class:`Param` -- a parameter with unit, default, bounds and doc. Parameters are
   CasADi symbols at compile time; ``structural=True`` ones (a centre type, a table) are
   plain Python values fixed at compile time.
+* :class:`PathParam` -- a structural parameter naming a file (a CSV table); a relative
+  path is relative to the folder of the netlist that sets it, and must exist.
 * :class:`State` -- a differential variable with unit, start (a number or a Param name)
   and nominal value (used to scale tolerances).
 * :class:`Var` -- an algebraic variable (recorded, solved by the compiler).
@@ -119,6 +121,15 @@ class Param(Declaration):
         if self.max is not None and value > self.max:
             return f"{value:g} is above its upper bound {self.max:g}"
         return None
+
+
+class PathParam(Param):
+    """A structural parameter naming a file. The netlist resolves a relative path against
+    its own folder (as ``imports:`` and subsystem files), checks that the file exists and
+    gives the component the absolute path."""
+
+    def __init__(self, doc: str = "", default: Any = REQUIRED):
+        super().__init__("1", default=default, doc=doc, structural=True)
 
 
 class State(Declaration):

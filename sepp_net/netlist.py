@@ -34,7 +34,7 @@ from typing import Any
 
 import yaml
 
-from .component import REQUIRED, Component, Param, lookup
+from .component import REQUIRED, Component, Param, PathParam, lookup
 from .errors import NetlistError, Problems
 from .units import ANY, UnitError, to_si
 
@@ -211,6 +211,8 @@ class Netlist:
         self.simulation: dict[str, float] = {}
         self.ports: dict[str, tuple[str, str]] = {}      # exposed ports of a subsystem
         self.sim_lines: dict[str, int] = {}
+        # relative file parameters (PathParam) are relative to this folder
+        self.base_dir = Path(file).parent if file else Path.cwd()
 
     # -- building by hand ------------------------------------------------------------------
     def add(self, name: str, type: str, _loc: Loc | None = None, **values) -> ComponentSpec:
@@ -258,6 +260,8 @@ class Netlist:
             decl = params[key]
             try:
                 value = _component_value(decl, plain(node))
+                if isinstance(decl, PathParam):
+                    value = _existing_file(value, self.base_dir)
             except (UnitError, ValueError) as exc:
                 problems.add(f"parameter '{key}': {exc}", loc.file, line, name)
                 continue
@@ -315,6 +319,17 @@ def _param_value(raw):
         return Expr(raw)
     return to_si(raw, ANY) if isinstance(raw, str) else (float(raw) if isinstance(
         raw, (int, float)) and not isinstance(raw, bool) else _raise_bad(raw))
+
+
+def _existing_file(raw, base_dir: Path) -> str:
+    """The absolute path of the file ``raw`` (relative to ``base_dir``); ValueError if none."""
+    if not isinstance(raw, str) or not raw.strip():
+        raise ValueError(f"expected a file name, got {raw!r}")
+    path = (base_dir / Path(raw).expanduser()).resolve()
+    if not path.is_file():
+        raise ValueError(f"file '{raw}' not found (looked for {path}; a relative path is "
+                         "relative to the netlist's folder)")
+    return str(path)
 
 
 def _raise_bad(raw):
@@ -381,6 +396,7 @@ def _load_text(text: str, path: Path, file: str, _stack: tuple) -> Netlist:
                          f"allowed: {', '.join(_TOP_KEYS)}")
     net = Netlist(str(plain(top.get("name", Node(path.stem, 1)))),
                   str(plain(top.get("description", Node("", 1)))), file)
+    net.base_dir = path.parent
 
     imports = top.get("imports")
     for node in (imports.value if imports and isinstance(imports.value, list) else
