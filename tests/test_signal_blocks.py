@@ -129,3 +129,68 @@ def test_slew_rate_limiter_slopes():
     assert y[4] == pytest.approx(1.0, abs=1e-9)
     assert np.allclose(y[5:7], 1 - 4 * (t[5:7] - 2), atol=1e-9)
     assert y[7] == pytest.approx(-1.0, abs=1e-9)
+
+
+def test_compare_is_the_closed_form_smooth_step():
+    """y = (1 + tanh((u - threshold)/width))/2 for greater, mirrored for less; a second
+    signal as the reference."""
+    t = np.array([0.0, 0.9, 0.99, 1.0, 1.01, 1.1, 2.0])          # u = t, threshold 1
+    net = _driven("signal.Ramp", "signal.Compare", src={"height": 10.0, "duration": 10.0},
+                  threshold=1.0, width=0.01)
+    net.add("lt", "signal.Compare", operator="less", threshold=1.0, width=0.01)
+    net.add("ref", "signal.Constant", k=1.5)
+    net.add("vs", "signal.Compare", width=0.01)
+    net.connect("src.y", "lt.u", "vs.u")
+    net.connect("ref.y", "vs.ref")
+    res = _run(net, t)
+    step = 0.5 * (1 + np.tanh((t - 1.0) / 0.01))
+    assert np.allclose(res["blk.y"], step, atol=1e-14)
+    assert np.allclose(res["lt.y"], 1 - step, atol=1e-14)
+    assert res["blk.y"][3] == 0.5 and res["blk.y"][-1] == pytest.approx(1.0, abs=1e-12)
+    assert np.allclose(res["vs.y"], 0.5 * (1 + np.tanh((t - 1.5) / 0.01)), atol=1e-14)
+
+
+def test_logic_truth_tables_and_a_mid_value():
+    """AND = u1 u2 u3, OR = 1 - (1-u1)(1-u2)(1-u3), NOT = 1 - u: exact on 0/1."""
+    net = sepp_net.Netlist(name="logic")
+    for a in (0, 1):
+        for b in (0, 1):
+            net.add(f"a{a}{b}", "signal.Constant", k=a)
+            net.add(f"b{a}{b}", "signal.Constant", k=b)
+            for op in ("And", "Or"):
+                net.add(f"{op}{a}{b}", f"signal.{op}")
+                net.connect(f"a{a}{b}.y", f"{op}{a}{b}.u1")
+                net.connect(f"b{a}{b}.y", f"{op}{a}{b}.u2")
+    net.add("half", "signal.Constant", k=0.5)
+    net.add("not", "signal.Not")
+    net.add("and3", "signal.And")
+    net.connect("half.y", "not.u", "and3.u1", "and3.u2", "and3.u3")
+    res = _run(net, [0.0, 1.0])
+    for a in (0, 1):
+        for b in (0, 1):
+            assert np.all(res[f"And{a}{b}.y"] == (a and b))
+            assert np.all(res[f"Or{a}{b}.y"] == (a or b))
+    assert np.all(res["not.y"] == 0.5) and np.all(res["and3.y"] == 0.125)
+
+
+def _noise(seed, t, **kw):
+    net = sepp_net.Netlist(name="noise")
+    net.add("src", "signal.BandLimitedNoise", seed=seed, **kw)
+    return np.asarray(_run(net, t)["src.y"])
+
+
+def test_band_limited_noise_spectrum_rms_and_seed():
+    """rms 0.5, f_max 5 Hz, 64 cosines over 200 s at 50 Hz: (Hann-windowed) power above
+    1.2 f_max is < 1e-5 of the total, about half of it is below f_max/2 (flat), the rms is 0.5 within 5 %, the same seed repeats the
+    signal exactly and another seed does not."""
+    t = np.arange(0.0, 200.0, 0.02)
+    raw = _noise(7, t, rms=0.5, f_max=5.0, offset=1.0)
+    y = raw - 1.0
+    power = np.abs(np.fft.rfft(y * np.hanning(len(y)))) ** 2
+    f = np.fft.rfftfreq(len(y), 0.02)
+    assert power[f > 6.0].sum() < 1e-5 * power.sum()
+    low = power[f <= 2.5].sum() / power.sum()                 # flat: half below f_max/2
+    assert 0.4 < low < 0.6
+    assert np.sqrt(np.mean(y ** 2)) == pytest.approx(0.5, rel=0.05)
+    assert np.array_equal(_noise(7, t[:500], rms=0.5, f_max=5.0, offset=1.0), raw[:500])
+    assert not np.allclose(_noise(8, t[:500], rms=0.5, f_max=5.0, offset=1.0), raw[:500])
