@@ -283,7 +283,7 @@ class Netlist:
             spec.values[key] = value
             spec.lines[key] = line
         for key, decl in params.items():
-            if key not in spec.values and decl.default is REQUIRED:
+            if key not in spec.values and key not in raw and decl.default is REQUIRED:
                 problems.add(f"{type_name} needs parameter '{key}' [{decl.unit}]", loc.file,
                              loc.line, name, decl.doc or None)
         self.components[name] = spec
