@@ -51,9 +51,10 @@ def _segments(xs, ys, q, method):
     if method == "pchip":
         from scipy.interpolate import PchipInterpolator   # slow import: only when used
         p = PchipInterpolator(xs, ys)
-        c = p.c
-        pieces = [((c[0, i] * (q - xs[i]) + c[1, i]) * (q - xs[i]) + c[2, i]) * (q - xs[i])
-                  + c[3, i] for i in range(n)]
+        c, pieces = p.c, []                        # c[:, i]: cubic in (q - xs[i])
+        for i in range(n):
+            h = q - xs[i]
+            pieces.append(((c[0, i] * h + c[1, i]) * h + c[2, i]) * h + c[3, i])
         slopes = p.derivative()(xs[[0, -1]])
         return _pieces(xs, pieces, q), float(slopes[0]), float(slopes[1])
     slope = np.diff(ys) / np.diff(xs)

@@ -15,6 +15,8 @@ import casadi as ca
 
 from sepp_net.component import Component, Output, Param
 
+from . import interpolation as interp
+
 _PHASE_TOL = 1e-9       # periods: an edge time rounded down by float error still counts
 
 
@@ -227,35 +229,10 @@ class Table(Component, type_name="signal.Table"):
     offset = Param("*", default=0.0, doc="added to the table values")
     y = Output("1", doc="interpolated value")
 
-    def _points(self):
-        ts = [float(v) for v in self.t]
-        ys = [float(v) for v in self.values]
-        if len(ts) < 2 or len(ts) != len(ys):
-            raise ValueError(f"table needs t and y lists of the same length >= 2 "
-                             f"(got {len(ts)} times and {len(ys)} values)")
-        if any(b <= a for a, b in zip(ts, ts[1:])):
-            raise ValueError("table times t must be strictly increasing")
-        return ts, ys
-
     def equations(self):
-        ts, ys = self._points()
-        time = ca.fmin(ca.fmax(self.time, ts[0]), ts[-1])
-        pieces = []
-        if self.method == "pchip":
-            from scipy.interpolate import PchipInterpolator
-            c = PchipInterpolator(ts, ys).c        # (4, n-1): cubic in (t - t_i)
-            for i in range(len(ts) - 1):
-                h = time - ts[i]
-                pieces.append(((c[0, i] * h + c[1, i]) * h + c[2, i]) * h + c[3, i])
-        else:
-            for i in range(len(ts) - 1):
-                slope = (ys[i + 1] - ys[i]) / (ts[i + 1] - ts[i])
-                pieces.append(ys[i] + slope * (time - ts[i]))
-        expr = pieces[-1]
-        for i in range(len(pieces) - 2, -1, -1):
-            expr = ca.if_else(time < ts[i + 1], pieces[i], expr)
-        self.eq(self.y, self.offset + expr)
+        table = interp.interp1(self.t, self.values, self.time, self.method, "hold")
+        self.eq(self.y, self.offset + table)
 
     def breakpoints(self, t_end):
-        ts, _ = self._points()
+        ts = interp.grid(self.t, "table times t")
         return _inside(ts if self.method == "linear" else (ts[0], ts[-1]), t_end)
