@@ -4,6 +4,7 @@ import pytest
 from scipy.interpolate import PchipInterpolator
 
 import sepp_net
+from sepp_net.netlist import load_document
 
 TS, YS = [0.5, 1.0, 2.0, 4.0], [0.0, 2.0, 1.0, 4.0]
 
@@ -135,3 +136,20 @@ def test_lookup_2d_nodes_cell_centres_and_a_bilinear_function():
     with pytest.raises(sepp_net.NetlistError, match="3 rows"):
         net.components["lut"].values["values"] = table[:2]
         sepp_net.compile(net)
+
+
+def test_csv_source_in_a_generated_document_and_a_subsystem(tmp_path):
+    """load_document(doc, base_dir) and a subsystem file both resolve the CSV against
+    their own folder: y(0.75) = (0 + 2)/2 = 1."""
+    (tmp_path / "parts").mkdir()
+    (tmp_path / "parts" / "cmd.csv").write_text("".join(f"{t},{y}\n" for t, y in zip(TS, YS)))
+    doc = {"components": {"src": {"type": "signal.CsvSource", "file": "cmd.csv"}},
+           "connections": []}
+    net = load_document(doc, tmp_path / "parts", name="generated")
+    assert _values(net, [0.75], ["src.y"])[0][0] == pytest.approx(1.0)
+    (tmp_path / "parts" / "cmd_source.yaml").write_text(
+        "components:\n  src: {type: signal.CsvSource, file: cmd.csv}\nconnections: []\n")
+    (tmp_path / "top.yaml").write_text(
+        "components:\n  cmd: {type: subsystem, file: parts/cmd_source.yaml}\nconnections: []\n")
+    net = sepp_net.load(tmp_path / "top.yaml")
+    assert _values(net, [0.75], ["cmd.src.y"])[0][0] == pytest.approx(1.0)

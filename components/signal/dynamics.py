@@ -136,7 +136,7 @@ class TransportDelay(_CanonicalForm, type_name="signal.TransportDelay"):
     y = Output("1", doc="delayed input")
 
     def equations(self):
-        b, a = monic(*pade(self.order))
+        b, a = monic(*pade(int(self.order)))
         self.eq(self.y, self.realise(b, a, self.u, self.delay))
 
 
