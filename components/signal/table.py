@@ -52,7 +52,7 @@ class CsvSource(Component, type_name="signal.CsvSource"):
     sample would cost more than it saves). Source: Modelica.Blocks.Sources.CombiTimeTable
     (smoothness LinearSegments / ConstantSegments, extrapolation HoldLastPoint /
     LastTwoPoints / Periodic). Reference test: values at and between the samples
-    against numpy / scipy (tests/test_signal_blocks.py).
+    against numpy / scipy (tests/test_signal_tables.py).
     """
     file = PathParam(doc="CSV file: time in column 0, values in column `column`")
     column = Param("1", default=1, structural=True, min=1, doc="column of the values (1 = second)")
