@@ -21,7 +21,7 @@ def presliding(F, g=FS, sigma0=S0):
 
     For v > 0 and v ≪ v_s, dz/dx = 1 - σ0 z/g, so z(x) = (g/σ0)(1 - exp(-σ0 x/g)); the
     force is held when σ0 z = F: x_p = (g/σ0) ln(g/(g - F)) (> F/σ0: part of the
-    deflection is plastic, Canudas de Wit et al. 1995 §III).
+    deflection is plastic, Canudas de Wit et al. 1995).
     """
     return g / sigma0 * math.log(g / (g - F))
 
@@ -97,7 +97,7 @@ def _breakaway(duration, friction="mechanical.LuGreFriction", params=LUGRE):
 def test_bristles_break_away_at_the_static_force(friction, params):
     """Force ramped 0 -> 200 N at 2 N/s: the peak friction force (the breakaway force)
     is within 3 % below F_S = 150 N, then the mass slides on the Coulomb level; a
-    faster ramp (10 N/s) breaks away lower, as in Canudas de Wit et al. 1995 §IV."""
+    faster ramp (10 N/s) breaks away lower, the rate dependence Canudas de Wit et al. 1995 show."""
     slow, res = _breakaway(100.0, friction, params)
     assert 0.97 * FS < slow < FS
     assert res["mass.v"][-1] > 0.1                                 # sliding at the end
@@ -145,7 +145,7 @@ def test_elastoplastic_holds_exactly_the_elastic_displacement():
 
 def test_oscillating_force_below_breakaway_lugre_drifts_elastoplastic_does_not():
     """F = 50 + 40 sin(2π t) N (10..90 N < F_C): over 8 cycles LuGre drifts by about
-    0.7 mm per cycle (plastic presliding, Dupont et al. 2002 §II); the elasto-plastic
+    0.7 mm per cycle (plastic presliding, Dupont et al. 2002); the elasto-plastic
     model (elastic up to 95 N) returns to the same x every cycle (< 1 nm)."""
     drift = {}
     for friction, params in BRISTLES:

@@ -56,7 +56,7 @@ def test_back_calculation_leaves_the_clamp_at_the_closed_form_time():
     """PI, limits ±1, error +1 for 5 s then -1. In the clamp e = y_unsat - y_max obeys
     de/dt = ki u - k_aw e and settles at ki/k_aw; after the reversal e(0+) = ki/k_aw -
     2 kp, e(t) = e_inf + (e0 - e_inf) exp(-k_aw t), e_inf = -ki/k_aw: y leaves at
-    t = ln((e0 - e_inf)/-e_inf)/k_aw, then falls at ki per second (Åström & Hägglund §3.5)."""
+    t = ln((e0 - e_inf)/-e_inf)/k_aw, then falls at ki per second (Åström & Hägglund ch. 3)."""
     k_aw = 2.0
     times = np.linspace(0.0, 8.0, 8001)
     res = _pid("signal.Step", ERROR, mode="PI", kp=KP, ki=KI, k_aw=k_aw, y_min=-1.0,

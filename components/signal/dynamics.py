@@ -3,7 +3,8 @@ with limits, filtered derivative, slew-rate limiter.
 
 A transfer function ``num(s)/den(s)`` (coefficients highest power first, as MATLAB and
 Modelica.Blocks.Continuous.TransferFunction) is realised in controllable canonical form
-(Franklin, Powell & Emami-Naeini, "Feedback Control of Dynamic Systems", §7.4): with
+(Franklin, Powell & Emami-Naeini, "Feedback Control of Dynamic Systems", the chapter on
+state-space design): with
 ``den`` divided by its leading coefficient, ``den = s^n + a_{n-1} s^{n-1} + ... + a_0``
 and ``num = b_n s^n + ... + b_0``::
 
@@ -63,7 +64,7 @@ def canonical_rates(x, u, b, a, time_scale=1.0):
 def pade(order):
     """Numerator and denominator (highest power first) of the [n/n] Padé approximant of
     ``exp(-σ)``: ``c_k = (2n-k)! n! / ((2n)! k! (n-k)!)``, den = Σ c_k σ^k,
-    num = Σ c_k (-σ)^k (Franklin, Powell & Emami-Naeini §5.6.3; Golub & Van Loan §11.3)."""
+    num = Σ c_k (-σ)^k (Franklin, Powell & Emami-Naeini, Padé approximation of a delay)."""
     n = order
     c = [math.factorial(2 * n - k) * math.factorial(n)
          / (math.factorial(2 * n) * math.factorial(k) * math.factorial(n - k))
@@ -102,7 +103,7 @@ class TransferFunction(_CanonicalForm, type_name="signal.TransferFunction"):
     ``num``, ``den``: coefficients, highest power first (``den: [1, 2, 1]`` is
     s² + 2s + 1). Realised in controllable canonical form (module doc), starting at rest
     (x = 0); states above the order are dropped. Source: Modelica.Blocks.Continuous.
-    TransferFunction; Franklin, Powell & Emami-Naeini §7.4 (canonical forms). Reference
+    TransferFunction; Franklin, Powell & Emami-Naeini (canonical forms). Reference
     test: step responses of (s + 2)/(s + 1) and ω²/(s² + 2ζωs + ω²) against their
     closed forms.
     """
@@ -126,7 +127,7 @@ class TransportDelay(_CanonicalForm, type_name="signal.TransportDelay"):
     for n = 1..8 (so pick n with ωT of the fastest signal below that); a step comes
     out with the Gibbs-like ripple of a rational approximation, and (-1)^n at t = 0+.
     ``delay`` is an ordinary (non-structural) parameter > 0. Source: Franklin, Powell &
-    Emami-Naeini §5.6.3 (Padé approximation of a delay); Modelica.Blocks.Nonlinear.
+    Emami-Naeini (Padé approximation of a delay); Modelica.Blocks.Nonlinear.
     PadeDelay. Reference test: phase at a frequency against -2 arg P(jωT) and gain 1.
     """
     u = Input("1", doc="input")
@@ -176,7 +177,7 @@ def _smoothstep(s):
 def conditional_rate(rate, y, lo, hi, eps):
     """``rate`` with its outward part gated off within ``eps`` of the limits [lo, hi]
     (conditional integration, anti-windup by clamping; Åström & Hägglund, "Advanced PID
-    Control", 2006, §3.5)."""
+    Control", 2006, ch. 3, integrator windup)."""
     h_hi = _smoothstep((y - (hi - eps)) / eps)
     h_lo = _smoothstep(((lo + eps) - y) / eps)
     return rate - h_hi * ca.fmax(rate, 0.0) - h_lo * ca.fmin(rate, 0.0)

@@ -21,7 +21,7 @@ class LimPID(Component, type_name="signal.LimPID"):
       (xd(0) = 0: an error present at t = 0 kicks like a step);
     * the integral part I, I(0) = I0, by ``anti_windup``:
       ``back_calculation``: ``dI/dt = ki u + k_aw (y - y_unsat)`` (Åström & Hägglund
-      §3.5: while clamped I settles where y_unsat - y_max = ki u/k_aw; tracking time
+      ch. 3: while clamped I settles where y_unsat - y_max = ki u/k_aw; tracking time
       T_t = 1/k_aw, Åström & Hägglund suggest T_t ≈ sqrt(T_i T_d));
       ``clamping``: conditional integration, ``dI/dt = ki u`` gated off within eps of a
       limit while ki u pushes y_unsat outwards, so I freezes as y_unsat reaches the limit
@@ -31,7 +31,7 @@ class LimPID(Component, type_name="signal.LimPID"):
     ``mode`` (structural) ``P``, ``PI``, ``PD`` or ``PID``: the states of the missing parts
     are dropped (:meth:`Component.drop`: I ≡ I0, xd ≡ 0, no dynamics), so a P controller
     has no state at all. Units: ki [1/s]·(y/u), kd [s]·(y/u). Source: Åström & Hägglund,
-    "Advanced PID Control", ISA 2006, §3.5 (integrator windup: back-calculation and
+    "Advanced PID Control", ISA 2006, ch. 3 (integrator windup: back-calculation and
     conditional integration); Modelica.Blocks.Continuous.LimPID. Reference tests: the
     closed-form clamp exit times of both anti-windups (tests/test_signal_pid.py).
     """

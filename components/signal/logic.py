@@ -3,7 +3,7 @@
 The core has no discrete events yet, so these blocks are continuous approximations: a
 comparison is a steep logistic step, and AND / OR / NOT are the product t-norm, the
 probabilistic sum and the complement (Klement, Mesiar & Pap, "Triangular Norms", 2000,
-§1), which are exact on 0 and 1, continuous, and stay in [0, 1] for inputs in [0, 1].
+ch. 1), which are exact on 0 and 1, continuous, and stay in [0, 1] for inputs in [0, 1].
 Semantics as Modelica.Blocks.Logical (GreaterThreshold, Greater, And, Or, Not) with
 true = 1 and false = 0; a switching threshold shows as a smooth ramp of width ``width``,
 not as an event.
