@@ -14,7 +14,7 @@ import traceback
 from .errors import NetlistError, SolverError, UserError
 
 # modules that add subcommands: each has register(subparsers, common)
-_EXTENSIONS = ("sepp_net.analysis.cli", "sepp_net.calibrate.cli")
+_EXTENSIONS = ("sepp_net.analysis.cli", "sepp_net.calibrate.cli", "sepp_net.fmu.cli")
 
 
 def parse_set(items: list[str] | None) -> dict:

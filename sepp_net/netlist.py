@@ -206,6 +206,7 @@ class Netlist:
         self.components: dict[str, ComponentSpec] = {}
         self.connections: list[Connection] = []
         self.outputs: dict[str, tuple[str, Loc]] = {}
+        self.inputs: dict[str, tuple[str, Loc]] = {}     # alias -> 'component.param'
         self.record: list[str] | None = None
         self.record_lines: list[int | None] = []
         self.simulation: dict[str, float] = {}
@@ -336,7 +337,7 @@ def _component_value(decl: Param, raw):
 
 # -- loading ------------------------------------------------------------------------------
 _TOP_KEYS = ("name", "description", "imports", "parameters", "components", "connections",
-             "outputs", "record", "simulation", "ports")
+             "outputs", "inputs", "record", "simulation", "ports")
 _SIM_KEYS = {"t_end": "s", "output_step": "s", "rtol": "1", "atol": "1", "max_step": "s"}
 
 
@@ -450,6 +451,22 @@ def _load_text(text: str, path: Path, file: str, _stack: tuple) -> Netlist:
             own = {alias: (str(node.value), Loc(file, node.line))
                    for alias, node in outs.value.items()}
             net.outputs = {**own, **{k: v for k, v in net.outputs.items() if k not in own}}
+    ins = top.get("inputs")        # signal inputs of an exported FMU (docs/fmu.md)
+    if ins is not None:
+        if not isinstance(ins.value, dict):
+            problems.add("'inputs' must be a mapping alias: component.param", file, ins.line)
+        else:
+            for alias, node in ins.value.items():
+                target = str(node.value)
+                comp, _, pname = target.rpartition(".")
+                decl = net.components[comp].cls.of_kind("param").get(pname) \
+                    if comp in net.components else None
+                if decl is None or decl.structural:
+                    problems.add(f"input '{alias}': '{target}' is not a numeric parameter of "
+                                 "a component", file, node.line,
+                                 hint="e.g. inputs: {u_ref: ref.k} with ref a signal.Constant")
+                    continue
+                net.inputs[alias] = (target, Loc(file, node.line))
     rec = top.get("record")
     if rec is not None:
         if isinstance(rec.value, list):

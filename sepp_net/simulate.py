@@ -313,6 +313,11 @@ class Model:
         return (f"<Model {self.netlist.name}: {c['states']} states, "
                 f"{c['algebraic variables']} algebraic, {len(self.param_names)} parameters>")
 
+    def export_fmu(self, path):
+        """Write an FMI 2.0 Model Exchange FMU of this model to ``path`` (docs/fmu.md)."""
+        from .fmu import export_fmu
+        return export_fmu(self, path)
+
 
 def _call_integrator(F: ca.Function, x, z, pvec, n: int):
     """One IDAS call over n output points -> (xf [nx, n], zf [nz, n], stats).

@@ -1,0 +1,20 @@
+"""FMI 2.0 Model Exchange export of a compiled model (see docs/fmu.md).
+
+``export_fmu(model, "model.fmu")`` (or ``model.export_fmu(...)``, or ``sepp-net export
+NETLIST --fmu model.fmu``) writes an FMU whose binary is compiled from the CasADi C code
+of the model's DAE, its outputs and its initial values, with a C wrapper implementing the
+FMI 2.0 Model Exchange interface (``c/fmu_me.c``). Modules:
+
+* :mod:`.params` -- which parameters are tunable, calculated, or inputs;
+* :mod:`.layout` -- the FMU's variables, value references and CasADi Functions;
+* :mod:`.description` -- modelDescription.xml;
+* :mod:`.build` -- code generation, compilation and the zip file.
+
+The FMI 2.0 headers in ``c/`` are the Modelica Association's (2-Clause BSD License, as
+stated in each of them), copied unchanged.
+"""
+from __future__ import annotations
+
+from .build import write_fmu as export_fmu
+
+__all__ = ["export_fmu"]

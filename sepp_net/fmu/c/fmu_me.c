@@ -1,0 +1,420 @@
+/* FMI 2.0 Model Exchange wrapper of a sepp-net model (MIT, part of sepp-net).
+
+   The model is the CasADi-generated C code in sepp_model.c (declared in sepp_model.h);
+   sepp_config.h, written by sepp_net/fmu/build.py, gives the sizes, value references and
+   start values. The DAE der(x) = ode(t, x, z, p), 0 = alg(t, x, z, p) becomes an ODE for
+   the importer: the algebraic variables z are solved here by a damped Newton iteration
+   on alg (with its generated dense Jacobian), started from the last solution.
+
+   Value references, in blocks: independent parameters q, inputs u, calculated
+   parameters, named variables (the first NX are the states x), derivatives, outputs. */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fmi2Functions.h"
+#include "sepp_model.h"
+#include "sepp_config.h"
+
+#define DIM(n) ((n) > 0 ? (n) : 1)
+#define VR_U (NQ)
+#define VR_C (VR_U + NU)
+#define VR_V (VR_C + NC)
+#define VR_DX (VR_V + NV)
+#define VR_O (VR_DX + NX)
+#define VR_END (VR_O + NO)
+
+enum mode { INSTANTIATED, INIT, EVENT, CONTINUOUS, TERMINATED };
+
+typedef struct {
+    const fmi2CallbackFunctions *cb;
+    char name[128];
+    int log_on;
+    enum mode mode;
+    double t;
+    double q[DIM(NQ)], u[DIM(NU)], x[DIM(NX)], z[DIM(NZ)];
+    double dx[DIM(NX)], v[DIM(NV)], c[DIM(NC)];
+    int ok_x, ok_z, ok_dx, ok_v, ok_c;       /* cached values are up to date */
+    double g[DIM(NZ)], J[DIM(NZ * NZ)], step[DIM(NZ)], trial[DIM(NZ)];
+    int piv[DIM(NZ)];
+    const casadi_real *arg[SZ_ARG];
+    casadi_real *res[SZ_RES];
+    casadi_int iw[DIM(SZ_IW)];
+    casadi_real w[DIM(SZ_W)];
+} Model;
+
+static void say(Model *m, fmi2Status status, const char *fmt, ...) {
+    char buf[512];
+    va_list ap;
+    if (!m->cb || !m->cb->logger || (status == fmi2OK && !m->log_on)) return;
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    m->cb->logger(m->cb->componentEnvironment, m->name, status,
+                  status == fmi2OK ? "logAll" : "logStatusError", "%s", buf);
+}
+
+/* one generated function: f(t, x, z, q, u) or f(q, u) or f(q) */
+static int call(Model *m, int (*f)(const casadi_real **, casadi_real **, casadi_int *,
+                                   casadi_real *, int),
+                const double *a0, const double *a1, const double *a2, const double *a3,
+                const double *a4, double *r0, double *r1) {
+    m->arg[0] = a0; m->arg[1] = a1; m->arg[2] = a2; m->arg[3] = a3; m->arg[4] = a4;
+    m->res[0] = r0; m->res[1] = r1;
+    return f(m->arg, m->res, m->iw, m->w, 0);
+}
+
+static void ensure_x(Model *m) {   /* in initialization mode the states follow p */
+    if ((m->mode == INIT || m->mode == INSTANTIATED) && !m->ok_x) {
+        call(m, sp_x0, m->q, m->u, 0, 0, 0, m->x, 0);
+        m->ok_x = 1;
+    }
+}
+
+static double residual_norm(Model *m, const double *z) {
+    double worst = 0.0;
+    int i;
+    call(m, sp_alg, &m->t, m->x, z, m->q, m->u, m->g, m->J);
+    for (i = 0; i < NZ; i++) {
+        double a = fabs(m->g[i]);
+        if (!(a <= worst)) worst = a;            /* NaN propagates as the worst */
+    }
+    return worst;
+}
+
+/* solve J step = -g in place (LU with partial pivoting); 0 when J is singular */
+static int lu_solve(Model *m) {
+    int n = NZ, i, j, k;
+    double *A = m->J;                           /* column-major, as CasADi writes it */
+    for (i = 0; i < n; i++) m->step[i] = -m->g[i];
+    for (k = 0; k < n; k++) {
+        int p = k;
+        for (i = k + 1; i < n; i++)
+            if (fabs(A[i + k * n]) > fabs(A[p + k * n])) p = i;
+        if (A[p + k * n] == 0.0 || !isfinite(A[p + k * n])) return 0;
+        if (p != k) {
+            double s;
+            for (j = 0; j < n; j++) { s = A[k + j * n]; A[k + j * n] = A[p + j * n]; A[p + j * n] = s; }
+            s = m->step[k]; m->step[k] = m->step[p]; m->step[p] = s;
+        }
+        for (i = k + 1; i < n; i++) {
+            double f = A[i + k * n] / A[k + k * n];
+            for (j = k + 1; j < n; j++) A[i + j * n] -= f * A[k + j * n];
+            m->step[i] -= f * m->step[k];
+        }
+    }
+    for (i = n - 1; i >= 0; i--) {
+        double s = m->step[i];
+        for (j = i + 1; j < n; j++) s -= A[i + j * n] * m->step[j];
+        m->step[i] = s / A[i + i * n];
+    }
+    return 1;
+}
+
+/* damped Newton from the current z: the full step, halved until |alg| decreases */
+static int newton(Model *m) {
+    int it, i, half;
+    double norm = residual_norm(m, m->z);
+    for (it = 0; it < NEWTON_MAX_ITER; it++) {
+        double small = 1.0;
+        if (norm <= NEWTON_ABSTOL) return 1;
+        if (!lu_solve(m)) return 0;
+        for (half = 0; half < 30; half++) {
+            double lam = ldexp(1.0, -half), trial_norm;
+            for (i = 0; i < NZ; i++) m->trial[i] = m->z[i] + lam * m->step[i];
+            trial_norm = residual_norm(m, m->trial);
+            if (trial_norm < norm || trial_norm <= NEWTON_ABSTOL) {
+                small = 0.0;
+                for (i = 0; i < NZ; i++) {
+                    double r = fabs(lam * m->step[i]) / (fabs(m->z[i]) + Z_NOMINAL[i]);
+                    if (r > small) small = r;
+                }
+                memcpy(m->z, m->trial, sizeof(double) * NZ);
+                norm = trial_norm;
+                break;
+            }
+        }
+        if (half == 30) return 0;                 /* no descent along the Newton step */
+        if (small < 1e-14) return norm <= 1e3 * NEWTON_ABSTOL;
+    }
+    return norm <= NEWTON_ABSTOL;
+}
+
+static int ensure_z(Model *m) {
+    ensure_x(m);
+    if (m->ok_z || NZ == 0) return m->ok_z = 1;
+    if (!newton(m)) {                             /* once more from the start values */
+        double keep[DIM(NZ)];
+        memcpy(keep, m->z, sizeof(double) * NZ);
+        memcpy(m->z, Z_START, sizeof(double) * NZ);
+        if (!newton(m)) {
+            memcpy(m->z, keep, sizeof(double) * NZ);
+            say(m, fmi2Error, "no consistent values of the algebraic variables at t = %g "
+                "(Newton on the %d algebraic equations did not converge)", m->t, NZ);
+            return 0;
+        }
+    }
+    return m->ok_z = 1;
+}
+
+static int ensure_dx(Model *m) {
+    if (m->ok_dx) return 1;
+    if (!ensure_z(m)) return 0;
+    call(m, sp_ode, &m->t, m->x, m->z, m->q, m->u, m->dx, 0);
+    return m->ok_dx = 1;
+}
+
+static int ensure_v(Model *m) {
+    if (m->ok_v) return 1;
+    if (!ensure_z(m)) return 0;
+    call(m, sp_vars, &m->t, m->x, m->z, m->q, m->u, m->v, 0);
+    return m->ok_v = 1;
+}
+
+static void ensure_c(Model *m) {
+    if (!m->ok_c) { call(m, sp_calc, m->q, 0, 0, 0, 0, m->c, 0); m->ok_c = 1; }
+}
+
+static void changed(Model *m, int params) {       /* what a Set* makes stale */
+    m->ok_z = m->ok_dx = m->ok_v = 0;
+    if (params) m->ok_c = m->ok_x = 0;
+}
+
+static void reset(Model *m) {
+    memcpy(m->q, Q_START, sizeof(double) * NQ);
+    memcpy(m->u, U_START, sizeof(double) * NU);
+    memcpy(m->z, Z_START, sizeof(double) * NZ);
+    m->t = 0.0;
+    m->mode = INSTANTIATED;
+    m->ok_x = 0;
+    changed(m, 1);
+}
+
+/* ---- common functions ------------------------------------------------------------- */
+const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
+const char *fmi2GetVersion(void) { return fmi2Version; }
+
+fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
+                              fmi2String location, const fmi2CallbackFunctions *cb,
+                              fmi2Boolean visible, fmi2Boolean logging) {
+    Model *m;
+    (void)location; (void)visible;
+    if (type != fmi2ModelExchange || !guid || strcmp(guid, MODEL_GUID) != 0) {
+        if (cb && cb->logger)
+            cb->logger(cb->componentEnvironment, name, fmi2Error, "logStatusError",
+                       type != fmi2ModelExchange ? "this FMU supports Model Exchange only"
+                                                 : "wrong GUID: FMU and modelDescription differ");
+        return NULL;
+    }
+    m = (Model *)calloc(1, sizeof(Model));
+    if (!m) return NULL;
+    m->cb = cb;
+    snprintf(m->name, sizeof m->name, "%s", name ? name : MODEL_IDENTIFIER);
+    m->log_on = logging;
+    reset(m);
+    return m;
+}
+
+void fmi2FreeInstance(fmi2Component c) { free(c); }
+
+fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n,
+                               const fmi2String categories[]) {
+    (void)n; (void)categories;
+    ((Model *)c)->log_on = on;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tol_defined, fmi2Real tol,
+                               fmi2Real start, fmi2Boolean stop_defined, fmi2Real stop) {
+    Model *m = (Model *)c;
+    (void)tol_defined; (void)tol; (void)stop_defined; (void)stop;
+    m->t = start;
+    changed(m, 0);
+    return fmi2OK;
+}
+
+fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
+    Model *m = (Model *)c;
+    m->mode = INIT;
+    m->ok_x = 0;
+    changed(m, 0);
+    return fmi2OK;
+}
+
+fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
+    Model *m = (Model *)c;
+    ensure_x(m);
+    if (!ensure_z(m)) return fmi2Error;
+    m->mode = EVENT;
+    return fmi2OK;
+}
+
+fmi2Status fmi2Terminate(fmi2Component c) { ((Model *)c)->mode = TERMINATED; return fmi2OK; }
+fmi2Status fmi2Reset(fmi2Component c) { reset((Model *)c); return fmi2OK; }
+
+fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                       fmi2Real value[]) {
+    Model *m = (Model *)c;
+    size_t k;
+    for (k = 0; k < n; k++) {
+        fmi2ValueReference r = vr[k];
+        if (r < VR_U) value[k] = m->q[r];
+        else if (r < VR_C) value[k] = m->u[r - VR_U];
+        else if (r < VR_V) { ensure_c(m); value[k] = m->c[r - VR_C]; }
+        else if (r < VR_V + NX) { ensure_x(m); value[k] = m->x[r - VR_V]; }
+        else if (r < VR_DX) { if (!ensure_v(m)) return fmi2Error; value[k] = m->v[r - VR_V]; }
+        else if (r < VR_O) { if (!ensure_dx(m)) return fmi2Error; value[k] = m->dx[r - VR_DX]; }
+        else if (r < VR_END) {
+            if (!ensure_v(m)) return fmi2Error;
+            value[k] = m->v[OUT_VAR[r - VR_O]];
+        } else {
+            say(m, fmi2Error, "fmi2GetReal: unknown value reference %u", r);
+            return fmi2Error;
+        }
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                       const fmi2Real value[]) {
+    Model *m = (Model *)c;
+    size_t k;
+    for (k = 0; k < n; k++) {
+        fmi2ValueReference r = vr[k];
+        if (r < VR_U) {
+            if (m->mode == CONTINUOUS) {
+                say(m, fmi2Error, "parameters may be set in event mode, not in continuous-time mode");
+                return fmi2Error;
+            }
+            m->q[r] = value[k];
+            changed(m, 1);
+        } else if (r < VR_C) {
+            m->u[r - VR_U] = value[k];
+            changed(m, 0);
+        } else {
+            say(m, fmi2Error, "fmi2SetReal: value reference %u is not a parameter or input", r);
+            return fmi2Error;
+        }
+    }
+    return fmi2OK;
+}
+
+#define NO_SUCH(T, what)                                                                  \
+    fmi2Status fmi2Get##T(fmi2Component c, const fmi2ValueReference vr[], size_t n,         \
+                          what value[]) {                                                   \
+        (void)vr; (void)value;                                                              \
+        if (n) say((Model *)c, fmi2Error, "the model has no " #T " variables");            \
+        return n ? fmi2Error : fmi2OK;                                                      \
+    }                                                                                       \
+    fmi2Status fmi2Set##T(fmi2Component c, const fmi2ValueReference vr[], size_t n,         \
+                          const what value[]) {                                             \
+        (void)vr; (void)value;                                                              \
+        if (n) say((Model *)c, fmi2Error, "the model has no " #T " variables");            \
+        return n ? fmi2Error : fmi2OK;                                                      \
+    }
+NO_SUCH(Integer, fmi2Integer)
+NO_SUCH(Boolean, fmi2Boolean)
+NO_SUCH(String, fmi2String)
+
+static fmi2Status unsupported(fmi2Component c, const char *what) {
+    say((Model *)c, fmi2Error, "%s is not supported by this FMU", what);
+    return fmi2Error;
+}
+
+fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *s) {
+    (void)s; return unsupported(c, "fmi2GetFMUstate");
+}
+fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate s) {
+    (void)s; return unsupported(c, "fmi2SetFMUstate");
+}
+fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *s) {
+    (void)s; return unsupported(c, "fmi2FreeFMUstate");
+}
+fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate s, size_t *n) {
+    (void)s; (void)n; return unsupported(c, "fmi2SerializedFMUstateSize");
+}
+fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate s, fmi2Byte b[], size_t n) {
+    (void)s; (void)b; (void)n; return unsupported(c, "fmi2SerializeFMUstate");
+}
+fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte b[], size_t n,
+                                   fmi2FMUstate *s) {
+    (void)s; (void)b; (void)n; return unsupported(c, "fmi2DeSerializeFMUstate");
+}
+fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference u[],
+                                        size_t nu, const fmi2ValueReference z[], size_t nz,
+                                        const fmi2Real du[], fmi2Real dz[]) {
+    (void)u; (void)nu; (void)z; (void)nz; (void)du; (void)dz;
+    return unsupported(c, "fmi2GetDirectionalDerivative");
+}
+
+/* ---- Model Exchange ----------------------------------------------------------------- */
+fmi2Status fmi2EnterEventMode(fmi2Component c) { ((Model *)c)->mode = EVENT; return fmi2OK; }
+
+fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info) {
+    (void)c;
+    info->newDiscreteStatesNeeded = fmi2False;
+    info->terminateSimulation = fmi2False;
+    info->nominalsOfContinuousStatesChanged = fmi2False;
+    info->valuesOfContinuousStatesChanged = fmi2False;
+    info->nextEventTimeDefined = fmi2False;
+    info->nextEventTime = 0.0;
+    return fmi2OK;
+}
+
+fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c) {
+    ((Model *)c)->mode = CONTINUOUS;
+    return fmi2OK;
+}
+
+fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean no_set_state_prior,
+                                       fmi2Boolean *enter_event_mode, fmi2Boolean *terminate) {
+    (void)c; (void)no_set_state_prior;
+    *enter_event_mode = fmi2False;
+    *terminate = fmi2False;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetTime(fmi2Component c, fmi2Real t) {
+    Model *m = (Model *)c;
+    m->t = t;
+    changed(m, 0);
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t n) {
+    Model *m = (Model *)c;
+    if (n != NX) return unsupported(c, "a state vector of another size");
+    memcpy(m->x, x, sizeof(double) * NX);
+    m->ok_x = 1;
+    changed(m, 0);
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real dx[], size_t n) {
+    Model *m = (Model *)c;
+    if (n != NX) return unsupported(c, "a derivative vector of another size");
+    if (!ensure_dx(m)) return fmi2Error;
+    memcpy(dx, m->dx, sizeof(double) * NX);
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real e[], size_t n) {
+    (void)e;
+    return n ? unsupported(c, "event indicators") : fmi2OK;
+}
+
+fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t n) {
+    Model *m = (Model *)c;
+    if (n != NX) return unsupported(c, "a state vector of another size");
+    ensure_x(m);
+    memcpy(x, m->x, sizeof(double) * NX);
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x[], size_t n) {
+    if (n != NX) return unsupported(c, "a state vector of another size");
+    memcpy(x, X_NOMINAL, sizeof(double) * NX);
+    return fmi2OK;
+}

@@ -1,0 +1,91 @@
+"""modelDescription.xml (FMI 2.0) of a :class:`~sepp_net.fmu.layout.Layout`."""
+from __future__ import annotations
+
+import datetime
+import xml.etree.ElementTree as ET
+
+from .layout import Layout
+
+_BASE = {"[mass]": "kg", "[length]": "m", "[time]": "s", "[current]": "A",
+         "[temperature]": "K", "[substance]": "mol", "[luminosity]": "cd"}
+
+
+def _num(v: float) -> str:
+    return repr(float(v))
+
+
+def _unit_element(parent, name: str) -> None:
+    """<Unit> with its SI base-unit exponents and factor (pint), where pint knows it."""
+    el = ET.SubElement(parent, "Unit", name=name)
+    from ..units import UnitError, unit, ureg
+    try:
+        base = (1.0 * ureg.Quantity(1.0, unit(name))).to_base_units()
+    except (UnitError, Exception):      # pint raises several kinds; then no BaseUnit
+        return
+    attrs = {}
+    for dim, power in base.dimensionality.items():
+        if dim not in _BASE or int(power) != power:
+            return
+        attrs[_BASE[dim]] = str(int(power))
+    if float(base.magnitude) != 1.0:
+        attrs["factor"] = _num(base.magnitude)
+    ET.SubElement(el, "BaseUnit", attrs)
+
+
+def model_description(lay: Layout, *, model_name: str, identifier: str, guid: str,
+                      description: str, version: str, experiment: dict,
+                      sources: list[str]) -> bytes:
+    root = ET.Element("fmiModelDescription", {
+        "fmiVersion": "2.0", "modelName": model_name, "guid": guid,
+        "description": description, "generationTool": f"sepp-net {version}",
+        "generationDateAndTime": datetime.datetime.now(datetime.timezone.utc)
+        .strftime("%Y-%m-%dT%H:%M:%SZ"),
+        "variableNamingConvention": "structured", "numberOfEventIndicators": "0"})
+    me = ET.SubElement(root, "ModelExchange", {
+        "modelIdentifier": identifier, "needsExecutionTool": "false",
+        "completedIntegratorStepNotNeeded": "true", "canBeInstantiatedOnlyOncePerProcess":
+        "false", "canNotUseMemoryManagementFunctions": "true",
+        "canGetAndSetFMUstate": "false", "canSerializeFMUstate": "false",
+        "providesDirectionalDerivative": "false"})
+    files = ET.SubElement(me, "SourceFiles")
+    for name in sources:
+        ET.SubElement(files, "File", name=name)
+    units = sorted({v.unit for v in lay.variables if v.unit})
+    if units:
+        defs = ET.SubElement(root, "UnitDefinitions")
+        for name in units:
+            _unit_element(defs, name)
+    cats = ET.SubElement(root, "LogCategories")
+    ET.SubElement(cats, "Category", name="logStatusError", description="errors")
+    ET.SubElement(cats, "Category", name="logAll", description="everything")
+    ET.SubElement(root, "DefaultExperiment", {k: _num(v) for k, v in experiment.items()})
+    mv = ET.SubElement(root, "ModelVariables")
+    for v in lay.variables:
+        attrs = {"name": v.name, "valueReference": str(v.vr), "causality": v.causality,
+                 "variability": v.variability}
+        if v.description:
+            attrs["description"] = v.description
+        if v.initial:
+            attrs["initial"] = v.initial
+        sv = ET.SubElement(mv, "ScalarVariable", attrs)
+        real = {}
+        if v.unit:
+            real["unit"] = v.unit
+        if v.min is not None:
+            real["min"] = _num(v.min)
+        if v.max is not None:
+            real["max"] = _num(v.max)
+        if v.start is not None:
+            real["start"] = _num(v.start)
+        if v.derivative is not None:
+            real["derivative"] = str(v.derivative)
+        ET.SubElement(sv, "Real", real)
+    ms = ET.SubElement(root, "ModelStructure")
+    for tag, vrs in (("Outputs", lay.outputs), ("Derivatives", lay.derivatives),
+                     ("InitialUnknowns", lay.initial_unknowns)):
+        if vrs:
+            el = ET.SubElement(ms, tag)
+            for vr in vrs:          # 1-based index in ModelVariables = vr + 1
+                ET.SubElement(el, "Unknown", index=str(vr + 1))
+    ET.indent(root)
+    return ET.tostring(root, encoding="UTF-8", xml_declaration=True)
