@@ -80,9 +80,9 @@ def divider(tmp_path_factory):
     return _export(tmp_path_factory, netlist)
 
 
-def _fmpy_run(path, t_end, dt, outputs, **kw):
+def _fmpy_run(path, t_end, dt, outputs, rtol=RTOL, **kw):
     return fmpy.simulate_fmu(str(path), stop_time=t_end, output_interval=dt,
-                             relative_tolerance=RTOL, output=outputs, **kw)
+                             relative_tolerance=rtol, output=outputs, **kw)
 
 
 def _worst(res, fmu_res, names) -> dict[str, float]:
@@ -95,10 +95,10 @@ def _worst(res, fmu_res, names) -> dict[str, float]:
     return out
 
 
-def _compare(model, path, t_end, dt, params=None, start_values=None):
+def _compare(model, path, t_end, dt, params=None, start_values=None, rtol=RTOL):
     names = list(model.dae.aliases)
-    res = model.simulate(t_end=t_end, output_step=dt, params=params, rtol=RTOL, atol=RTOL)
-    got = _fmpy_run(path, t_end, dt, names, start_values=start_values or {})
+    res = model.simulate(t_end=t_end, output_step=dt, params=params, rtol=rtol, atol=rtol)
+    got = _fmpy_run(path, t_end, dt, names, rtol=rtol, start_values=start_values or {})
     np.testing.assert_allclose(got["time"], res.time, rtol=0, atol=1e-9)
     return res, got, _worst(res, got, names)
 
@@ -122,7 +122,7 @@ def test_closed_loop_step_response_matches_sepp_net(closed_loop):
 def test_test_stand_sequence_matches_sepp_net(test_stand):
     """Steps, ramps and a sine over 28.5 s (table kinks inside the FMU): within 1e-4."""
     model, path = test_stand
-    _, got, worst = _compare(model, path, 28.5, 1e-2)
+    _, got, worst = _compare(model, path, 28.5, 1e-2, rtol=1e-8)
     assert max(worst.values()) < 1e-4, worst
     assert got["ref"].max() == pytest.approx(7.0, abs=1e-9)
 
@@ -169,6 +169,39 @@ def test_input_driven_by_the_importer_replaces_the_parameter(divider, tmp_path):
     assert max(_worst(ref_kept, got, ["p_tank", "p_node"]).values()) < 1e-4
     const = model.simulate(rtol=RTOL, atol=RTOL)
     assert got["p_tank"][-1] - const["p_tank"][-1] > 2e4       # the input did act
+
+
+@pytest.mark.parametrize("which, t_end, dt, tol", [
+    ("closed_loop", T_LOOP, 1e-3, 1e-8), ("test_stand", 10.0, 1e-2, 1e-7),
+    ("divider", 1.0, 1e-3, 1e-8)])
+def test_co_simulation_with_the_embedded_solver_matches_sepp_net(which, t_end, dt, tol,
+                                                                 request):
+    """FMPy as a Co-Simulation master (one fmi2DoStep per output step; the FMU's
+    extrapolated linearly implicit Euler solver inside) reproduces sepp-net's IDAS run
+    within 1e-4 of each output's range, torn algebraic node included."""
+    model, path = request.getfixturevalue(which)
+    names = list(model.dae.aliases)
+    res = model.simulate(t_end=t_end, output_step=dt, rtol=RTOL, atol=RTOL)
+    got = _fmpy_run(path, t_end, dt, names, rtol=tol, fmi_type="CoSimulation")
+    np.testing.assert_allclose(got["time"], res.time, rtol=0, atol=1e-9)
+    worst = _worst(res, got, names)
+    assert max(worst.values()) < 1e-4, worst
+
+
+def test_co_simulation_parameter_and_input(closed_loop, divider):
+    """In Co-Simulation too, kp = 8 set through FMPy gives sepp-net's --set kp=8, and an
+    input step 5 -> 7 bar raises the tank pressure (it ends above the 5 bar run)."""
+    model, path = closed_loop
+    res = model.simulate(t_end=T_LOOP, params={"kp": 8}, rtol=RTOL, atol=RTOL)
+    got = _fmpy_run(path, T_LOOP, 1e-3, ["x"], rtol=1e-8, fmi_type="CoSimulation",
+                    start_values={"kp": 8})
+    assert _worst(res, got, ["x"])["x"] < 1e-4
+    model, path = divider
+    inp = np.array([(0.0, 5e5), (0.2, 5e5), (0.2, 7e5), (1.0, 7e5)],
+                   dtype=[("time", float), ("p_cmd", float)])
+    got = _fmpy_run(path, 1.0, 1e-3, ["p_tank"], rtol=1e-8, fmi_type="CoSimulation",
+                    input=inp)
+    assert got["p_tank"][-1] - model.simulate()["p_tank"][-1] > 2e4
 
 
 def _variables(path) -> dict[str, ET.Element]:

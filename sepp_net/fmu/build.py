@@ -58,6 +58,7 @@ def config_header(lay: Layout, identifier: str, guid: str) -> str:
               f"#define SZ_W {max(f.sz_w() for f in fs)}\n",
               f"#define NEWTON_ABSTOL {NEWTON_ABSTOL!r}\n",
               f"#define NEWTON_MAX_ITER {NEWTON_MAX_ITER}\n",
+              f"#define CS_RTOL {lay.rtol!r}\n",
               _array("double", "Q_START", lay.q_start), _array("double", "U_START", lay.u_start),
               _array("double", "Z_START", lay.z_start),
               _array("double", "Z_NOMINAL", lay.z_nominal),

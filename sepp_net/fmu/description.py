@@ -41,15 +41,18 @@ def model_description(lay: Layout, *, model_name: str, identifier: str, guid: st
         "generationDateAndTime": datetime.datetime.now(datetime.timezone.utc)
         .strftime("%Y-%m-%dT%H:%M:%SZ"),
         "variableNamingConvention": "structured", "numberOfEventIndicators": "0"})
-    me = ET.SubElement(root, "ModelExchange", {
-        "modelIdentifier": identifier, "needsExecutionTool": "false",
-        "completedIntegratorStepNotNeeded": "true", "canBeInstantiatedOnlyOncePerProcess":
-        "false", "canNotUseMemoryManagementFunctions": "true",
-        "canGetAndSetFMUstate": "false", "canSerializeFMUstate": "false",
-        "providesDirectionalDerivative": "false"})
-    files = ET.SubElement(me, "SourceFiles")
-    for name in sources:
-        ET.SubElement(files, "File", name=name)
+    common = {"modelIdentifier": identifier, "needsExecutionTool": "false",
+              "canBeInstantiatedOnlyOncePerProcess": "false",
+              "canNotUseMemoryManagementFunctions": "true", "canGetAndSetFMUstate": "false",
+              "canSerializeFMUstate": "false", "providesDirectionalDerivative": "false"}
+    for tag, extra in (("ModelExchange", {"completedIntegratorStepNotNeeded": "true"}),
+                       ("CoSimulation", {"canHandleVariableCommunicationStepSize": "true",
+                                         "canInterpolateInputs": "false",
+                                         "maxOutputDerivativeOrder": "0"})):
+        kind = ET.SubElement(root, tag, {**common, **extra})
+        files = ET.SubElement(kind, "SourceFiles")
+        for name in sources:
+            ET.SubElement(files, "File", name=name)
     units = sorted({v.unit for v in lay.variables if v.unit})
     if units:
         defs = ET.SubElement(root, "UnitDefinitions")

@@ -40,6 +40,7 @@ class Layout:
     z_nominal: list[float]
     x_nominal: list[float]
     out_var: list[int]                # index in the named variables of each output
+    rtol: float = 1e-6                # the embedded Co-Simulation solver's default
     outputs: list[int] = field(default_factory=list)        # value references
     derivatives: list[int] = field(default_factory=list)
     initial_unknowns: list[int] = field(default_factory=list)
@@ -103,7 +104,8 @@ def model_layout(model) -> Layout:
                  [f.start for f in pars.independent], [f.start for f in pars.inputs],
                  [float(s.start) for s in dae.algebraics],
                  [float(s.nominal) for s in dae.algebraics],
-                 [float(s.nominal) for s in dae.states], out_var, outputs)
+                 [float(s.nominal) for s in dae.states], out_var,
+                 rtol=float(net.simulation.get("rtol", 1e-6)), outputs=outputs)
     lay.derivatives = list(range(der0, der0 + nx))
     lay.initial_unknowns = sorted(outputs + list(range(calc0, var0)) + lay.derivatives
                                   + list(range(var0, var0 + nx)))

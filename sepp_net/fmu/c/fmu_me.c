@@ -1,4 +1,5 @@
-/* FMI 2.0 Model Exchange wrapper of a sepp-net model (MIT, part of sepp-net).
+/* FMI 2.0 Model Exchange and Co-Simulation wrapper of a sepp-net model (MIT, part of
+   sepp-net).
 
    The model is the CasADi-generated C code in sepp_model.c (declared in sepp_model.h);
    sepp_config.h, written by sepp_net/fmu/build.py, gives the sizes, value references and
@@ -19,6 +20,7 @@
 #include "sepp_config.h"
 
 #define DIM(n) ((n) > 0 ? (n) : 1)
+#define CS_LEVELS 3                             /* extrapolation: 1, 2, 3 substeps */
 #define VR_U (NQ)
 #define VR_C (VR_U + NU)
 #define VR_V (VR_C + NC)
@@ -26,7 +28,7 @@
 #define VR_O (VR_DX + NX)
 #define VR_END (VR_O + NO)
 
-enum mode { INSTANTIATED, INIT, EVENT, CONTINUOUS, TERMINATED };
+enum mode { INSTANTIATED, INIT, EVENT, CONTINUOUS, STEP, TERMINATED };
 
 typedef struct {
     const fmi2CallbackFunctions *cb;
@@ -37,8 +39,14 @@ typedef struct {
     double q[DIM(NQ)], u[DIM(NU)], x[DIM(NX)], z[DIM(NZ)];
     double dx[DIM(NX)], v[DIM(NV)], c[DIM(NC)];
     int ok_x, ok_z, ok_dx, ok_v, ok_c;       /* cached values are up to date */
+    int is_cs;                                /* instantiated for Co-Simulation */
     double g[DIM(NZ)], J[DIM(NZ * NZ)], step[DIM(NZ)], trial[DIM(NZ)];
     int piv[DIM(NZ)];
+    /* Co-Simulation: the embedded solver (see fmi2DoStep) */
+    double rtol, h;                            /* tolerance, last internal step */
+    double Jx[DIM(NX * NX)], W[DIM(NX * NX)];
+    int pivx[DIM(NX)];
+    double x0[DIM(NX)], f0[DIM(NX)], f[DIM(NX)], T[CS_LEVELS][DIM(NX)];
     const casadi_real *arg[SZ_ARG];
     casadi_real *res[SZ_RES];
     casadi_int iw[DIM(SZ_IW)];
@@ -84,33 +92,41 @@ static double residual_norm(Model *m, const double *z) {
     return worst;
 }
 
-/* solve J step = -g in place (LU with partial pivoting); 0 when J is singular */
-static int lu_solve(Model *m) {
-    int n = NZ, i, j, k;
-    double *A = m->J;                           /* column-major, as CasADi writes it */
-    for (i = 0; i < n; i++) m->step[i] = -m->g[i];
+/* LU factorisation with partial pivoting of the n x n column-major A, in place;
+   0 when A is singular */
+static int lu_factor(double *A, int *piv, int n) {
+    int i, j, k;
     for (k = 0; k < n; k++) {
         int p = k;
         for (i = k + 1; i < n; i++)
             if (fabs(A[i + k * n]) > fabs(A[p + k * n])) p = i;
+        piv[k] = p;
         if (A[p + k * n] == 0.0 || !isfinite(A[p + k * n])) return 0;
-        if (p != k) {
-            double s;
-            for (j = 0; j < n; j++) { s = A[k + j * n]; A[k + j * n] = A[p + j * n]; A[p + j * n] = s; }
-            s = m->step[k]; m->step[k] = m->step[p]; m->step[p] = s;
-        }
+        if (p != k)
+            for (j = 0; j < n; j++) { double s = A[k + j * n]; A[k + j * n] = A[p + j * n]; A[p + j * n] = s; }
         for (i = k + 1; i < n; i++) {
-            double f = A[i + k * n] / A[k + k * n];
+            double f = A[i + k * n] /= A[k + k * n];
             for (j = k + 1; j < n; j++) A[i + j * n] -= f * A[k + j * n];
-            m->step[i] -= f * m->step[k];
         }
-    }
-    for (i = n - 1; i >= 0; i--) {
-        double s = m->step[i];
-        for (j = i + 1; j < n; j++) s -= A[i + j * n] * m->step[j];
-        m->step[i] = s / A[i + i * n];
     }
     return 1;
+}
+
+/* solve A y = b in place (b becomes y) with the factors of lu_factor */
+static void lu_solve(const double *A, const int *piv, double *b, int n) {
+    int i, j;
+    for (i = 0; i < n; i++) {
+        double s;
+        if (piv[i] != i) { s = b[i]; b[i] = b[piv[i]]; b[piv[i]] = s; }
+        s = b[i];
+        for (j = 0; j < i; j++) s -= A[i + j * n] * b[j];
+        b[i] = s;
+    }
+    for (i = n - 1; i >= 0; i--) {
+        double s = b[i];
+        for (j = i + 1; j < n; j++) s -= A[i + j * n] * b[j];
+        b[i] = s / A[i + i * n];
+    }
 }
 
 /* damped Newton from the current z: the full step, halved until |alg| decreases */
@@ -120,7 +136,9 @@ static int newton(Model *m) {
     for (it = 0; it < NEWTON_MAX_ITER; it++) {
         double small = 1.0;
         if (norm <= NEWTON_ABSTOL) return 1;
-        if (!lu_solve(m)) return 0;
+        if (!lu_factor(m->J, m->piv, NZ)) return 0;
+        for (i = 0; i < NZ; i++) m->step[i] = -m->g[i];
+        lu_solve(m->J, m->piv, m->step, NZ);
         for (half = 0; half < 30; half++) {
             double lam = ldexp(1.0, -half), trial_norm;
             for (i = 0; i < NZ; i++) m->trial[i] = m->z[i] + lam * m->step[i];
@@ -187,6 +205,8 @@ static void reset(Model *m) {
     memcpy(m->u, U_START, sizeof(double) * NU);
     memcpy(m->z, Z_START, sizeof(double) * NZ);
     m->t = 0.0;
+    m->rtol = CS_RTOL;
+    m->h = 0.0;
     m->mode = INSTANTIATED;
     m->ok_x = 0;
     changed(m, 1);
@@ -201,11 +221,10 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
                               fmi2Boolean visible, fmi2Boolean logging) {
     Model *m;
     (void)location; (void)visible;
-    if (type != fmi2ModelExchange || !guid || strcmp(guid, MODEL_GUID) != 0) {
+    if (!guid || strcmp(guid, MODEL_GUID) != 0) {
         if (cb && cb->logger)
             cb->logger(cb->componentEnvironment, name, fmi2Error, "logStatusError",
-                       type != fmi2ModelExchange ? "this FMU supports Model Exchange only"
-                                                 : "wrong GUID: FMU and modelDescription differ");
+                       "wrong GUID: FMU and modelDescription differ");
         return NULL;
     }
     m = (Model *)calloc(1, sizeof(Model));
@@ -213,6 +232,7 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
     m->cb = cb;
     snprintf(m->name, sizeof m->name, "%s", name ? name : MODEL_IDENTIFIER);
     m->log_on = logging;
+    m->is_cs = type == fmi2CoSimulation;
     reset(m);
     return m;
 }
@@ -229,7 +249,8 @@ fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n,
 fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tol_defined, fmi2Real tol,
                                fmi2Real start, fmi2Boolean stop_defined, fmi2Real stop) {
     Model *m = (Model *)c;
-    (void)tol_defined; (void)tol; (void)stop_defined; (void)stop;
+    (void)stop_defined; (void)stop;
+    m->rtol = tol_defined && tol > 0 ? tol : CS_RTOL;
     m->t = start;
     changed(m, 0);
     return fmi2OK;
@@ -247,7 +268,7 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
     Model *m = (Model *)c;
     ensure_x(m);
     if (!ensure_z(m)) return fmi2Error;
-    m->mode = EVENT;
+    m->mode = m->is_cs ? STEP : EVENT;
     return fmi2OK;
 }
 
@@ -417,4 +438,152 @@ fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x[], size
     if (n != NX) return unsupported(c, "a state vector of another size");
     memcpy(x, X_NOMINAL, sizeof(double) * NX);
     return fmi2OK;
+}
+
+/* ---- Co-Simulation ------------------------------------------------------------------
+   The embedded solver: linearly implicit Euler steps, (I - hs J) d = hs f(t, x),
+   x += d, extrapolated over the substep counts 1, 2, 3 (Aitken-Neville): order 3,
+   L-stable at its base, with the difference of the last two extrapolation orders as
+   the error estimate (Deuflhard's LIMEX and Hairer & Wanner's SEULEX, Solving ODEs II
+   §IV.9). J is the finite-difference Jacobian of the importer's ODE (z solved by
+   Newton inside f), refreshed every step; the extrapolation's order does not depend on
+   J being exact (a W-method). Error norm: RMS of err_i / (rtol (|x_i| + nominal_i)). */
+static int f_at(Model *m, double t, const double *x, double *out) {
+    m->t = t;
+    memcpy(m->x, x, sizeof(double) * NX);
+    changed(m, 0);
+    if (!ensure_dx(m)) return 0;
+    memcpy(out, m->dx, sizeof(double) * NX);
+    return 1;
+}
+
+static int jacobian(Model *m, double t) {
+    int i, j;
+    double xp[DIM(NX)];
+    memcpy(xp, m->x0, sizeof(double) * NX);
+    for (j = 0; j < NX; j++) {
+        double d = 1.5e-8 * (fabs(m->x0[j]) + X_NOMINAL[j]);
+        xp[j] = m->x0[j] + d;
+        if (!f_at(m, t, xp, m->f)) return 0;
+        for (i = 0; i < NX; i++) m->Jx[i + j * NX] = (m->f[i] - m->f0[i]) / d;
+        xp[j] = m->x0[j];
+    }
+    return 1;
+}
+
+/* n linearly implicit Euler substeps over [t, t + H] from x0 into out */
+static int euler_chain(Model *m, double t, double H, int n, double *out) {
+    int i, k;
+    double hs = H / n;
+    for (i = 0; i < NX * NX; i++) m->W[i] = -hs * m->Jx[i];
+    for (i = 0; i < NX; i++) m->W[i + i * NX] += 1.0;
+    if (!lu_factor(m->W, m->pivx, NX)) return 0;
+    memcpy(out, m->x0, sizeof(double) * NX);
+    for (k = 0; k < n; k++) {
+        if (k == 0) memcpy(m->f, m->f0, sizeof(double) * NX);
+        else if (!f_at(m, t + k * hs, out, m->f)) return 0;
+        for (i = 0; i < NX; i++) m->f[i] *= hs;
+        lu_solve(m->W, m->pivx, m->f, NX);
+        for (i = 0; i < NX; i++) {
+            out[i] += m->f[i];
+            if (!isfinite(out[i])) return 0;
+        }
+    }
+    return 1;
+}
+
+/* one extrapolated step of size H from (t, x0): the new state in T[CS_LEVELS-1],
+   returns the error norm (inf when a substep failed) */
+static double extrapolated_step(Model *m, double t, double H) {
+    static const int n[CS_LEVELS] = {1, 2, 3};
+    int j, k, i;
+    double err = 0.0, low[DIM(NX)];            /* the order-2 value of the last row */
+    for (j = 0; j < CS_LEVELS; j++)
+        if (!euler_chain(m, t, H, n[j], m->T[j])) return INFINITY;
+    /* Aitken-Neville in place: T[j] <- T[j] + (T[j] - T[j-1]) / (n_j / n_{j-k} - 1) */
+    for (k = 1; k < CS_LEVELS; k++)
+        for (j = CS_LEVELS - 1; j >= k; j--) {
+            double r = (double)n[j] / n[j - k] - 1.0;
+            for (i = 0; i < NX; i++) {
+                if (j == CS_LEVELS - 1 && k == CS_LEVELS - 1) low[i] = m->T[j][i];
+                m->T[j][i] += (m->T[j][i] - m->T[j - 1][i]) / r;
+            }
+        }
+    for (i = 0; i < NX; i++) {
+        double e = (m->T[CS_LEVELS - 1][i] - low[i]) /
+                   (m->rtol * (fabs(m->x0[i]) + X_NOMINAL[i]));
+        err += e * e;
+    }
+    err = sqrt(err / (NX > 0 ? NX : 1));
+    return isfinite(err) ? err : INFINITY;
+}
+
+fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t_now, fmi2Real H,
+                      fmi2Boolean no_set_prior) {
+    Model *m = (Model *)c;
+    double t = t_now, t_end = t_now + H;
+    int fresh = 0;                             /* f0 and J belong to (t, x0) */
+    (void)no_set_prior;
+    if (m->mode != STEP) return unsupported(c, "fmi2DoStep outside step mode");
+    if (NX == 0) { m->t = t_end; changed(m, 0); return fmi2OK; }
+    memcpy(m->x0, m->x, sizeof(double) * NX);
+    if (m->h <= 0.0 || m->h > H) m->h = H;
+    while (t < t_end - 1e-13 * fabs(t_end)) {
+        double h = fmin(m->h, t_end - t), err;
+        if (!fresh && (!f_at(m, t, m->x0, m->f0) || !jacobian(m, t))) {
+            say(m, fmi2Error, "the embedded solver could not evaluate the model at t = %g", t);
+            return fmi2Error;
+        }
+        fresh = 1;
+        err = extrapolated_step(m, t, h);
+        if (err <= 1.0) {
+            t += h;
+            memcpy(m->x0, m->T[CS_LEVELS - 1], sizeof(double) * NX);
+            fresh = 0;
+        }
+        /* order of the error estimate: 3 (the order-2 value's local error) */
+        m->h = h * (err == 0.0 ? 4.0 : fmin(4.0, fmax(0.1, 0.9 * pow(err, -1.0 / 3.0))));
+        if (err > 1.0 && m->h < 1e-14 * fmax(1.0, fabs(t))) {
+            say(m, fmi2Error, "the embedded solver's step fell below %g s at t = %g "
+                "(a tighter tolerance or a shorter communication step may help)", m->h, t);
+            return fmi2Error;
+        }
+    }
+    memcpy(m->x, m->x0, sizeof(double) * NX);
+    m->t = t_end;
+    changed(m, 0);
+    return fmi2OK;
+}
+
+fmi2Status fmi2CancelStep(fmi2Component c) { return unsupported(c, "fmi2CancelStep"); }
+
+fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[],
+                                       size_t n, const fmi2Integer order[],
+                                       const fmi2Real value[]) {
+    (void)vr; (void)order; (void)value;
+    return n ? unsupported(c, "input derivatives") : fmi2OK;
+}
+
+fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[],
+                                        size_t n, const fmi2Integer order[],
+                                        fmi2Real value[]) {
+    (void)vr; (void)order; (void)value;
+    return n ? unsupported(c, "output derivatives") : fmi2OK;
+}
+
+fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value) {
+    (void)s; (void)value; return unsupported(c, "fmi2GetStatus");
+}
+fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value) {
+    if (s == fmi2LastSuccessfulTime) { *value = ((Model *)c)->t; return fmi2OK; }
+    return unsupported(c, "fmi2GetRealStatus");
+}
+fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value) {
+    (void)s; (void)value; return unsupported(c, "fmi2GetIntegerStatus");
+}
+fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value) {
+    (void)s; (void)value; return unsupported(c, "fmi2GetBooleanStatus");
+}
+fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value) {
+    (void)s; (void)value; return unsupported(c, "fmi2GetStringStatus");
 }
