@@ -5,8 +5,9 @@ For netlists/closed_loop.yaml (10 s, 1 ms grid) and netlists/test_stand.yaml (28
 ``simulate_fmu`` (CVODE, its default solver) end to end from the .fmu file and from an
 extracted folder with the model description read once (what a loop of runs pays), and
 sepp-net's ``simulate()`` and ``simulate(jit=True)``; medians of interleaved rounds, with
-the ratios FMPy / sepp-net. Also the agreement of the two runs (max |Δ| / range over the
-outputs). Asserts nothing.
+the ratios FMPy / sepp-net; and the FMU as a Co-Simulation FMU (its embedded solver,
+one fmi2DoStep per output step). Also the agreement with sepp-net (max |Δ| / range
+over the outputs). Asserts nothing.
 
     python benchmarks/bench_fmu.py [--rounds 7]
 """
@@ -28,6 +29,12 @@ import sepp_net  # noqa: E402
 CASES = [("closed_loop", 10.0, 1e-3), ("test_stand", 28.5, 1e-2)]
 
 
+def _worst(res, other, outputs) -> float:
+    return max(float(np.max(np.abs(np.asarray(res[n]) - other[n]))
+                     / np.ptp(np.asarray(res[n]))) for n in outputs
+               if np.ptp(np.asarray(res[n])) > 0)
+
+
 def run_case(name, t_end, dt, rounds, folder: Path):
     model = sepp_net.compile(sepp_net.load(NETLISTS / f"{name}.yaml"))
     path = folder / f"{name}.fmu"
@@ -43,6 +50,9 @@ def run_case(name, t_end, dt, rounds, folder: Path):
         "FMPy simulate_fmu(file)": lambda: fmpy.simulate_fmu(str(path), **fmu_kw),
         "FMPy simulate_fmu(folder), no validation": lambda: fmpy.simulate_fmu(
             unzipped, validate=False, model_description=md, **fmu_kw),
+        "FMPy Co-Simulation (embedded solver)": lambda: fmpy.simulate_fmu(
+            unzipped, validate=False, model_description=md, fmi_type="CoSimulation",
+            **fmu_kw),
         "sepp-net simulate()": lambda: model.simulate(t_end=t_end, output_step=dt),
         "sepp-net simulate(jit=True)": lambda: model.simulate(t_end=t_end, output_step=dt,
                                                               jit=True),
@@ -50,12 +60,12 @@ def run_case(name, t_end, dt, rounds, folder: Path):
     times = interleaved(runs, rounds)
     res = model.simulate(t_end=t_end, output_step=dt)
     got = fmpy.simulate_fmu(str(path), **fmu_kw)
-    worst = max(float(np.max(np.abs(np.asarray(res[n]) - got[n]))
-                      / max(np.ptp(np.asarray(res[n])), 1e-300)) for n in outputs
-                if np.ptp(np.asarray(res[n])) > 0)
+    cs = fmpy.simulate_fmu(str(path), fmi_type="CoSimulation", **fmu_kw)
     base = times["sepp-net simulate()"]
     print(f"## {name}: {t_end:g} s on a {dt:g} s grid, rtol {rtol:g}; export "
-          f"{t_export:.2f} s; max |FMU - sepp-net| / range over the outputs {worst:.1e}\n")
+          f"{t_export:.2f} s; max |FMU - sepp-net| / range over the outputs: Model "
+          f"Exchange {_worst(res, got, outputs):.1e}, Co-Simulation "
+          f"{_worst(res, cs, outputs):.1e}\n")
     table([[k, ms(v), f"{v / base:.2f}"] for k, v in times.items()],
           ["run", "median [ms]", "× sepp-net simulate()"])
     ratio = times["FMPy simulate_fmu(file)"] / base

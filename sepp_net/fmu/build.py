@@ -20,7 +20,7 @@ from .layout import Layout, model_layout
 
 C_DIR = Path(__file__).parent / "c"
 HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
-WRAPPER = "fmu_me.c"
+WRAPPER = "fmu.c"
 FLAGS = ("-O2", "-fPIC", "-fvisibility=hidden", "-shared")
 NEWTON_ABSTOL = 1e-10          # as sepp-net's own consistent-z Newton (sepp_net/simulate.py)
 NEWTON_MAX_ITER = 50
@@ -86,7 +86,8 @@ def _compile(compiler: list[str], folder: Path, lib: Path) -> None:
 
 
 def write_fmu(model, path: str | Path) -> Path:
-    """Build the FMI 2.0 Model Exchange FMU of ``model`` at ``path``; returns the path."""
+    """Build the FMI 2.0 FMU (Model Exchange and Co-Simulation) of ``model`` at ``path``;
+    returns the path."""
     from ..jit import find_compiler
     from .. import __version__
     path = Path(path)

@@ -7,16 +7,17 @@ def cmd_export(args) -> None:
     from . import export_fmu
     model = compile(load(args.netlist))
     path = export_fmu(model, args.fmu)
-    lay = model.dae.counts
-    print(f"wrote {path}: FMI 2.0 Model Exchange, {lay['states']} states, "
-          f"{len(model.dae.aliases)} outputs, {len(model.netlist.inputs)} inputs")
+    counts = model.dae.counts
+    print(f"wrote {path}: FMI 2.0 Model Exchange and Co-Simulation, "
+          f"{counts['states']} states, {len(model.dae.aliases)} outputs, "
+          f"{len(model.netlist.inputs)} inputs")
 
 
 def register(sub) -> None:
     """Add ``export`` to the ``sepp-net`` parser."""
     p = sub.add_parser("export", help="export a netlist as an FMI 2.0 FMU",
-                       description="Write an FMI 2.0 Model Exchange FMU compiled from the "
-                       "model's CasADi C code (needs a C compiler).")
+                       description="Write an FMI 2.0 FMU (Model Exchange and Co-Simulation) "
+                       "compiled from the model's CasADi C code (needs a C compiler).")
     p.add_argument("netlist")
     p.add_argument("--fmu", required=True, metavar="MODEL.fmu", help="the FMU file to write")
     p.set_defaults(func=cmd_export)

@@ -1,6 +1,6 @@
 """What an FMU of a model holds: its variables (with value references) and its functions.
 
-Value references come in blocks, in this order (the C wrapper ``c/fmu_me.c`` reads the
+Value references come in blocks, in this order (the C wrapper ``c/fmu.c`` reads the
 same blocks): independent parameters ``q``, inputs ``u``, calculated parameters, named
 variables (the states first), state derivatives, outputs.
 """

@@ -444,7 +444,7 @@ fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x[], size
    The embedded solver: linearly implicit Euler steps, (I - hs J) d = hs f(t, x),
    x += d, extrapolated over the substep counts 1, 2, 3 (Aitken-Neville): order 3,
    L-stable at its base, with the difference of the last two extrapolation orders as
-   the error estimate (Deuflhard's LIMEX and Hairer & Wanner's SEULEX, Solving ODEs II
+   the error estimate (the scheme of LIMEX and SEULEX, Hairer & Wanner, Solving ODEs II
    §IV.9). J is the finite-difference Jacobian of the importer's ODE (z solved by
    Newton inside f), refreshed every step; the extrapolation's order does not depend on
    J being exact (a W-method). Error norm: RMS of err_i / (rtol (|x_i| + nominal_i)). */
