@@ -297,3 +297,19 @@ def test_docs_fmpy_script_runs(tmp_path):
     model = sepp_net.compile(sepp_net.load(NETLISTS / "closed_loop.yaml"))
     assert x_end == pytest.approx(model.simulate(t_end=1.0, params={"kp": 8})["x"][-1],
                                    rel=1e-4)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("netlist", sorted(NETLISTS.glob("*.yaml")), ids=lambda p: p.stem)
+def test_every_shipped_netlist_exports_validates_and_matches(netlist, tmp_path):
+    """Every shipped netlist (subsystems, square waves, tables, the butterfly valve):
+    validate_fmu() == [] and the first 2 s in FMPy within 1e-4 of sepp-net's outputs."""
+    model = sepp_net.compile(sepp_net.load(netlist))
+    path = model.export_fmu(tmp_path / f"{netlist.stem}.fmu")
+    assert validate_fmu(str(path)) == []
+    t_end = min(model.netlist.simulation.get("t_end", 1.0), 2.0)
+    res = model.simulate(t_end=t_end, rtol=1e-8, atol=1e-8)
+    names = list(model.dae.aliases)
+    got = _fmpy_run(path, t_end, float(res.time[1] - res.time[0]), names, rtol=1e-8)
+    worst = _worst(res, got, names)
+    assert max(worst.values()) < 1e-4, worst
