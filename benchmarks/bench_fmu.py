@@ -45,11 +45,13 @@ def run_case(name, t_end, dt, rounds, folder: Path):
     rtol = model.netlist.simulation.get("rtol", 1e-6)
     fmu_kw = dict(stop_time=t_end, output_interval=dt, relative_tolerance=rtol,
                   output=outputs)
+    me = dict(fmu_kw, fmi_type="ModelExchange")     # FMPy's default is Co-Simulation
     model.simulate(t_end=t_end, output_step=dt, jit=True)        # compile once (cached)
     runs = {
-        "FMPy simulate_fmu(file)": lambda: fmpy.simulate_fmu(str(path), **fmu_kw),
-        "FMPy simulate_fmu(folder), no validation": lambda: fmpy.simulate_fmu(
-            unzipped, validate=False, model_description=md, **fmu_kw),
+        "FMPy Model Exchange (CVODE), from the file": lambda: fmpy.simulate_fmu(
+            str(path), **me),
+        "FMPy Model Exchange (CVODE), extracted, no validation": lambda: fmpy.simulate_fmu(
+            unzipped, validate=False, model_description=md, **me),
         "FMPy Co-Simulation (embedded solver)": lambda: fmpy.simulate_fmu(
             unzipped, validate=False, model_description=md, fmi_type="CoSimulation",
             **fmu_kw),
@@ -59,7 +61,7 @@ def run_case(name, t_end, dt, rounds, folder: Path):
     }
     times = interleaved(runs, rounds)
     res = model.simulate(t_end=t_end, output_step=dt)
-    got = fmpy.simulate_fmu(str(path), **fmu_kw)
+    got = fmpy.simulate_fmu(str(path), **me)
     cs = fmpy.simulate_fmu(str(path), fmi_type="CoSimulation", **fmu_kw)
     base = times["sepp-net simulate()"]
     print(f"## {name}: {t_end:g} s on a {dt:g} s grid, rtol {rtol:g}; export "
@@ -68,9 +70,10 @@ def run_case(name, t_end, dt, rounds, folder: Path):
           f"{_worst(res, cs, outputs):.1e}\n")
     table([[k, ms(v), f"{v / base:.2f}"] for k, v in times.items()],
           ["run", "median [ms]", "× sepp-net simulate()"])
-    ratio = times["FMPy simulate_fmu(file)"] / base
-    print(f"FMPy/sepp-net ratio ({name}): {ratio:.2f} (file), "
-          f"{times['FMPy simulate_fmu(folder), no validation'] / base:.2f} (folder)\n")
+    me_time = times["FMPy Model Exchange (CVODE), from the file"]
+    cs_time = times["FMPy Co-Simulation (embedded solver)"]
+    print(f"FMPy/sepp-net ratio ({name}): Model Exchange {me_time / base:.2f}, "
+          f"Co-Simulation {cs_time / base:.2f}\n")
 
 
 def main():

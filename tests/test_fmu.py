@@ -80,9 +80,11 @@ def divider(tmp_path_factory):
     return _export(tmp_path_factory, netlist)
 
 
-def _fmpy_run(path, t_end, dt, outputs, rtol=RTOL, **kw):
+def _fmpy_run(path, t_end, dt, outputs, rtol=RTOL, fmi_type="ModelExchange", **kw):
+    """FMPy's run (Model Exchange by default: FMPy itself prefers Co-Simulation)."""
     return fmpy.simulate_fmu(str(path), stop_time=t_end, output_interval=dt,
-                             relative_tolerance=rtol, output=outputs, **kw)
+                             relative_tolerance=rtol, output=outputs, fmi_type=fmi_type,
+                             **kw)
 
 
 def _worst(res, fmu_res, names) -> dict[str, float]:

@@ -21,6 +21,7 @@
 
 #define DIM(n) ((n) > 0 ? (n) : 1)
 #define CS_LEVELS 3                             /* extrapolation: 1, 2, 3 substeps */
+#define CS_JAC_AGE 10                           /* accepted steps before a new J */
 #define VR_U (NQ)
 #define VR_C (VR_U + NU)
 #define VR_V (VR_C + NC)
@@ -44,6 +45,7 @@ typedef struct {
     int piv[DIM(NZ)];
     /* Co-Simulation: the embedded solver (see fmi2DoStep) */
     double rtol, h;                            /* tolerance, last internal step */
+    int jac_age;                               /* accepted steps since J was computed */
     double Jx[DIM(NX * NX)], W[DIM(NX * NX)];
     int pivx[DIM(NX)];
     double x0[DIM(NX)], f0[DIM(NX)], f[DIM(NX)], T[CS_LEVELS][DIM(NX)];
@@ -197,7 +199,7 @@ static void ensure_c(Model *m) {
 
 static void changed(Model *m, int params) {       /* what a Set* makes stale */
     m->ok_z = m->ok_dx = m->ok_v = 0;
-    if (params) m->ok_c = m->ok_x = 0;
+    if (params) { m->ok_c = m->ok_x = 0; m->jac_age = CS_JAC_AGE; }
 }
 
 static void reset(Model *m) {
@@ -446,8 +448,9 @@ fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x[], size
    L-stable at its base, with the difference of the last two extrapolation orders as
    the error estimate (the scheme of LIMEX and SEULEX, Hairer & Wanner, Solving ODEs II
    §IV.9). J is the finite-difference Jacobian of the importer's ODE (z solved by
-   Newton inside f), refreshed every step; the extrapolation's order does not depend on
-   J being exact (a W-method). Error norm: RMS of err_i / (rtol (|x_i| + nominal_i)). */
+   Newton inside f), kept for up to CS_JAC_AGE accepted steps and recomputed after a
+   rejected step or a parameter change; the extrapolation's order does not depend on J
+   being exact (a W-method), only its stability does. Error norm: RMS of err_i / (rtol (|x_i| + nominal_i)). */
 static int f_at(Model *m, double t, const double *x, double *out) {
     m->t = t;
     memcpy(m->x, x, sizeof(double) * NX);
@@ -522,7 +525,7 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t_now, fmi2Real H,
                       fmi2Boolean no_set_prior) {
     Model *m = (Model *)c;
     double t = t_now, t_end = t_now + H;
-    int fresh = 0;                             /* f0 and J belong to (t, x0) */
+    int fresh = 0;                             /* f0 (and J) belong to (t, x0) */
     (void)no_set_prior;
     if (m->mode != STEP) return unsupported(c, "fmi2DoStep outside step mode");
     if (NX == 0) { m->t = t_end; changed(m, 0); return fmi2OK; }
@@ -530,15 +533,26 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t_now, fmi2Real H,
     if (m->h <= 0.0 || m->h > H) m->h = H;
     while (t < t_end - 1e-13 * fabs(t_end)) {
         double h = fmin(m->h, t_end - t), err;
-        if (!fresh && (!f_at(m, t, m->x0, m->f0) || !jacobian(m, t))) {
+        if (!fresh && !f_at(m, t, m->x0, m->f0)) {
             say(m, fmi2Error, "the embedded solver could not evaluate the model at t = %g", t);
             return fmi2Error;
+        }
+        if (!fresh && m->jac_age >= CS_JAC_AGE) {
+            if (!jacobian(m, t)) {
+                say(m, fmi2Error, "the embedded solver's Jacobian failed at t = %g", t);
+                return fmi2Error;
+            }
+            m->jac_age = 0;
         }
         fresh = 1;
         err = extrapolated_step(m, t, h);
         if (err <= 1.0) {
             t += h;
             memcpy(m->x0, m->T[CS_LEVELS - 1], sizeof(double) * NX);
+            fresh = 0;
+            m->jac_age++;
+        } else if (m->jac_age > 0) {
+            m->jac_age = CS_JAC_AGE;           /* retry with a Jacobian of this point */
             fresh = 0;
         }
         /* order of the error estimate: 3 (the order-2 value's local error) */
