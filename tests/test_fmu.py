@@ -246,7 +246,8 @@ def test_cli_export_writes_the_fmu_atomically(tmp_path, capsys):
 
 
 def test_cli_export_errors_exit_2(tmp_path, capsys, monkeypatch):
-    """Overwriting the netlist, a wrong suffix and a missing compiler: one line, exit 2."""
+    """Overwriting the netlist, a wrong suffix, two FMU variables of one name and a missing
+    compiler: one line, exit 2."""
     net = tmp_path / "net.fmu"
     net.write_text((NETLISTS / "closed_loop.yaml").read_text())
     assert main(["export", str(net), "--fmu", str(net)]) == 2
@@ -254,6 +255,11 @@ def test_cli_export_errors_exit_2(tmp_path, capsys, monkeypatch):
     assert main(["export", str(NETLISTS / "closed_loop.yaml"), "--fmu",
                  str(tmp_path / "x.zip")]) == 2
     assert "ends in .fmu" in capsys.readouterr().err
+    clash = tmp_path / "clash.yaml"           # a netlist parameter named like an output
+    clash.write_text((NETLISTS / "closed_loop.yaml").read_text()
+                     .replace("  kp: 5 ", "  kp: 5\n  ref: 1 ", 1))
+    assert main(["export", str(clash), "--fmu", str(tmp_path / "c.fmu")]) == 2
+    assert "two variables named 'ref'" in capsys.readouterr().err
     monkeypatch.setattr("sepp_net.jit.find_compiler", lambda: None)
     assert main(["export", str(NETLISTS / "closed_loop.yaml"), "--fmu",
                  str(tmp_path / "x.fmu")]) == 2
