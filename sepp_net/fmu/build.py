@@ -104,16 +104,18 @@ def write_fmu(model, path: str | Path) -> Path:
     lay = model_layout(model)
     identifier = model_identifier(model.netlist.name)
     plat, suffix = platform_folder()
-    sim = {"t_end": 1.0, "output_step": 1e-3, "rtol": 1e-6, **model.netlist.simulation}
+    from ..simulate import DEFAULTS
+    sim = {**DEFAULTS, **model.netlist.simulation}
     experiment = {"startTime": 0.0, "stopTime": sim["t_end"], "tolerance": sim["rtol"],
                   "stepSize": sim["output_step"]}
     with tempfile.TemporaryDirectory(prefix="sepp-fmu-") as tmp:
         src = Path(tmp) / "sources"
         src.mkdir()
         _generate(lay, src)
-        code = (src / "sepp_model.c").read_bytes()
-        guid = "{" + str(uuid.UUID(hashlib.sha256(code + repr(lay.sizes).encode())
-                                   .hexdigest()[:32])) + "}"
+        digest = hashlib.sha256((src / "sepp_model.c").read_bytes())
+        digest.update(config_header(lay, identifier, "").encode())   # sizes, start values
+        digest.update("\0".join(v.name for v in lay.variables).encode())
+        guid = "{" + str(uuid.UUID(digest.hexdigest()[:32])) + "}"
         (src / "sepp_config.h").write_text(config_header(lay, identifier, guid))
         lib = Path(tmp) / f"{identifier}{suffix}"
         _compile(compiler, src, lib)

@@ -20,7 +20,6 @@ from typing import Any
 
 import casadi as ca
 
-from ..component import REQUIRED
 from ..errors import UserError
 from ..netlist import Expr
 from ..values import display_name
@@ -119,9 +118,7 @@ def fmu_parameters(model) -> Parameters:
             memo[full] = (sx_expression(raw, netlist_value) if raw is not None else
                           component_value(f"{cname}.{decl.default}"))
             calculated.append(FmuParam(full, memo[full], values[full], **meta))
-        else:
-            if raw is None and decl.default is REQUIRED:   # checked by parameter_values
-                raise UserError(f"parameter '{full}' has no value")
+        else:               # a number (parameter_values checked that there is one)
             memo[full] = ca.SX.sym(full)
             independent.append(FmuParam(full, memo[full], values[full], **meta))
         return memo[full]
@@ -129,11 +126,10 @@ def fmu_parameters(model) -> Parameters:
     for internal in net.parameters:
         netlist_value(internal)
     p = [component_value(name) for name in model.param_names]
-    missing = set(input_of) - set(model.param_names)
-    if missing:
-        alias = input_of[sorted(missing)[0]]
-        raise UserError(f"input '{alias}': '{sorted(missing)[0]}' is a structural parameter "
-                        "or not part of the model; an input must be a numeric parameter")
+    missing = sorted(set(input_of) - set(model.param_names))
+    if missing:             # a Netlist built in Python may name anything under inputs
+        raise UserError(f"input '{input_of[missing[0]]}': '{missing[0]}' is not a numeric "
+                        "parameter of the model")
     q = ca.vertcat(*[f.value for f in independent]) if independent else ca.SX(0, 1)
     u = ca.vertcat(*[f.value for f in inputs]) if inputs else ca.SX(0, 1)
     for f in calculated:
@@ -154,8 +150,9 @@ def _check_reproduces(model, pars: Parameters) -> None:
     want = model.param_vector()
     bad = [n for n, a, b in zip(model.param_names, got, want)
            if abs(a - b) > 1e-12 * max(abs(b), 1e-300)]
-    if bad:
-        raise RuntimeError(f"FMU parameters do not reproduce {', '.join(bad[:3])}")
+    if bad:                 # a bug of this module, said as such rather than exported
+        raise UserError(f"cannot export: the FMU's parameter expressions do not reproduce "
+                        f"{', '.join(bad[:3])} (please report this netlist)")
 
 
 def fmu_unit(spec: str) -> str:
