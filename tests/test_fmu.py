@@ -1,4 +1,5 @@
-"""FMI 2.0 Model Exchange export (docs/fmu.md), checked by a real FMI client (FMPy).
+"""FMI 2.0 export (docs/fmu.md), Model Exchange and Co-Simulation, checked by a real FMI
+client (FMPy).
 
 Reference: sepp-net's own IDAS run of the same netlist on the same output grid. Both are
 run with tight tolerances (rtol 1e-9), so the two integrations of one ODE must agree far
