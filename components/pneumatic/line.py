@@ -1,19 +1,21 @@
 """Lines and storage: pneumatic.Line (hose with wave dynamics), pneumatic.Tank,
 pneumatic.Compressor.
 
-The line is a chain of N lumped cells (Amesim's C-IR-...-C-IR line): cell i is a
-chamber of volume A L/N with the balances of :func:`.volume.chamber_rates` (states p_i,
-T_i, wall heat h π D ΔL (T_wall − T_i)); between cell i and the next (cell i+1, or port
-b after the last cell) a segment of length ΔL = L/N carries the mass flow ṁ_i, a state
-of the momentum balance (convective term neglected, low Mach number):
+The line is a staggered chain of N lumped cells (Amesim's C-IR-...-C-IR line): with
+ΔL = L/(N − 1/2), cell 1 (port a, at the end) holds the volume A ΔL/2 and cells 2..N
+hold A ΔL; each is a chamber with the balances of :func:`.volume.chamber_rates` (states
+p_i, T_i, wall heat h π D ℓ (T_wall − T_i) over its length ℓ). Segment i joins cell i to
+cell i+1 (segment N: cell N to port b, of length ΔL/2; the others ΔL) and carries the
+mass flow ṁ_i, a state of the momentum balance (convective term neglected, low Mach):
 
-    dṁ_i/dt = (A/ΔL) (p_i − p_{i+1} − Δp_f,i),   Δp_f = ΔL μ (f Re) ṁ / (2 ρ D² A),
+    dṁ_i/dt = (A/ℓ_i) (p_i − p_{i+1} − Δp_f,i),   Δp_f = ℓ_i μ (f Re) ṁ / (2 ρ D² A),
 
 with Darcy friction f Re = 64 (laminar) blended with the Haaland turbulent f(Re)·Re
-(:func:`friction_f_re`). Small-signal waves travel at c = sqrt(k R T) (adiabatic
-cells, inertance ΔL/A, capacitance A ΔL/(k R T)); a line closed at one end and fed at
-the other resonates at the quarter-wave frequency f1 = c/(4 L) (error (π/4N)²/6 for N
-cells). Sources: Beater "Pneumatic Drives" §3 (lines); Amesim/Simscape lumped pipes.
+(:func:`friction_f_re`) and ρ the mean density of the segment (upwind T). Total volume
+A L and inertance L/A are exact; small-signal waves travel at c = sqrt(k R T) (adiabatic
+cells); a line closed at a and fed at b resonates at the quarter-wave frequency
+f1 = c/(4 L), which the N cells give to the factor (4N/π) sin(π/(4N)) (0.9997 for N = 20).
+Sources: Beater "Pneumatic Drives" §3 (lines); Amesim/Simscape lumped pipes.
 """
 from __future__ import annotations
 
@@ -25,7 +27,7 @@ from sepp_net import smooth
 from sepp_net.component import Component, Input, Param, Port, State, Var
 
 from . import flow
-from .valve_laws import clip01
+from .valve_laws import ramp
 from .volume import Volume, chamber_rates
 
 N_MAX = 20                           # cells a line may have (states beyond N are dropped)
@@ -84,8 +86,9 @@ class Line(Component, type_name="pneumatic.Line"):
     def equations(self):
         n, D = self.N, self.diameter
         area = math.pi * D ** 2 / 4.0
-        dL = self.length / n
-        V = area * dL
+        dL = self.length / (n - 0.5)
+        cell_len = [0.5 * dL] + [dL] * (n - 1)
+        seg_len = [dL] * (n - 1) + [0.5 * dL]
         p = [getattr(self, f"p{i}") for i in range(1, n + 1)]
         T = [getattr(self, f"T{i}") for i in range(1, n + 1)]
         m = [getattr(self, f"m{i}") for i in range(1, n + 1)]
@@ -95,15 +98,13 @@ class Line(Component, type_name="pneumatic.Line"):
         m_in = [self.a.m_flow] + m[:-1]
         H_in = [self.a.H_flow] + H[:-1]
         for i in range(n):
-            Q = self.h * math.pi * D * dL * (self.T_wall - T[i])
-            dp, dT = chamber_rates(p[i], T[i], V, 0.0, m_in[i] - m[i], H_in[i] - H[i], Q)
+            Q = self.h * math.pi * D * cell_len[i] * (self.T_wall - T[i])
+            dp, dT = chamber_rates(p[i], T[i], area * cell_len[i], 0.0, m_in[i] - m[i],
+                                   H_in[i] - H[i], Q)
             self.der(p[i], dp)
             self.der(T[i], dT)
-            rho = 0.5 * (p[i] + p_next[i]) / (flow.R_AIR * ca.if_else(m[i] >= 0, T[i], T_next[i]))
-            Re = smooth.smooth_abs(m[i], 1e-9) * D / (area * self.mu)
-            dp_f = dL * self.mu * friction_f_re(Re, self.roughness / D) * m[i] / (
-                2.0 * rho * D ** 2 * area)
-            self.der(m[i], area / dL * (p[i] - p_next[i] - dp_f))
+            self.der(m[i], area / seg_len[i] * (p[i] - p_next[i]) - area * self.friction(
+                m[i], p[i], p_next[i], ca.if_else(m[i] >= 0, T[i], T_next[i])))
         for i in range(n + 1, N_MAX + 1):
             self.drop(getattr(self, f"p{i}"), self.p0)
             self.drop(getattr(self, f"T{i}"), self.T0)
@@ -114,6 +115,14 @@ class Line(Component, type_name="pneumatic.Line"):
         self.eq(self.b.H_flow, -H[-1])
         self.eq(self.m_flow_a, self.a.m_flow)
         self.eq(self.m_flow_b, m[-1])
+
+    def friction(self, m, p_up, p_dn, T_up):
+        """Darcy friction pressure drop per unit length [Pa/m] of a segment carrying ṁ."""
+        D = self.diameter
+        area = math.pi * D ** 2 / 4.0
+        rho = 0.5 * (p_up + p_dn) / (flow.R_AIR * T_up)
+        Re = smooth.smooth_abs(m, 1e-9) * D / (area * self.mu)
+        return self.mu * friction_f_re(Re, self.roughness / D) * m / (2.0 * rho * D ** 2 * area)
 
 
 def sound_speed(T):
@@ -133,8 +142,8 @@ class Tank(Volume, type_name="pneumatic.Tank"):
 class Compressor(Component, type_name="pneumatic.Compressor"):
     """Compressor (or flow source) with a linear flow–pressure characteristic.
 
-    Delivered mass flow ṁ = n ρ0 q_fad y, y = sat((p_max − p)/(p_max − p_atm)) ∈ [0, 1]
-    (C¹ corners): the free-air delivery q_fad (ANR, ISO 1217) at ambient outlet pressure,
+    Delivered mass flow ṁ = n ρ0 q_fad y, y = max(0, (p_max − p)/(p_max − p_atm)) (a C¹
+    corner at 0, :func:`.valve_laws.ramp`): the free-air delivery q_fad (ANR, ISO 1217) at ambient outlet pressure,
     falling linearly to zero at the shut-off pressure p_max; it never flows back (a
     check valve at the outlet). Delivered at T_out (after-cooled), Ḣ = ṁ cp T_out.
     ``n`` is a speed/load fraction (signal, default 1). A large p_max makes it an ideal
@@ -150,7 +159,7 @@ class Compressor(Component, type_name="pneumatic.Compressor"):
     m_flow = Var("kg/s", nominal=1e-3, start=0.0, doc="delivered mass flow")
 
     def equations(self):
-        y = clip01((self.p_max - self.port.p) / (self.p_max - self.p_atm))
+        y = ramp((self.p_max - self.port.p) / (self.p_max - self.p_atm))
         m = self.n * flow.RHO0_ISO * self.q_fad * y
         self.eq(self.m_flow, m)
         self.eq(self.port.m_flow, -m)

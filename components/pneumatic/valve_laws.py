@@ -42,7 +42,7 @@ def sonic_conductance_from_qn(qn, b=B_VALVE, m=0.5):
     return qn / (QN_P1 * flow.iso_bracket(QN_P2 / QN_P1, b, m))
 
 
-def _corner(z, w):
+def ramp(z, w=1e-3):
     """0 for z ≤ 0, z for z ≥ w, the C¹ cubic 2z²/w − z³/w² in between (monotone)."""
     return ca.if_else(z <= 0, 0.0, ca.if_else(z < w, 2.0 * z * z / w - z ** 3 / (w * w), z))
 
@@ -50,7 +50,7 @@ def _corner(z, w):
 def clip01(z, w=1e-3):
     """C¹ clip of z to [0, 1]: exactly 0 for z ≤ 0, exactly z on [w, 1 − w], exactly 1 for
     z ≥ 1 (cubic corners of width w), so a linear opening law holds exactly between them."""
-    return ca.if_else(z < 0.5, _corner(z, w), 1.0 - _corner(1.0 - z, w))
+    return ca.if_else(z < 0.5, ramp(z, w), 1.0 - ramp(1.0 - z, w))
 
 
 def pressure_opening(dp, dp_open, dp_band):
