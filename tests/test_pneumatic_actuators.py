@@ -94,7 +94,7 @@ def test_rodless_carriage_on_a_spring():
 
 
 def test_rotary_vane_on_a_torsion_spring():
-    """w 30 mm, R 30 mm, r 10 mm: D_v = w (R² − r²)/2 = 1.2e-5 m³/rad; 4 bar vs 1 atm on a
+    """w 30 mm, R 30 mm, r = R/3 = 10 mm: D_v = w (R² − r²)/2 = 1.2e-5 m³/rad; 4 bar vs 1 atm on a
     5 N·m/rad spring: φ = (pA − pB) D_v/k = 0.7168 rad."""
     net = sepp_net.Netlist(name="rotary")
     net.add("act", "pneumatic.RotaryActuator")

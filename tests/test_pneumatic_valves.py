@@ -353,6 +353,8 @@ components:
   atm: {type: pneumatic.Atmosphere}
   cyl: {type: pneumatic.SingleActingCylinder, stroke: 0 m}
   mass: {type: mechanical.Mass}
+  hose: {type: pneumatic.Line, N: 30}
+  rot: {type: pneumatic.RotaryActuator, hub_ratio: 1.5}
 connections:
   - [s1.port, v.P]
   - [v.A, cyl.A]
@@ -362,7 +364,8 @@ connections:
 
 
 def test_bad_parameters_fail_cleanly(tmp_path, capsys):
-    """Out-of-bound qn, b_cr and stroke: exit 2, one FILE:LINE message per parameter."""
+    """Out-of-bound qn, b_cr, stroke, cell count and hub ratio: exit 2, one FILE:LINE
+    message per parameter, no traceback."""
     path = tmp_path / "bad.yaml"
     path.write_text(BAD)
     assert main(["check", str(path)]) == 2
@@ -370,6 +373,8 @@ def test_bad_parameters_fail_cleanly(tmp_path, capsys):
     assert "bad.yaml:4: v: parameter 'qn'" in err
     assert "'b_cr' 1.2 is above its upper bound 0.99" in err
     assert "bad.yaml:6: cyl: parameter 'stroke'" in err
+    assert "bad.yaml:8: hose: parameter 'N' must be one of" in err
+    assert "bad.yaml:9: rot: parameter 'hub_ratio'" in err
     assert "Traceback" not in err
     with pytest.raises(NetlistError, match="qn"):
         sepp_net.Netlist(name="bad").add("v", "pneumatic.CheckValve", qn="-10 l/min")

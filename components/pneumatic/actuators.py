@@ -158,7 +158,8 @@ class RodlessCylinder(Chambers, LinearStops, type_name="pneumatic.RodlessCylinde
 class RotaryActuator(Chambers, type_name="pneumatic.RotaryActuator"):
     """Rotary vane actuator (single vane): chambers A and B either side of the vane.
 
-    Displacement per radian D_v = w (R² − r²)/2 (vane width w, outer radius R, hub r);
+    Displacement per radian D_v = w (R² − r²)/2 (vane width w, outer radius R, hub
+    r = hub_ratio·R);
     φ = shaft.phi ∈ [0, swing]; V_A = V0_A + D_v φ, V_B = V0_B + D_v (swing − φ);
     torque T = (pA − pB) D_v + T_stop in +φ, shaft.tau = −T. Wall of a sector chamber of
     angle θ = V/D_v: 2 w (R − r) + θ (R² − r²) + θ w (R + r). Stops at 0 and ``swing``
@@ -171,7 +172,7 @@ class RotaryActuator(Chambers, type_name="pneumatic.RotaryActuator"):
     shaft = Port("rotational", doc="output shaft (phi = 0 at the A end)")
     vane_width = Param("m", default=0.03, min=0, min_open=True, doc="vane width w (axial)")
     radius = Param("m", default=0.03, min=0, min_open=True, doc="outer radius R of the vane")
-    hub_radius = Param("m", default=0.01, min=0, min_open=True, doc="hub radius r (< R)")
+    hub_ratio = Param("1", default=1 / 3, min=0, max=0.95, doc="hub radius over vane radius r/R")
     swing = Param("rad", default=math.pi, min=0, min_open=True, max=1.9 * math.pi,
                   doc="swing angle")
     V0_A = Param("m^3", default=2e-6, min=0, min_open=True, doc="dead volume of chamber A")
@@ -189,7 +190,8 @@ class RotaryActuator(Chambers, type_name="pneumatic.RotaryActuator"):
     torque = Var("N*m", nominal=1.0, doc="pressure torque (pA − pB) D_v")
 
     def equations(self):
-        w, R, r = self.vane_width, self.radius, self.hub_radius
+        w, R = self.vane_width, self.radius
+        r = self.hub_ratio * R
         Dv = w * (R ** 2 - r ** 2) / 2.0
         phi, om = self.shaft.phi, self.shaft.w
 
