@@ -44,17 +44,18 @@ def test_qn_to_sonic_conductance_by_hand():
         3.3173e-8, rel=1e-4)
 
 
-def sources_net(vtype, pressures, **valve):
-    """A valve with a PressureSource on every port (and a constant command)."""
+def sources_net(vtype, pressures, commands=True, **valve):
+    """A valve with a PressureSource on every port (and constant commands u, u12)."""
     net = sepp_net.Netlist(name="valve")
     net.add("v", vtype, **valve)
     for port, p in pressures.items():
         net.add(f"s{port}", "pneumatic.PressureSource", p=p)
         net.connect(f"s{port}.port", f"v.{port}")
-    net.add("cmd", "signal.Constant", k=0.0)
-    net.add("cmd12", "signal.Constant", k=0.0)
-    net.connect("cmd.y", "v.u")
-    net.connect("cmd12.y", "v.u12")
+    if commands:
+        net.add("cmd", "signal.Constant", k=0.0)
+        net.add("cmd12", "signal.Constant", k=0.0)
+        net.connect("cmd.y", "v.u")
+        net.connect("cmd12.y", "v.u12")
     return sepp_net.compile(net)
 
 
@@ -235,12 +236,7 @@ def test_one_way_flow_control_free_and_throttled():
 
 
 def three_port(vtype, pressures, **kw):
-    net = sepp_net.Netlist(name="three")
-    net.add("v", vtype, **kw)
-    for port, p in pressures.items():
-        net.add(f"s{port}", "pneumatic.PressureSource", p=p)
-        net.connect(f"s{port}.port", f"v.{port}")
-    res = sepp_net.compile(net).simulate(t_end=0.01, rtol=1e-9)
+    res = sources_net(vtype, pressures, commands=False, **kw).simulate(t_end=0.01, rtol=1e-9)
     return delivered(res, pressures)
 
 

@@ -46,6 +46,18 @@ class Chambers(Component):
         return V
 
 
+class TwoChambers(Chambers):
+    """Partial base: dead volumes, initial pressures and states of chambers A and B."""
+    V0_A = Param("m^3", default=2e-6, min=0, min_open=True, doc="dead volume of chamber A")
+    V0_B = Param("m^3", default=2e-6, min=0, min_open=True, doc="dead volume of chamber B")
+    pA0 = Param("Pa", default=101325.0, min=0, min_open=True, doc="initial pressure in A")
+    pB0 = Param("Pa", default=101325.0, min=0, min_open=True, doc="initial pressure in B")
+    pA = State("Pa", start="pA0", nominal=1e5, doc="pressure in chamber A")
+    TA = State("K", start="T0", nominal=300.0, doc="temperature in chamber A")
+    pB = State("Pa", start="pB0", nominal=1e5, doc="pressure in chamber B")
+    TB = State("K", start="T0", nominal=300.0, doc="temperature in chamber B")
+
+
 class LinearStops(Component):
     """Partial base: the stroke-limit contact parameters of a linear actuator."""
     k_stop = Param("N/m", default=1e7, min=0, min_open=True, doc="end-stop stiffness")
@@ -115,7 +127,7 @@ class SingleActingCylinder(Chambers, LinearStops, type_name="pneumatic.SingleAct
         self.eq(self.m, self.p * V / (flow.R_AIR * self.T))
 
 
-class RodlessCylinder(Chambers, LinearStops, type_name="pneumatic.RodlessCylinder"):
+class RodlessCylinder(TwoChambers, LinearStops, type_name="pneumatic.RodlessCylinder"):
     """Rodless (band or magnetically coupled) cylinder: equal areas A = π D²/4 both sides.
 
     x = carriage.x ∈ [0, stroke]; V_A = V0_A + A x, V_B = V0_B + A (stroke − x);
@@ -129,14 +141,6 @@ class RodlessCylinder(Chambers, LinearStops, type_name="pneumatic.RodlessCylinde
     carriage = Port("translational", doc="carriage (x = 0 at the A end)")
     bore = Param("m", default=0.025, min=0, min_open=True, doc="piston diameter D")
     stroke = Param("m", default=0.5, min=0, min_open=True, doc="stroke")
-    V0_A = Param("m^3", default=10e-6, min=0, min_open=True, doc="dead volume of chamber A")
-    V0_B = Param("m^3", default=10e-6, min=0, min_open=True, doc="dead volume of chamber B")
-    pA0 = Param("Pa", default=101325.0, min=0, min_open=True, doc="initial pressure in A")
-    pB0 = Param("Pa", default=101325.0, min=0, min_open=True, doc="initial pressure in B")
-    pA = State("Pa", start="pA0", nominal=1e5, doc="pressure in chamber A")
-    TA = State("K", start="T0", nominal=300.0, doc="temperature in chamber A")
-    pB = State("Pa", start="pB0", nominal=1e5, doc="pressure in chamber B")
-    TB = State("K", start="T0", nominal=300.0, doc="temperature in chamber B")
     x = Var("m", nominal=0.1, doc="carriage position")
     F_pressure = Var("N", nominal=100.0, doc="pressure force (pA − pB) A in +x")
 
@@ -155,7 +159,7 @@ class RodlessCylinder(Chambers, LinearStops, type_name="pneumatic.RodlessCylinde
         self.eq(self.F_pressure, F_p)
 
 
-class RotaryActuator(Chambers, type_name="pneumatic.RotaryActuator"):
+class RotaryActuator(TwoChambers, type_name="pneumatic.RotaryActuator"):
     """Rotary vane actuator (single vane): chambers A and B either side of the vane.
 
     Displacement per radian D_v = w (R² − r²)/2 (vane width w, outer radius R, hub
@@ -175,17 +179,9 @@ class RotaryActuator(Chambers, type_name="pneumatic.RotaryActuator"):
     hub_ratio = Param("1", default=1 / 3, min=0, max=0.95, doc="hub radius over vane radius r/R")
     swing = Param("rad", default=math.pi, min=0, min_open=True, max=1.9 * math.pi,
                   doc="swing angle")
-    V0_A = Param("m^3", default=2e-6, min=0, min_open=True, doc="dead volume of chamber A")
-    V0_B = Param("m^3", default=2e-6, min=0, min_open=True, doc="dead volume of chamber B")
-    pA0 = Param("Pa", default=101325.0, min=0, min_open=True, doc="initial pressure in A")
-    pB0 = Param("Pa", default=101325.0, min=0, min_open=True, doc="initial pressure in B")
     k_stop = Param("N*m/rad", default=1e5, min=0, min_open=True, doc="stop stiffness")
     c_stop = Param("N*m*s/rad", default=200.0, min=0, doc="stop damping")
     phi_eps = Param("rad", default=1e-5, min=0, min_open=True, doc="contact onset smoothing")
-    pA = State("Pa", start="pA0", nominal=1e5, doc="pressure in chamber A")
-    TA = State("K", start="T0", nominal=300.0, doc="temperature in chamber A")
-    pB = State("Pa", start="pB0", nominal=1e5, doc="pressure in chamber B")
-    TB = State("K", start="T0", nominal=300.0, doc="temperature in chamber B")
     phi = Var("rad", nominal=1.0, doc="shaft angle")
     torque = Var("N*m", nominal=1.0, doc="pressure torque (pA − pB) D_v")
 
@@ -209,7 +205,7 @@ class RotaryActuator(Chambers, type_name="pneumatic.RotaryActuator"):
         self.eq(self.torque, T_p)
 
 
-class Gripper(Chambers, LinearStops, type_name="pneumatic.Gripper"):
+class Gripper(TwoChambers, LinearStops, type_name="pneumatic.Gripper"):
     """Parallel gripper: a double-acting piston driving the jaws through a wedge/lever.
 
     The jaw port is one jaw, x = jaw travel ∈ [0, jaw_stroke] from fully open (+ =
@@ -221,8 +217,8 @@ class Gripper(Chambers, LinearStops, type_name="pneumatic.Gripper"):
     Source: Festo/Schunk gripper data sheets (grip force per jaw vs pressure). Reference
     test: grip force on a part = η ((p − p_atm) A_A)/(jaws·ratio) (tests/test_pneumatic_actuators.py).
     """
-    A = Port("pneumatic", storage=True, doc="closing chamber port")
-    B = Port("pneumatic", storage=True, doc="opening chamber port")
+    A = Port("pneumatic", storage=True, doc="closing chamber port (chamber A)")
+    B = Port("pneumatic", storage=True, doc="opening chamber port (chamber B)")
     jaw = Port("translational", doc="one jaw (x = 0 fully open, + = closing)")
     bore = Param("m", default=0.016, min=0, min_open=True, doc="piston diameter D")
     rod_diameter = Param("m", default=0.006, min=0, doc="piston rod diameter d")
@@ -231,14 +227,6 @@ class Gripper(Chambers, LinearStops, type_name="pneumatic.Gripper"):
     jaws = Param("1", default=2, min=1, doc="number of jaws")
     efficiency = Param("1", default=0.9, min=0, min_open=True, max=1,
                        doc="mechanical efficiency η of the wedge/lever")
-    V0_A = Param("m^3", default=1e-6, min=0, min_open=True, doc="dead volume of chamber A")
-    V0_B = Param("m^3", default=1e-6, min=0, min_open=True, doc="dead volume of chamber B")
-    pA0 = Param("Pa", default=101325.0, min=0, min_open=True, doc="initial pressure in A")
-    pB0 = Param("Pa", default=101325.0, min=0, min_open=True, doc="initial pressure in B")
-    pA = State("Pa", start="pA0", nominal=1e5, doc="pressure in the closing chamber")
-    TA = State("K", start="T0", nominal=300.0, doc="temperature in the closing chamber")
-    pB = State("Pa", start="pB0", nominal=1e5, doc="pressure in the opening chamber")
-    TB = State("K", start="T0", nominal=300.0, doc="temperature in the opening chamber")
     x = Var("m", nominal=0.005, doc="jaw travel")
     F_grip = Var("N", nominal=100.0, doc="pressure force on each jaw (+ closing)")
 

@@ -18,57 +18,58 @@ from . import flow
 from .valve_laws import P_ATM_QN, ExhaustPaths, FlowPath, clip01, pressure_opening
 
 
-class CheckValve(FlowPath, type_name="pneumatic.CheckValve"):
+class PressureOperated(FlowPath):
+    """Partial base: a poppet between two ports opened by the pressure difference."""
+    y = Var("1", nominal=1.0, doc="opening fraction")
+    m_flow = Var("kg/s", nominal=1e-3, start=0.0, doc="mass flow through the poppet")
+
+    def operate(self, up, dn, dp_open, dp_band):
+        """Port equations of the poppet up -> dn opening from dp_open over dp_band."""
+        y = pressure_opening(up.p - dn.p, dp_open, dp_band)
+        m, H = self.path(up, dn, y, self.conductance())
+        self.balance((up, dn), [(up, dn, m, H)])
+        self.eq(self.y, y)
+        self.eq(self.m_flow, m)
+
+
+class CheckValve(PressureOperated, type_name="pneumatic.CheckValve"):
     """Non-return valve a → b with a cracking pressure and a smooth opening.
 
     y = 0 for pa − pb ≤ p_crack, y = (pa − pb − p_crack)/dp_open up to 1 (C¹ corners of
     width 1e-3, :func:`.valve_laws.clip01`);
     ṁ = the ISO 6358-1:2013 flow of conductance C y (C from the data-sheet qn), or thesis
-    eq. (4.4) with S y; a closed valve leaks ``leak`` of its open conductance. Reference
-    test: no flow below the cracking pressure, ISO 6358 flow when open (hand computation,
-    tests/test_pneumatic_valves.py).
+    eq. (4.4) with S y; a closed valve leaks ``leak`` of its open conductance. ``m_flow``
+    is a -> b. Reference test: no flow below the cracking pressure, ISO 6358 flow when
+    open (hand computation, tests/test_pneumatic_valves.py).
     """
     a = Port("pneumatic", doc="inlet")
     b = Port("pneumatic", doc="outlet (flow a → b only)")
     p_crack = Param("Pa", default=0.1e5, min=0, doc="cracking pressure pa − pb")
     dp_open = Param("Pa", default=0.1e5, min=0, min_open=True,
                     doc="pressure rise above cracking to full opening")
-    y = Var("1", nominal=1.0, doc="opening fraction")
-    m_flow = Var("kg/s", nominal=1e-3, start=0.0, doc="mass flow a -> b")
 
     def equations(self):
-        a, b = self.a, self.b
-        y = pressure_opening(a.p - b.p, self.p_crack, self.dp_open)
-        m, H = self.path(a, b, y, self.conductance())
-        self.balance((a, b), [(a, b, m, H)])
-        self.eq(self.y, y)
-        self.eq(self.m_flow, m)
+        self.operate(self.a, self.b, self.p_crack, self.dp_open)
 
 
-class ReliefValve(FlowPath, type_name="pneumatic.ReliefValve"):
+class ReliefValve(PressureOperated, type_name="pneumatic.ReliefValve"):
     """Pressure-relief valve P → R: opens when pP − pR exceeds the set pressure.
 
     y = (pP − pR − p_set)/dp_band clipped to [0, 1] (C¹): a direct-acting poppet whose
     lift grows over the override band dp_band (the set pressure is the cracking pressure,
-    as in ISO 4126 / Simscape's relief valve). Flow: ISO 6358-1:2013 or thesis eq. (4.4).
-    Reference test: a tank fed by a constant flow settles at the pressure where the ISO
-    flow of C y equals the feed (hand computation, tests/test_pneumatic_valves.py).
+    as in ISO 4126 / Simscape's relief valve). Flow: ISO 6358-1:2013 or thesis eq. (4.4);
+    ``m_flow`` is the relief flow P -> R. Reference test: a tank fed by a constant flow
+    settles at the pressure where the ISO flow of C y equals the feed (hand computation,
+    tests/test_pneumatic_valves.py).
     """
     P = Port("pneumatic", doc="protected side")
     R = Port("pneumatic", doc="relief outlet (atmosphere)")
     p_set = Param("Pa", default=6e5, min=0, doc="set (cracking) pressure pP − pR")
     dp_band = Param("Pa", default=0.5e5, min=0, min_open=True,
                     doc="override: pressure rise above p_set to full opening")
-    y = Var("1", nominal=1.0, doc="opening fraction")
-    m_flow = Var("kg/s", nominal=1e-3, start=0.0, doc="relief mass flow P -> R")
 
     def equations(self):
-        P, R = self.P, self.R
-        y = pressure_opening(P.p - R.p, self.p_set, self.dp_band)
-        m, H = self.path(P, R, y, self.conductance())
-        self.balance((P, R), [(P, R, m, H)])
-        self.eq(self.y, y)
-        self.eq(self.m_flow, m)
+        self.operate(self.P, self.R, self.p_set, self.dp_band)
 
 
 class FlowControl(FlowPath, type_name="pneumatic.FlowControl"):
