@@ -58,6 +58,22 @@ def test_closed_line_resonates_at_the_quarter_wave_frequency():
     assert 1.0 / period == pytest.approx(C_SOUND / (4 * 5.0), rel=0.01)
 
 
+def test_line_conserves_mass_and_holds_its_volume():
+    """Σ p_i V_i/(R T_i) over the cells (V_1 = A ΔL/2, V_i = A ΔL, ΔL = L/(N − 1/2), total
+    A L) changes by exactly what leaves through b: −∫ ṁ_b dt (the released closed line)."""
+    L, D, n = 5.0, 0.01, 20
+    res = closed_line("1.05 bar", length=L, diameter=D, N=n, h=50.0).simulate(
+        t_end=0.1, output_step=1e-5, rtol=1e-9, atol=1e-9)
+    A, dL = math.pi * D ** 2 / 4, L / (n - 0.5)
+    vols = [A * dL / 2] + [A * dL] * (n - 1)
+    assert sum(vols) == pytest.approx(A * L, rel=1e-12)
+    mass = sum(V * res[f"line.p{i + 1}"] / (R * res[f"line.T{i + 1}"]) for i, V in enumerate(vols))
+    assert mass[0] == pytest.approx(1.05e5 * A * L / (R * T20), rel=1e-12)
+    out = np.concatenate([[0.0], np.cumsum(np.diff(res.time) * 0.5 * (
+        res["line.m_flow_b"][1:] + res["line.m_flow_b"][:-1]))])
+    assert np.max(np.abs(mass - mass[0] + out)) < 1e-4 * (mass[0] - mass[-1])
+
+
 def test_laminar_steady_pressure_drop_is_hagen_poiseuille():
     """Compressor feeding ~3e-5 kg/s through 5 m of 4 mm line to the atmosphere (Re ≈ 500):
     isothermal steady state p_a² − p_b² = 64 μ L ṁ R T/(D² A) (exact for the cells: the

@@ -374,3 +374,23 @@ def test_bad_parameters_fail_cleanly(tmp_path, capsys):
     assert "Traceback" not in err
     with pytest.raises(NetlistError, match="qn"):
         sepp_net.Netlist(name="bad").add("v", "pneumatic.CheckValve", qn="-10 l/min")
+
+
+def test_exhaust_through_a_silencer_is_two_iso_restrictions_in_series():
+    """A 3/2 valve venting a tank through a silencer on R: the volume-less junction R
+    satisfies ISO(C_ex, pA, pR) = ISO(C_sil, pR, p_atm) at every instant (T_R = T_A: an
+    isothermal tank, isenthalpic throttling); solved by hand at three times."""
+    net = sepp_net.Netlist(name="silenced")
+    net.add("tank", "pneumatic.Tank", V="0.2 L", p0="6 bar", heat="isothermal")
+    net.add("v", "pneumatic.Valve32", qn="100 l/min", x0=0.0)
+    net.add("src", "pneumatic.PressureSource", p="7 bar")
+    net.add("sil", "pneumatic.Silencer", qn="150 l/min")
+    for a, b in [("src.port", "v.P"), ("v.A", "tank.a"), ("v.R", "sil.a")]:
+        net.connect(a, b)
+    res = sepp_net.compile(net).simulate(t_end=1.0, output_step=1e-3, rtol=1e-9, atol=1e-10)
+    C_ex, C_sil = c_of_qn(100 / 60000), c_of_qn(150 / 60000)
+    for i in (100, 400, 900):
+        pA = float(res["tank.p"][i])
+        pR = brentq(lambda p: iso(C_ex, pA, p) - iso(C_sil, p, ATM), ATM + 1.0, pA - 1.0)
+        assert float(res["v.R.p"][i]) == pytest.approx(pR, rel=1e-6)
+        assert float(res["sil.m_flow"][i]) == pytest.approx(iso(C_sil, pR, ATM), rel=1e-5)
