@@ -26,7 +26,7 @@ EPS = 1e-3            # width of the smooth edges and thresholds (normalised)
 
 class Actuated(Component):
     """Partial base: solenoid and pilot actuation of both valve sides (14 and 12)."""
-    u = Input("1", default=0.0, doc="solenoid 14 command (energised above u_on/2)")
+    u = Input("1", default=0.0, doc="solenoid 14 command (switches at u_on/2)")
     u12 = Input("1", default=0.0, doc="solenoid 12 command (bistable reset; 5/3: − side)")
     X = Port("pneumatic", required=False, doc="pilot port 14 (draws no flow)")
     Y = Port("pneumatic", required=False, doc="pilot port 12 (draws no flow)")
@@ -92,8 +92,13 @@ class Valve22(TwoPosition, type_name="pneumatic.Valve22"):
     ``normal: closed``: P→A opens when actuated; ``normal: open``: P→A closes when
     actuated. The path is ISO 6358-1:2013, ṁ = C y ρ0 pu sqrt(T0/Tu) [1 − ((r − b)/(1 − b))²]^m
     (C from the data-sheet qn, see :mod:`.valve_laws`), or thesis eq. (4.4) with S = Cd·A;
-    y = the edge opening of the first-order spool (module docstring). Reference test:
-    steady flow of the open path vs the ISO 6358 formula by hand (tests/test_pneumatic_valves.py).
+    y = the edge opening of the first-order spool.
+    Actuation: solenoid ``u`` (switches at u_on/2) or pilot ``X`` (at p_pilot gauge), either
+    one; spool τ ẋ = s14 − x (monostable) or the latch τ ẋ = s14 (1 − s12)(1 − x) −
+    s12 (1 − s14) x (``memory: bistable``, reset by ``u12`` / ``Y``). Data sheet: C, or
+    qn (l/min ANR at 6 → 5 bar gauge), C = qn/(p1 sqrt(1 − ((p2/p1 − b)/(1 − b))²)).
+    Reference test: steady flow of the open path vs the ISO 6358 formula by hand, incl. the
+    qn point itself (tests/test_pneumatic_valves.py).
     """
     P = Port("pneumatic", doc="port 1")
     A = Port("pneumatic", doc="port 2")
@@ -114,8 +119,13 @@ class Valve32(TwoPosition, ExhaustPaths, type_name="pneumatic.Valve32"):
 
     ``normal: closed`` (NC): rest A→R, actuated P→A; ``normal: open`` (NO): rest P→A,
     actuated A→R. Paths: ISO 6358-1:2013 with C (or qn) for P→A and C_ex (or qn_ex) for
-    A→R, or thesis eq. (4.4) (module docstring). Reference test: steady flow of each path in
-    each position vs the ISO 6358 formula by hand (tests/test_pneumatic_valves.py).
+    A→R, or thesis eq. (4.4).
+    Actuation: solenoid ``u`` (switches at u_on/2) or pilot ``X`` (at p_pilot gauge), either
+    one; spool τ ẋ = s14 − x (monostable) or the latch τ ẋ = s14 (1 − s12)(1 − x) −
+    s12 (1 − s14) x (``memory: bistable``, reset by ``u12`` / ``Y``). Data sheet: C, or
+    qn (l/min ANR at 6 → 5 bar gauge), C = qn/(p1 sqrt(1 − ((p2/p1 − b)/(1 − b))²)).
+    Reference test: steady flow of each path in each position vs the ISO 6358 formula by
+    hand; spool response, bistable latch, pilot switching (tests/test_pneumatic_valves.py).
     """
     P = Port("pneumatic", doc="supply 1")
     A = Port("pneumatic", doc="working port 2")
@@ -164,8 +174,13 @@ class Valve52(TwoPosition, FiveWay, type_name="pneumatic.Valve52"):
     Rest: P→B, A→EA; actuated (14): P→A, B→EB. Monostable (spring return, single
     solenoid) or bistable (double solenoid / double pilot, keeps its position).
     Paths: ISO 6358-1:2013 with C (or qn) for P→A, P→B and C_ex (or qn_ex) for A→EA,
-    B→EB, or thesis eq. (4.4). Reference test: steady flow of the four paths in both
-    positions vs the ISO 6358 formula by hand (tests/test_pneumatic_valves.py).
+    B→EB, or thesis eq. (4.4).
+    Actuation: solenoid ``u`` (switches at u_on/2) or pilot ``X`` (at p_pilot gauge), either
+    one; spool τ ẋ = s14 − x (monostable) or the latch τ ẋ = s14 (1 − s12)(1 − x) −
+    s12 (1 − s14) x (``memory: bistable``, reset by ``u12`` / ``Y``). Data sheet: C, or
+    qn (l/min ANR at 6 → 5 bar gauge), C = qn/(p1 sqrt(1 − ((p2/p1 − b)/(1 − b))²)).
+    Reference test: steady flow of the four paths in both positions vs the ISO 6358
+    formula by hand (tests/test_pneumatic_valves.py).
     """
 
     def equations(self):
@@ -181,7 +196,8 @@ class Valve53(Actuated, FlowPath, FiveWay, type_name="pneumatic.Valve53"):
     ``exhaust`` A→EA and B→EB open (P blocked), ``pressure`` P→A and P→B open (exhausts
     blocked). A path open in the centre and in an outer position has the opening
     y_c + y_s − y_c y_s. Paths: ISO 6358-1:2013 (C or qn; exhausts C_ex or qn_ex) or thesis
-    eq. (4.4). Reference test: steady flow of each path in the three positions vs the
+    eq. (4.4). Actuation: solenoids ``u`` (14) and ``u12`` (12), switching at u_on/2, or
+    pilots ``X`` and ``Y`` at p_pilot (gauge). Reference test: steady flow of each path in the three positions vs the
     ISO 6358 formula by hand (tests/test_pneumatic_valves.py).
     """
     centre = Param(default="closed", structural=True, choices=("closed", "exhaust", "pressure"),

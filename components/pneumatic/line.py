@@ -57,15 +57,24 @@ def _cell_states(cls_dict):
 
 
 class Line(Component, type_name="pneumatic.Line"):
-    """Pneumatic hose or pipe with wave dynamics: N lumped cells and segments (module doc).
+    """Pneumatic hose or pipe with wave dynamics: N lumped cells and N segments.
 
+    Staggered grid, ΔL = L/(N − 1/2): cell 1 (port a) holds A ΔL/2, cells 2..N hold A ΔL,
+    each a chamber with the balances of pneumatic.Volume (states p_i [Pa], T_i [K], wall
+    heat h π D ℓ (T_wall − T_i)); segment i joins cell i to cell i+1 (segment N: to port
+    b, length ΔL/2) and carries the state ṁ_i [kg/s] of the momentum balance
+    dṁ_i/dt = (A/ℓ_i)(p_i − p_{i+1}) − A Δp_f/ℓ_i, Darcy friction Δp_f/ℓ = μ (f Re) ṁ/(2 ρ D² A)
+    with f Re = 64 (laminar) blended into Haaland (turbulent). Waves travel at
+    c = sqrt(k R T): a front needs L/c from one end to the other, and a line closed at a
+    and fed at b resonates at c/(4 L) (to the factor (4N/π) sin(π/4N)).
     Port a is the first cell (a storage: connect a valve, an orifice or a regulator to
     it; left open it is a closed end); port b is the end of the last segment (a flow
-    port: connect a storage, e.g. a cylinder chamber, a tank or a source). States p_i
-    [Pa], T_i [K], ṁ_i [kg/s] for i ≤ N (the declarations go to N_MAX = 20; the unused
-    ones are dropped). The delay of a pressure front from b to a is L/c, c = sqrt(k R T).
+    port: connect a storage, e.g. a cylinder chamber, a tank or a source). The
+    declarations go to N_MAX = 20 cells; the unused ones are dropped. Source: Beater
+    "Pneumatic Drives" §3 (lines); Amesim's C-IR lumped line.
     Reference tests: front delay L/c and quarter-wave resonance c/(4 L) of a closed line,
-    and the steady laminar pressure drop vs Hagen–Poiseuille (tests/test_pneumatic_lines.py).
+    mass conservation, and the steady laminar pressure drop vs Hagen–Poiseuille
+    (tests/test_pneumatic_lines.py).
     """
     a = Port("pneumatic", storage=True, required=False, doc="end a: the first cell (open: closed end)")
     b = Port("pneumatic", doc="end b: the last segment's outlet (connect a storage)")
@@ -131,8 +140,10 @@ def sound_speed(T):
 
 
 class Tank(Volume, type_name="pneumatic.Tank"):
-    """Air receiver: a pneumatic.Volume under its catalogue name (same ports, parameters,
-    states and balances; heat exchange ``wall`` with h A_w (T_wall − T)).
+    """Air receiver (pressure tank): pneumatic.Volume under its catalogue name.
+
+    Same ports, parameters, states and balances as pneumatic.Volume; heat exchange
+    ``wall`` with h A_w (T_wall − T), or ``adiabatic`` / ``isothermal``.
 
     Reference tests: those of pneumatic.Volume (reference charging and blow-down closed
     forms, tests/test_pneumatic_components.py); the Compressor test charges a Tank.
