@@ -4,8 +4,8 @@ description: >
   (normally closed). The coil is energised at t_on for t_hold: the valve connects P -> A and
   the rod extends against the return spring; de-energised, the valve vents A -> R and the
   spring returns the rod. D 40 mm, stroke 100 mm, spring preload 60 N and rate 600 N/m,
-  1 kg moving mass, 5 N Coulomb friction; valve qn 30 l/min for 1 -> 2 and 60 l/min for 2 -> 3 (b = 0.3), 5 ms switching time
-  constant; 6 bar gauge supply. The extend and return times are checked against a
+  1 kg moving mass, 5 N Coulomb friction; valve qn 30 l/min for 1 -> 2 and 60 l/min for
+  2 -> 3 (b = 0.3), 5 ms switching time constant; 6 bar gauge supply. The extend and return times are checked against a
   quasi-static hand computation by tests/test_textbook_circuits.py (docs/circuits.md).
 parameters:
   h: 50 W/(m^2*K)    # chamber wall heat transfer (0: adiabatic, as in the hand computation)

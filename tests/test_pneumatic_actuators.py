@@ -66,7 +66,8 @@ def test_single_acting_cylinder_spring_balance(kind):
 
 def test_single_acting_cylinder_rests_on_its_stop_under_the_preload():
     """Vented: the preload F0 = 20 N holds the rod on the stop at x = 0: the stop takes
-    the spring force F0 + k x, the penetration is ≈ F0/k_stop = 2 µm (a little more: the contact gate)."""
+    the spring force F0 + k x, the penetration is ≈ F0/k_stop = 2 µm (a little more: the
+    contact gate)."""
     net = sepp_net.Netlist(name="rest")
     net.add("cyl", "pneumatic.SingleActingCylinder", F_spring0=20)
     fed(net, "cyl.A", "1 atm")

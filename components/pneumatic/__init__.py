@@ -1,7 +1,8 @@
-"""Pneumatic components: sources, restrictions, volumes, cylinder, valves, sensors.
+"""Pneumatic components: sources, restrictions, volumes, cylinders, valves, sensors, and the
+catalogue of switching and pressure valves, lines and actuators.
 
 Importing this package registers every ``pneumatic.*`` type. The flow laws shared by the
-components are in :mod:`.flow`.
+components are in :mod:`.flow`; the data-sheet flow of a valve path in :mod:`.valve_laws`.
 """
 from . import flow  # noqa: F401
 from . import sources, restrictions, volume, cylinder, valves, butterfly, sensors  # noqa: F401

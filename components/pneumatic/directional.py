@@ -44,12 +44,11 @@ class Actuated(Component):
     def side(self, u, pilot):
         """Actuation of one side in [0, 1]: solenoid OR pilot (exact for 0/1 values)."""
         s_u = clip01(2.0 * u / self.u_on - 0.5)
+        port = getattr(self, pilot)
         if not self.connected(pilot):
-            port = getattr(self, pilot)
             self.eq(port.p, self.p_atm)          # an open pilot port is vented
             self.eq(port.T, flow.T0_ISO)
             return s_u
-        port = getattr(self, pilot)
         self.eq(port.m_flow, 0.0)
         self.eq(port.H_flow, 0.0)
         s_x = pressure_opening(port.p - self.p_atm, self.p_pilot - 0.5 * self.dp_pilot,
@@ -197,8 +196,8 @@ class Valve53(Actuated, FlowPath, FiveWay, type_name="pneumatic.Valve53"):
     blocked). A path open in the centre and in an outer position has the opening
     y_c + y_s − y_c y_s. Paths: ISO 6358-1:2013 (C or qn; exhausts C_ex or qn_ex) or thesis
     eq. (4.4). Actuation: solenoids ``u`` (14) and ``u12`` (12), switching at u_on/2, or
-    pilots ``X`` and ``Y`` at p_pilot (gauge). Reference test: steady flow of each path in the three positions vs the
-    ISO 6358 formula by hand (tests/test_pneumatic_valves.py).
+    pilots ``X`` and ``Y`` at p_pilot (gauge). Reference test: steady flow of each path in
+    the three positions vs the ISO 6358 formula by hand (tests/test_pneumatic_valves.py).
     """
     centre = Param(default="closed", structural=True, choices=("closed", "exhaust", "pressure"),
                    doc="mid-position: closed, exhaust (A, B vented) or pressure (A, B fed)")

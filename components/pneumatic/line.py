@@ -76,7 +76,8 @@ class Line(Component, type_name="pneumatic.Line"):
     mass conservation, and the steady laminar pressure drop vs Hagen–Poiseuille
     (tests/test_pneumatic_lines.py).
     """
-    a = Port("pneumatic", storage=True, required=False, doc="end a: the first cell (open: closed end)")
+    a = Port("pneumatic", storage=True, required=False,
+             doc="end a: the first cell (open: a closed end)")
     b = Port("pneumatic", doc="end b: the last segment's outlet (connect a storage)")
     length = Param("m", default=5.0, min=0, min_open=True, doc="length L")
     diameter = Param("m", default=0.006, min=0, min_open=True, doc="inner diameter D")
@@ -154,9 +155,9 @@ class Compressor(Component, type_name="pneumatic.Compressor"):
     """Compressor (or flow source) with a linear flow–pressure characteristic.
 
     Delivered mass flow ṁ = n ρ0 q_fad y, y = max(0, (p_max − p)/(p_max − p_atm)) (a C¹
-    corner at 0, :func:`.valve_laws.ramp`): the free-air delivery q_fad (ANR, ISO 1217) at ambient outlet pressure,
-    falling linearly to zero at the shut-off pressure p_max; it never flows back (a
-    check valve at the outlet). Delivered at T_out (after-cooled), Ḣ = ṁ cp T_out.
+    corner at 0, :func:`.valve_laws.ramp`): the free-air delivery q_fad (ANR, ISO 1217) at
+    ambient outlet pressure, falling linearly to zero at the shut-off pressure p_max; it
+    never flows back (a check valve at the outlet). Delivered at T_out (after-cooled), Ḣ = ṁ cp T_out.
     ``n`` is a speed/load fraction (signal, default 1). A large p_max makes it an ideal
     flow source. Reference test: charging an isothermal tank, p(t) = p_max − (p_max − p0)
     exp(−t/τ), τ = V (p_max − p_atm)/(R T ρ0 q_fad) (tests/test_pneumatic_lines.py).
