@@ -74,13 +74,14 @@ def test_line_conserves_mass_and_holds_its_volume():
     assert np.max(np.abs(mass - mass[0] + out)) < 1e-4 * (mass[0] - mass[-1])
 
 
-def test_laminar_steady_pressure_drop_is_hagen_poiseuille():
+@pytest.mark.parametrize("n", [1, 10])
+def test_laminar_steady_pressure_drop_is_hagen_poiseuille(n):
     """Compressor feeding ~3e-5 kg/s through 5 m of 4 mm line to the atmosphere (Re ≈ 500):
-    isothermal steady state p_a² − p_b² = 64 μ L ṁ R T/(D² A) (exact for the cells: the
-    mean-density friction telescopes)."""
+    isothermal steady state p_a² − p_b² = 64 μ L ṁ R T/(D² A), for any N (exact for the
+    cells: the mean-density friction telescopes)."""
     net = sepp_net.Netlist(name="hp")
     net.add("comp", "pneumatic.Compressor", q_fad=3e-5 / 1.185, p_max="100 bar")
-    net.add("line", "pneumatic.Line", length=5.0, diameter=0.004, N=10, h=50.0)
+    net.add("line", "pneumatic.Line", length=5.0, diameter=0.004, N=n, h=50.0)
     net.add("atm", "pneumatic.Atmosphere")
     net.connect("comp.port", "line.a")
     net.connect("line.b", "atm.port")

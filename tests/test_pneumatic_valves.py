@@ -132,6 +132,13 @@ def test_valve53_paths_in_three_positions(centre):
         ({"v.x0": 0.0}, centre_paths)])
 
 
+def test_valve53_spring_centres_the_spool():
+    """5/3 at x0 = 1 with both solenoids off: τ ẋ = −x, x(t) = e^(−t/τ) (τ = 5 ms)."""
+    model = sources_net("pneumatic.Valve53", P5, qn=QN)
+    res = model.simulate(t_end=0.02, output_step=1e-4, params={"v.x0": 1.0}, rtol=1e-9)
+    assert np.max(np.abs(res["v.x"] - np.exp(-res.time / 5e-3))) < 1e-5
+
+
 def test_c_and_eq44_laws_override_qn():
     """Given C, the path is C ρ0 p1 f(r); law eq44 gives S p1/sqrt(R T) ψ(r) (thesis eq. 4.4)."""
     pr = {"P": 7 * BAR, "A": 4 * BAR}
