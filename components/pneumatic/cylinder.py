@@ -47,6 +47,7 @@ class Cylinder(Component, type_name="pneumatic.Cylinder"):
     A = Port("pneumatic", doc="cap-side chamber port", storage=True)
     B = Port("pneumatic", doc="rod-side chamber port", storage=True)
     rod = Port("translational", doc="rod (x = 0 at the cap end, + = extension)")
+    travel = "stroke"     # geometry: the rod runs from 0 to stroke (read by the diagnosis)
     kind = Param(default="asymmetric", structural=True, choices=("asymmetric", "symmetric"),
                  doc="single rod, or through rod (equal areas)")
     bore = Param("m", default=0.1, min=0, min_open=True, doc="piston diameter D")

@@ -1,6 +1,7 @@
 """``sepp-net effects`` and ``sepp-net diagnose`` (registered by the core CLI).
 
-* ``sepp-net effects [--json]``: the effects library.
+* ``sepp-net effects [--json] [--netlist NET.yaml]``: the effects of the installed
+  libraries (and of the Python files NET.yaml imports).
 * ``sepp-net effects add NETLIST EFFECT [--at COMPONENT] [--set NAME=VALUE ...] -o OUT``:
   a new, valid, runnable netlist with the effect inserted.
 * ``sepp-net diagnose NETLIST --data MEASURED.csv [--signals x,pA,pB] [--drive ref]
@@ -29,13 +30,15 @@ def cmd_effects(args):
     from . import effects as fx
     if getattr(args, "effects_command", None) == "add":
         return cmd_effects_add(args)
+    if args.from_netlist:
+        fx.read_doc(args.from_netlist)       # its imports: may declare effects
     if args.json:
         from .report import to_json
         sys.stdout.write(to_json([e.describe() for e in fx.EFFECTS.values()]))
         return
     for e in fx.EFFECTS.values():
         print(f"{e.id}  (at {', '.join(e.applies_to)}"
-              + (" / the whole netlist" if e.id == "nominal.recalibrate" else "") + ")")
+              + (" / the whole netlist" if e.whole_netlist else "") + ")")
         for line in textwrap.wrap(e.description, 84):
             print(f"    {line}")
         for name, p in e.params.items():
@@ -122,6 +125,8 @@ def register(sub):
                        description="List the candidate effects (sepp-net effects [--json]) or "
                                    "insert one into a netlist (sepp-net effects add ...).")
     p.add_argument("--json", action="store_true", help="the list as JSON")
+    p.add_argument("--netlist", dest="from_netlist", metavar="NETLIST",
+                   help="also the effects declared by this netlist's imports:")
     esub = p.add_subparsers(dest="effects_command")
     a = esub.add_parser("add", help="write a netlist with an effect inserted")
     a.add_argument("netlist")

@@ -6,8 +6,8 @@ nominal model (note the sign: positive = the measurement is above the model).
 * **Regimes** come from the measured position (the first compared signal in metres;
   else the simulated one): *moving* when the smoothed speed exceeds
   max(2 mm/s, 2 % of the peak speed), else *at rest*; *extending* / *retracting* by the
-  sign of the speed; *near an end stop* within 2 % of the stroke of a
-  pneumatic.Cylinder's ends.
+  sign of the speed; *near an end stop* within 2 % of the travel of a component
+  that declares one (:func:`travel`) from its ends.
 * **Segments**: the data are cut into regime segments (holds and motions, at least
   0.15 s). A segment of a signal is a finding when the RMS of its residual smoothed
   over 0.1 s exceeds 3 noise standard deviations. Each finding has its regime, mean
@@ -23,7 +23,6 @@ nominal model (note the sign: positive = the measurement is above the model).
 from __future__ import annotations
 
 import numpy as np
-
 
 
 def _movavg(y, n):
@@ -52,8 +51,25 @@ def _fmt(value, unit):
     return f"{value:.3g}" if unit in ("1", "") else f"{value:.3g} {unit}"
 
 
-def regimes(exp, res):
-    """Boolean masks over the data grid: moving, rest, extending, retracting, near_stop."""
+def travel(model) -> float | None:
+    """The length of travel of the first component of ``model``'s netlist that declares
+    one, or None.
+
+    A component class declares its geometry with the class attribute ``travel``: the
+    name of the parameter that is the length of its travel, its position running from 0
+    (one end stop) to that length (the other); a linear actuator names its stroke there.
+    """
+    values = model.parameters
+    for name, spec in model.netlist.components.items():
+        param = getattr(spec.cls, "travel", None)
+        if isinstance(param, str) and f"{name}.{param}" in values:
+            return float(values[f"{name}.{param}"])
+    return None
+
+
+def regimes(exp, res, travel: float | None = None):
+    """Boolean masks over the data grid: moving, rest, extending, retracting, near_stop
+    (within 2 % of ``travel`` from 0 or from ``travel``)."""
     t = exp.data.time
     pos = None
     for s in exp.signals:
@@ -81,13 +97,8 @@ def regimes(exp, res):
     m = max(1, round(0.1 / dt))
     moving = _movavg(moving.astype(float), m) > 0.5
     near = np.zeros(n, bool)
-    stroke = None
-    for name, value in res.meta.get("params", {}).items():
-        if name.endswith(".stroke"):
-            stroke = value
-            break
-    if stroke:
-        near = (x < 0.02 * stroke) | (x > 0.98 * stroke)
+    if travel:
+        near = (x < 0.02 * travel) | (x > 0.98 * travel)
     return {"moving": moving, "rest": ~moving, "extending": moving & (v > 0),
             "retracting": moving & (v < 0), "near_stop": near, "position": pos,
             "speed": v}
@@ -152,11 +163,12 @@ def _segments(reg, t, min_len=0.15):
     return [(a, b) for a, b, _ in out]
 
 
-def localise(exp, res, nominal_sim):
-    """Findings (list of dicts, largest first) and feature strengths (dict)."""
+def localise(exp, res, nominal_sim, travel: float | None = None):
+    """Findings (list of dicts, largest first) and feature strengths (dict); ``travel``:
+    the length of travel of the positioned component (end stops), see :func:`travel`."""
     t = exp.data.time
     dt = float(np.median(np.diff(t)))
-    reg = regimes(exp, res)
+    reg = regimes(exp, res, travel)
     w = max(1, round(0.1 / dt))
     findings, feats = [], {}
     segments = _segments(reg, t)

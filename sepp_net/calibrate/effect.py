@@ -1,0 +1,348 @@
+"""Declaring an effect: what a component library tells the diagnosis it can add.
+
+An *effect* is a physical phenomenon a nominal model may lack (dry friction, a leaking
+seal, a slower actuator, ...). The diagnosis engine knows effects only through this
+declaration; the catalogue lives in the component libraries (the shipped one in
+``sepp_net.components.effects``), found through the ``sepp_net.libraries`` entry point
+exactly as component types are, or in a Python file of a netlist's ``imports:``. An
+effect is a small class, registered by its ``id`` as a component is by its type name::
+
+    class Backlash(Effect, id="mylib.backlash", applies_to=("mylib.Gear",),
+                   hints=("delay",)):
+        '''Play in the gear: a dead zone of width b in the transmission.'''
+        b = EffectParam("m", default=1e-4, min=0.0, max=5e-3, doc="total play")
+
+        def bind(self, placement, values, base):
+            return {f"{placement.at}.play": values["b"]}
+
+Declarations:
+
+* ``id`` (class keyword): the name users type (``--effects``, ``effects add``).
+* the docstring: the description ``sepp-net effects`` prints (one paragraph).
+* ``applies_to`` (class keyword): the component types it can be placed at; with
+  ``whole_netlist=True`` it is placed once for the netlist (``at`` = ``"netlist"``).
+* :class:`EffectParam` class attributes: its parameters, SI unit, default, bounds.
+* ``hints``: localisation features it explains (they order the candidates, see
+  :mod:`.localise`); ``nests``: ``{other effect id: f(values) -> start}`` for effects
+  that are a special case of this one (Coulomb friction in Stribeck friction).
+
+The netlist transform is two methods:
+
+1. :meth:`Effect.place` -- the structure (the default changes nothing). An effect
+   whose ``place`` inserts components and rewires says so with ``structural = True``
+   (the candidate netlist is then compiled as a model of its own).
+2. :meth:`Effect.bind` -- the values: ``{"component.param": SI value}`` for the effect's
+   parameter values, given ``base``, the model's current parameter values (for additive
+   effects: ``base[f"{at}.m"] + values["dm"]``). They are run-time parameters of the
+   compiled model, so a fit never recompiles.
+
+Netlists are plain YAML documents here (``dict``); :func:`unique_name` and
+:func:`reroute` help a :meth:`~Effect.place` edit them.
+"""
+from __future__ import annotations
+
+import difflib
+import inspect
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Callable, ClassVar
+
+from ..errors import UserError
+from ..units import to_si
+
+NETLIST = "netlist"    # the ``at`` of effects placed on the netlist as a whole
+
+
+class EffectError(UserError):
+    """A mistake in using an effect (unknown id, wrong component, bad value): exit 2."""
+
+    def __init__(self, message: str, hint: str | None = None):
+        super().__init__(message + (f" ({hint})" if hint else ""))
+
+
+# -- effect parameters -----------------------------------------------------------------
+@dataclass
+class EffectParam:
+    """A parameter of an effect: SI ``unit``, ``default`` and bounds ``[min, max]``.
+
+    ``show``: the unit of reports ("mm", "%"; "" = the SI unit). Fits work in units of
+    ``scale`` (0: from the default or the range); they start at ``start`` (None: the
+    default) and first try each ``scan`` value (one run each).
+    """
+    unit: str
+    default: float
+    min: float
+    max: float
+    doc: str = ""
+    show: str = ""
+    scale: float = 0.0
+    start: float | None = None
+    scan: tuple = ()
+    name: str = ""          # the attribute name, set when the class is created
+
+    def __set_name__(self, owner, name):
+        self.name = name
+
+    @property
+    def typical(self) -> float:
+        if self.scale > 0:
+            return self.scale
+        span = max(abs(self.min), abs(self.max))
+        return abs(self.default) or (span / 10 if math.isfinite(span) and span > 0 else 1.0)
+
+    def show_factor(self) -> tuple[float, str]:
+        """(factor, label): value_in_show_unit = SI value * factor."""
+        if not self.show or self.show == self.unit:
+            return 1.0, ("" if self.unit == "1" else self.unit)
+        if self.show == "%":
+            return 100.0, "%"
+        return 1.0 / to_si(f"1 {self.show}", self.unit), self.show
+
+    def describe(self) -> dict:
+        return {"unit": self.unit, "default": self.default, "min": self.min, "max": self.max,
+                "doc": self.doc}
+
+
+# -- where an effect sits ----------------------------------------------------------------
+@dataclass
+class Placement:
+    """An effect placed in a netlist: ``at`` is the component (or ``"netlist"``);
+    ``names`` the components the effect inserted (role -> name); ``targets`` other
+    components it acts on (role -> names), for whole-netlist effects."""
+    effect: "Effect"
+    at: str
+    names: dict[str, str] = field(default_factory=dict)
+    targets: dict[str, list[str]] = field(default_factory=dict)
+
+    @property
+    def key(self) -> str:
+        return f"{self.effect.id}@{self.at}"
+
+    def overrides(self, values: dict[str, float], base: dict[str, float]) -> dict[str, float]:
+        """Component parameter values ({'comp.param': SI}) for effect ``values`` (the
+        defaults for the missing ones); ``base``: the model's current values."""
+        return self.effect.bind(self, {**self.effect.defaults(), **values}, base)
+
+    def start(self, base: dict[str, float]) -> dict[str, float]:
+        """Starting values of a fit."""
+        return self.effect.start(self, base)
+
+
+# -- the declaration ---------------------------------------------------------------------
+class Effect:
+    """Base class of every effect (see the module docstring); subclasses with an ``id``
+    are registered. Instances are stateless: the registry holds one per class."""
+
+    id: ClassVar[str] = ""
+    description: ClassVar[str] = ""
+    applies_to: ClassVar[tuple[str, ...]] = ()
+    params: ClassVar[dict[str, EffectParam]] = {}
+    hints: ClassVar[tuple[str, ...]] = ()
+    nests: ClassVar[dict[str, Callable[[dict], dict]]] = {}
+    whole_netlist: ClassVar[bool] = False
+    structural: ClassVar[bool] = False
+
+    def __init_subclass__(cls, id: str | None = None, applies_to=None, hints=None,
+                          whole_netlist: bool | None = None, **kw):
+        super().__init_subclass__(**kw)
+        params = {}
+        for base in reversed(cls.__mro__[1:]):
+            params.update(getattr(base, "params", {}))
+        params.update({k: v for k, v in vars(cls).items() if isinstance(v, EffectParam)})
+        clash = [k for k in params if callable(getattr(Effect, k, None))]
+        if clash:
+            raise TypeError(f"effect {cls.__name__}: parameter name '{clash[0]}' is a method "
+                            "of Effect; choose another name")
+        cls.params = params
+        if applies_to is not None:
+            cls.applies_to = tuple([applies_to] if isinstance(applies_to, str) else applies_to)
+        if hints is not None:
+            cls.hints = tuple(hints)
+        if whole_netlist is not None:
+            cls.whole_netlist = whole_netlist
+        if id is not None:
+            cls.id = id
+            cls.description = " ".join(inspect.cleandoc(cls.__doc__ or "").split())
+            if not cls.description or not cls.applies_to:
+                raise TypeError(f"effect {cls.__name__} ({id}) needs a docstring (its "
+                                "description) and applies_to")
+            if cls.bind is Effect.bind:
+                raise TypeError(f"effect {cls.__name__} ({id}) must define bind()")
+            register(cls())
+
+    def __reduce__(self):        # pickled by id: worker processes use their registry
+        return (get, (self.id,))
+
+    def defaults(self) -> dict[str, float]:
+        return {k: p.default for k, p in self.params.items()}
+
+    def describe(self) -> dict:
+        return {"id": self.id, "description": self.description,
+                "applies_to": list(self.applies_to),
+                "params": {k: p.describe() for k, p in self.params.items()}}
+
+    # where it applies -------------------------------------------------------------------
+    def targets(self, doc: dict) -> list[str]:
+        """Where in ``doc`` this effect can be placed: top-level components of a type in
+        ``applies_to``, or ``["netlist"]`` for a whole-netlist effect with any of them."""
+        found = [n for names in members(doc, self.applies_to).values() for n in names]
+        if self.whole_netlist:
+            return [NETLIST] if found else []
+        return [n for n, c in (doc.get("components") or {}).items() if n in found]
+
+    def resolve_at(self, doc: dict, at: str | None) -> str:
+        """``at`` checked against :meth:`targets` (None: the only target)."""
+        if self.whole_netlist:
+            return self._resolve_netlist(doc, at)
+        cands = self.targets(doc)
+        if at is None:
+            if len(cands) == 1:
+                return cands[0]
+            if not cands:
+                raise EffectError(f"effect '{self.id}' applies to {', '.join(self.applies_to)}"
+                                  f", and the netlist has no such component")
+            raise EffectError(f"effect '{self.id}' fits several components "
+                              f"({', '.join(cands)}): choose one with --at")
+        if at not in cands:
+            comps = doc.get("components") or {}
+            if at in comps:
+                raise EffectError(f"effect '{self.id}' applies to {', '.join(self.applies_to)}"
+                                  f", not to '{at}' ({comps[at].get('type')})",
+                                  hint=f"candidates: {', '.join(cands) or 'none'}")
+            close = difflib.get_close_matches(at, list(comps), n=1)
+            raise EffectError(f"no component '{at}' in the netlist",
+                              hint=f"did you mean '{close[0]}'?" if close else
+                              f"candidates: {', '.join(cands) or 'none'}")
+        return at
+
+    def _resolve_netlist(self, doc, at):
+        if at not in (None, NETLIST):
+            raise EffectError(f"effect '{self.id}' applies to the netlist as a whole "
+                              f"(--at {NETLIST} or no --at)")
+        if not self.targets(doc):
+            raise EffectError(f"effect '{self.id}' needs a "
+                              + " or a ".join(self.applies_to))
+        return NETLIST
+
+    # the change -------------------------------------------------------------------------
+    def place(self, doc: dict, at: str) -> tuple[dict, Placement]:
+        """The netlist with the effect's structure (a copy when it changes), and where."""
+        return doc, Placement(self, at)
+
+    def bind(self, placement: Placement, values: dict[str, float],
+             base: dict[str, float]) -> dict[str, float]:
+        """``{'component.param': SI}`` for the effect's ``values`` (every subclass with an
+        ``id`` defines it)."""
+        raise TypeError(f"effect {type(self).__name__} defines no bind()")
+
+    def start(self, placement: Placement, base: dict[str, float]) -> dict[str, float]:
+        """Where a fit starts: each parameter's ``start`` (or default)."""
+        return {k: p.default if p.start is None else p.start for k, p in self.params.items()}
+
+    def scan_starts(self, start: dict[str, float]) -> list[dict[str, float]]:
+        """Other starting points: each ``scan`` value of a parameter, the rest at ``start``."""
+        return [{**start, k: v} for k, p in self.params.items() for v in p.scan]
+
+    def warm_start(self, other: str, values: dict, current: dict) -> dict | None:
+        """A start for this effect from the fitted ``values`` of a nested effect."""
+        f = self.nests.get(other)
+        return None if f is None else {**current, **f(values)}
+
+
+# -- the registry ------------------------------------------------------------------------
+class _Registry(Mapping):
+    """Every registered effect by id, in registration order; reading it loads the
+    installed component libraries first (they register their effects on import)."""
+
+    def __init__(self):
+        self._effects: dict[str, Effect] = {}
+
+    def add(self, effect: Effect) -> None:
+        self._effects[effect.id] = effect
+
+    def _all(self) -> dict[str, Effect]:
+        from ..component import load_library
+        load_library()
+        return self._effects
+
+    def __getitem__(self, key):
+        return self._all()[key]
+
+    def __iter__(self):
+        return iter(self._all())
+
+    def __len__(self):
+        return len(self._all())
+
+
+EFFECTS = _Registry()
+
+
+def register(effect: Effect) -> None:
+    """Add ``effect`` to the registry (a class with ``id`` does this itself); an id
+    registered again (a re-imported file) is replaced in place."""
+    if not effect.id or " " in effect.id:
+        raise ValueError(f"effect id {effect.id!r} must be a non-empty word like 'area.name'")
+    EFFECTS.add(effect)
+
+
+def get(effect_id: str) -> Effect:
+    """The registered effect ``effect_id``; an :class:`EffectError` with close matches."""
+    try:
+        return EFFECTS[effect_id]
+    except KeyError:
+        close = difflib.get_close_matches(effect_id, list(EFFECTS), n=2)
+        raise EffectError(f"unknown effect '{effect_id}'",
+                          hint=(f"did you mean {' or '.join(close)}?" if close else
+                                "run 'sepp-net effects' for the list")) from None
+
+
+# -- editing a netlist document in place() -------------------------------------------------
+def members(doc: dict, types) -> dict[str, list[str]]:
+    """{type: [top-level component names of that type]} for each of ``types``."""
+    comps = doc.get("components") or {}
+    return {t: [n for n, c in comps.items() if isinstance(c, dict) and c.get("type") == t]
+            for t in types}
+
+
+def unique_name(doc: dict, wanted: str) -> str:
+    """``wanted``, or ``wanted_2``, ``wanted_3`` ... : a component name free in ``doc``."""
+    comps = doc.setdefault("components", {})
+    name, k = wanted, 2
+    while name in comps:
+        name, k = f"{wanted}_{k}", k + 1
+    return name
+
+
+def reroute(doc: dict, ref: str, new_ref: str, effect_id: str) -> None:
+    """In the connection that holds ``ref`` ('comp.port'), put ``new_ref`` in its place
+    (``ref`` is then free to be connected anew); an :class:`EffectError` when ``ref``
+    is not connected."""
+    for i, conn in enumerate(doc.setdefault("connections", [])):
+        if ref in conn:
+            doc["connections"][i] = [new_ref if r == ref else r for r in conn]
+            return
+    raise EffectError(f"effect '{effect_id}': '{ref}' is not connected")
+
+
+# -- a measured signal as a netlist component ------------------------------------------------
+_PLAYERS: list[Callable] = []
+
+
+def signal_player(factory: Callable) -> Callable:
+    """Declare (as a decorator) how the library plays a measured signal, for
+    ``diagnose --drive``: ``factory(t, y) -> (component entry, output port)``, e.g. a
+    linear table through the points ``(t_i, y_i)``. The last one declared is used."""
+    _PLAYERS.append(factory)
+    return factory
+
+
+def play_signal(t, y) -> tuple[dict, str]:
+    """A netlist component entry that outputs the samples ``(t, y)``, and its output."""
+    from ..component import load_library
+    load_library()
+    if not _PLAYERS:
+        raise EffectError("no installed component library declares a signal player "
+                          "(sepp_net.calibrate.signal_player)", hint="--drive needs one")
+    return _PLAYERS[-1](t, y)

@@ -1,0 +1,220 @@
+"""The experiment of a diagnosis: a netlist, measured data, the signals compared, costs.
+
+:func:`prepare` checks the netlist and the data against each other and compiles the
+nominal model. Residuals are normalised per signal by the measurement noise estimated
+from the data itself (:func:`.data.noise_sigma`, floored at 1e-4 of the signal's span),
+so ``r_s(t) = (measured - simulated) / sigma_s`` is in units of noise standard
+deviations; the **cost** (:func:`evaluate`) is the mean of ``r_s^2`` over samples,
+averaged over the signals: about 1 when the model explains the data to within the noise.
+Fits use a decimated copy of the data (``fit_index``: at most ``fit_points`` samples per
+signal, every k-th sample).
+"""
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from ..simulate import compile as compile_model
+from . import effects as fx
+from .data import DataError, Measured, closest, noise_sigma, signal_scale
+from .effect import play_signal, unique_name
+
+FIT_POINTS = 1000       # samples per signal used by the fits
+
+
+# -- the experiment -----------------------------------------------------------------------
+@dataclass
+class Experiment:
+    """A netlist document, the measured data and the signals compared."""
+    doc: dict
+    base_dir: Path
+    data: Measured
+    signals: list[str]
+    drive: list[str]
+    sigma: dict[str, float]
+    fit_index: np.ndarray
+    netlist_file: str = ""
+    original_doc: dict | None = None
+    drive_map: dict = field(default_factory=dict)     # output -> (table, original target)
+    units: dict = field(default_factory=dict)
+    jit: bool = False                                 # fits run the models compiled to C
+
+    @property
+    def t_full(self):
+        return self.data.time
+
+    @property
+    def t_fit(self):
+        return self.data.time[self.fit_index]
+
+
+def _rdp(t, y, tol, max_points=300):
+    """Ramer-Douglas-Peucker simplification of a sampled signal: indices of kept points
+    such that linear interpolation stays within ``tol`` (tol grows until <= max_points)."""
+    n = len(t)
+    while True:
+        keep = np.zeros(n, bool)
+        keep[0] = keep[-1] = True
+        stack = [(0, n - 1)]
+        while stack:
+            a, b = stack.pop()
+            if b <= a + 1:
+                continue
+            ts, ys = t[a:b + 1], y[a:b + 1]
+            line = y[a] + (y[b] - y[a]) * (ts - t[a]) / (t[b] - t[a])
+            k = int(np.argmax(np.abs(ys - line)))
+            if abs(ys[k] - line[k]) > tol:
+                keep[a + k] = True
+                stack += [(a, a + k), (a + k, b)]
+        if keep.sum() <= max_points:
+            return np.where(keep)[0]
+        tol *= 1.5
+
+
+def _drive_doc(doc, data: Measured, name: str) -> dict:
+    """Replace the signal behind output ``name`` by the measured column, played by the
+    library's signal player (:func:`.effect.play_signal`) through the points of a
+    Ramer-Douglas-Peucker simplification of the column."""
+    target = _driven_output(doc, data, name)
+    t, y = data.time, data.columns[name]
+    tol = max(3 * noise_sigma(y, t), 1e-3 * max(signal_scale(y), 1e-12))
+    idx = _rdp(t, y, tol)
+    doc = copy.deepcopy(doc)
+    player = unique_name(doc, f"drive_{name}")
+    doc["components"][player], port = play_signal(t[idx], y[idx])
+    out = f"{player}.{port}"
+    doc["connections"] = [[out if r == target else r for r in conn]
+                          for conn in doc.get("connections") or []]
+    doc["outputs"][name] = out
+    doc.setdefault("_drive", {})[name] = (player, target)
+    return doc
+
+
+def _driven_output(doc, data: Measured, name: str) -> str:
+    """'comp.output' behind the netlist output ``name``, checked to be drivable."""
+    from ..component import lookup
+    outputs = doc.get("outputs") or {}
+    if name not in outputs:
+        raise DataError(f"--drive {name}: the netlist has no output '{name}'"
+                        + closest(name, outputs))
+    if name not in data.columns:
+        raise DataError(f"--drive {name}: the data has no column '{name}'"
+                        + closest(name, data.columns))
+    target = str(outputs[name])
+    comp, port = target.rsplit(".", 1) if "." in target else (target, "")
+    spec = (doc.get("components") or {}).get(comp)
+    decl = None
+    if isinstance(spec, dict) and spec.get("type") not in (None, "subsystem"):
+        decl = lookup(spec["type"]).declarations.get(port)
+    if decl is None or decl.kind != "output":
+        raise DataError(f"--drive {name}: '{target}' is not a signal output of a top-level "
+                        "component; only signals (references, commands) can be driven")
+    return target
+
+
+def _time_only(model, alias: str) -> bool:
+    """True if an output depends on time only (a reference, not a response)."""
+    var = model.dae.aliases.get(alias, alias)
+    try:
+        k = model.dae.var_names.index(var)
+    except ValueError:
+        return False
+    e = model.dae.var_exprs[k]
+    return not ca.depends_on(e, ca.vertcat(model.dae.x, model.dae.z))
+
+
+def _compared_signals(model, data: Measured, signals, drive) -> list[str]:
+    """The signals compared: ``signals`` checked, or every measured response."""
+    outputs = list(model.dae.aliases)
+    if signals:
+        for s in signals:
+            if s not in data.columns:
+                raise DataError(f"{data.file}: --signals {s}: no column '{s}' in the data "
+                                f"(columns: {', '.join(data.columns)})" + closest(s, data.columns))
+            if s not in outputs:
+                raise DataError(f"--signals {s}: the netlist has no output '{s}' "
+                                f"(outputs: {', '.join(outputs)})" + closest(s, outputs))
+            if s in drive:
+                raise DataError(f"--signals {s}: '{s}' is driven by the data (--drive); it "
+                                "cannot also be compared")
+        return list(signals)
+    # columns named like model variables (a CSV written by `sepp-net simulate` holds the
+    # states too) are left out; any other unknown name is a mistake (a typo: p_A)
+    variables = set(model.dae.var_names)
+    for c in [c for c in data.columns if c not in outputs and c in variables]:
+        del data.columns[c]
+    unknown = [c for c in data.columns if c not in outputs]
+    if unknown:
+        raise DataError(f"{data.file}: unknown signal{'s' if len(unknown) > 1 else ''} "
+                        f"{', '.join(repr(u) for u in unknown)}"
+                        + closest(unknown[0], outputs)
+                        + f": columns must be named like the netlist's outputs "
+                          f"({', '.join(outputs)}), or choose columns with --signals")
+    found = [c for c in data.columns if c not in drive and not _time_only(model, c)]
+    if not found:
+        raise DataError(f"{data.file}: no measured response to compare (columns "
+                        f"{', '.join(data.columns)} are inputs)")
+    return found
+
+
+def _fit_index(n: int, fit_points: int) -> np.ndarray:
+    """Every k-th of ``n`` samples (at most ``fit_points``), and the last one."""
+    step = max(1, int(math.ceil(n / fit_points)))
+    index = np.arange(0, n, step)
+    return index if index[-1] == n - 1 else np.append(index, n - 1)
+
+
+def prepare(netlist: str | Path, data: Measured, signals: list[str] | None = None,
+            drive: list[str] | None = None, fit_points: int = FIT_POINTS):
+    """Check netlist and data against each other; the nominal model and the experiment."""
+    path = Path(netlist)
+    doc = original = fx.read_doc(path)
+    drive = list(drive or [])
+    for name in drive:
+        doc = _drive_doc(doc, data, name)
+    drive_map = doc.pop("_drive", {})
+    net = fx.netlist_from_doc(doc, path.parent, path.stem) if drive else fx.load(path)
+    net.file = str(path)
+    model = compile_model(net)
+    signals = _compared_signals(model, data, signals, drive)
+    sigma = {s: max(noise_sigma(data.columns[s], data.time),
+                    1e-4 * signal_scale(data.columns[s]), 1e-12) for s in signals}
+    units = {s: model.dae.var_units.get(model.dae.aliases.get(s, s), "1") for s in signals}
+    exp = Experiment(doc, path.parent, data, signals, drive, sigma,
+                     _fit_index(len(data.time), fit_points), str(path), original, drive_map,
+                     units)
+    return exp, model
+
+
+# -- costs --------------------------------------------------------------------------------
+def evaluate(exp: Experiment, sim: dict[str, np.ndarray], index=None) -> dict:
+    """Cost, mean r^2 and RMSE per signal of simulated signals against the data."""
+    idx = slice(None) if index is None else index
+    ms, rmse = {}, {}
+    for s in exp.signals:
+        e = np.asarray(sim[s]) - exp.data.columns[s][idx]
+        ms[s] = float(np.mean((e / exp.sigma[s]) ** 2))
+        rmse[s] = float(np.sqrt(np.mean(e ** 2)))
+    return {"cost": float(np.mean(list(ms.values()))), "ms": ms, "rmse": rmse}
+
+
+def bic(exp: Experiment, ms: dict[str, float], k: int, n: int, phi: float = 1.0) -> float:
+    """(Quasi-)BIC = chi^2 / phi + k ln N: chi^2 is the sum of squared normalised
+    residuals (the weighted least-squares objective of the fits; -2 log-likelihood up to
+    a constant for Gaussian noise of the estimated sigma), N = samples x signals, and
+    phi >= 1 the dispersion (chi^2 / (N - k) of the best candidate of the round): when
+    even the best model leaves a misfit, every chi^2 difference counts less, so extra
+    parameters must earn more (QAIC/QBIC, Burnham & Anderson 2002 §6.2)."""
+    chi2 = sum(n * ms[s] for s in exp.signals)
+    return chi2 / phi + k * math.log(n * len(exp.signals))
+
+
+def simulate_signals(model, exp: Experiment, overrides: dict, t_grid, jit=None) -> dict:
+    res = model.simulate(t_grid=t_grid, params=overrides,
+                         jit=exp.jit if jit is None else jit)
+    return {s: np.asarray(res[s]) for s in exp.signals}

@@ -1,0 +1,311 @@
+"""Fitting effect parameters to measured data: bounded least squares over simulations.
+
+A :class:`Chain` is a compiled structure with placed effects and their values; its
+``free`` parameters are fitted by :func:`fit_chain`: bounded least squares
+(``scipy.optimize.least_squares``, trust-region reflective) in parameters normalised
+by their typical magnitude, on the experiment's fit grid. The Jacobian is a forward
+difference computed here (step 1e-2 in normalised units) so that every simulation is
+counted against a budget (:class:`FitOptions`); the best point seen is returned, with
+standard errors from the Jacobian at it: cov = s^2 (J^T J)^-1, s^2 = chi^2 / (N - k).
+
+:func:`run_fits` fits many chains in worker processes. The pool is forked and each
+worker receives the :class:`FitContext` (the experiment and the compiled models) once,
+through the pool initializer: nothing is pickled but the chains and the results.
+"""
+from __future__ import annotations
+
+import multiprocessing as mp
+import time as _time
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import NetlistError, SolverError
+from .effect import Placement
+from .experiment import Experiment, simulate_signals
+
+
+@dataclass
+class Chain:
+    """Placed effects on one structure: (placement, values) in order; the parameters
+    listed in ``free`` ((item index, parameter name)) are fitted."""
+    key: str                                   # structure (compiled model) key
+    items: list[tuple[Placement, dict]]
+    free: list[tuple[int, str]] = field(default_factory=list)
+
+    def overrides(self, base: dict[str, float], values: list[dict] | None = None):
+        """Component parameter values of every item (each sees the ones before it)."""
+        values = values or [v for _, v in self.items]
+        cur = dict(base)
+        out: dict[str, float] = {}
+        for (pl, _), v in zip(self.items, values):
+            o = pl.overrides(v, cur)
+            cur.update(o)
+            out.update(o)
+        return out
+
+    def with_values(self, values: list[dict]) -> "Chain":
+        """The same chain with other values (e.g. those of a fit)."""
+        return Chain(self.key, [(pl, dict(v)) for (pl, _), v in zip(self.items, values)],
+                     self.free)
+
+
+@dataclass
+class FitOptions:
+    """``budget``: simulations at most (0: 12 (k + 1)); ``starts``: other values of the
+    last item (warm starts), each run once before the fit, which starts from the best
+    of them and the chain's own values; ``stderr``: ``"exact"`` (the Jacobian at the
+    result), ``"last"`` (the last one computed) or ``""`` (none)."""
+    budget: int = 0
+    ftol: float = 1e-4
+    xtol: float = 1e-4
+    stderr: str = "exact"
+    starts: list[dict] = field(default_factory=list)
+
+
+@dataclass
+class FitResult:
+    """What a fit found: ``values`` per chain item, ``stderr`` by (item, parameter);
+    ``cost``/``ms``/``rmse`` as :func:`.experiment.evaluate` (None: the fit failed)."""
+    status: str
+    values: list[dict]
+    stderr: dict = field(default_factory=dict)
+    runs: int = 0
+    time: float = 0.0
+    cost: float | None = None
+    ms: dict | None = None
+    rmse: dict | None = None
+    at_bound: list[str] = field(default_factory=list)
+
+    @property
+    def ok(self) -> bool:
+        return self.cost is not None
+
+
+@dataclass
+class FitContext:
+    """What every fit needs: the experiment and the compiled models by structure key."""
+    exp: Experiment
+    models: dict
+    bases: dict = field(default_factory=dict)
+
+    def base(self, key: str) -> dict[str, float]:
+        """The parameter values of model ``key`` (computed once)."""
+        if key not in self.bases:
+            self.bases[key] = dict(self.models[key].parameters)
+        return self.bases[key]
+
+
+class _Budget(Exception):
+    """The fit used its simulation budget."""
+
+
+class _Free:
+    """The free parameters of a chain, normalised by their typical magnitude."""
+
+    def __init__(self, chain: Chain):
+        self.chain = chain
+        self.values = [dict(v) for _, v in chain.items]
+        specs = [chain.items[i][0].effect.params[p] for i, p in chain.free]
+        self.k = len(specs)
+        self.scale = np.array([sp.typical for sp in specs])
+        self.lo = np.array([sp.min for sp in specs]) / self.scale
+        self.hi = np.array([sp.max for sp in specs]) / self.scale
+
+    def theta(self, last: dict | None = None) -> np.ndarray:
+        """The chain's values (those of ``last`` for its last item), normalised."""
+        i_last = self.chain.free[-1][0] if self.chain.free else -1
+        raw = [(last or {}).get(p, self.values[i][p]) if i == i_last else self.values[i][p]
+               for i, p in self.chain.free]
+        return np.clip(np.array(raw, float) / self.scale, self.lo, self.hi)
+
+    def unpack(self, theta) -> list[dict]:
+        vals = [dict(v) for v in self.values]
+        for (i, p), th, sc in zip(self.chain.free, theta, self.scale):
+            vals[i][p] = float(th * sc)
+        return vals
+
+    def at_bound(self, theta) -> list[str]:
+        return [p for (i, p), th, a, b in zip(self.chain.free, theta, self.lo, self.hi)
+                if min(th - a, b - th) < 1e-6 * max(1.0, abs(th))]
+
+
+class _Residuals:
+    """The normalised residual (simulated - measured) / sigma at normalised parameters,
+    every simulation counted against ``budget``; keeps the best point seen. A failed
+    run returns a large residual (3 |worst| + 10) so the solver backs off."""
+
+    def __init__(self, ctx: FitContext, chain: Chain, free: _Free, budget: int):
+        exp = ctx.exp
+        self.exp, self.chain, self.free, self.budget = exp, chain, free, budget
+        self.model, self.base = ctx.models[chain.key], ctx.base(chain.key)
+        idx = exp.fit_index
+        self.meas = np.concatenate([exp.data.columns[s][idx] for s in exp.signals])
+        self.sigma = np.concatenate([np.full(len(idx), exp.sigma[s]) for s in exp.signals])
+        self.runs = self.fails = 0
+        self.best, self.best_c, self.worst = None, np.inf, None
+        self.last = None                    # (theta bytes, residual) of the latest run
+        self.jac, self.jac_at = None, None
+
+    def __call__(self, theta) -> np.ndarray:
+        key = np.asarray(theta, float).tobytes()
+        if self.last is not None and self.last[0] == key:
+            return self.last[1]
+        if self.runs >= self.budget:
+            raise _Budget()
+        self.runs += 1
+        try:
+            e = self._simulate(theta)
+        except (SolverError, NetlistError, RuntimeError):
+            self.fails += 1
+            w = self.worst if self.worst is not None else np.full(len(self.meas), 1e3)
+            e = np.abs(w) * 3 + 10.0
+        self.last = (key, e)
+        return e
+
+    def _simulate(self, theta) -> np.ndarray:
+        over = self.chain.overrides(self.base, self.free.unpack(theta))
+        sim = simulate_signals(self.model, self.exp, over, self.exp.t_fit)
+        e = (np.concatenate([sim[s] for s in self.exp.signals]) - self.meas) / self.sigma
+        if not np.all(np.isfinite(e)):
+            raise SolverError("non-finite outputs")
+        c = float(e @ e)
+        if c < self.best_c:
+            self.best, self.best_c = np.array(theta, float), c
+        if self.worst is None or c > float(self.worst @ self.worst):
+            self.worst = e
+        return e
+
+    def jacobian(self, theta) -> np.ndarray:
+        """Forward differences, step 1e-2 max(1, |theta_j|) (backwards at the upper bound)."""
+        theta = np.asarray(theta, float)
+        e0 = self(theta)
+        J = np.empty((len(e0), self.free.k))
+        for j in range(self.free.k):
+            h = 1e-2 * max(1.0, abs(theta[j]))
+            if theta[j] + h > self.free.hi[j]:
+                h = -h
+            th = theta.copy()
+            th[j] += h
+            J[:, j] = (self(th) - e0) / h
+        self.last = (theta.tobytes(), e0)
+        self.jac, self.jac_at = J, theta.copy()
+        return J
+
+    def at(self, theta) -> np.ndarray:
+        """The residual at ``theta``, one run beyond the budget if it is not the last."""
+        if self.last is not None and self.last[0] == theta.tobytes():
+            return self.last[1]
+        self.last = None
+        self.budget = self.runs + 1
+        return self(theta)
+
+
+def _best_start(res: _Residuals, free: _Free, starts: list[dict]) -> np.ndarray:
+    """Of the chain's own values and each of ``starts``, the one with the lowest cost."""
+    cands = [free.theta()] + [free.theta(st) for st in starts]
+    costs = [float(e @ e) for e in map(res, cands)]
+    return cands[int(np.argmin(costs))]
+
+
+def _standard_errors(res: _Residuals, theta, mode: str) -> dict:
+    """{(item, parameter): SI standard error} from the Jacobian (``mode`` "exact": at
+    ``theta``, a k + 1 runs beyond the budget; "last": the last one computed)."""
+    free = res.free
+    J = res.jac
+    if mode == "exact" and (J is None or not np.allclose(res.jac_at, theta)):
+        res.budget = res.runs + free.k + 1
+        try:
+            J = res.jacobian(theta)
+        except _Budget:
+            J = res.jac
+    if J is None:
+        return {}
+    s2 = res.best_c / max(len(res.meas) - free.k, 1)
+    cov = np.linalg.pinv(J.T @ J) * s2
+    return {(i, p): float(np.sqrt(max(v, 0.0)) * sc)
+            for (i, p), v, sc in zip(free.chain.free, np.diag(cov), free.scale)}
+
+
+def _summary(res: _Residuals, theta, status: str, stderr: dict, start: float) -> FitResult:
+    """The result at ``theta``: per-signal costs from the residual of that run."""
+    exp, n = res.exp, len(res.exp.fit_index)
+    e = res.at(theta)
+    ms = {s: float(np.mean(e[j * n:(j + 1) * n] ** 2)) for j, s in enumerate(exp.signals)}
+    rmse = {s: float(np.sqrt(ms[s]) * exp.sigma[s]) for s in exp.signals}
+    return FitResult(status, res.free.unpack(theta), stderr, res.runs,
+                     _time.perf_counter() - start, float(np.mean(list(ms.values()))), ms, rmse,
+                     res.free.at_bound(theta))
+
+
+def fit_chain(chain: Chain, ctx: FitContext, options: FitOptions | None = None) -> FitResult:
+    """Fit the free parameters of ``chain`` to the data (module docstring)."""
+    from scipy.optimize import least_squares
+    opt = options or FitOptions()
+    start = _time.perf_counter()
+    free = _Free(chain)
+    res = _Residuals(ctx, chain, free, opt.budget or 12 * (free.k + 1))
+    theta0 = free.theta()
+    if free.k and opt.starts:
+        theta0 = _best_start(res, free, opt.starts)
+    status = "ok"
+    if free.k:
+        try:
+            least_squares(res, theta0, jac=res.jacobian, bounds=(free.lo, free.hi),
+                          method="trf", x_scale=1.0, xtol=opt.xtol, ftol=opt.ftol, gtol=1e-8,
+                          max_nfev=10 * res.budget)
+        except _Budget:
+            status = "ok (budget)"
+        except Exception as exc:   # noqa: BLE001 - reported as a failed candidate
+            return FitResult(f"fit failed: {type(exc).__name__}: {exc}", free.values,
+                             runs=res.runs, time=_time.perf_counter() - start)
+    if res.best is None:
+        try:
+            res(theta0)
+        except _Budget:
+            pass
+    if res.best is None:
+        return FitResult("failed: no parameter set could be simulated", free.values,
+                         runs=res.runs, time=_time.perf_counter() - start)
+    theta = res.best
+    if res.fails:
+        status += f" ({res.fails} trial runs failed)"
+    stderr = _standard_errors(res, theta, opt.stderr) if free.k and opt.stderr else {}
+    return _summary(res, theta, status, stderr, start)
+
+
+# -- many fits in worker processes --------------------------------------------------------
+class _WorkerContext:
+    """The fit context of a worker process, set once by the pool initializer."""
+    context: FitContext | None = None
+
+
+def _start_worker(ctx: FitContext) -> None:
+    _WorkerContext.context = ctx
+
+
+def _fit_in_worker(task):
+    i, chain, options = task
+    return i, fit_chain(chain, _WorkerContext.context, options)
+
+
+def run_fits(chains: list[Chain], ctx: FitContext, jobs: int,
+             options: list[FitOptions] | None = None) -> list[FitResult]:
+    """Fit chains, in ``jobs`` forked worker processes when there are several; the
+    longest fits (most parameters) are started first, then in the given order."""
+    options = options or [FitOptions() for _ in chains]
+    order = sorted(range(len(chains)), key=lambda i: (-len(chains[i].free), i))
+    out: list[FitResult | None] = [None] * len(chains)
+    if jobs <= 1 or len(chains) <= 1 or "fork" not in mp.get_all_start_methods():
+        for i in order:
+            out[i] = fit_chain(chains[i], ctx, options[i])
+        return out
+    # fork: the initializer's argument (the compiled models) is inherited, not pickled
+    with ProcessPoolExecutor(max_workers=min(jobs, len(chains)),
+                             mp_context=mp.get_context("fork"), initializer=_start_worker,
+                             initargs=(ctx,)) as pool:
+        tasks = [(i, chains[i], options[i]) for i in order]
+        for i, r in pool.map(_fit_in_worker, tasks, chunksize=1):
+            out[i] = r
+    return out
