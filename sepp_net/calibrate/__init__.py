@@ -1,0 +1,8 @@
+"""Model-vs-measurement diagnosis (docs/diagnosis.md).
+
+The effect declaration API, for component libraries and users' own effects::
+
+    from sepp_net.calibrate import Effect, EffectParam
+"""
+from .effect import (NETLIST, Effect, EffectError, EffectParam, Placement,  # noqa: F401
+                     members, reroute, signal_player, unique_name)

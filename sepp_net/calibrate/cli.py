@@ -55,9 +55,9 @@ def cmd_effects_add(args):
     from .. import compile as compile_model
     from . import effects as fx
     src = Path(args.netlist)
+    doc = fx.read_doc(src)                 # first: its imports may declare the effect
     effect = fx.get(args.effect)
     values = fx.parse_values(effect, parse_set(args.set))
-    doc = fx.read_doc(src)
     new_doc, pl, over = fx.apply_effect(doc, src.parent, effect, args.at, values)
     out = Path(args.output)
     if out.resolve() == src.resolve():

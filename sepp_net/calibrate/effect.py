@@ -281,9 +281,12 @@ EFFECTS = _Registry()
 
 def register(effect: Effect) -> None:
     """Add ``effect`` to the registry (a class with ``id`` does this itself); an id
-    registered again (a re-imported file) is replaced in place."""
+    registered again (a re-imported file) is replaced in place. The installed libraries
+    are loaded first, so that their effects come before a user's in every listing."""
     if not effect.id or " " in effect.id:
         raise ValueError(f"effect id {effect.id!r} must be a non-empty word like 'area.name'")
+    from ..component import load_library
+    load_library()          # re-entrant: a library registering its own effects is loading
     EFFECTS.add(effect)
 
 

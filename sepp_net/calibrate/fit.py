@@ -246,13 +246,13 @@ def fit_chain(chain: Chain, ctx: FitContext, options: FitOptions | None = None) 
     start = _time.perf_counter()
     free = _Free(chain)
     res = _Residuals(ctx, chain, free, opt.budget or 12 * (free.k + 1))
-    theta0 = free.theta()
+    theta_start = free.theta()
     if free.k and opt.starts:
-        theta0 = _best_start(res, free, opt.starts)
+        theta_start = _best_start(res, free, opt.starts)
     status = "ok"
     if free.k:
         try:
-            least_squares(res, theta0, jac=res.jacobian, bounds=(free.lo, free.hi),
+            least_squares(res, theta_start, jac=res.jacobian, bounds=(free.lo, free.hi),
                           method="trf", x_scale=1.0, xtol=opt.xtol, ftol=opt.ftol, gtol=1e-8,
                           max_nfev=10 * res.budget)
         except _Budget:
@@ -262,7 +262,7 @@ def fit_chain(chain: Chain, ctx: FitContext, options: FitOptions | None = None) 
                              runs=res.runs, time=_time.perf_counter() - start)
     if res.best is None:
         try:
-            res(theta0)
+            res(theta_start)
         except _Budget:
             pass
     if res.best is None:

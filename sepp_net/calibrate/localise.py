@@ -57,7 +57,7 @@ def travel(model) -> float | None:
 
     A component class declares its geometry with the class attribute ``travel``: the
     name of the parameter that is the length of its travel, its position running from 0
-    (one end stop) to that length (the other); a linear actuator names its stroke there.
+    (one end stop) to that length (the other).
     """
     values = model.parameters
     for name, spec in model.netlist.components.items():

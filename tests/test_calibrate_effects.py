@@ -1,0 +1,261 @@
+"""The seam between the diagnosis engine and the libraries (issue 9): effects are declared
+by the component libraries (or a user's file), the core names no library component.
+
+The user-effect tests diagnose data made with the docs example
+(docs/examples/tank_charge.yaml + tank_effects.py, docs/diagnosis.md "Adding your own
+effects"): a 1 L tank charged through a 1 mm^2 orifice whose open area is hidden at 60 %.
+"""
+import json
+import os
+import re
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import sepp_net
+from sepp_net.calibrate import Effect, EffectParam
+from sepp_net.calibrate import effects as fx
+from sepp_net.calibrate.synth import synthesize
+from sepp_net.cli import main
+from sepp_net.component import REGISTRY, load_library
+
+ROOT = Path(__file__).parent.parent
+EXAMPLES = ROOT / "docs" / "examples"
+TANK = EXAMPLES / "tank_charge.yaml"
+STAND = ROOT / "netlists" / "test_stand.yaml"
+
+# the part of the core checked by the grep test (the lead widens it to sepp_net/ once the
+# other parts of the core are free of library names)
+CORE = [ROOT / "sepp_net" / "calibrate"]
+# parameter names that are ordinary words of the trade, not names of a component's
+# parameter (``t_start`` is a field of the JSON report: a finding's window)
+GENERIC = {"amplitude", "angle", "area", "diameter", "duration", "duty", "falling", "freq",
+           "heat", "height", "interp", "kind", "leak", "length", "method", "offset", "order",
+           "period", "phase", "rising", "values", "width", "t_start", "zeta"}
+GAS_CONSTANT = re.compile(r"(?<![\w.])(28[67]\.\d*|8\.314\d*)(?![\d])")
+
+
+def run(capsys, *argv):
+    code = main([str(a) for a in argv])
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def library_names() -> set[str]:
+    """Type names (``domain.Name`` and ``Name``) and specific parameter names (length
+    >= 4 or with an underscore, not in GENERIC) of every registered library component."""
+    load_library()
+    names = set()
+    for type_name, cls in REGISTRY.items():
+        if not cls.__module__.startswith("sepp_net.components"):
+            continue                       # hand-written test components
+        names |= {type_name, type_name.split(".", 1)[1]}
+        names |= {k for k, d in cls.declarations.items() if d.kind == "param"
+                  and (len(k) >= 4 or "_" in k) and k not in GENERIC}
+    return names
+
+
+def word_pattern(names) -> re.Pattern:
+    """Any of ``names`` as a whole word (longest first; a '.' before it counts as a word
+    boundary, so 'cyl.f_coulomb' matches f_coulomb)."""
+    alts = "|".join(sorted(map(re.escape, names), key=len, reverse=True))
+    return re.compile(r"(?<!\w)(" + alts + r")(?!\w)")
+
+
+def test_the_core_names_no_library_component_parameter_or_gas_constant():
+    """grep: no whole-word type name, specific parameter name or gas-constant literal
+    (287., 286.9, 8.314) in the core's files."""
+    names = library_names()
+    assert {"pneumatic.Cylinder", "Cylinder", "f_coulomb", "o_P", "stroke"} <= names
+    words = word_pattern(names)
+    found = []
+    for folder in CORE:
+        for path in sorted(folder.rglob("*.py")):
+            for i, line in enumerate(path.read_text().splitlines(), 1):
+                for m in list(words.finditer(line)) + list(GAS_CONSTANT.finditer(line)):
+                    found.append(f"{path.relative_to(ROOT)}:{i}: {m.group(0)}")
+    assert found == []
+
+
+def test_the_grep_finds_what_it_looks_for(tmp_path):
+    """The patterns of the grep test match a planted library name and gas constant."""
+    names = library_names()
+    words = word_pattern(names)
+    assert words.search("x = base['cyl.f_coulomb']")
+    assert words.search('"pneumatic.Cylinder"')
+    assert not words.search("a_stroke_b = 1")
+    assert GAS_CONSTANT.search("R = 287.05") and GAS_CONSTANT.search("R=8.314")
+    assert not GAS_CONSTANT.search("x = 1287.0")
+
+
+def test_the_shipped_effects_come_from_the_library():
+    """Every shipped effect is declared in sepp_net.components.effects, in the order of
+    the docs' table."""
+    ids = list(fx.EFFECTS)
+    assert ids[:12] == ["friction.coulomb", "friction.stribeck", "leakage.piston",
+                        "leakage.external", "valve.dead_band", "valve.offset", "valve.lag",
+                        "dead_volume", "supply.restriction", "sensor.offset", "load.mass",
+                        "nominal.recalibrate"]
+    for eid in ids[:12]:
+        assert type(fx.get(eid)).__module__.startswith("sepp_net.components.effects")
+
+
+def make_tank_data(tmp_path, capsys, fraction="0.6", seed=1):
+    hidden = tmp_path / "hidden.yaml"
+    code, _, err = run(capsys, "effects", "add", TANK, "custom.clogged_orifice", "--set",
+                       f"fraction={fraction}", "-o", hidden)
+    assert code == 0, err
+    csv = tmp_path / "measured.csv"
+    synthesize(hidden, csv, signals=("p",), seed=seed)
+    hidden.unlink()
+    return csv
+
+
+def test_a_user_effect_from_the_netlist_imports_is_listed_and_diagnosed(tmp_path, capsys):
+    """The docs example: the effect declared in tank_effects.py is listed by
+    `sepp-net effects --netlist`, inserted by `effects add` (area = 0.6 x 1 mm^2) and
+    named by `sepp-net diagnose` with the hidden fraction 0.6 (within 2 %)."""
+    code, out, err = run(capsys, "effects", "--netlist", TANK, "--json")
+    assert code == 0, err
+    listed = {e["id"]: e for e in json.loads(out)}
+    assert listed["custom.clogged_orifice"]["applies_to"] == ["pneumatic.Orifice"]
+    assert "friction.coulomb" in listed
+    hidden = tmp_path / "h.yaml"
+    code, _, err = run(capsys, "effects", "add", TANK, "custom.clogged_orifice", "--set",
+                       "fraction=60 %", "-o", hidden)
+    assert code == 0, err
+    p = sepp_net.compile(sepp_net.load(hidden)).parameters
+    assert p["orifice.area"] == pytest.approx(0.6e-6)
+    csv = make_tank_data(tmp_path, capsys)
+    rep = tmp_path / "r.json"
+    code, out, err = run(capsys, "diagnose", TANK, "--data", csv, "--json", rep, "--quiet",
+                         "--jobs", "1")
+    assert code == 0, err
+    report = json.loads(rep.read_text())
+    assert report["candidates"][0]["effect"] == "custom.clogged_orifice"
+    assert {c["effect"] for c in report["candidates"]} >= {"supply.restriction",
+                                                            "nominal.recalibrate"}
+    added = report["added"][0]
+    assert added["effect"] == "custom.clogged_orifice" and added["at"] == "orifice"
+    assert added["params"]["fraction"] == pytest.approx(0.6, rel=0.02)
+    assert report["gap_ratio"] < 0.01
+    assert "custom.clogged_orifice" in out
+
+
+USER_LIBRARY = '''
+"""A user's component library with one effect (found by its entry point)."""
+from sepp_net.calibrate import Effect, EffectParam
+
+
+class TankVolume(Effect, id="userlib.tank_volume", applies_to="pneumatic.Volume",
+                 hints=("pressure_lag",)):
+    """The tank is larger or smaller than its nominal volume: Volume V x factor."""
+    factor = EffectParam("1", default=1.0, min=0.2, max=5.0, scale=0.1,
+                         doc="actual / nominal volume")
+
+    def bind(self, placement, values, base):
+        return {f"{placement.at}.V": base[f"{placement.at}.V"] * values["factor"]}
+'''
+
+
+def user_library(tmp_path) -> dict:
+    """A package ``userlib`` with a ``sepp_net.libraries`` entry point, on PYTHONPATH."""
+    site = tmp_path / "site"
+    (site / "userlib").mkdir(parents=True)
+    (site / "userlib" / "__init__.py").write_text(USER_LIBRARY)
+    info = site / "userlib-0.1.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: userlib\nVersion: 0.1\n")
+    (info / "entry_points.txt").write_text("[sepp_net.libraries]\nuserlib = userlib\n")
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([str(site), env.get("PYTHONPATH", "")])
+    return env
+
+
+def test_a_user_library_entry_point_adds_effects(tmp_path, capsys):
+    """An installed library (entry point ``sepp_net.libraries``) declares an effect: it is
+    in `sepp-net effects` with the shipped ones and a candidate of `sepp-net diagnose`
+    (data with a 60 % orifice: the tank-volume effect fits worse than the clogged one)."""
+    env = user_library(tmp_path)
+    cli = [sys.executable, "-m", "sepp_net.cli"]
+    out = subprocess.run(cli + ["effects", "--json"], env=env, capture_output=True,
+                         text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    ids = [e["id"] for e in json.loads(out.stdout)]
+    assert "userlib.tank_volume" in ids and len(ids) == len(set(ids)) == 13
+    csv = make_tank_data(tmp_path, capsys)
+    rep = tmp_path / "r.json"
+    out = subprocess.run(cli + ["diagnose", str(TANK), "--data", str(csv), "--json", str(rep),
+                                "--quiet", "--jobs", "1", "--max-effects", "1"],
+                         env=env, capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    cands = {c["effect"]: c for c in json.loads(rep.read_text())["candidates"]}
+    assert cands["userlib.tank_volume"]["at"] == "tank"
+    assert cands["userlib.tank_volume"]["cost"] is not None
+    assert cands["userlib.tank_volume"]["cost"] > cands["custom.clogged_orifice"]["cost"]
+
+
+def test_bad_effect_declarations_say_what_is_wrong(tmp_path, capsys):
+    """A declaration without a docstring, or with a parameter named like an Effect
+    method, is refused; in a netlist's imports that is an exit-2 error naming the file."""
+    with pytest.raises(TypeError, match="docstring"):
+        class NoDoc(Effect, id="test.nodoc", applies_to="pneumatic.Orifice"):
+            def bind(self, placement, values, base):
+                return {}
+    with pytest.raises(TypeError, match="'start'"):
+        class Clash(Effect, id="test.clash", applies_to="pneumatic.Orifice"):
+            """A parameter that would hide Effect.start."""
+            start = EffectParam("1", 1.0, 0.0, 2.0)
+
+            def bind(self, placement, values, base):
+                return {}
+    with pytest.raises(TypeError, match="bind"):
+        class NoBind(Effect, id="test.nobind", applies_to="pneumatic.Orifice"):
+            """No values."""
+    assert "test.nodoc" not in fx.EFFECTS and "test.clash" not in fx.EFFECTS
+    (tmp_path / "bad_effects.py").write_text(textwrap.dedent('''
+        from sepp_net.calibrate import Effect
+        class Bad(Effect, id="test.bad", applies_to="pneumatic.Orifice"):
+            pass
+        '''))
+    net = tmp_path / "net.yaml"
+    net.write_text(TANK.read_text().replace("tank_effects.py", "bad_effects.py"))
+    code, _, err = run(capsys, "effects", "--netlist", net)
+    assert code == 2 and "Traceback" not in err
+    assert f"{net}:3" in err and "bad_effects.py" in err and "docstring" in err
+
+
+def test_localisation_reads_the_declared_travel():
+    """The cylinder declares travel = its stroke parameter: 0.4 m on the test stand; a
+    netlist whose components declare none has no travel (no end-stop regime)."""
+    from sepp_net.calibrate.localise import travel
+    assert travel(sepp_net.compile(sepp_net.load(STAND))) == pytest.approx(0.4)
+    assert travel(sepp_net.compile(sepp_net.load(TANK))) is None
+
+
+def test_fits_in_worker_processes_equal_fits_in_process(tmp_path, capsys):
+    """run_fits with 2 forked workers (set up by the pool initializer) gives the same
+    results as in-process fits: the workers see the same experiment and models."""
+    from sepp_net.calibrate.data import read_csv
+    from sepp_net.calibrate.diagnose import Diagnosis
+    from sepp_net.calibrate.fit import Chain, FitOptions, run_fits
+    csv = make_tank_data(tmp_path, capsys, fraction="0.5", seed=2)
+    d = Diagnosis(TANK, read_csv(csv), jobs=2, jit=False)
+    key = d.model_for(d.exp.doc)
+    chains = []
+    for eid in ("custom.clogged_orifice", "nominal.recalibrate"):
+        eff = fx.get(eid)
+        _, pl = eff.place(d.exp.doc, eff.targets(d.exp.doc)[0])
+        chains.append(Chain(key, [(pl, pl.start(d.context.base(key)))],
+                            [(0, p) for p in eff.params]))
+    opts = [FitOptions(budget=30), FitOptions(budget=30)]
+    serial = run_fits(chains, d.context, 1, opts)
+    forked = run_fits(chains, d.context, 2, opts)
+    for a, b in zip(serial, forked):
+        assert a.ok and b.ok and a.values == b.values and a.cost == b.cost
+    assert serial[0].values[0]["fraction"] == pytest.approx(0.5, rel=0.02)
+    assert np.isfinite(serial[1].cost)
