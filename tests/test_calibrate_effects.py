@@ -259,3 +259,13 @@ def test_fits_in_worker_processes_equal_fits_in_process(tmp_path, capsys):
         assert a.ok and b.ok and a.values == b.values and a.cost == b.cost
     assert serial[0].values[0]["fraction"] == pytest.approx(0.5, rel=0.02)
     assert np.isfinite(serial[1].cost)
+
+
+def test_the_docs_show_the_tested_example():
+    """docs/diagnosis.md "Adding your own effects" shows the code of
+    docs/examples/tank_effects.py (the file the tests above run), line for line."""
+    text = (ROOT / "docs" / "diagnosis.md").read_text()
+    section = text.split("## Adding your own effects", 1)[1].split("\n## ", 1)[0]
+    code = (EXAMPLES / "tank_effects.py").read_text().split('"""\n', 2)[2].strip()
+    assert code in section
+    assert "sepp_net.libraries" in section and "imports:" in section
