@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import copy
 
-from sepp_net.calibrate.effect import Effect, EffectParam, Placement, reroute, unique_name
+from sepp_net.calibrate import Effect, EffectParam, Placement, reroute, unique_name
 
 CYLINDER, VALVE, SOURCE = "pneumatic.Cylinder", "pneumatic.ProportionalValve43", \
     "pneumatic.PressureSource"

@@ -163,102 +163,137 @@ def _segments(reg, t, min_len=0.15):
     return [(a, b) for a, b, _ in out]
 
 
+class _Signal:
+    """One compared signal on the data grid: measured, simulated, residual (SI and in
+    noise standard deviations), and what kind of quantity it is (by its unit)."""
+
+    def __init__(self, exp, res, nominal_sim, name):
+        self.name, self.unit = name, res.unit(name)
+        self.kind = {"m": "position", "Pa": "pressure", "m/s": "velocity"}.get(self.unit,
+                                                                              "command")
+        self.t = exp.data.time
+        self.dt = float(np.median(np.diff(self.t)))
+        self.w = max(1, round(0.1 / self.dt))              # 0.1 s smoothing
+        self.meas, self.sim = exp.data.columns[name], np.asarray(nominal_sim[name])
+        self.e = self.meas - self.sim
+        self.sigma = exp.sigma[name]
+        self.r = self.e / self.sigma
+        self.total = float(np.sum(self.r ** 2)) or 1.0
+        self.rs = _movavg(self.r, self.w)
+        self.hp = self.e - _movavg(self.e, max(1, round(0.3 / self.dt)))
+
+
+class _Patterns:
+    """The patterns of one window (text) and the feature strengths they add."""
+
+    def __init__(self, features: dict, weight: float):
+        self.texts, self.features, self.weight = [], features, weight
+
+    def add(self, text: str, feature: str | None = None, strength: float = 0.0):
+        self.texts.append(text)
+        if feature is not None:
+            self.features[feature] = (self.features.get(feature, 0.0)
+                                      + float(strength * self.weight))
+
+
+def _rest_patterns(sg: _Signal, a: int, b: int, out: _Patterns) -> None:
+    """Offset and drift at rest, judged on the settled part: the last 60 % of the hold."""
+    t, e, sig = sg.t, sg.e, sg.sigma
+    a2 = a + int(0.4 * (b - a))
+    tail = slice(a2, b)
+    m2 = float(np.mean(e[tail]))
+    if abs(m2) > 3 * sig:
+        label = {"position": "steady-state position error",
+                 "pressure": "pressure offset at rest",
+                 "velocity": "velocity offset at rest"}.get(sg.kind, "command offset at rest")
+        out.add(f"{label}: measured {'above' if m2 > 0 else 'below'} the model by "
+                f"{_fmt(abs(m2), sg.unit)}",
+                {"position": "steady_error", "pressure": "pressure_offset_rest",
+                 "velocity": "offset_rest"}.get(sg.kind, "command_offset_rest"),
+                abs(m2) / sig)
+    if b - a2 > 10:
+        slope = np.polyfit(t[tail] - t[a2], e[tail], 1)[0]
+        change = slope * (t[b - 1] - t[a2])
+        if abs(change) > max(3 * sig, 0.3 * abs(m2)):
+            out.add(f"drift at rest: the difference changes by {_fmt(change, sg.unit)} over "
+                    f"{t[b - 1] - t[a2]:.2g} s",
+                    "pressure_drift_rest" if sg.kind == "pressure" else "drift_rest",
+                    abs(change) / sig)
+
+
+def _motion_patterns(sg: _Signal, a: int, b: int, mean: float, out: _Patterns) -> None:
+    """Delay or lead, slower or faster slopes (positions), mean offset while moving."""
+    seg = slice(a, b)
+    t, meas, sim = sg.t[seg], sg.meas[seg], sg.sim[seg]
+    if b - a > 20:
+        lag, gain = _delay(t, meas, sim)
+        if abs(lag) >= 2 * sg.dt and gain > 0.3:
+            out.add(f"{'delay' if lag > 0 else 'lead'}: the measurement "
+                    f"{'lags' if lag > 0 else 'leads'} the model by {abs(lag) * 1e3:.0f} ms",
+                    "delay" if sg.kind == "position" else "pressure_lag",
+                    gain * float(np.sqrt(np.mean(sg.r[seg] ** 2))))
+        if sg.kind == "position":
+            dm = _movavg(np.gradient(meas, t), sg.w)
+            ds = _movavg(np.gradient(sim, t), sg.w)
+            den = float(ds @ ds)
+            ratio = float(dm @ ds) / den if den > 0 else 1.0
+            if abs(ratio - 1) > 0.05:
+                text = (f"{'slower' if ratio < 1 else 'faster'} slopes: measured rate "
+                        f"{ratio:.2f} x the model's")
+                if ratio < 1:
+                    out.add(text, "slow_slope", abs(1 - ratio) * 20)
+                else:
+                    out.add(text)
+    if abs(mean) > 3 * sg.sigma:
+        out.add(f"measured {'above' if mean > 0 else 'below'} the model by "
+                f"{_fmt(abs(mean), sg.unit)} on average",
+                {"pressure": "pressure_offset_moving",
+                 "position": "position_shift"}.get(sg.kind, "offset_moving"),
+                abs(mean) / sg.sigma)
+
+
+def _finding(sg: _Signal, reg: dict, a: int, b: int, features: dict) -> dict | None:
+    """The finding of window [a, b) of a signal (None: within 3 sigma), its features
+    added to ``features``."""
+    seg = slice(a, b)
+    if b - a < 3 or float(np.sqrt(np.mean(sg.rs[seg] ** 2))) < 3.0:
+        return None
+    regime, frac = _regime_name(reg, a, b)
+    mean = float(np.mean(sg.e[seg]))
+    share = float(np.sum(sg.r[seg] ** 2)) / sg.total
+    out = _Patterns(features, share ** 0.5)
+    if frac["rest"] > 0.6:
+        _rest_patterns(sg, a, b, out)
+    else:
+        _motion_patterns(sg, a, b, mean, out)
+    osc = float(np.sqrt(np.mean(sg.hp[seg] ** 2)))
+    if osc > 3 * sg.sigma:
+        out.add(f"oscillation: {_fmt(osc, sg.unit)} rms about the mean difference",
+                "oscillation", osc / sg.sigma)
+    if not out.texts:
+        out.add(f"measured {'above' if mean > 0 else 'below'} the model by "
+                f"{_fmt(abs(mean), sg.unit)} on average")
+    return {"signal": sg.name, "t_start": float(sg.t[a]), "t_end": float(sg.t[b - 1]),
+            "regime": regime, "pattern": "; ".join(out.texts), "mean_difference": mean,
+            "unit": sg.unit, "rms_sigma": float(np.sqrt(np.mean(sg.r[seg] ** 2))),
+            "share": share}
+
+
 def localise(exp, res, nominal_sim, travel: float | None = None):
-    """Findings (list of dicts, largest first) and feature strengths (dict); ``travel``:
-    the length of travel of the positioned component (end stops), see :func:`travel`."""
-    t = exp.data.time
-    dt = float(np.median(np.diff(t)))
+    """Findings (list of dicts, largest first, at most 12) and feature strengths (dict);
+    ``travel``: the length of travel of the positioned component (end stops), see
+    :func:`travel`."""
     reg = regimes(exp, res, travel)
-    w = max(1, round(0.1 / dt))
-    findings, feats = [], {}
-    segments = _segments(reg, t)
-
-    def feat(name, strength):
-        feats[name] = feats.get(name, 0.0) + float(strength)
-
+    segments = _segments(reg, exp.data.time)
+    findings, features = [], {}
     for s in exp.signals:
-        unit = res.unit(s)
-        kind = {"m": "position", "Pa": "pressure", "m/s": "velocity"}.get(unit, "command")
-        meas, sim = exp.data.columns[s], np.asarray(nominal_sim[s])
-        e = meas - sim
-        sig = exp.sigma[s]
-        r = e / sig
-        total = float(np.sum(r ** 2)) or 1.0
-        rs = _movavg(r, w)
-        hp_all = e - _movavg(e, max(1, round(0.3 / dt)))
+        sg = _Signal(exp, res, nominal_sim, s)
         for a, b in segments:
-            seg = slice(a, b)
-            if b - a < 3 or float(np.sqrt(np.mean(rs[seg] ** 2))) < 3.0:
-                continue
-            regime, frac = _regime_name(reg, a, b)
-            mean = float(np.mean(e[seg]))
-            share = float(np.sum(r[seg] ** 2)) / total
-            weight = share ** 0.5
-            pats = []
-            rest = frac["rest"] > 0.6
-            if rest:
-                # judge the settled part: the last 60 % of the hold
-                a2 = a + int(0.4 * (b - a))
-                tail = slice(a2, b)
-                m2 = float(np.mean(e[tail]))
-                if abs(m2) > 3 * sig:
-                    label = {"position": "steady-state position error",
-                             "pressure": "pressure offset at rest",
-                             "velocity": "velocity offset at rest"}.get(kind,
-                                                                       "command offset at rest")
-                    pats.append(f"{label}: measured {'above' if m2 > 0 else 'below'} the "
-                                f"model by {_fmt(abs(m2), unit)}")
-                    feat({"position": "steady_error", "pressure": "pressure_offset_rest",
-                          "velocity": "offset_rest"}.get(kind, "command_offset_rest"),
-                         abs(m2) / sig * weight)
-                if b - a2 > 10:
-                    slope = np.polyfit(t[tail] - t[a2], e[tail], 1)[0]
-                    change = slope * (t[b - 1] - t[a2])
-                    if abs(change) > max(3 * sig, 0.3 * abs(m2)):
-                        pats.append(f"drift at rest: the difference changes by "
-                                    f"{_fmt(change, unit)} over {t[b - 1] - t[a2]:.2g} s")
-                        feat("pressure_drift_rest" if kind == "pressure" else "drift_rest",
-                             abs(change) / sig * weight)
-            else:
-                if b - a > 20:
-                    lag, gain = _delay(t[seg], meas[seg], sim[seg])
-                    if abs(lag) >= 2 * dt and gain > 0.3:
-                        pats.append(f"{'delay' if lag > 0 else 'lead'}: the measurement "
-                                    f"{'lags' if lag > 0 else 'leads'} the model by "
-                                    f"{abs(lag) * 1e3:.0f} ms")
-                        feat("delay" if kind == "position" else "pressure_lag",
-                             gain * float(np.sqrt(np.mean(r[seg] ** 2))) * weight)
-                    if kind == "position":
-                        dm = _movavg(np.gradient(meas[seg], t[seg]), w)
-                        ds = _movavg(np.gradient(sim[seg], t[seg]), w)
-                        den = float(ds @ ds)
-                        if den > 0:
-                            ratio = float(dm @ ds) / den
-                            if abs(ratio - 1) > 0.05:
-                                pats.append(f"{'slower' if ratio < 1 else 'faster'} slopes: "
-                                            f"measured rate {ratio:.2f} x the model's")
-                                if ratio < 1:
-                                    feat("slow_slope", abs(1 - ratio) * 20 * weight)
-                if abs(mean) > 3 * sig:
-                    pats.append(f"measured {'above' if mean > 0 else 'below'} the model by "
-                                f"{_fmt(abs(mean), unit)} on average")
-                    feat({"pressure": "pressure_offset_moving",
-                          "position": "position_shift"}.get(kind, "offset_moving"),
-                         abs(mean) / sig * weight)
-            osc = float(np.sqrt(np.mean(hp_all[seg] ** 2)))
-            if osc > 3 * sig:
-                pats.append(f"oscillation: {_fmt(osc, unit)} rms about the mean difference")
-                feat("oscillation", osc / sig * weight)
-            if not pats:
-                pats.append(f"measured {'above' if mean > 0 else 'below'} the model by "
-                            f"{_fmt(abs(mean), unit)} on average")
-            findings.append({"signal": s, "t_start": float(t[a]), "t_end": float(t[b - 1]),
-                             "regime": regime, "pattern": "; ".join(pats),
-                             "mean_difference": mean, "unit": unit,
-                             "rms_sigma": float(np.sqrt(np.mean(r[seg] ** 2))),
-                             "share": share})
+            f = _finding(sg, reg, a, b, features)
+            if f is not None:
+                findings.append(f)
     findings.sort(key=lambda f: -f["share"] * f["rms_sigma"])
-    return findings[:12], feats
+    return findings[:12], features
 
 
 def order_candidates(cands, features):
