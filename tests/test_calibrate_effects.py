@@ -144,6 +144,15 @@ def test_a_user_effect_from_the_netlist_imports_is_listed_and_diagnosed(tmp_path
     assert added["params"]["fraction"] == pytest.approx(0.6, rel=0.02)
     assert report["gap_ratio"] < 0.01
     assert "custom.clogged_orifice" in out
+    # --effects may name it (known once the netlist is loaded); a typo is an exit-2 error
+    code, _, err = run(capsys, "diagnose", TANK, "--data", csv, "--json", rep, "--quiet",
+                       "--jobs", "1", "--effects", "custom.clogged_orifice")
+    assert code == 0, err
+    assert [c["effect"] for c in json.loads(rep.read_text())["candidates"]] == [
+        "custom.clogged_orifice"]
+    code, _, err = run(capsys, "diagnose", TANK, "--data", csv, "--effects",
+                       "custom.cloged_orifice")
+    assert code == 2 and "custom.clogged_orifice" in err and "Traceback" not in err
 
 
 USER_LIBRARY = '''

@@ -87,14 +87,9 @@ def cmd_diagnose(args):
         raise UserError("--jobs must be >= 1")
     data = read_csv(args.data)
     log = (lambda msg: print(msg, file=sys.stderr, flush=True)) if not args.quiet else None
-    effects = _split(args.effects)
-    if effects:
-        from . import effects as fx
-        for e in effects:
-            fx.get(e)
     diag = Diagnosis(args.netlist, data, signals=_split(args.signals),
                      drive=_split(args.drive), jobs=args.jobs, max_effects=args.max_effects,
-                     log=log, effects=effects)
+                     log=log, effects=_split(args.effects))
     report = diag.run()
     print(summary(report))
     if args.json:

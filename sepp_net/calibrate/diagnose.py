@@ -157,6 +157,8 @@ class Diagnosis:
                  significance: float = SIGNIFICANCE, min_gain: float = MIN_GAIN,
                  effects: list[str] | None = None, jit: bool | None = None):
         self.exp, self.nominal = prepare(netlist, data, signals, drive, fit_points)
+        for eid in effects or []:
+            fx.get(eid)                  # known now that the netlist's imports are loaded
         self.exp.jit = bool(find_compiler() is not None if jit is None else jit)
         self.jobs = jobs or min(os.cpu_count() or 1, 8)
         self.max_effects = max_effects
