@@ -44,7 +44,25 @@ class Measured:
 
 def read_csv(path: str | Path) -> Measured:
     """Read and validate measured data; raises :class:`DataError` saying where."""
-    path = Path(path)
+    file = str(path)
+    rows, lines = _rows(Path(path))
+    header, hline = rows[0], lines[0]
+    _check_header(file, header, hline)
+    body = rows[1:]
+    if len(body) < 2:
+        raise DataError(f"{file}: need at least 2 data rows, found {len(body)}")
+    values = _numbers(file, header, body, lines[1:])
+    rowlines = np.array(lines[1:])
+    t = values[:, header.index("time")]
+    _check_time(file, t, rowlines)
+    cols = {h: values[:, k].copy() for k, h in enumerate(header) if h != "time"}
+    if not cols:
+        raise DataError(f"{file}:{hline}: no measured signals besides 'time'")
+    return Measured(t.copy(), cols, file, rowlines)
+
+
+def _rows(path: Path) -> tuple[list[list[str]], list[int]]:
+    """The non-empty, non-comment CSV rows (cells stripped) and their line numbers."""
     file = str(path)
     try:
         text = path.read_text()
@@ -60,7 +78,11 @@ def read_csv(path: str | Path) -> Measured:
         lines.append(lineno)
     if not rows:
         raise DataError(f"{file}: the data file is empty")
-    header, hline = rows[0], lines[0]
+    return rows, lines
+
+
+def _check_header(file: str, header: list[str], hline: int) -> None:
+    """Every column named once, one of them 'time' (a hint when it is called 't' ...)."""
     seen = {}
     for k, name in enumerate(header):
         if not name:
@@ -69,24 +91,26 @@ def read_csv(path: str | Path) -> Measured:
             raise DataError(f"{file}:{hline}: column '{name}' appears twice "
                             f"(columns {seen[name] + 1} and {k + 1})")
         seen[name] = k
-    if "time" not in header:
-        lower = [h.lower() for h in header]
-        close = difflib.get_close_matches("time", lower, n=1, cutoff=0.5)
-        likely = [h for h, lo in zip(header, lower)
-                  if lo in ("t", "t [s]", "t_s", "time [s]", "time_s", "seconds", "sec", "s")]
-        hint = ""
-        if close or likely:
-            name = header[lower.index(close[0])] if close else likely[0]
-            hint = f"; rename '{name}' to 'time' (in seconds)"
-        raise DataError(f"{file}:{hline}: no 'time' column (columns: {', '.join(header)})"
-                        + (hint or "; the first line must name the columns, one of them "
-                                   "'time' in seconds"))
-    body = rows[1:]
-    if len(body) < 2:
-        raise DataError(f"{file}: need at least 2 data rows, found {len(body)}")
-    n, m = len(body), len(header)
-    values = np.empty((n, m))
-    for i, (row, lineno) in enumerate(zip(body, lines[1:])):
+    if "time" in header:
+        return
+    lower = [h.lower() for h in header]
+    close = difflib.get_close_matches("time", lower, n=1, cutoff=0.5)
+    likely = [h for h, lo in zip(header, lower)
+              if lo in ("t", "t [s]", "t_s", "time [s]", "time_s", "seconds", "sec", "s")]
+    hint = ""
+    if close or likely:
+        name = header[lower.index(close[0])] if close else likely[0]
+        hint = f"; rename '{name}' to 'time' (in seconds)"
+    raise DataError(f"{file}:{hline}: no 'time' column (columns: {', '.join(header)})"
+                    + (hint or "; the first line must name the columns, one of them "
+                               "'time' in seconds"))
+
+
+def _numbers(file: str, header: list[str], body: list[list[str]], lines: list[int]):
+    """The data rows as a float array (rows x columns), every cell a finite number."""
+    m = len(header)
+    values = np.empty((len(body), m))
+    for i, (row, lineno) in enumerate(zip(body, lines)):
         if len(row) != m:
             raise DataError(f"{file}:{lineno}: {len(row)} values, the header has {m} columns")
         for k, cell in enumerate(row):
@@ -100,8 +124,11 @@ def read_csv(path: str | Path) -> Measured:
                                 "(NaN or infinite values are not allowed: drop or "
                                 "interpolate the sample)")
             values[i, k] = v
-    rowlines = np.array(lines[1:])
-    t = values[:, header.index("time")]
+    return values
+
+
+def _check_time(file: str, t: np.ndarray, rowlines: np.ndarray) -> None:
+    """Time increases strictly and starts at or after 0."""
     bad = np.where(np.diff(t) <= 0)[0]
     if len(bad):
         i = bad[0] + 1
@@ -112,10 +139,6 @@ def read_csv(path: str | Path) -> Measured:
     if t[0] < 0:
         raise DataError(f"{file}:{rowlines[0]}: time starts at {t[0]:g} s; the model starts "
                         "at t = 0 (shift the time column)")
-    cols = {h: values[:, k].copy() for k, h in enumerate(header) if h != "time"}
-    if not cols:
-        raise DataError(f"{file}:{hline}: no measured signals besides 'time'")
-    return Measured(t.copy(), cols, file, rowlines)
 
 
 def noise_sigma(y: np.ndarray, t: np.ndarray | None = None) -> float:
