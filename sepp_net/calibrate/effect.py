@@ -150,10 +150,10 @@ class Effect:
         for base in reversed(cls.__mro__[1:]):
             params.update(getattr(base, "params", {}))
         params.update({k: v for k, v in vars(cls).items() if isinstance(v, EffectParam)})
-        clash = [k for k in params if callable(getattr(Effect, k, None))]
+        clash = [k for k in params if hasattr(Effect, k)]
         if clash:
-            raise TypeError(f"effect {cls.__name__}: parameter name '{clash[0]}' is a method "
-                            "of Effect; choose another name")
+            raise TypeError(f"effect {cls.__name__}: parameter name '{clash[0]}' is an "
+                            "attribute of Effect; choose another name")
         cls.params = params
         if applies_to is not None:
             cls.applies_to = tuple([applies_to] if isinstance(applies_to, str) else applies_to)
