@@ -4,5 +4,8 @@ The effect declaration API, for component libraries and users' own effects::
 
     from sepp_net.calibrate import Effect, EffectParam
 """
-from .effect import (NETLIST, Effect, EffectError, EffectParam, Placement,  # noqa: F401
-                     members, reroute, signal_player, unique_name)
+from .effect import (NETLIST, Effect, EffectError, EffectParam, Placement, members,
+                     reroute, signal_player, unique_name)
+
+__all__ = ["NETLIST", "Effect", "EffectError", "EffectParam", "Placement", "members",
+           "reroute", "signal_player", "unique_name"]

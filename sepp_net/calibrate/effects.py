@@ -19,8 +19,12 @@ import yaml
 
 from ..netlist import load, load_document, parse_yaml, plain
 from ..units import to_si
-from .effect import (EFFECTS, NETLIST, Effect, EffectError, EffectParam, Placement,  # noqa: F401
-                     get)
+from .effect import EFFECTS, NETLIST, Effect, EffectError, EffectParam, Placement, get
+
+# the registry and the declaration, here too: ``effects.get(id)`` is the documented API
+__all__ = ["EFFECTS", "NETLIST", "Effect", "EffectError", "EffectParam", "Placement", "get",
+           "read_doc", "absolutize", "dump_netlist", "write_values", "netlist_from_doc",
+           "param_units", "base_values", "check_values", "parse_values", "apply_effect"]
 
 
 # -- netlist documents ------------------------------------------------------------------
