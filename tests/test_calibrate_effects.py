@@ -209,8 +209,8 @@ def test_a_user_library_entry_point_adds_effects(tmp_path, capsys):
 
 
 def test_bad_effect_declarations_say_what_is_wrong(tmp_path, capsys):
-    """A declaration without a docstring, or with a parameter named like an Effect
-    method, is refused; in a netlist's imports that is an exit-2 error naming the file."""
+    """A declaration without a docstring or bind(), with a parameter named like an Effect
+    attribute or a default outside its bounds, is refused; in a netlist's imports that is an exit-2 error naming the file."""
     with pytest.raises(TypeError, match="docstring"):
         class NoDoc(Effect, id="test.nodoc", applies_to="pneumatic.Orifice"):
             def bind(self, placement, values, base):
@@ -219,6 +219,13 @@ def test_bad_effect_declarations_say_what_is_wrong(tmp_path, capsys):
         class Clash(Effect, id="test.clash", applies_to="pneumatic.Orifice"):
             """A parameter that would hide Effect.start."""
             start = EffectParam("1", 1.0, 0.0, 2.0)
+
+            def bind(self, placement, values, base):
+                return {}
+    with pytest.raises(TypeError, match="outside"):
+        class Outside(Effect, id="test.outside", applies_to="pneumatic.Orifice"):
+            """A default beyond its bounds."""
+            g = EffectParam("1", 3.0, 0.0, 2.0)
 
             def bind(self, placement, values, base):
                 return {}

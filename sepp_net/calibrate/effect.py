@@ -154,6 +154,10 @@ class Effect:
         if clash:
             raise TypeError(f"effect {cls.__name__}: parameter name '{clash[0]}' is an "
                             "attribute of Effect; choose another name")
+        for k, p in params.items():
+            if not p.min <= p.default <= p.max:
+                raise TypeError(f"effect {cls.__name__}: parameter '{k}' has its default "
+                                f"{p.default:g} outside [{p.min:g}, {p.max:g}]")
         cls.params = params
         if applies_to is not None:
             cls.applies_to = tuple([applies_to] if isinstance(applies_to, str) else applies_to)
