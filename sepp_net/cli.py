@@ -8,53 +8,144 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import math
 import sys
 import traceback
 
 from .errors import NetlistError, SolverError, UserError
+from .outputs import Outputs
 
 # modules that add subcommands: each has register(subparsers, common)
 _EXTENSIONS = ("sepp_net.analysis.cli", "sepp_net.calibrate.cli")
 
 
+# -- arguments ----------------------------------------------------------------------
+class Parser(argparse.ArgumentParser):
+    """argparse with one-line errors: ``sepp-net: --flag: what (see ... --help)``, exit 2."""
+
+    def error(self, message):
+        message = message.removeprefix("argument ")
+        self.exit(2, f"sepp-net: {message} (see '{self.prog} --help')\n")
+
+
+def finite(text: str) -> float:
+    """argparse type: a finite number (NaN and infinity are refused)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{text}' is not a number") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{text} is not a finite number")
+    return value
+
+
+def positive(text: str) -> float:
+    """argparse type: a finite number > 0."""
+    value = finite(text)
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"{text}: must be positive")
+    return value
+
+
+def non_negative(text: str) -> float:
+    """argparse type: a finite number >= 0."""
+    value = finite(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"{text}: must be >= 0")
+    return value
+
+
+def count(lo: int, hi: int):
+    """argparse type: an integer in [lo, hi] (the upper limit keeps a typo from hanging)."""
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"'{text}' is not a whole number") from None
+        if not lo <= value <= hi:
+            raise argparse.ArgumentTypeError(f"{value} is outside {lo}..{hi}")
+        return value
+    parse.__name__ = "count"
+    return parse
+
+
 def parse_set(items: list[str] | None) -> dict:
-    """``--set NAME=VALUE`` items -> {name: float or quantity string}."""
+    """``--set NAME=VALUE`` items -> {name: float or quantity string}; numbers finite."""
     out = {}
     for item in items or []:
         if "=" not in item:
             raise UserError(f"--set {item}: expected NAME=VALUE, e.g. --set supply.p='6 bar'")
         name, value = item.split("=", 1)
-        value = value.strip().strip("'\"")
+        name, value = name.strip(), value.strip().strip("'\"")
+        if not name or not value:
+            raise UserError(f"--set {item}: expected NAME=VALUE, e.g. --set supply.p='6 bar'")
         try:
-            out[name.strip()] = float(value)
+            out[name] = float(value)
         except ValueError:
-            out[name.strip()] = value
+            out[name] = value
+            continue
+        if not math.isfinite(out[name]):
+            raise UserError(f"--set {item}: {value} is not a finite number")
     return out
 
 
-def load_model(path):
+def checked_sets(model, items: list[str] | None) -> dict:
+    """The ``--set`` overrides, each tried on the model: a mistake names the --set item,
+    not a netlist line (the netlist itself is checked first, without overrides)."""
+    sets = parse_set(items)
+    model.parameter_values()
+    for name, value in sets.items():
+        try:
+            values = model.parameter_values({name: value})
+        except NetlistError as exc:
+            prob = exc.problems[0]
+            hint = f" ({prob.hint})" if prob.hint else ""
+            raise UserError(f"--set {name}={value}: {prob.message}{hint}") from None
+        bad = [k for k, v in values.items() if not math.isfinite(v)]
+        if bad:
+            raise UserError(f"--set {name}={value}: gives {bad[0]} = {values[bad[0]]} (a "
+                            "finite value is needed)")
+    return sets
+
+
+def load_model(path, out: Outputs | None = None):
+    """Load and compile a netlist; ``out`` learns its files (netlist, subsystems,
+    imports) as inputs, so that no output can overwrite one of them."""
     from . import compile, load
-    return compile(load(path))
+    if out is not None:
+        out.protect(path, "netlist")
+    net = load(path)
+    if out is not None:
+        out.protect(net.source_files[1:], "subsystem or import file")
+    return compile(net)
 
 
+def wrote(*paths) -> None:
+    for p in paths:
+        if p:
+            print(f"wrote {p}")
+
+
+# -- commands ---------------------------------------------------------------------------
 def cmd_simulate(args):
     from .plot import default_plot_names, plot_result
-    if args.t_end is not None and args.t_end <= 0:
-        raise UserError(f"--t-end {args.t_end:g}: the simulated time must be positive")
-    model = load_model(args.netlist)
-    res = model.simulate(t_end=args.t_end, params=parse_set(args.set), jit=args.jit)
-    m = res.meta
-    print(f"{model.netlist.name}: simulated {m['t_end']:g} s in {m['wall_time']:.3f} s wall, "
-          f"{m['steps']} steps, {len(res.time)} points")
-    if args.summary:
-        from .analysis.energy import air_consumption_report
-        print(air_consumption_report(model, res))
-    if args.output:
-        res.to_csv(args.output)
-        print(f"wrote {args.output}")
-    if args.plot:
-        plot_result(res, default_plot_names(res), args.plot, title=model.netlist.name)
-        print(f"wrote {args.plot}")
+    with Outputs() as out:
+        out.claim(args.output, "-o")
+        out.claim(args.plot, "--plot", figure=True)
+        model = load_model(args.netlist, out)
+        params = checked_sets(model, args.set)
+        res = model.simulate(t_end=args.t_end, params=params, jit=args.jit)
+        m = res.meta
+        print(f"{model.netlist.name}: simulated {m['t_end']:g} s in {m['wall_time']:.3f} s "
+              f"wall, {m['steps']} steps, {len(res.time)} points")
+        if args.summary:
+            from .analysis.energy import air_consumption_report
+            print(air_consumption_report(model, res))
+        if args.output:
+            res.to_csv(args.output)
+        if args.plot:
+            plot_result(res, default_plot_names(res), args.plot, title=model.netlist.name)
+    wrote(args.output, args.plot)
 
 
 def cmd_check(args):
@@ -103,7 +194,7 @@ def cmd_components(args):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="sepp-net", description=__doc__.splitlines()[0])
+    parser = Parser(prog="sepp-net", description=__doc__.splitlines()[0])
     parser.add_argument("--debug", action="store_true", help="show Python tracebacks")
     sub = parser.add_subparsers(dest="command", required=True)
 
@@ -112,7 +203,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", help="CSV file of the recorded variables")
     p.add_argument("--set", action="append", metavar="NAME=VALUE",
                    help="change a parameter (netlist-level or component.param; units allowed)")
-    p.add_argument("--t-end", type=float, help="simulated time [s]")
+    p.add_argument("--t-end", type=positive, help="simulated time [s]")
     p.add_argument("--plot", help="figure file (PNG, PDF, SVG)")
     p.add_argument("--summary", action="store_true", help="air consumption and energy")
     p.add_argument("--jit", action="store_true", help="compile the model to C (needs gcc)")
@@ -139,7 +230,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:          # --help (0) or a one-line argument error (2)
+        return exc.code
     try:
         args.func(args)
         return 0
@@ -158,7 +252,8 @@ def main(argv=None) -> int:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
     except OSError as exc:
-        print(f"sepp-net: {exc.strerror or exc}: {exc.filename or ''}", file=sys.stderr)
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"sepp-net: {where}{exc.strerror or exc}", file=sys.stderr)
         code = 2
     except KeyboardInterrupt:
         print("sepp-net: interrupted", file=sys.stderr)

@@ -211,6 +211,7 @@ class Netlist:
         self.simulation: dict[str, float] = {}
         self.ports: dict[str, tuple[str, str]] = {}      # exposed ports of a subsystem
         self.sim_lines: dict[str, int] = {}
+        self.source_files: list[Path] = []   # files read: netlist, subsystems, imports
 
     # -- building by hand ------------------------------------------------------------------
     def add(self, name: str, type: str, _loc: Loc | None = None, **values) -> ComponentSpec:
@@ -353,7 +354,9 @@ def _read(path: Path) -> str:
 def load(path: str | Path, _stack: tuple = ()) -> Netlist:
     """Read and validate a YAML netlist; raises :class:`NetlistError` listing every mistake."""
     path = Path(path)
-    return _load_text(_read(path), path, str(path), _stack)
+    net = _load_text(_read(path), path, str(path), _stack)
+    net.source_files.insert(0, path)
+    return net
 
 
 def load_document(doc: dict, base_dir: str | Path, name: str = "document") -> Netlist:
@@ -386,6 +389,7 @@ def _load_text(text: str, path: Path, file: str, _stack: tuple) -> Netlist:
     for node in (imports.value if imports and isinstance(imports.value, list) else
                  ([imports] if imports else [])):
         _import_file(path.parent / str(node.value), file, node.line, problems)
+        net.source_files.append(path.parent / str(node.value))
 
     params = top.get("parameters")
     if params is not None:
@@ -521,6 +525,7 @@ def _add_subsystem(net: Netlist, name, raw: dict[str, Node], loc, path: Path, st
         problems.add(f"subsystem file '{fnode.value}' has errors (listed above)", loc.file,
                      fnode.line, name)
         return
+    net.source_files.extend(sub.source_files)
     # the subsystem's parameters become parameters "name.param" of the parent
     for key, node in raw.items():
         if key not in sub.parameters:

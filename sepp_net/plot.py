@@ -6,7 +6,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .result import Result, write_atomic
+from .errors import UserError
+from .outputs import check_figure, figure_format, write_atomic
+from .result import Result
 
 # display conversions: SI unit -> (factor, label)
 _DISPLAY = {"Pa": (1e-5, "bar (abs)"), "m": (1e3, "mm"), "m/s": (1.0, "m/s"),
@@ -23,10 +25,15 @@ def figure():
 
 
 def save(fig, path: str | Path) -> None:
-    """Save a figure atomically (format from the file suffix)."""
+    """Save a figure atomically (format from the file suffix, PNG without one); a
+    figure matplotlib cannot draw is a UserError naming the file."""
+    check_figure(path, "figure")
     buf = io.BytesIO()
-    fmt = Path(path).suffix.lstrip(".") or "png"
-    fig.savefig(buf, format=fmt, dpi=120)
+    try:
+        fig.savefig(buf, format=figure_format(path), dpi=120)
+    except (ValueError, RuntimeError, OSError) as exc:
+        first = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+        raise UserError(f"figure {path}: matplotlib cannot draw it: {first}") from None
     write_atomic(path, buf.getvalue())
 
 

@@ -11,67 +11,89 @@ from pathlib import Path
 
 import numpy as np
 
+from ..cli import checked_sets, count, finite, load_model, non_negative, positive, wrote
 from ..errors import UserError
+from ..outputs import Outputs
+
+MAX_RUNS = 100_000          # runs of one sweep (the product of the --vary counts)
+MAX_FREQUENCIES = 10_000    # bode --points
+MAX_CYCLES = 1_000          # static --cycles
+MAX_JOBS = 1_024            # --jobs
 
 
 def _user_error(msg):
     return UserError(msg)
 
 
-def _value(text: str):
+def _number(text: str, item: str) -> float:
+    """A finite number of a --vary or --range item."""
+    value = float(text)
+    if not math.isfinite(value):
+        raise _user_error(f"{item}: {text.strip()} is not a finite number")
+    return value
+
+
+def _value(text: str, item: str):
     text = text.strip().strip("'\"")
     try:
-        return float(text)
+        return _number(text, item)
     except ValueError:
         return text
 
 
 def parse_vary(items) -> dict:
-    """``--vary kp=2,5,8`` / ``--vary kp=1:10:19`` (linspace a:b:n) -> {name: values}."""
+    """``--vary kp=2,5,8`` / ``--vary kp=1:10:19`` (linspace a:b:n) -> {name: values}.
+
+    At most :data:`MAX_RUNS` combinations in all; numbers must be finite."""
     grid: dict = {}
+    runs = 1
     for item in items or []:
+        shown = f"--vary {item}"
         if "=" not in item:
-            raise _user_error(f"--vary {item}: expected NAME=V1,V2,... or NAME=A:B:N")
+            raise _user_error(f"{shown}: expected NAME=V1,V2,... or NAME=A:B:N")
         name, spec = item.split("=", 1)
         name, spec = name.strip(), spec.strip()
-        if not spec:
-            raise _user_error(f"--vary {item}: no values")
+        if not name or not spec:
+            raise _user_error(f"{shown}: expected NAME=V1,V2,... or NAME=A:B:N")
+        if name in grid:
+            raise _user_error(f"{shown}: '{name}' is varied twice (give its values once)")
         if ":" in spec and "," not in spec:
-            parts = spec.split(":")
-            try:
-                a, b, n = float(parts[0]), float(parts[1]), int(parts[2]) if len(parts) > 2 else 5
-            except (ValueError, IndexError):
-                raise _user_error(f"--vary {item}: A:B:N needs two numbers and a count") from None
-            if n < 1:
-                raise _user_error(f"--vary {item}: the count must be >= 1")
-            grid[name] = [float(v) for v in np.linspace(a, b, n)]
+            grid[name] = _linspace(spec, shown)
         else:
-            grid[name] = [_value(v) for v in spec.split(",") if v.strip()]
-        if name in grid and not grid[name]:
-            raise _user_error(f"--vary {item}: no values")
+            grid[name] = [_value(v, shown) for v in spec.split(",") if v.strip()]
+        if not grid[name]:
+            raise _user_error(f"{shown}: no values")
+        runs *= len(grid[name])
+        if runs > MAX_RUNS:
+            raise _user_error(f"{shown}: the grid has {runs} runs, more than the limit of "
+                              f"{MAX_RUNS} (use fewer values)")
     return grid
+
+
+def _linspace(spec: str, shown: str) -> list[float]:
+    """``A:B:N`` -> N values from A to B (``A:B`` -> 5 values)."""
+    parts = spec.split(":")
+    if len(parts) not in (2, 3):
+        raise _user_error(f"{shown}: A:B:N needs two numbers and a count, e.g. kp=1:10:5")
+    try:
+        a, b = _number(parts[0], shown), _number(parts[1], shown)
+        n = int(parts[2]) if len(parts) > 2 else 5
+    except ValueError:
+        raise _user_error(f"{shown}: A:B:N needs two numbers and a count") from None
+    if not 1 <= n <= MAX_RUNS:
+        raise _user_error(f"{shown}: the count must be in 1..{MAX_RUNS}")
+    return [float(v) for v in np.linspace(a, b, n)]
 
 
 def parse_range(text: str) -> tuple[float, float]:
     try:
         a, b = text.split(":")
-        return float(a), float(b)
+        lo, hi = _number(a, f"--range {text}"), _number(b, f"--range {text}")
     except ValueError:
         raise _user_error(f"--range {text}: expected A:B, e.g. --range 0:10") from None
-
-
-def _load(path):
-    from ..cli import load_model
-    return load_model(path)
-
-
-def _sets(args):
-    from ..cli import parse_set
-    return parse_set(getattr(args, "set", None))
-
-
-def _wrote(path):
-    print(f"wrote {path}")
+    if lo == hi:
+        raise _user_error(f"--range {text}: the two ends must differ")
+    return lo, hi
 
 
 def _import_guard(fn):
@@ -85,33 +107,41 @@ def _import_guard(fn):
     return run
 
 
+def _outputs(args, table_flag: str = "-o", table: str = "output") -> Outputs:
+    """The transaction of a command: its table (``-o``) and figure (``--plot``)."""
+    out = Outputs()
+    out.claim(getattr(args, table, None), table_flag)
+    out.claim(getattr(args, "plot", None), "--plot", figure=True)
+    return out
+
+
 # -- sweep ----------------------------------------------------------------------------
 def cmd_sweep(args):
-    from ._common import unit_of
+    from ._common import default_output, unit_of
     from .plots import plot_sweep
     from .sweep import sweep
     grid = parse_vary(args.vary)
     if not grid:
         raise _user_error("sweep needs at least one --vary NAME=V1,V2,...")
-    model = _load(args.netlist)
-    progress = False if args.no_progress else None
-    table = sweep(model, grid, output=args.metric, jobs=args.jobs, backend=args.backend,
-                  params=_sets(args), t_end=args.t_end, t_step=args.t_step, y_ref=args.ref,
-                  progress=progress, scheduler=args.scheduler)
-    info = table.meta
-    print(f"{model.netlist.name}: {len(table)} runs in {info['wall_time']:.2f} s "
-          f"({info['backend']}, {info['jobs']} job{'s' if info['jobs'] != 1 else ''}), "
-          f"{len(table.failures)} failed")
-    _print_table(table)
-    if args.output:
-        table.to_csv(args.output)
-        _wrote(args.output)
-    if args.plot:
-        from ._common import default_output
-        plot_sweep(table, list(grid), args.plot, title=f"{model.netlist.name}: step "
-                   f"metrics of {args.metric or default_output(model)}",
-                   units={k: unit_of(model, k) for k in grid})
-        _wrote(args.plot)
+    with _outputs(args) as out:
+        model = load_model(args.netlist, out)
+        progress = False if args.no_progress else None
+        table = sweep(model, grid, output=args.metric, jobs=args.jobs, backend=args.backend,
+                      params=checked_sets(model, args.set), t_end=args.t_end,
+                      t_step=args.t_step, y_ref=args.ref, progress=progress,
+                      scheduler=args.scheduler)
+        info = table.meta
+        print(f"{model.netlist.name}: {len(table)} runs in {info['wall_time']:.2f} s "
+              f"({info['backend']}, {info['jobs']} job{'s' if info['jobs'] != 1 else ''}), "
+              f"{len(table.failures)} failed")
+        _print_table(table)
+        if args.output:
+            table.to_csv(args.output)
+        if args.plot:
+            plot_sweep(table, list(grid), args.plot, title=f"{model.netlist.name}: step "
+                       f"metrics of {args.metric or default_output(model)}",
+                       units={k: unit_of(model, k) for k in grid})
+    wrote(args.output, args.plot)
 
 
 def _print_table(table, limit: int = 30):
@@ -133,57 +163,74 @@ def _print_table(table, limit: int = 30):
 # -- bode -----------------------------------------------------------------------------
 def cmd_bode(args):
     from .frequency import bode_linear, bode_sweep, log_frequencies
-    model = _load(args.netlist)
-    f = log_frequencies(args.f_min, args.f_max, args.points)
-    params = _sets(args)
-    if args.method == "linear":
-        if args.amplitude is not None:
-            print("note: --amplitude is ignored by the linear method")
-        res = bode_linear(model, args.input, args.output, f, params)
-    else:
-        res = bode_sweep(model, args.input, args.output, f, params, amplitude=args.amplitude,
-                         jobs=args.jobs, backend=args.backend,
-                         progress=False if args.no_progress else None)
-    fc = res.cutoff()
-    extra = ""
-    if res.method == "sweep":
-        extra = f", amplitude {res.meta['amplitude']:.4g}" + (
-            f" via source '{res.meta['source']}'" if res.meta.get("source") else " (injected)")
-    print(f"{model.netlist.name}: {res.method} frequency response {args.output}/{args.input}"
-          f"{extra}: {len(f)} points {args.f_min:g}..{args.f_max:g} Hz")
-    print(f"  gain at {f[0]:.3g} Hz: {res.gain_dB[0]:.3f} dB; -3 dB at "
-          + (f"{fc:.4g} Hz" if math.isfinite(fc) else "not reached"))
-    if res.meta.get("errors"):
-        for fk, err in res.meta["errors"].items():
-            print(f"  failed at {fk:.4g} Hz: {err[:120]}")
-    _save(args, res, f"{model.netlist.name}: {args.output} / {args.input}")
+    if args.f_min >= args.f_max:
+        raise _user_error(f"--f-min {args.f_min:g} must be below --f-max {args.f_max:g}")
+    with _outputs(args, table="output_file") as out:
+        model = load_model(args.netlist, out)
+        f = log_frequencies(args.f_min, args.f_max, args.points)
+        params = checked_sets(model, args.set)
+        if args.method == "linear":
+            if args.amplitude is not None:
+                print("note: --amplitude is ignored by the linear method")
+            res = bode_linear(model, args.input, args.output, f, params)
+        else:
+            res = bode_sweep(model, args.input, args.output, f, params,
+                             amplitude=args.amplitude, jobs=args.jobs, backend=args.backend,
+                             progress=False if args.no_progress else None)
+        fc = res.cutoff()
+        extra = ""
+        if res.method == "sweep":
+            extra = f", amplitude {res.meta['amplitude']:.4g}" + (
+                f" via source '{res.meta['source']}'" if res.meta.get("source")
+                else " (injected)")
+        print(f"{model.netlist.name}: {res.method} frequency response "
+              f"{args.output}/{args.input}{extra}: {len(f)} points "
+              f"{args.f_min:g}..{args.f_max:g} Hz")
+        print(f"  gain at {f[0]:.3g} Hz: {res.gain_dB[0]:.3f} dB; -3 dB at "
+              + (f"{fc:.4g} Hz" if math.isfinite(fc) else "not reached"))
+        if res.meta.get("errors"):
+            for fk, err in res.meta["errors"].items():
+                print(f"  failed at {fk:.4g} Hz: {err[:120]}")
+        _save(args, res, f"{model.netlist.name}: {args.output} / {args.input}")
+    wrote(args.output_file, args.plot)
 
 
 def _save(args, result, title: str) -> None:
-    """``-o`` CSV and ``--plot`` figure of an analysis result (both written atomically)."""
+    """``-o`` CSV and ``--plot`` figure of an analysis result (in the open transaction)."""
     if args.output_file:
         result.to_csv(args.output_file)
-        _wrote(args.output_file)
     if args.plot:
         result.plot(args.plot, title=title)
-        _wrote(args.plot)
 
 
 # -- steady ---------------------------------------------------------------------------
 def cmd_steady(args):
+    with _outputs(args) as out:
+        model = load_model(args.netlist, out)
+        params = checked_sets(model, args.set)
+        op, shown, ev = _steady_report(model, params, args.t)
+        if args.output:
+            from ..result import write_atomic
+            lines = ["name,value,unit"] + [f"{n},{op.values[n]:.12g},{op.units.get(n, '')}"
+                                           for n in shown]
+            write_atomic(args.output, "\n".join(lines) + "\n")
+        if args.plot:
+            if ev is None:
+                raise _user_error("--plot draws the eigenvalues, and there are none")
+            from .plots import plot_poles
+            plot_poles(ev, args.plot, title=f"{model.netlist.name}: eigenvalues at the "
+                       "steady state")
+    wrote(args.output, args.plot)
+
+
+def _steady_report(model, params, t):
+    """Solve and print the steady state and its eigenvalues: (op, names shown, ev)."""
     from .linearize import linearize
     from .steady import steady_state
-    model = _load(args.netlist)
-    params = _sets(args)
-    op = steady_state(model, params, t=args.t)
+    op = steady_state(model, params, t=t)
     print(f"{model.netlist.name}: steady state at t = {op.t:g} s ({op.method}); largest "
           f"rate {op.rate:.2g} nominal/s, algebraic residual {op.residual:.2g}")
-    names = list(model.dae.aliases) + [s for s in op.state_names]
-    seen, shown = set(), []
-    for n in names:
-        if n not in seen:
-            seen.add(n)
-            shown.append(n)
+    shown = list(dict.fromkeys(list(model.dae.aliases) + list(op.state_names)))
     print(op.table(shown))
     ev = None
     if model.dae.states:
@@ -202,89 +249,80 @@ def cmd_steady(args):
             elif lam.real < 0:
                 txt += f"   (tau {-1 / lam.real:.4g} s)"
             print(f"  {txt}")
-    if args.output:
-        from ..result import write_atomic
-        lines = ["name,value,unit"] + [f"{n},{op.values[n]:.12g},{op.units.get(n, '')}"
-                                       for n in shown]
-        write_atomic(args.output, "\n".join(lines) + "\n")
-        _wrote(args.output)
-    if args.plot:
-        if ev is None:
-            raise _user_error("--plot draws the eigenvalues, and there are none")
-        from .plots import plot_poles
-        plot_poles(ev, args.plot, title=f"{model.netlist.name}: eigenvalues at the steady "
-                   "state")
-        _wrote(args.plot)
+    return op, shown, ev
 
 
 # -- static ---------------------------------------------------------------------------
 def cmd_static(args):
     from .static import static_characteristic
-    model = _load(args.netlist)
     lo, hi = parse_range(args.range)
-    sr = static_characteristic(model, args.input, args.output, lo, hi, period=args.period,
-                               cycles=args.cycles, params=_sets(args))
-    h = sr.hysteresis()
-    print(f"{model.netlist.name}: static characteristic {args.output} vs {args.input} "
-          f"over {lo:g}..{hi:g}, period {args.period:g} s: output "
-          f"{np.min(sr.y):.5g}..{np.max(sr.y):.5g}, hysteresis "
-          + (f"{h:.4g}" if math.isfinite(h) else "n/a"))
-    _save(args, sr, f"{model.netlist.name}: {args.output} vs {args.input}")
+    with _outputs(args, table="output_file") as out:
+        model = load_model(args.netlist, out)
+        sr = static_characteristic(model, args.input, args.output, lo, hi, period=args.period,
+                                   cycles=args.cycles, params=checked_sets(model, args.set))
+        h = sr.hysteresis()
+        print(f"{model.netlist.name}: static characteristic {args.output} vs {args.input} "
+              f"over {lo:g}..{hi:g}, period {args.period:g} s: output "
+              f"{np.min(sr.y):.5g}..{np.max(sr.y):.5g}, hysteresis "
+              + (f"{h:.4g}" if math.isfinite(h) else "n/a"))
+        _save(args, sr, f"{model.netlist.name}: {args.output} vs {args.input}")
+    wrote(args.output_file, args.plot)
 
 
 # -- plot -----------------------------------------------------------------------------
 def cmd_plot(args):
+    from ..calibrate.data import read_csv
     from ..plot import figure, save
-    from ..result import Result
     from .plots import display, guess_unit
     path = Path(args.result)
-    if not path.is_file():
-        raise _user_error(f"{path}: no such file")
-    try:
-        res = Result.from_csv(path)
-    except (ValueError, IndexError) as exc:
-        raise _user_error(f"{path}: not a result CSV with a 'time' column ({exc})") from None
-    names = [n.strip() for n in args.y.split(",")] if args.y else res.recorded[:6]
-    for n in names:
-        if n not in res:
-            import difflib
-            close = difflib.get_close_matches(n, res.names, n=3)
-            raise _user_error(f"{path}: no column '{n}'"
-                              + (f" (did you mean {', '.join(close)}?)" if close else
-                                 f" (columns: {', '.join(res.names)})"))
-    units = {}
-    if args.netlist:
-        from ._common import unit_of
-        model = _load(args.netlist)
-        units = {n: unit_of(model, n) for n in names}
-    groups: dict[str, list[str]] = {}
-    for n in names:
-        u = units.get(n) or guess_unit(n, res[n])
-        groups.setdefault(u, []).append(n)
-    if args.step_metrics:
-        from .metrics import step_metrics
-        from .plots import plot_step
-        name = names[0]
-        m = step_metrics(res.time, res[name], t_step=args.t_step)
-        print(f"{name}: " + ", ".join(f"{k} {v:.4g}" for k, v in m.items()
-                                      if k != "ss_error"))
-        plot_step(res.time, res[name], m, args.t_step, args.output, title=args.title or "",
-                  name=name, unit=units.get(name) or guess_unit(name, res[name]))
-        _wrote(args.output)
-        return
-    fig = figure()
-    axes = fig.subplots(len(groups), 1, sharex=True, squeeze=False)[:, 0]
-    for ax, (unit, members) in zip(axes, groups.items()):
-        factor, label = display(unit)
-        for n in members:
-            ax.plot(res.time, np.asarray(res[n]) * factor, label=n)
-        ax.set_ylabel(f"{', '.join(members)} [{label}]")
-        ax.grid(True, alpha=0.3)
-        ax.legend(loc="best", fontsize="small")
-    axes[-1].set_xlabel("time [s]")
-    axes[0].set_title(args.title or path.name)
-    save(fig, args.output)
-    _wrote(args.output)
+    with Outputs() as out:
+        out.claim(args.output, "-o", figure=True)
+        out.protect(path, "result CSV")
+        data = read_csv(path, from_zero=False)     # NaN, backwards time, twice a column
+        names = [n.strip() for n in args.y.split(",")] if args.y else data.names[:6]
+        for n in names:
+            if n not in data.columns:
+                import difflib
+                close = difflib.get_close_matches(n, data.names, n=3)
+                raise _user_error(f"{path}: no column '{n}'"
+                                  + (f" (did you mean {', '.join(close)}?)" if close else
+                                     f" (columns: {', '.join(data.names)})"))
+        units = {}
+        if args.netlist:
+            from ._common import unit_of
+            model = load_model(args.netlist, out)
+            units = {n: unit_of(model, n) for n in names}
+        for n in names:
+            units[n] = units.get(n) or guess_unit(n, data[n])
+        if args.step_metrics:
+            _plot_step(data, names[0], units[names[0]], args)
+        else:
+            fig = figure()
+            groups: dict[str, list[str]] = {}
+            for n in names:
+                groups.setdefault(units[n], []).append(n)
+            axes = fig.subplots(len(groups), 1, sharex=True, squeeze=False)[:, 0]
+            for ax, (unit, members) in zip(axes, groups.items()):
+                factor, label = display(unit)
+                for n in members:
+                    ax.plot(data.time, np.asarray(data[n]) * factor, label=n)
+                ax.set_ylabel(f"{', '.join(members)} [{label}]")
+                ax.grid(True, alpha=0.3)
+                ax.legend(loc="best", fontsize="small")
+            axes[-1].set_xlabel("time [s]")
+            axes[0].set_title(args.title or path.name)
+            save(fig, args.output)
+    wrote(args.output)
+
+
+def _plot_step(data, name: str, unit: str, args) -> None:
+    """``plot --step-metrics``: the step response of ``name`` with T63, T90, Td, Ts."""
+    from .metrics import step_metrics
+    from .plots import plot_step
+    m = step_metrics(data.time, data[name], t_step=args.t_step)
+    print(f"{name}: " + ", ".join(f"{k} {v:.4g}" for k, v in m.items() if k != "ss_error"))
+    plot_step(data.time, data[name], m, args.t_step, args.output, title=args.title or "",
+              name=name, unit=unit)
 
 
 # -- registration ----------------------------------------------------------------------
@@ -298,7 +336,7 @@ def register(sub) -> None:
             p.add_argument("--plot", metavar="FIG.png", help="figure file (PNG, PDF, SVG)")
 
     def backends(p):
-        p.add_argument("--jobs", type=int, default=1, help="parallel runs (default 1)")
+        p.add_argument("--jobs", type=count(1, MAX_JOBS), default=1, help="parallel runs (default 1)")
         p.add_argument("--backend", choices=("serial", "processes", "dask"),
                        help="default: serial for 1 job, processes otherwise")
         p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -309,14 +347,15 @@ def register(sub) -> None:
                        "T63, T90, Td, Ts, overshoot, final, ss_error of --metric.")
     common(p)
     p.add_argument("--vary", action="append", metavar="NAME=V1,V2,...",
-                   help="values of a parameter (or NAME=A:B:N, N values from A to B)")
+                   help="values of a parameter (or NAME=A:B:N, N values from A to B; "
+                   f"at most {MAX_RUNS} runs in all)")
     p.add_argument("--metric", metavar="OUTPUT", help="output to measure (default: the "
                    "first output alias)")
     p.add_argument("--ref", metavar="Y_REF", help="reference for ss_error: a number, "
                    "'$expr' of netlist parameters (e.g. '$u_ref/25') or a variable name")
     p.add_argument("--t-step", metavar="T", help="time of the step: a number, '$expr' or "
                    "parameter name (default: $t_step, or the step source's t_step, or 0)")
-    p.add_argument("--t-end", type=float, help="simulated time per run [s]")
+    p.add_argument("--t-end", type=positive, help="simulated time per run [s]")
     p.add_argument("--scheduler", metavar="ADDRESS", help="dask scheduler (default: a "
                    "LocalCluster of --jobs workers)")
     p.add_argument("-o", "--output", metavar="TABLE.csv", help="write the table")
@@ -332,17 +371,18 @@ def register(sub) -> None:
                    help="input parameter (e.g. ref.offset, u_ref)")
     p.add_argument("--output", required=True, metavar="NAME", help="output alias or variable")
     p.add_argument("--method", choices=("linear", "sweep"), default="linear")
-    p.add_argument("--f-min", type=float, default=0.01, help="[Hz] (default 0.01)")
-    p.add_argument("--f-max", type=float, default=10.0, help="[Hz] (default 10)")
-    p.add_argument("--points", type=int, default=30, help="log-spaced frequencies (30)")
-    p.add_argument("--amplitude", type=float, help="sine amplitude in input units (sweep)")
+    p.add_argument("--f-min", type=positive, default=0.01, help="[Hz] (default 0.01)")
+    p.add_argument("--f-max", type=positive, default=10.0, help="[Hz] (default 10)")
+    p.add_argument("--points", type=count(1, MAX_FREQUENCIES), default=30,
+                   help=f"log-spaced frequencies (30; at most {MAX_FREQUENCIES})")
+    p.add_argument("--amplitude", type=positive, help="sine amplitude in input units (sweep)")
     p.add_argument("-o", dest="output_file", metavar="BODE.csv", help="write the table")
     backends(p)
     p.set_defaults(func=_import_guard(cmd_bode))
 
     p = sub.add_parser("steady", help="steady state (operating point) and eigenvalues")
     common(p)
-    p.add_argument("--t", type=float, help="time at which sources are evaluated (default: "
+    p.add_argument("--t", type=non_negative, help="time at which sources are evaluated (default: "
                    "the netlist's t_end)")
     p.add_argument("-o", "--output", metavar="STEADY.csv", help="name,value,unit table")
     p.set_defaults(func=_import_guard(cmd_steady))
@@ -355,8 +395,9 @@ def register(sub) -> None:
     p.add_argument("--input", required=True, metavar="PARAM", help="input parameter")
     p.add_argument("--output", required=True, metavar="NAME", help="output alias or variable")
     p.add_argument("--range", required=True, metavar="A:B", help="input range (SI units)")
-    p.add_argument("--period", type=float, default=20.0, help="triangle period [s] (20)")
-    p.add_argument("--cycles", type=int, default=1, help="periods to run (1)")
+    p.add_argument("--period", type=positive, default=20.0, help="triangle period [s] (20)")
+    p.add_argument("--cycles", type=count(1, MAX_CYCLES), default=1,
+                   help=f"periods to run (1; at most {MAX_CYCLES})")
     p.add_argument("-o", dest="output_file", metavar="STATIC.csv", help="write the table")
     p.set_defaults(func=_import_guard(cmd_static))
 
@@ -369,5 +410,5 @@ def register(sub) -> None:
     p.add_argument("--title")
     p.add_argument("--step-metrics", action="store_true", help="mark T63, T90, Td, Ts of "
                    "the first --y column (a step at --t-step)")
-    p.add_argument("--t-step", type=float, default=0.0, help="time of the step [s] (0)")
+    p.add_argument("--t-step", type=finite, default=0.0, help="time of the step [s] (0)")
     p.set_defaults(func=_import_guard(cmd_plot))

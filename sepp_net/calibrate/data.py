@@ -42,8 +42,11 @@ class Measured:
         return len(self.time)
 
 
-def read_csv(path: str | Path) -> Measured:
-    """Read and validate measured data; raises :class:`DataError` saying where."""
+def read_csv(path: str | Path, from_zero: bool = True) -> Measured:
+    """Read and validate measured data; raises :class:`DataError` saying where.
+
+    ``from_zero``: time must start at t >= 0 (data compared with a model run); the
+    ``plot`` command reads any result CSV with ``from_zero=False``."""
     path = Path(path)
     file = str(path)
     try:
@@ -109,7 +112,7 @@ def read_csv(path: str | Path) -> Measured:
         raise DataError(f"{file}:{rowlines[i]}: time {how}: t = {t[i]:g} s after "
                         f"t = {t[i - 1]:g} s on line {rowlines[i - 1]} (time must increase "
                         "strictly)")
-    if t[0] < 0:
+    if from_zero and t[0] < 0:
         raise DataError(f"{file}:{rowlines[0]}: time starts at {t[0]:g} s; the model starts "
                         "at t = 0 (shift the time column)")
     cols = {h: values[:, k].copy() for k, h in enumerate(header) if h != "time"}
