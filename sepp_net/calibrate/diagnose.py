@@ -455,8 +455,8 @@ class Diagnosis:
                  effects: list[str] | None = None, jit: bool | None = None):
         self.exp, self.nominal = prepare(netlist, data, signals, drive, fit_points)
         if jit is None:
-            import shutil
-            jit = shutil.which("gcc") is not None
+            from ..jit import find_compiler
+            jit = find_compiler() is not None
         self.exp.jit = bool(jit)
         self.jobs = jobs or min(os.cpu_count() or 1, 8)
         self.max_effects = max_effects
