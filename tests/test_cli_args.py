@@ -10,20 +10,9 @@ import pytest
 import sepp_net.simulate
 from sepp_net.analysis.cli import MAX_FREQUENCIES, MAX_RUNS
 from sepp_net.cli import main
+from test_cli_errors import GOOD
 
-TANK = """\
-name: tank
-parameters: {kp: 2}
-components:
-  supply:  {type: pneumatic.PressureSource, p: 8 bar}
-  orifice: {type: pneumatic.Orifice, area: 7.3 mm^2, cd: 0.82}
-  tank:    {type: pneumatic.Volume, V: 1 L}
-connections:
-  - [supply.port, orifice.a]
-  - [orifice.b, tank.a]
-outputs: {p: tank.p}
-simulation: {t_end: 0.05 s}
-"""
+TANK = "parameters: {kp: 2}\n" + GOOD + "outputs: {p: tank.p}\n"
 
 
 @pytest.fixture

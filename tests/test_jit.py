@@ -15,6 +15,7 @@ import pytest
 
 import sepp_net
 import test_analysis_parts  # noqa: F401  (registers the atest.* components)
+from test_cli_errors import GOOD
 from sepp_net import jit
 
 TESTS = os.path.dirname(os.path.abspath(__file__))
@@ -164,16 +165,6 @@ SCRIPT = (f"import sys, warnings; sys.path.insert(0, {TESTS!r})\n"
           "i = jit.last_info(m.dae_function)\n"
           "print(i.path if i else '-', float(r['mass.x'][-1]))\n")
 
-TANK = """\
-components:
-  supply:  {type: pneumatic.PressureSource, p: 8 bar}
-  orifice: {type: pneumatic.Orifice, area: 7.3 mm^2, cd: 0.82}
-  tank:    {type: pneumatic.Volume, V: 1 L}
-connections:
-  - [supply.port, orifice.a]
-  - [orifice.b, tank.a]
-simulation: {t_end: 0.05 s}
-"""
 
 
 def run_script(cache, **env):
@@ -249,7 +240,7 @@ def test_a_damaged_library_is_rebuilt_with_one_warning(cache, how):
 def test_an_unwritable_cache_runs_without_jit_and_exits_0(tmp_path):
     """A cache folder that cannot be created (its parent is a file: refused even for
     root) is not a user error: the command runs the plain model, warns in one line."""
-    (tmp_path / "tank.yaml").write_text(TANK)
+    (tmp_path / "tank.yaml").write_text(GOOD)
     blocker = tmp_path / "not_a_folder"
     blocker.write_text("")
     env = {**os.environ, "SEPP_NET_CACHE": str(blocker / "cache")}
