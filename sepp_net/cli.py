@@ -20,6 +20,9 @@ _EXTENSIONS = ("sepp_net.analysis.cli", "sepp_net.calibrate.cli")
 
 
 # -- arguments ----------------------------------------------------------------------
+MAX_JOBS = 1_024            # --jobs of every command that runs in parallel
+
+
 class Parser(argparse.ArgumentParser):
     """argparse with one-line errors: ``sepp-net: --flag: what (see ... --help)``, exit 2."""
 
@@ -89,22 +92,29 @@ def parse_set(items: list[str] | None) -> dict:
     return out
 
 
+def blame(what: str, check, *args):
+    """``check(*args)``; its NetlistError becomes one UserError line ``what: message``:
+    a value given on the command line is not a mistake on a line of the netlist."""
+    try:
+        return check(*args)
+    except NetlistError as exc:
+        prob = exc.problems[0]
+        hint = f" ({prob.hint})" if prob.hint else ""
+        raise UserError(f"{what}: {prob.message}{hint}") from None
+
+
 def checked_sets(model, items: list[str] | None) -> dict:
     """The ``--set`` overrides, each tried on the model: a mistake names the --set item,
     not a netlist line (the netlist itself is checked first, without overrides)."""
     sets = parse_set(items)
     model.parameter_values()
     for name, value in sets.items():
-        try:
-            values = model.parameter_values({name: value})
-        except NetlistError as exc:
-            prob = exc.problems[0]
-            hint = f" ({prob.hint})" if prob.hint else ""
-            raise UserError(f"--set {name}={value}: {prob.message}{hint}") from None
+        shown = f"--set {name}={value:g}" if isinstance(value, float) else f"--set {name}={value}"
+        values = blame(shown, model.parameter_values, {name: value})
         bad = [k for k, v in values.items() if not math.isfinite(v)]
         if bad:
-            raise UserError(f"--set {name}={value}: gives {bad[0]} = {values[bad[0]]} (a "
-                            "finite value is needed)")
+            raise UserError(f"{shown}: gives {bad[0]} = {values[bad[0]]} (a finite value is "
+                            "needed)")
     return sets
 
 

@@ -11,14 +11,15 @@ from pathlib import Path
 
 import numpy as np
 
-from ..cli import checked_sets, count, finite, load_model, non_negative, positive, wrote
+from ..cli import (MAX_JOBS, blame, checked_sets, count, finite, load_model, non_negative,
+                   positive, wrote)
 from ..errors import UserError
 from ..outputs import Outputs
+from ._common import check_param, output_name
 
 MAX_RUNS = 100_000          # runs of one sweep (the product of the --vary counts)
 MAX_FREQUENCIES = 10_000    # bode --points
 MAX_CYCLES = 1_000          # static --cycles
-MAX_JOBS = 1_024            # --jobs
 
 
 def _user_error(msg):
@@ -125,9 +126,13 @@ def cmd_sweep(args):
         raise _user_error("sweep needs at least one --vary NAME=V1,V2,...")
     with _outputs(args) as out:
         model = load_model(args.netlist, out)
+        params = checked_sets(model, args.set)
+        _check_grid(model, grid, params, args.vary)
+        if args.metric:
+            blame(f"--metric {args.metric}", output_name, model, args.metric)
         progress = False if args.no_progress else None
         table = sweep(model, grid, output=args.metric, jobs=args.jobs, backend=args.backend,
-                      params=checked_sets(model, args.set), t_end=args.t_end,
+                      params=params, t_end=args.t_end,
                       t_step=args.t_step, y_ref=args.ref, progress=progress,
                       scheduler=args.scheduler)
         info = table.meta
@@ -142,6 +147,17 @@ def cmd_sweep(args):
                        f"metrics of {args.metric or default_output(model)}",
                        units={k: unit_of(model, k) for k in grid})
     wrote(args.output, args.plot)
+
+
+def _check_grid(model, grid: dict, params: dict, items: list[str]) -> None:
+    """Each --vary name is a parameter and each value has its unit (bounds are checked
+    per run: a value out of bounds is a failed row of the table)."""
+    from ..values import split_overrides
+    for item, (name, values) in zip(items, grid.items()):
+        blame(f"--vary {item}", check_param, model, name)
+        for v in values:
+            blame(f"--vary {item}", split_overrides, model.netlist, model.param_names,
+                  {**params, name: v})
 
 
 def _print_table(table, limit: int = 30):
@@ -169,6 +185,7 @@ def cmd_bode(args):
         model = load_model(args.netlist, out)
         f = log_frequencies(args.f_min, args.f_max, args.points)
         params = checked_sets(model, args.set)
+        _check_io(model, args)
         if args.method == "linear":
             if args.amplitude is not None:
                 print("note: --amplitude is ignored by the linear method")
@@ -193,6 +210,13 @@ def cmd_bode(args):
                 print(f"  failed at {fk:.4g} Hz: {err[:120]}")
         _save(args, res, f"{model.netlist.name}: {args.output} / {args.input}")
     wrote(args.output_file, args.plot)
+
+
+def _check_io(model, args) -> None:
+    """--input is a parameter and --output an output of the model (else exit 2 naming
+    the flag)."""
+    blame(f"--input {args.input}", check_param, model, args.input)
+    blame(f"--output {args.output}", output_name, model, args.output)
 
 
 def _save(args, result, title: str) -> None:
@@ -258,6 +282,7 @@ def cmd_static(args):
     lo, hi = parse_range(args.range)
     with _outputs(args, table="output_file") as out:
         model = load_model(args.netlist, out)
+        _check_io(model, args)
         sr = static_characteristic(model, args.input, args.output, lo, hi, period=args.period,
                                    cycles=args.cycles, params=checked_sets(model, args.set))
         h = sr.hysteresis()
@@ -336,7 +361,8 @@ def register(sub) -> None:
             p.add_argument("--plot", metavar="FIG.png", help="figure file (PNG, PDF, SVG)")
 
     def backends(p):
-        p.add_argument("--jobs", type=count(1, MAX_JOBS), default=1, help="parallel runs (default 1)")
+        p.add_argument("--jobs", type=count(1, MAX_JOBS), default=1,
+                       help="parallel runs (default 1)")
         p.add_argument("--backend", choices=("serial", "processes", "dask"),
                        help="default: serial for 1 job, processes otherwise")
         p.add_argument("--no-progress", action="store_true", help="no progress bar")

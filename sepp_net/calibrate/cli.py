@@ -16,8 +16,11 @@ import sys
 import textwrap
 from pathlib import Path
 
-from ..cli import count, parse_set
+from ..cli import MAX_JOBS, count, parse_set
 from ..outputs import Outputs, write_atomic
+
+
+MAX_EFFECTS = 20            # diagnose --max-effects (the library has a dozen effects)
 
 
 def _split(text):
@@ -153,8 +156,9 @@ def register(sub):
                    "PREFIX_signals.png, PREFIX_residuals.png, PREFIX_ranking.png")
     d.add_argument("--report", help="write a markdown report")
     d.add_argument("--write-netlist", help="write the repaired netlist (YAML)")
-    d.add_argument("--jobs", type=count(1, 1024), help="worker processes (default: the number of CPUs)")
-    d.add_argument("--max-effects", type=count(0, 20), default=2,
+    d.add_argument("--jobs", type=count(1, MAX_JOBS),
+                   help="worker processes (default: the number of CPUs)")
+    d.add_argument("--max-effects", type=count(0, MAX_EFFECTS), default=2,
                    help="effects added at most (default 2)")
     d.add_argument("--effects", help="only these effect ids (default: the whole library)")
     d.add_argument("--quiet", action="store_true", help="no progress messages")
