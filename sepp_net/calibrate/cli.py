@@ -19,7 +19,6 @@ from pathlib import Path
 from ..cli import MAX_JOBS, count, parse_set
 from ..outputs import Outputs, write_atomic
 
-
 MAX_EFFECTS = 20            # diagnose --max-effects (the library has a dozen effects)
 
 
