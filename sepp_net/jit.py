@@ -354,7 +354,7 @@ def _load_or_build(function, compiler, flags, key: str, wrt) -> ca.Function:
         with _Lock(folder / f"{key}.lock"):
             if not library_ok(lib):          # another process may have built it meanwhile
                 if lib.exists() or lib.is_symlink():
-                    _warn(f"JIT cache: {lib} is damaged (size or checksum); rebuilt")
+                    _warn(f"JIT cache: {lib} is damaged (size or checksum); rebuilding it")
                 hit = False
                 t0 = time.perf_counter()
                 try:
