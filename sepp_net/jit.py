@@ -348,7 +348,7 @@ def _load_or_build(function, compiler, flags, key: str, wrt) -> ca.Function:
     hit, t_compile, t_codegen = True, 0.0, 0.0
     if not library_ok(lib):
         try:
-            folder.mkdir(parents=True, exist_ok=True)
+            folder.mkdir(mode=0o700, parents=True, exist_ok=True)     # private: it runs code
         except OSError as exc:
             raise JitError(f"cache folder {folder}: {exc.strerror or exc}") from None
         with _Lock(folder / f"{key}.lock"):
