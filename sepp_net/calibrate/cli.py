@@ -17,9 +17,10 @@ import sys
 import textwrap
 from pathlib import Path
 
-from ..cli import parse_set
-from ..errors import UserError
-from ..result import write_atomic
+from ..cli import MAX_JOBS, count, parse_set
+from ..outputs import Outputs, write_atomic
+
+MAX_EFFECTS = 20            # diagnose --max-effects (the library has a dozen effects)
 
 
 def _split(text):
@@ -52,17 +53,22 @@ def cmd_effects(args):
 
 
 def cmd_effects_add(args):
+    with Outputs() as tx:               # the netlist is written only if it compiles
+        message = _effects_add(args, tx)
+    print(message)
+
+
+def _effects_add(args, tx: Outputs) -> str:
     from .. import compile as compile_model
     from . import effects as fx
     src = Path(args.netlist)
+    tx.claim(args.output, "-o")
+    tx.protect(src, "input netlist")
     doc = fx.read_doc(src)                 # first: its imports may declare the effect
     effect = fx.get(args.effect)
     values = fx.parse_values(effect, parse_set(args.set))
     new_doc, pl, over = fx.apply_effect(doc, src.parent, effect, args.at, values)
     out = Path(args.output)
-    if out.resolve() == src.resolve():
-        raise UserError(f"-o {out}: refusing to overwrite the input netlist; choose another "
-                        "file name")
     from .report import fmt_param
     full = {**effect.defaults(), **values}
     shown = ", ".join(fmt_param(effect.id, k, v) for k, v in full.items())
@@ -72,20 +78,41 @@ def cmd_effects_add(args):
     text = fx.dump_netlist(fx.absolutize(new_doc, src.parent, out.parent), header)
     # a runnable netlist, or nothing written
     net = fx.netlist_from_doc(fx.absolutize(new_doc, src.parent), src.parent, out.stem)
+    tx.protect(net.source_files, "subsystem or import file")
     compile_model(net)
     write_atomic(out, text)
-    print(f"wrote {out}: {effect.id} at {pl.at} ({shown})")
+    return f"wrote {out}: {effect.id} at {pl.at} ({shown})"
 
 
 def cmd_diagnose(args):
+    with Outputs() as tx:               # every output renamed together at the end
+        written = _diagnose(args, tx)
+    for path in written:
+        print(f"wrote {path}")
+
+
+def _claim_outputs(args, tx: Outputs) -> None:
+    """Every output of diagnose, before the run; the netlist and data are inputs."""
+    from .. import load
+    parts = [f"{args.figures}_{k}.png" for k in ("signals", "residuals", "ranking")] \
+        if args.figures else []
+    for flag, path, fig in (("--json", args.json, False), ("--plot", args.plot, True),
+                            *(("--figures", p, True) for p in parts),
+                            ("--report", args.report, False),
+                            ("--write-netlist", args.write_netlist, False)):
+        tx.claim(path, flag, figure=fig)
+    tx.protect(args.netlist, "netlist")
+    tx.protect(args.data, "measured data")
+    tx.protect(load(args.netlist).source_files[1:], "subsystem or import file")
+
+
+def _diagnose(args, tx: Outputs) -> list[str]:
     from .data import read_csv
     from .diagnose import Diagnosis
     from .report import plot_parts, plot_report, summary, to_markdown, write_json
-    if args.max_effects < 0:
-        raise UserError("--max-effects must be >= 0")
-    if args.jobs is not None and args.jobs < 1:
-        raise UserError("--jobs must be >= 1")
+    _claim_outputs(args, tx)
     data = read_csv(args.data)
+    written = []
     log = (lambda msg: print(msg, file=sys.stderr, flush=True)) if not args.quiet else None
     diag = Diagnosis(args.netlist, data, signals=_split(args.signals),
                      drive=_split(args.drive), jobs=args.jobs, max_effects=args.max_effects,
@@ -94,24 +121,24 @@ def cmd_diagnose(args):
     print(summary(report))
     if args.json:
         write_json(report, args.json)
-        print(f"wrote {args.json}")
+        written.append(args.json)
     if args.plot:
         plot_report(report, diag.series, data, args.plot)
-        print(f"wrote {args.plot}")
+        written.append(args.plot)
     if args.figures:
-        for path in plot_parts(report, diag.series, data, args.figures):
-            print(f"wrote {path}")
+        written += plot_parts(report, diag.series, data, args.figures)
     if args.report:
         fig = None
         if args.plot:
             import os
             fig = os.path.relpath(Path(args.plot).resolve(), Path(args.report).resolve().parent)
         write_atomic(args.report, to_markdown(report, fig))
-        print(f"wrote {args.report}")
+        written.append(args.report)
     if args.write_netlist:
         text = diag.repaired_netlist(args.write_netlist)
         write_atomic(args.write_netlist, text)
-        print(f"wrote {args.write_netlist}")
+        written.append(args.write_netlist)
+    return written
 
 
 def register(sub):
@@ -147,8 +174,9 @@ def register(sub):
                    "PREFIX_signals.png, PREFIX_residuals.png, PREFIX_ranking.png")
     d.add_argument("--report", help="write a markdown report")
     d.add_argument("--write-netlist", help="write the repaired netlist (YAML)")
-    d.add_argument("--jobs", type=int, help="worker processes (default: the number of CPUs)")
-    d.add_argument("--max-effects", type=int, default=2,
+    d.add_argument("--jobs", type=count(1, MAX_JOBS),
+                   help="worker processes (default: the number of CPUs)")
+    d.add_argument("--max-effects", type=count(0, MAX_EFFECTS), default=2,
                    help="effects added at most (default 2)")
     d.add_argument("--effects", help="only these effect ids (default: the whole library)")
     d.add_argument("--quiet", action="store_true", help="no progress messages")

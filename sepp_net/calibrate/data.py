@@ -42,8 +42,11 @@ class Measured:
         return len(self.time)
 
 
-def read_csv(path: str | Path) -> Measured:
-    """Read and validate measured data; raises :class:`DataError` saying where."""
+def read_csv(path: str | Path, from_zero: bool = True) -> Measured:
+    """Read and validate measured data; raises :class:`DataError` saying where.
+
+    ``from_zero``: time must start at t >= 0 (data compared with a model run); the
+    ``plot`` command reads any result CSV with ``from_zero=False``."""
     file = str(path)
     rows, lines = _rows(Path(path))
     header, hline = rows[0], lines[0]
@@ -54,7 +57,7 @@ def read_csv(path: str | Path) -> Measured:
     values = _numbers(file, header, body, lines[1:])
     rowlines = np.array(lines[1:])
     t = values[:, header.index("time")]
-    _check_time(file, t, rowlines)
+    _check_time(file, t, rowlines, from_zero)
     cols = {h: values[:, k].copy() for k, h in enumerate(header) if h != "time"}
     if not cols:
         raise DataError(f"{file}:{hline}: no measured signals besides 'time'")
@@ -127,8 +130,8 @@ def _numbers(file: str, header: list[str], body: list[list[str]], lines: list[in
     return values
 
 
-def _check_time(file: str, t: np.ndarray, rowlines: np.ndarray) -> None:
-    """Time increases strictly and starts at or after 0."""
+def _check_time(file: str, t: np.ndarray, rowlines: np.ndarray, from_zero: bool) -> None:
+    """Time increases strictly and (``from_zero``) starts at or after 0."""
     bad = np.where(np.diff(t) <= 0)[0]
     if len(bad):
         i = bad[0] + 1
@@ -136,7 +139,7 @@ def _check_time(file: str, t: np.ndarray, rowlines: np.ndarray) -> None:
         raise DataError(f"{file}:{rowlines[i]}: time {how}: t = {t[i]:g} s after "
                         f"t = {t[i - 1]:g} s on line {rowlines[i - 1]} (time must increase "
                         "strictly)")
-    if t[0] < 0:
+    if from_zero and t[0] < 0:
         raise DataError(f"{file}:{rowlines[0]}: time starts at {t[0]:g} s; the model starts "
                         "at t = 0 (shift the time column)")
 
