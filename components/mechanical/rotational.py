@@ -9,6 +9,26 @@ from __future__ import annotations
 from sepp_net.component import Component, Input, Param, Port, State, Var
 
 
+class RotationalCompliant(Component):
+    """Base of a massless two-shaft rotational element (MSL ``Rotational.PartialCompliant``).
+
+    Shafts a and b; a subclass declares a Var ``T`` (its torque, > 0 when it turns a
+    towards b) and defines :meth:`torque`; the base writes ``T = torque()``,
+    ``tau_a = T``, ``tau_b = -T``.
+    """
+    a = Port("rotational", doc="shaft a")
+    b = Port("rotational", doc="shaft b")
+
+    def torque(self):
+        """The element's torque T as an expression of the shaft variables."""
+        raise TypeError(f"{type(self).__name__} must define torque()")
+
+    def equations(self):
+        self.eq(self.T, self.torque())
+        self.eq(self.a.tau, self.T)
+        self.eq(self.b.tau, -self.T)
+
+
 class Inertia(Component, type_name="mechanical.Inertia"):
     """Rotational inertia: ``J dw/dt = flange.tau``, ``dphi/dt = w``.
 
@@ -57,34 +77,26 @@ class Torque(Component, type_name="mechanical.Torque"):
         self.eq(self.flange.tau, -(self.tau + self.tau_in))
 
 
-class RotationalSpring(Component, type_name="mechanical.RotationalSpring"):
+class RotationalSpring(RotationalCompliant, type_name="mechanical.RotationalSpring"):
     """Torsional spring: ``T = k (phi_a - phi_b - phi_rel0)``, ``tau_a = T``, ``tau_b = -T``.
 
     Units: k [N*m/rad], angles [rad]. Source: Hooke's law (torsion).
     """
-    a = Port("rotational", doc="shaft a")
-    b = Port("rotational", doc="shaft b")
     k = Param("N*m/rad", default=1.0, min=0, doc="torsional stiffness")
     phi_rel0 = Param("rad", default=0.0, doc="unstressed relative angle phi_a - phi_b")
     T = Var("N*m", nominal=10.0, doc="spring torque, > 0 when phi_a - phi_b > phi_rel0")
 
-    def equations(self):
-        self.eq(self.T, self.k * (self.a.phi - self.b.phi - self.phi_rel0))
-        self.eq(self.a.tau, self.T)
-        self.eq(self.b.tau, -self.T)
+    def torque(self):
+        return self.k * (self.a.phi - self.b.phi - self.phi_rel0)
 
 
-class RotationalDamper(Component, type_name="mechanical.RotationalDamper"):
+class RotationalDamper(RotationalCompliant, type_name="mechanical.RotationalDamper"):
     """Torsional viscous damper: ``T = d (w_a - w_b)``, ``tau_a = T``, ``tau_b = -T``.
 
     Units: d [N*m*s/rad]. Source: linear viscous damping (bearing friction).
     """
-    a = Port("rotational", doc="shaft a")
-    b = Port("rotational", doc="shaft b")
     d = Param("N*m*s/rad", default=1.0, min=0, doc="damping coefficient")
     T = Var("N*m", nominal=10.0, doc="damper torque, > 0 when w_a > w_b")
 
-    def equations(self):
-        self.eq(self.T, self.d * (self.a.w - self.b.w))
-        self.eq(self.a.tau, self.T)
-        self.eq(self.b.tau, -self.T)
+    def torque(self):
+        return self.d * (self.a.w - self.b.w)

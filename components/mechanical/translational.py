@@ -10,8 +10,47 @@ from __future__ import annotations
 
 import casadi as ca
 
-from sepp_net import smooth
 from sepp_net.component import Component, Input, Output, Param, Port, State, Var
+
+from .laws import contact_force, stribeck_friction  # noqa: F401  (public: the shared laws)
+
+
+class Compliant(Component):
+    """Base of a massless two-flange translational element (MSL ``PartialCompliant``).
+
+    Flanges a and b; a subclass declares a Var ``F`` (its force, > 0 when it pulls a
+    towards b) and defines :meth:`force` from ``self.a`` / ``self.b``; the base writes
+    ``F = force()`` and the action-reaction pair ``f_a = F``, ``f_b = -F``.
+    """
+    a = Port("translational", doc="flange a")
+    b = Port("translational", doc="flange b")
+
+    def force(self):
+        """The element's force F as an expression of the flange variables."""
+        raise TypeError(f"{type(self).__name__} must define force()")
+
+    def equations(self):
+        self.eq(self.F, self.force())
+        self.eq(self.a.f, self.F)
+        self.eq(self.b.f, -self.F)
+
+
+class StribeckParams(Component):
+    """The parameters of :func:`stribeck_friction` (thesis eq. 4.8), shared by every
+    component with sliding friction; :meth:`friction` evaluates the law at velocity v."""
+    b_visc = Param("N*s/m", default=0.0, min=0, doc="viscous coefficient b")
+    f_coulomb = Param("N", default=0.0, min=0, doc="Coulomb (sliding) friction force F_C")
+    f_static = Param("N", default="f_coulomb", min=0,
+                     doc="static (breakaway) friction force F_S (default: f_coulomb)")
+    v_stribeck = Param("m/s", default=0.01, min=0, min_open=True,
+                       doc="Stribeck velocity V_S")
+    v_eps = Param("m/s", default=1e-3, min=0, min_open=True,
+                  doc="regularisation velocity of the tanh sign")
+
+    def friction(self, v):
+        """Friction force at velocity ``v`` (same sign as v), :func:`stribeck_friction`."""
+        return stribeck_friction(v, self.f_coulomb, self.f_static, self.v_stribeck,
+                                 self.v_eps, self.b_visc)
 
 
 class Mass(Component, type_name="mechanical.Mass"):
@@ -48,40 +87,32 @@ class Fixed(Component, type_name="mechanical.Fixed"):
         self.eq(self.flange.v, 0.0)
 
 
-class Spring(Component, type_name="mechanical.Spring"):
+class Spring(Compliant, type_name="mechanical.Spring"):
     """Linear spring between flanges a and b.
 
     ``F = k (x_a - x_b - l0)``, ``f_a = F``, ``f_b = -F``: for F > 0 (x_a - x_b longer
     than l0) the spring pulls a towards b and b towards a. Units: k [N/m], l0 [m],
     F [N]. Source: Hooke's law; reference §7 (load spring k_s of S2/S3).
     """
-    a = Port("translational", doc="flange a")
-    b = Port("translational", doc="flange b")
     k = Param("N/m", default=1e3, min=0, doc="stiffness")
     l0 = Param("m", default=0.0, doc="free length: F = 0 when x_a - x_b = l0")
     F = Var("N", nominal=100.0, doc="spring force, > 0 when stretched (x_a - x_b > l0)")
 
-    def equations(self):
-        self.eq(self.F, self.k * (self.a.x - self.b.x - self.l0))
-        self.eq(self.a.f, self.F)
-        self.eq(self.b.f, -self.F)
+    def force(self):
+        return self.k * (self.a.x - self.b.x - self.l0)
 
 
-class Damper(Component, type_name="mechanical.Damper"):
+class Damper(Compliant, type_name="mechanical.Damper"):
     """Linear viscous damper between flanges a and b.
 
     ``F = d (v_a - v_b)``, ``f_a = F``, ``f_b = -F``. Units: d [N*s/m], F [N].
     Source: reference §3.3 (viscous friction F = b·v).
     """
-    a = Port("translational", doc="flange a")
-    b = Port("translational", doc="flange b")
     d = Param("N*s/m", default=100.0, min=0, doc="damping coefficient")
     F = Var("N", nominal=100.0, doc="damper force, > 0 when a moves away from b (v_a > v_b)")
 
-    def equations(self):
-        self.eq(self.F, self.d * (self.a.v - self.b.v))
-        self.eq(self.a.f, self.F)
-        self.eq(self.b.f, -self.F)
+    def force(self):
+        return self.d * (self.a.v - self.b.v)
 
 
 class Force(Component, type_name="mechanical.Force"):
@@ -99,56 +130,37 @@ class Force(Component, type_name="mechanical.Force"):
         self.eq(self.flange.f, -(self.F + self.F_in))
 
 
-class Friction(Component, type_name="mechanical.Friction"):
+class Friction(StribeckParams, type_name="mechanical.Friction"):
     """Stribeck friction against the ground, thesis eq. (4.8) with a tanh sign.
 
     ``F = tanh(v/v_eps) [f_coulomb + (f_static - f_coulomb) exp(-(v/v_stribeck)^2)]
-    + b_visc v``; the friction element resists with F, so the node receives -F
-    (``flange.f = F``). Units: forces [N], b_visc [N*s/m], speeds [m/s].
-    Source: thesis §4 eq. (4.8); reference §3.3 (sgn -> tanh(v/v_eps), DAE friendly).
+    + b_visc v`` (the shared law :func:`stribeck_friction`); the friction element resists
+    with F, so the node receives -F (``flange.f = F``). Units: forces [N], b_visc
+    [N*s/m], speeds [m/s]. Source: SEPP thesis §4.4 eq. (4.8); Armstrong-Hélouvry et al.
+    (1994); docs/physics.md §Mechanical laws.
     Note: linearised at v = 0 the tanh acts as a viscous damper of f_static/v_eps.
+    Reference test: tests/test_mechanical.py, Coulomb deceleration Fc/m.
     """
     flange = Port("translational", doc="the sliding flange (friction against ground)")
-    b_visc = Param("N*s/m", default=0.0, min=0, doc="viscous coefficient b")
-    f_coulomb = Param("N", default=0.0, min=0, doc="Coulomb (sliding) friction force F_C")
-    f_static = Param("N", default="f_coulomb", min=0,
-                     doc="static (breakaway) friction force F_S (default: f_coulomb)")
-    v_stribeck = Param("m/s", default=0.01, min=0, min_open=True,
-                       doc="Stribeck velocity V_S")
-    v_eps = Param("m/s", default=1e-3, min=0, min_open=True,
-                  doc="regularisation velocity of the tanh sign")
     F = Var("N", nominal=100.0, doc="friction force, same sign as v (the node receives -F)")
 
     def equations(self):
-        v = self.flange.v
-        stribeck = self.f_coulomb + (self.f_static - self.f_coulomb) * ca.exp(
-            -(v / self.v_stribeck) ** 2)
-        self.eq(self.F, smooth.smooth_sign(v, self.v_eps) * stribeck + self.b_visc * v)
+        self.eq(self.F, self.friction(self.flange.v))
         self.eq(self.flange.f, self.F)
-
-
-def contact_force(pen, pen_rate, k, c, x_eps):
-    """One-sided, C∞ penalty contact force (≥ 0) for penetration ``pen`` [m].
-
-    In contact (pen ≫ x_eps) it is ``max(0, k pen + c dpen/dt)`` of reference §3.2;
-    the max is a softplus of width ``k x_eps`` and the whole force is faded in by a
-    logistic gate ``(1 + tanh(pen / (2 x_eps)))/2``, so it vanishes (exponentially) a
-    few x_eps away from contact and never pulls.
-    """
-    gate = 0.5 * (1 + ca.tanh(pen / (2 * x_eps)))
-    return gate * smooth.softplus(k * pen + c * pen_rate, k * x_eps)
 
 
 class EndStop(Component, type_name="mechanical.EndStop"):
     """Two end stops (x_min, x_max) of a flange, as one-sided spring-dampers.
 
     Penetrations ``d_lo = x_min - x``, ``d_hi = x - x_max``; each stop pushes outwards
-    with ``gate(d) softplus(k_stop d + c_stop dd/dt, k_stop x_eps)``, which is
-    ``max(0, k_stop d + c_stop dd/dt)`` in contact and vanishes a few ``x_eps`` outside.
-    ``F`` is the force on the node in +x (``flange.f = -F``). Units: k_stop [N/m],
-    c_stop [N*s/m], x [m]. Source: reference §3.2 option 1 (penalty contact,
-    k_c = 1e7 N/m, c_c = 2e4 N*s/m); casadi_notes §2.3 (smooth one-sided contact).
-    At rest against a stop under a force P the penetration is P/k_stop.
+    with the shared law :func:`contact_force`, ``g(d) softplus(k_stop d + c_stop dd/dt,
+    k_stop x_eps)``: ``max(0, k_stop d + c_stop dd/dt)`` in contact, faded in over the
+    first ``x_eps`` of penetration by a C¹ gate g, exactly 0 at and outside the stop
+    positions. ``F`` is the force on the node in +x (``flange.f = -F``). Units: k_stop
+    [N/m], c_stop [N*s/m], x [m]. Source: penalty contact (Hunt & Crossley 1975;
+    k = 1e7 N/m, c = 2e4 N*s/m for the SEPP cylinder), docs/physics.md §Mechanical laws.
+    At rest against a stop under a force P the penetration is P/k_stop
+    (reference test: tests/test_mechanical.py).
     """
     flange = Port("translational", doc="the flange that hits the stops")
     x_min = Param("m", default=0.0, doc="lower stop position")

@@ -7,9 +7,10 @@ import casadi as ca
 import numpy as np
 
 from sepp_net import smooth
-from sepp_net.component import Component, Param, Port, Var
+from sepp_net.component import Param, Port, Var
 
 from . import flow
+from .restrictions import Restriction
 
 # Valmate split-shaft DN200 (8") Cv table, reference §5.1 [VM]; 0° = seat-leakage floor,
 # 0.1 % of the fully open Cv (reference §5.1 "add a seat-leakage floor").
@@ -48,7 +49,7 @@ def pchip_expr(x_table, y_table, xq):
     return ca.if_else(xq < float(x[0]), float(y[0]) + s0 * (xq - float(x[0])), expr)
 
 
-class ButterflyValve(Component, type_name="pneumatic.ButterflyValve"):
+class ButterflyValve(Restriction, type_name="pneumatic.ButterflyValve"):
     """Butterfly valve a <-> b with a disc angle from a rotational flange (reference §5).
 
     Angle θ = flange.phi [rad] (0 closed, π/2 open), smoothly clamped to the table range;
@@ -67,8 +68,6 @@ class ButterflyValve(Component, type_name="pneumatic.ButterflyValve"):
     -T_h on the flange node (flange.tau = +T_h); 0 unless Ct > 0.
     Units: ṁ kg/s (a -> b), torque N m.
     """
-    a = Port("pneumatic", doc="port a")
-    b = Port("pneumatic", doc="port b")
     flange = Port("rotational", doc="disc shaft (phi = opening angle, rad)", required=False)
     theta_table = Param("deg", default=THETA_TABLE, structural=True,
                         doc="disc angles of the tables [deg]")
@@ -126,7 +125,7 @@ class ButterflyValve(Component, type_name="pneumatic.ButterflyValve"):
                 return Av * Y * ca.sqrt(pu / (flow.R_AIR * Tu)) * smooth.reg_root(pu * xs, dp_small)
 
             m = flow.two_way(a.p, a.T, b.p, b.T, mag)
-        H = flow.upwind_enthalpy(m, a.T, b.T, flow.conduction(Av))
+        H = self.upwind(m, Av)
         dp = a.p - b.p
         T_h = self.Ct * self.D ** 3 * dp * ca.tanh(dp / self.dp_small)
         if self.connected("flange"):
@@ -135,7 +134,4 @@ class ButterflyValve(Component, type_name="pneumatic.ButterflyValve"):
         self.eq(self.Cv, cv)
         self.eq(self.m_flow, m)
         self.eq(self.torque, T_h)
-        self.eq(a.m_flow, m)
-        self.eq(b.m_flow, -m)
-        self.eq(a.H_flow, H)
-        self.eq(b.H_flow, -H)
+        self.pass_through(m, H)

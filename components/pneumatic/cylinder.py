@@ -1,48 +1,47 @@
-"""pneumatic.Cylinder: double-acting cylinder with both chambers inside (reference §3, §2.1)."""
+"""pneumatic.Cylinder: double-acting cylinder with both chambers inside (docs/physics.md
+§Cylinder).
+
+Built from the library's shared laws, not from sub-components: the chamber balance and
+volume of :mod:`.volume` (:func:`chamber_rates`, :func:`chamber_volume`), the friction law
+and the end-stop contact law of :mod:`sepp_net.components.mechanical.laws`.
+"""
 from __future__ import annotations
 
 import math
 
-import casadi as ca
+from sepp_net.component import Param, Port, State, Var
 
-from sepp_net import smooth
-from sepp_net.component import Component, Param, Port, State, Var
-
+from ..mechanical.laws import contact_force
+from ..mechanical.translational import StribeckParams
 from . import flow
-from .volume import V_MIN_FRACTION, chamber_rates
+from .volume import chamber_rates, chamber_volume
 
-F_EPS = 1.0          # N: corner width of the one-sided (max(0, .)) contact force
-
-
-def stop_force(delta, delta_dot, k, c, x_eps):
-    """One-sided penalty contact force ≥ 0 (reference §3.2, option 1).
-
-    δ is the penetration (> 0 in contact). F = max(0, k δ⁺ + c δ̇ g(δ)) with a smooth
-    penetration δ⁺ = softplus(δ, x_eps), a contact gate g = (1 + tanh(δ/x_eps))/2 on the
-    damping (no damping force out of contact), and a softplus corner of width F_EPS for
-    the max(0, .) (no sticking when the piston leaves the stop). Out of contact the force
-    is the constant F_EPS ln 2, which cancels between the two stops of a cylinder.
-    """
-    pen = smooth.softplus(delta, x_eps)
-    gate = 0.5 * (1.0 + ca.tanh(delta / x_eps))
-    return smooth.softplus(k * pen + c * delta_dot * gate, F_EPS)
+stop_force = contact_force      # the cylinder's end stops are the shared contact law
 
 
-class Cylinder(Component, type_name="pneumatic.Cylinder"):
+class Cylinder(StribeckParams, type_name="pneumatic.Cylinder"):
     """Double-acting pneumatic cylinder, chambers A (cap side) and B (rod side) inside.
 
-    Geometry (reference §3.1): asymmetric A_A = π D²/4, A_B = π (D² - d²)/4; symmetric
-    (through rod) A_A = A_B = π (D² - d²)/4. x = rod.x, 0 at the cap end, positive =
-    extension; V_A = V0_A + A_A x, V_B = V0_B + A_B (L - x).
-    Chambers: reference §2.1 energy balance with wall heat Q̇ = h A_w (T_wall - T),
+    Geometry: asymmetric A_A = π D²/4, A_B = π (D² - d²)/4; symmetric (through rod)
+    A_A = A_B = π (D² - d²)/4. x = rod.x, 0 at the cap end, positive = extension;
+    V_A = V0_A + A_A x, V_B = V0_B + A_B (L - x), each bottoming out smoothly at
+    1e-3 of its dead volume (:func:`chamber_volume`) with V̇ and the pressure force both
+    taken from dV/dx, so the gas does exactly the work the piston receives.
+    Chambers: the energy balance of a uniform ideal gas (SEPP thesis §4.4; Beater,
+    Pneumatic Drives, ch. 3) with wall heat Q̇ = h A_w (T_wall - T),
     A_w = 2 A + π D V/A (h = 0: adiabatic). States pA, TA, pB, TB.
-    Force on the rod node in +x (reference §3.1): F = F_pressure - F_friction + F_stop,
-    F_pressure = pA A_A - pB A_B - p_atm (A_A - A_B), so rod.f = -F. The cylinder owns no
-    x/v: put a mechanical.Mass (piston + rod + load mass) on the rod node.
-    Friction (reference §3.3, thesis eq. 4.8): b v + tanh(v/v_eps) [Fc + (Fs - Fc)
-    exp(-(v/v_s)²)]. End stops (reference §3.2): smooth one-sided penalty at x = 0 and
-    x = stroke, k_stop 1e7 N/m, c_stop 2e4 N s/m. Leakage (reference §3.4): laminar
-    K_leak (pA - pB) A -> B, K_leak_ext (pB - p_atm) B -> atmosphere, upwind enthalpy.
+    Force on the rod node in +x: F = F_pressure - F_friction + F_stop,
+    F_pressure = pA V_A'(x) - pB |V_B'(x)| - p_atm (A_A - A_B) (= pA A_A - pB A_B -
+    p_atm (A_A - A_B) inside the stroke), so rod.f = -F. The cylinder owns no x/v: put a
+    mechanical.Mass (piston + rod + load mass) on the rod node.
+    Friction: thesis eq. (4.8), b v + tanh(v/v_eps) [Fc + (Fs - Fc) exp(-(v/v_s)²)]
+    (shared law ``stribeck_friction``). End stops at x = 0 and x = stroke: the shared
+    penalty contact law ``contact_force`` (k_stop 1e7 N/m, c_stop 2e4 N s/m), exactly
+    zero at and between the stroke ends. Leakage: laminar K_leak (pA - pB) A -> B,
+    K_leak_ext (pB - p_atm) B -> atmosphere, upwind enthalpy. Reference tests
+    (tests/test_pneumatic_components.py): static force balance, isentropic air spring,
+    the rest position L + F/k_stop, the friction coast-down, energy conservation of a
+    20 m/s impact.
     """
     A = Port("pneumatic", doc="cap-side chamber port", storage=True)
     B = Port("pneumatic", doc="rod-side chamber port", storage=True)
@@ -60,11 +59,6 @@ class Cylinder(Component, type_name="pneumatic.Cylinder"):
     h = Param("W/(m^2*K)", default=50.0, min=0, doc="wall heat-transfer coefficient (0: adiabatic)")
     T_wall = Param("K", default=293.15, min=0, min_open=True, doc="wall temperature")
     p_atm = Param("Pa", default=101325.0, min=0, doc="ambient pressure on the rod")
-    b_visc = Param("N*s/m", default=0.0, min=0, doc="viscous friction coefficient")
-    f_coulomb = Param("N", default=0.0, min=0, doc="Coulomb friction force")
-    f_static = Param("N", default="f_coulomb", min=0, doc="static (breakaway) friction force")
-    v_stribeck = Param("m/s", default=0.01, min=0, min_open=True, doc="Stribeck velocity")
-    v_eps = Param("m/s", default=1e-3, min=0, min_open=True, doc="smooth-sign velocity width")
     k_stop = Param("N/m", default=1e7, min=0, doc="end-stop stiffness")
     c_stop = Param("N*s/m", default=2e4, min=0, doc="end-stop damping")
     x_eps = Param("m", default=1e-5, min=0, min_open=True, doc="end-stop smoothing width")
@@ -90,11 +84,11 @@ class Cylinder(Component, type_name="pneumatic.Cylinder"):
         A_A = A_ann if self.kind == "symmetric" else A_full
         A_B = A_ann
         x, v = self.rod.x, self.rod.v
-        V_A = ca.fmax(self.V0_A + A_A * x, V_MIN_FRACTION * self.V0_A)
-        V_B = ca.fmax(self.V0_B + A_B * (L - x), V_MIN_FRACTION * self.V0_B)
+        V_A, dVA_dx = chamber_volume(self.V0_A, A_A, x, A_A * self.x_eps)
+        V_B, dVB_ds = chamber_volume(self.V0_B, A_B, L - x, A_B * self.x_eps)
         pA, TA, pB, TB = self.pA, self.TA, self.pB, self.TB
 
-        # leakage (reference §3.4), laminar, upwind enthalpy
+        # leakage, laminar, upwind enthalpy
         m_ab = self.K_leak * (pA - pB)
         H_ab = flow.upwind_enthalpy(m_ab, TA, TB)
         m_ext = self.K_leak_ext * (pB - self.p_atm)
@@ -107,17 +101,15 @@ class Cylinder(Component, type_name="pneumatic.Cylinder"):
 
         QA = self.h * (2.0 * A_A + math.pi * D * V_A / A_A) * (self.T_wall - TA)
         QB = self.h * (2.0 * A_B + math.pi * D * V_B / A_B) * (self.T_wall - TB)
-        dpA, dTA = chamber_rates(pA, TA, V_A, A_A * v, m_inA, H_inA, QA)
-        dpB, dTB = chamber_rates(pB, TB, V_B, -A_B * v, m_inB, H_inB, QB)
+        dpA, dTA = chamber_rates(pA, TA, V_A, dVA_dx * v, m_inA, H_inA, QA)
+        dpB, dTB = chamber_rates(pB, TB, V_B, -dVB_ds * v, m_inB, H_inB, QB)
         self.der(pA, dpA)
         self.der(TA, dTA)
         self.der(pB, dpB)
         self.der(TB, dTB)
 
-        F_p = pA * A_A - pB * A_B - self.p_atm * (A_A - A_B)
-        sgn = smooth.smooth_sign(v, self.v_eps)
-        F_f = self.b_visc * v + sgn * (self.f_coulomb + (self.f_static - self.f_coulomb)
-                                       * ca.exp(-(v / self.v_stribeck) ** 2))
+        F_p = pA * dVA_dx - pB * dVB_ds - self.p_atm * (A_A - A_B)
+        F_f = self.friction(v)
         F_s = (stop_force(-x, -v, self.k_stop, self.c_stop, self.x_eps)
                - stop_force(x - L, v, self.k_stop, self.c_stop, self.x_eps))
 

@@ -37,7 +37,8 @@ CV = R_AIR / (KAPPA - 1.0)                      # 717.5 J/(kg K)
 R_CR = (2.0 / (KAPPA + 1.0)) ** (KAPPA / (KAPPA - 1.0))                       # 0.528282
 PSI_MAX = math.sqrt(KAPPA * (2.0 / (KAPPA + 1.0)) ** ((KAPPA + 1.0) / (KAPPA - 1.0)))  # 0.684731
 C0 = PSI_MAX / math.sqrt(R_AIR)                 # 0.040418 sqrt(K)*s/m, choked constant
-B_LAM = 0.999                                   # default laminar-blend start (§1.4)
+B_LAM = 0.999                                   # default laminar-blend start
+B_CR_MAX = 0.9          # largest ISO 6358 b accepted, smallest blend start: b < b_lam always
 
 # ISO 8778 reference atmosphere (ISO 6358 sonic conductance C)
 RHO0_ISO = 1.185                                # kg/m^3
@@ -46,6 +47,15 @@ B_ISO = 0.5283                                  # default critical pressure rati
 
 P_MIN = 1.0                                     # Pa: guards divisions by the upstream p
 T_MIN = 1.0                                     # K: guards sqrt(T)
+AREA_FLOOR = 1e-18                              # m²: the smallest flow area (see open_area)
+
+
+def open_area(area):
+    """``max(area, AREA_FLOOR)``: a restriction of area 0 keeps a leak of 1e-18 m²
+    (1e-12 mm², about 1e-15 kg/s at 6 bar) so that a closed orifice between two
+    storage-less nodes still determines their pressure and temperature; any real area
+    (≥ 1e-18 m²) is used unchanged."""
+    return ca.fmax(area, AREA_FLOOR)
 
 
 # -- flow functions of the pressure ratio ------------------------------------------------

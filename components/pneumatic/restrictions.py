@@ -14,6 +14,29 @@ from sepp_net.component import Component, Param, Port, Var
 from . import flow
 
 
+class Restriction(Component):
+    """Base of a storage-less two-port pneumatic element a <-> b (MSL ``PartialTwoPort``).
+
+    What enters at a leaves at b: ``a.m_flow = ṁ``, ``b.m_flow = -ṁ``, ``a.H_flow = Ḣ``,
+    ``b.H_flow = -Ḣ`` (:meth:`pass_through`), with the upwind enthalpy flow of
+    :meth:`upwind` (docs/physics.md §Restrictions). Subclasses compute ṁ from
+    ``self.a`` and ``self.b`` in their ``equations()``.
+    """
+    a = Port("pneumatic", doc="port a")
+    b = Port("pneumatic", doc="port b")
+
+    def upwind(self, m_flow, area):
+        """Ḣ a -> b carried by ``m_flow`` (ṁ cp T_up) plus the conduction floor of ``area``."""
+        return flow.upwind_enthalpy(m_flow, self.a.T, self.b.T, flow.conduction(area))
+
+    def pass_through(self, m_flow, H_flow):
+        """The port balance of a storage-less element (flows a -> b)."""
+        self.eq(self.a.m_flow, m_flow)
+        self.eq(self.b.m_flow, -m_flow)
+        self.eq(self.a.H_flow, H_flow)
+        self.eq(self.b.H_flow, -H_flow)
+
+
 def orifice_flow(law, cd_model, area, cd, C, b_cr, m_iso, b_lam, pa, Ta, pb, Tb):
     """Mass flow a -> b for the Orifice's parameter set (shared with Diffuser)."""
     if law == "iso6358":
@@ -24,7 +47,7 @@ def orifice_flow(law, cd_model, area, cd, C, b_cr, m_iso, b_lam, pa, Ta, pb, Tb)
     return flow.mdot_eq44(cd * area, pa, Ta, pb, Tb, b_lam=b_lam)
 
 
-class Orifice(Component, type_name="pneumatic.Orifice"):
+class Orifice(Restriction, type_name="pneumatic.Orifice"):
     """Fixed compressible orifice a <-> b.
 
     ``law="eq44"`` (default): thesis eq. (4.4), ṁ = Cd A pu/sqrt(R Tu) ψ(pd/pu), choke clamp
@@ -37,9 +60,8 @@ class Orifice(Component, type_name="pneumatic.Orifice"):
     flow by symmetry and the upwind enthalpy flow ṁ cp T_up (reference §1.5).
     Units: ṁ kg/s (a -> b positive), Ḣ W.
     """
-    a = Port("pneumatic", doc="port a")
-    b = Port("pneumatic", doc="port b")
-    area = Param("m^2", default=7e-6, min=0, doc="geometric area A")
+    area = Param("m^2", default=7e-6, min=0,
+                 doc="geometric area A (0: closed, a 1e-18 m² leak remains)")
     cd = Param("1", default=0.72, min=0, max=1, doc="discharge coefficient (constant model)")
     law = Param(default="eq44", structural=True, choices=("eq44", "iso6358"),
                 doc="flow law: thesis eq. (4.4) or ISO 6358 (C, b, m)")
@@ -47,24 +69,23 @@ class Orifice(Component, type_name="pneumatic.Orifice"):
                      doc="eq44 only: constant cd, or Perry's Cd(r) (thesis eq. 4.5)")
     C = Param("m^3/(s*Pa)", default=0.0, min=0,
               doc="ISO 6358 sonic conductance (iso6358 law); 0 = from cd*area")
-    b_cr = Param("1", default=flow.B_ISO, min=0, max=0.999, doc="ISO 6358 critical pressure ratio b")
+    b_cr = Param("1", default=flow.B_ISO, min=0, max=flow.B_CR_MAX,
+                 doc="ISO 6358 critical pressure ratio b (< the laminar blend start)")
     m_iso = Param("1", default=0.5, min=0, min_open=True, doc="ISO 6358 subsonic index m")
-    b_lam = Param("1", default=flow.B_LAM, min=0.6, max=0.99999,
-                  doc="pressure ratio where the laminar (linear) blend starts")
+    b_lam = Param("1", default=flow.B_LAM, min=flow.B_CR_MAX, min_open=True, max=0.99999,
+                  doc="pressure ratio where the laminar (linear) blend starts (> b_cr)")
     m_flow = Var("kg/s", nominal=1e-3, start=0.0, doc="mass flow a -> b")
     H_flow = Var("W", nominal=300.0, start=0.0, doc="enthalpy flow a -> b")
 
     def equations(self):
         a, b = self.a, self.b
-        m = orifice_flow(self.law, self.cd_model, self.area, self.cd, self.C, self.b_cr,
+        area = flow.open_area(self.area)
+        m = orifice_flow(self.law, self.cd_model, area, self.cd, self.C, self.b_cr,
                          self.m_iso, self.b_lam, a.p, a.T, b.p, b.T)
-        H = flow.upwind_enthalpy(m, a.T, b.T, flow.conduction(self.area))
+        H = self.upwind(m, area)
         self.eq(self.m_flow, m)
         self.eq(self.H_flow, H)
-        self.eq(a.m_flow, m)
-        self.eq(b.m_flow, -m)
-        self.eq(a.H_flow, H)
-        self.eq(b.H_flow, -H)
+        self.pass_through(m, H)
 
 
 class Diffuser(Component, type_name="pneumatic.Diffuser"):
@@ -85,15 +106,16 @@ class Diffuser(Component, type_name="pneumatic.Diffuser"):
     m_flow = Var("kg/s", nominal=1e-2, start=0.0, doc="mass flow out of a through the diffuser")
 
     def equations(self):
-        m = flow.mdot_eq44(self.cd * self.area, self.a.p, self.a.T, self.p_back, self.T_back,
+        area = flow.open_area(self.area)
+        m = flow.mdot_eq44(self.cd * area, self.a.p, self.a.T, self.p_back, self.T_back,
                            b_lam=self.b_lam)
         self.eq(self.m_flow, m)
         self.eq(self.a.m_flow, m)
         self.eq(self.a.H_flow, flow.upwind_enthalpy(m, self.a.T, self.T_back,
-                                                    flow.conduction(self.area)))
+                                                    flow.conduction(area)))
 
 
-class Pipe(Component, type_name="pneumatic.Pipe"):
+class Pipe(Restriction, type_name="pneumatic.Pipe"):
     """A pipe or hose as a pure resistance a <-> b (no storage; reference §6).
 
     Isothermal line at the mean density, ρ_m Δp = (pa² - pb²)/(2 R T_m), with Darcy
@@ -105,8 +127,6 @@ class Pipe(Component, type_name="pneumatic.Pipe"):
     Volume-Pipe-Volume cells) for the line capacitance.
     Units: m, Pa·s; ṁ kg/s (a -> b positive).
     """
-    a = Port("pneumatic", doc="port a")
-    b = Port("pneumatic", doc="port b")
     length = Param("m", default=1.0, min=0, min_open=True, doc="length L")
     diameter = Param("m", default=0.006, min=0, min_open=True, doc="inner diameter D")
     roughness = Param("m", default=1.5e-6, min=0, doc="absolute wall roughness ε")
@@ -120,10 +140,7 @@ class Pipe(Component, type_name="pneumatic.Pipe"):
         m = flow.mdot_pipe(a.p, a.T, b.p, b.T, self.length, self.diameter, self.roughness,
                            self.zeta, self.mu)
         area = ca.pi * self.diameter ** 2 / 4.0
-        H = flow.upwind_enthalpy(m, a.T, b.T, flow.conduction(area))
+        H = self.upwind(m, area)
         self.eq(self.m_flow, m)
         self.eq(self.Re, ca.sqrt(m * m + 1e-20) * self.diameter / (area * self.mu))
-        self.eq(a.m_flow, m)
-        self.eq(b.m_flow, -m)
-        self.eq(a.H_flow, H)
-        self.eq(b.H_flow, -H)
+        self.pass_through(m, H)

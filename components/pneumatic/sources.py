@@ -5,6 +5,8 @@ Reference §6 "Compressor / supply": an ideal source at 293.15 K.
 """
 from __future__ import annotations
 
+import casadi as ca
+
 from sepp_net.component import Component, Input, Param, Port, Var
 
 
@@ -21,10 +23,12 @@ class PressureSource(Component, type_name="pneumatic.PressureSource"):
     p = Param("Pa", default=7e5, min=0, min_open=True, doc="absolute supply pressure")
     T = Param("K", default=293.15, min=0, min_open=True, doc="supply temperature")
     p_in = Input("Pa", doc="pressure command; overrides p when connected", default="p")
+    p_min = Param("Pa", default=1000.0, min=0, min_open=True,
+                  doc="lowest absolute pressure a command p_in can set")
     m_flow = Var("kg/s", nominal=1e-3, start=0.0, doc="mass flow delivered (out of the source)")
 
     def equations(self):
-        p = self.p_in if self.connected("p_in") else self.p
+        p = ca.fmax(self.p_in, self.p_min) if self.connected("p_in") else self.p
         self.eq(self.port.p, p)
         self.eq(self.port.T, self.T)
         self.eq(self.m_flow, -self.port.m_flow)

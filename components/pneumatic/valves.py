@@ -76,7 +76,7 @@ class ProportionalValve43(Component, type_name="pneumatic.ProportionalValve43"):
         s = smooth.smooth_sat(self.xs, -1.0, 1.0, self.eps)
 
         def edge(a_max, z, o):
-            return a_max * flow.edge_opening(z, o, self.eps) + self.leak
+            return flow.open_area(a_max * flow.edge_opening(z, o, self.eps) + self.leak)
 
         A_PA = edge(self.area_PA, s, self.o_P)
         A_PB = edge(self.area_PB, -s, self.o_P)

@@ -15,6 +15,7 @@ import math
 
 import casadi as ca
 
+from sepp_net import smooth
 from sepp_net.component import Component, Param, Port, State, Var
 
 from . import flow
@@ -28,6 +29,23 @@ def chamber_rates(p, T, V, dV, m_in, H_in, Q):
     dp = ((K - 1.0) * (H_in + Q) - K * p * dV) / V
     dT = T / (p * V) * ((K - 1.0) * H_in - R * T * m_in + (K - 1.0) * (Q - p * dV))
     return dp, dT
+
+
+def chamber_volume(V0, area, s, width):
+    """(V, dV/ds) of a piston chamber of dead volume V0 and piston area A at stroke s.
+
+    ``V = V_min + softplus(V0 + A s - V_min, width)``, V_min = V_MIN_FRACTION·V0: the
+    linear V0 + A s (exactly, to double precision, while V0 + A s - V_min ≫ width) that
+    bottoms out smoothly at V_min instead of reaching zero when the piston penetrates
+    its end stop by more than V0/A. The chamber's V̇ = (dV/ds) ṡ and its pressure force
+    p dV/ds use the same derivative, so the gas does exactly the work the piston receives
+    at any penetration (energy is conserved, docs/physics.md §Cylinder).
+    """
+    V_min = V_MIN_FRACTION * V0
+    z = V0 + area * s - V_min
+    V = V_min + smooth.softplus(z, width)
+    dV_ds = area * 0.5 * (1.0 + ca.tanh(z / (2.0 * width)))     # d softplus / dz
+    return V, dV_ds
 
 
 def sphere_area(V):

@@ -7,19 +7,36 @@ from sepp_net import smooth
 from sepp_net.component import Component, Input, Output, Param, State
 
 
+class SISO(Component):
+    """Base of a single-input single-output block (``Modelica.Blocks.Interfaces.SISO``).
+
+    Input ``u``, output ``y``; a subclass defines :meth:`output` (``y = output()``) or
+    its own ``equations()`` (a block with states), and may redeclare ``u`` / ``y`` with
+    its own doc.
+    """
+    u = Input("1", doc="input")
+    y = Output("1", doc="output")
+
+    def output(self):
+        """y as an expression of ``self.u`` and the parameters."""
+        raise TypeError(f"{type(self).__name__} must define output() or equations()")
+
+    def equations(self):
+        self.eq(self.y, self.output())
+
+
 def _auto_eps(eps, span):
     """``eps`` if > 0, else 1e-3·span (and at least 1e-9)."""
     return ca.if_else(eps > 0, eps, ca.fmax(1e-3 * span, 1e-9))
 
 
-class Gain(Component, type_name="signal.Gain"):
+class Gain(SISO, type_name="signal.Gain"):
     """``y = k u``. Source: Modelica.Blocks.Math.Gain; thesis transducer 25 V/m."""
-    u = Input("1", doc="input")
     k = Param("*", default=1.0, doc="gain")
     y = Output("1", doc="k·u")
 
-    def equations(self):
-        self.eq(self.y, self.k * self.u)
+    def output(self):
+        return self.k * self.u
 
 
 class Sum(Component, type_name="signal.Sum"):
@@ -39,7 +56,7 @@ class Sum(Component, type_name="signal.Sum"):
         self.eq(self.y, self.k1 * self.u1 + self.k2 * self.u2 + self.k3 * self.u3)
 
 
-class Saturation(Component, type_name="signal.Saturation"):
+class Saturation(SISO, type_name="signal.Saturation"):
     """Smooth saturation ``y = y_min + softplus(u - y_min) - softplus(u - y_max)``.
 
     Corners of width ``eps`` (``eps = 0``: 1e-3·(y_max - y_min)); away from the corners
@@ -47,44 +64,41 @@ class Saturation(Component, type_name="signal.Saturation"):
     at a distance d. Source: reference §6 (±10 V command limit), casadi_notes §2.3;
     thesis §5.5 block 7 (erratum 11: a saturation, not a filter).
     """
-    u = Input("1", doc="input")
     y_min = Param("*", default=-10.0, doc="lower limit")
     y_max = Param("*", default=10.0, doc="upper limit (> y_min)")
     eps = Param("*", default=0.0, min=0, doc="corner width; 0 = 1e-3·(y_max - y_min)")
     y = Output("1", doc="saturated u")
 
-    def equations(self):
+    def output(self):
         eps = _auto_eps(self.eps, self.y_max - self.y_min)
-        self.eq(self.y, smooth.smooth_sat(self.u, self.y_min, self.y_max, eps))
+        return smooth.smooth_sat(self.u, self.y_min, self.y_max, eps)
 
 
-class DeadZone(Component, type_name="signal.DeadZone"):
+class DeadZone(SISO, type_name="signal.DeadZone"):
     """Smooth dead zone: ``y = softplus(u - u_max) - softplus(u_min - u)``.
 
     That is y = 0 for u_min < u < u_max, u - u_max above and u - u_min below, with
     corners of width ``eps`` (``eps = 0``: 1e-3·(u_max - u_min)). Source:
     Modelica.Blocks.Nonlinear.DeadZone (smoothed); reference §4.3 (spool overlap).
     """
-    u = Input("1", doc="input")
     u_min = Param("*", doc="lower end of the dead band")
     u_max = Param("*", doc="upper end of the dead band (>= u_min)")
     eps = Param("*", default=0.0, min=0, doc="corner width; 0 = 1e-3·(u_max - u_min)")
     y = Output("1", doc="u outside the band minus the band edge, 0 inside")
 
-    def equations(self):
+    def output(self):
         eps = _auto_eps(self.eps, self.u_max - self.u_min)
-        self.eq(self.y, smooth.softplus(self.u - self.u_max, eps)
+        return (smooth.softplus(self.u - self.u_max, eps)
                 - smooth.softplus(self.u_min - self.u, eps))
 
 
-class FirstOrder(Component, type_name="signal.FirstOrder"):
+class FirstOrder(SISO, type_name="signal.FirstOrder"):
     """First-order lag ``tau dy/dt = k u - y`` (transfer function k/(tau s + 1)).
 
     State ``x`` (= y), starting at ``y0``. A step of u reaches 63.2 % of k·Δu at t = tau.
     Units: tau [s]. Source: Modelica.Blocks.Continuous.FirstOrder; reference §6
     (flow meter lag τ = 0.2 s).
     """
-    u = Input("1", doc="input")
     k = Param("*", default=1.0, doc="static gain")
     tau = Param("s", default=1.0, min=0, min_open=True, doc="time constant")
     y0 = Param("*", default=0.0, doc="initial output")

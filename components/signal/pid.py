@@ -4,10 +4,12 @@ from __future__ import annotations
 import casadi as ca
 
 from sepp_net import smooth
-from sepp_net.component import Component, Input, Output, Param, State, Var
+from sepp_net.component import Input, Output, Param, State, Var
+
+from .blocks import SISO
 
 
-class PID(Component, type_name="signal.PID"):
+class PID(SISO, type_name="signal.PID"):
     """Parallel PID on the error ``u``, thesis eq. (4.9) with the filter of reference §6.
 
     ``y_unsat = P + I + D`` with
