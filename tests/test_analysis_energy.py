@@ -53,3 +53,64 @@ def test_simulate_summary_prints_the_report(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "air consumption over t = 0 .. 1 s" in out
     assert "supply (atest.PressureSource)" in out and "mismatch" in out
+
+
+class _UndeclaredTank(sepp_net.Component, type_name="atest.UndeclaredTank"):
+    """The isothermal tank of test_analysis_parts without its Stored declaration."""
+    a = sepp_net.Port("pneumatic", storage=True)
+    p = sepp_net.State("Pa", start=1e5, nominal=1e5)
+
+    def equations(self):
+        self.der(self.p, R_AIR * T_AIR * self.a.m_flow / 1e-3)
+        self.eq(self.a.p, self.p)
+        self.eq(self.a.T, T_AIR)
+
+
+def test_a_component_that_declares_nothing_leaves_the_closure_open():
+    """A tank that stores mass but declares no Stored: listed with an unknown (NaN) change,
+    the closure is n/a (not silently 'closed')."""
+    net = tank()
+    net.components.pop("tank")
+    net.connections.clear()
+    net.add("tank", "atest.UndeclaredTank")
+    net.connect("supply.port", "r.a")
+    net.connect("r.b", "tank.a")
+    net.outputs.clear()
+    model = sepp_net.compile(net)
+    rep = air_consumption(model, model.simulate(t_end=0.5))
+    assert math.isnan(rep.storages["tank"]) and math.isnan(rep.closure_kg)
+    assert "closure: n/a" in str(rep)
+
+
+def test_declared_work_and_heat_of_the_library():
+    """closed_loop.yaml: the cylinder declares Work("rod.f", "rod.v"), so work_J is
+    -∫ rod.f rod.v dt; a Volume declares Heat("Q_flow"), heat_J = ∫ Q̇ dt."""
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[1]
+    model = sepp_net.compile(sepp_net.load(root / "netlists" / "closed_loop.yaml"))
+    res = model.simulate(t_end=1.0)
+    rep = air_consumption(model, res)
+    work = np.trapezoid(-res["cylinder.rod.f"] * res["cylinder.rod.v"], res.time)
+    assert rep.work_J["cylinder"] == pytest.approx(work, rel=1e-12)
+    net = tank()
+    net.components.pop("tank")
+    net.connections.clear()
+    net.add("tank", "pneumatic.Volume", V=1e-3)
+    net.connect("supply.port", "r.a")
+    net.connect("r.b", "tank.a")
+    net.outputs.clear()
+    model = sepp_net.compile(net)
+    res = model.simulate(t_end=0.5)
+    rep = air_consumption(model, res)
+    assert rep.heat_J["tank"] == pytest.approx(np.trapezoid(res["tank.Q_flow"], res.time),
+                                               rel=1e-12)
+    assert rep.heat_J["tank"] < 0          # charging heats the gas; the wall cools it
+
+
+def test_the_air_report_knows_no_component_type_or_gas_constant():
+    """The core routine sums declarations: no type names, no R in its source."""
+    import inspect
+    from sepp_net.analysis import energy
+    src = inspect.getsource(energy)
+    for word in ("Source\"", "Atmosphere", "287", "R_AIR", "Cylinder"):
+        assert word not in src

@@ -12,6 +12,7 @@ import numpy as np
 
 import sepp_net
 from sepp_net import Component, Input, Output, Param, Port, State, Var
+from sepp_net.accounting import Exhaust, Stored, Supply
 from sepp_net.netlist import Loc
 
 HERE = Path(__file__).resolve()
@@ -129,6 +130,7 @@ class ALag(Component, type_name="atest.Lag"):
 class APressureSource(Component, type_name="atest.PressureSource"):
     port = Port("pneumatic", storage=True)
     p = Param("Pa", default=6e5)
+    drawn = Supply("port", gas_constant=R_AIR)
 
     def equations(self):
         self.eq(self.port.p, self.p)
@@ -157,6 +159,7 @@ class ATank(Component, type_name="atest.Tank"):
     p0 = Param("Pa", default=1e5)
     p = State("Pa", start="p0", nominal=1e5)
     m = Var("kg", nominal=1e-3)
+    stored = Stored("m")
 
     def equations(self):
         self.der(self.p, R_AIR * T_AIR * self.a.m_flow / self.V)
@@ -170,6 +173,7 @@ class AVent(Component, type_name="atest.Vent"):
     a = Port("pneumatic")
     G = Param("kg/(s*Pa)", default=1e-9)
     p_amb = Param("Pa", default=1e5)
+    exhausted = Exhaust("a")
 
     def equations(self):
         m = self.G * (self.a.p - self.p_amb)

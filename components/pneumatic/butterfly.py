@@ -7,6 +7,7 @@ import casadi as ca
 import numpy as np
 
 from sepp_net import smooth
+from sepp_net.accounting import Work
 from sepp_net.component import Param, Port, Var
 
 from . import flow
@@ -88,6 +89,7 @@ class ButterflyValve(Restriction, type_name="pneumatic.ButterflyValve"):
     Cv = Var("1", nominal=100.0, doc="flow coefficient")
     m_flow = Var("kg/s", nominal=0.1, start=0.0, doc="mass flow a -> b")
     torque = Var("N*m", nominal=10.0, start=0.0, doc="hydrodynamic (closing) torque")
+    work = Work("flange.tau", "flange.w")
 
     def equations(self):
         th_tab = [float(v) for v in self.theta_table]

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 
+from sepp_net.accounting import Stored, Work
 from sepp_net.component import Param, Port, State, Var
 
 from ..mechanical.laws import contact_force
@@ -76,6 +77,8 @@ class Cylinder(StribeckParams, type_name="pneumatic.Cylinder"):
     F_stop = Var("N", nominal=1e3, doc="end-stop force (+: pushes towards extension)")
     m_A = Var("kg", nominal=1e-3, doc="gas mass in A")
     m_B = Var("kg", nominal=1e-3, doc="gas mass in B")
+    stored = Stored("m_A", "m_B")
+    work = Work("rod.f", "rod.v")
 
     def equations(self):
         D, d, L = self.bore, self.rod_diameter, self.stroke

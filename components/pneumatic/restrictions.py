@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import casadi as ca
 
+from sepp_net.accounting import Exhaust
 from sepp_net.component import Component, Param, Port, Var
 
 from . import flow
@@ -104,6 +105,7 @@ class Diffuser(Component, type_name="pneumatic.Diffuser"):
     T_back = Param("K", default=293.15, min=0, min_open=True, doc="temperature of the back side")
     b_lam = Param("1", default=flow.B_LAM, min=0.6, max=0.99999, doc="laminar blend start")
     m_flow = Var("kg/s", nominal=1e-2, start=0.0, doc="mass flow out of a through the diffuser")
+    exhausted = Exhaust("a")
 
     def equations(self):
         area = flow.open_area(self.area)

@@ -7,7 +7,10 @@ from __future__ import annotations
 
 import casadi as ca
 
+from sepp_net.accounting import Exhaust, Supply
 from sepp_net.component import Component, Input, Param, Port, Var
+
+from .flow import R_AIR
 
 
 class PressureSource(Component, type_name="pneumatic.PressureSource"):
@@ -26,6 +29,7 @@ class PressureSource(Component, type_name="pneumatic.PressureSource"):
     p_min = Param("Pa", default=1000.0, min=0, min_open=True,
                   doc="lowest absolute pressure a command p_in can set")
     m_flow = Var("kg/s", nominal=1e-3, start=0.0, doc="mass flow delivered (out of the source)")
+    drawn = Supply("port", gas_constant=R_AIR)
 
     def equations(self):
         p = ca.fmax(self.p_in, self.p_min) if self.connected("p_in") else self.p
@@ -43,6 +47,7 @@ class Atmosphere(Component, type_name="pneumatic.Atmosphere"):
     p = Param("Pa", default=101325.0, min=0, min_open=True, doc="ambient absolute pressure")
     T = Param("K", default=293.15, min=0, min_open=True, doc="ambient temperature")
     m_flow = Var("kg/s", nominal=1e-3, start=0.0, doc="mass flow exhausted into the atmosphere")
+    exhausted = Exhaust("port", ambient=True)
 
     def equations(self):
         self.eq(self.port.p, self.p)

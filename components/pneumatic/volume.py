@@ -16,6 +16,7 @@ import math
 import casadi as ca
 
 from sepp_net import smooth
+from sepp_net.accounting import Heat, Stored
 from sepp_net.component import Component, Param, Port, State, Var
 
 from . import flow
@@ -79,6 +80,8 @@ class Volume(Component, type_name="pneumatic.Volume"):
     T = State("K", start="T0", nominal=300.0, doc="temperature")
     m = Var("kg", nominal=1e-3, doc="gas mass p V/(R T)")
     Q_flow = Var("W", nominal=10.0, start=0.0, doc="wall heat flow into the gas")
+    stored = Stored("m")
+    heat_in = Heat("Q_flow")
 
     def equations(self):
         a, b = self.a, self.b

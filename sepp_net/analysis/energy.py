@@ -1,37 +1,40 @@
-"""Air consumption, energy and a mass-closure check of a run.
+"""Air consumption, energy and a mass-closure check of a run, from what components declare.
 
-Components are classified from the netlist and the run, without knowing the library:
+Each component says what it contributes (:mod:`sepp_net.accounting`): a
+:class:`~sepp_net.accounting.Supply` (mass drawn through a port), an
+:class:`~sepp_net.accounting.Exhaust` (mass leaving the network), a
+:class:`~sepp_net.accounting.Stored` gas mass, :class:`~sepp_net.accounting.Work` through
+a flange, a :class:`~sepp_net.accounting.Heat` flow. This module sums the declarations
+over the netlist; it knows no component type and no gas constant.
 
-* **sources**: components whose type name contains ``Source`` and that have a pneumatic
-  port. Through variables are positive *into* a component, so the flow a source delivers
-  is ``−port.m_flow``. Reported: mass drawn (kg and normal litres, ρN = 1.185 kg/m³, ANR
-  ISO 8778), mass returned (reverse flow), peak flow, enthalpy delivered
-  ``∫ −port.H_flow dt`` and the isothermal compression work of the air drawn,
-  ``∫ ṁ R T ln(p / p_amb) dt`` (the least work a compressor needs to supply it; p_amb
-  from an ``Atmosphere`` component, else 101325 Pa).
-* **storages**: other components with pneumatic ports and states (volumes, cylinder
-  chambers); their stored gas mass is the sum of their variables in kg (``tank.m``).
-* **sinks**: components without states whose pneumatic flows do not cancel (the
-  atmosphere, diffusers): mass exhausted ``∫ Σ port.m_flow dt``.
-* components whose port flows cancel (restrictions, valves) are internal.
+* **sources** (Supply): mass drawn (kg and normal litres, ρN = 1.185 kg/m³, ANR
+  ISO 8778), mass returned (reverse flow), peak flow, enthalpy delivered ``∫ −Ḣ dt`` and
+  the isothermal compression work of the air drawn, ``∫ ṁ R T ln(p / p_amb) dt`` (the
+  least work a compressor needs to supply it; R from the declaration, p_amb from an
+  ``Exhaust(ambient=True)`` port, else the declaration's ``p_ambient``).
+* **sinks** (Exhaust): mass exhausted ``∫ ṁ dt``.
+* **storages** (Stored): the change of the stored gas mass. A component that declares
+  nothing but whose ports' mass flows do not cancel is listed as a storage of unknown
+  mass (NaN): the closure is then n/a.
+* **work** (Work): ``−∫ f v dt`` through the declared flanges; **heat** (Heat): ``∫ Q̇ dt``.
 
 Closure check: (drawn − returned) − exhausted must equal the change of the stored mass;
-the mismatch measures how well the integration conserves mass (states p, T are not
-mass). Work: the mechanical energy delivered through the translational and rotational
-ports of components that also have pneumatic ports (cylinders, motors),
-``−∫ Σ f v dt`` (``−∫ Σ τ ω dt``).
+the mismatch measures how well the integration conserves mass (states p, T are not mass).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..simulate import Model
+from ..accounting import Exhaust, Heat, Stored, Supply, Work, accounts
+
+if TYPE_CHECKING:                       # no runtime import: simulate imports result
+    from ..simulate import Model
 
 RHO_N = 1.185          # kg/m³: normal density of air (ANR, ISO 8778: 20 °C, 1 atm, 65 % RH)
-R_AIR = 287.05         # J/(kg K)
-P_AMB = 101325.0       # Pa
+MASS_FLOW = "m_flow"   # the through variable of a port that carries mass [kg/s]
 
 
 def _cumtrapz(y, t):
@@ -79,6 +82,7 @@ class AirReport:
     storages: dict[str, float] = field(default_factory=dict)   # name -> Δm [kg]; NaN: no mass var
     storage_inflow_kg: float = 0.0
     work_J: dict[str, float] = field(default_factory=dict)
+    heat_J: dict[str, float] = field(default_factory=dict)     # name -> ∫ Q̇ dt into it
     series: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
 
     def plot(self, path=None, title: str = ""):
@@ -132,8 +136,7 @@ class AirReport:
         g = lambda kg: f"{kg * 1e3:.6g} g"   # noqa: E731
         lines = [f"air consumption over t = {self.t0:g} .. {self.t1:g} s:"]
         if not self.sources:
-            lines.append("  no pneumatic sources (no component type named '...Source' with "
-                         "a pneumatic port)")
+            lines.append("  no pneumatic sources (no component declares a Supply)")
         for s in self.sources:
             lines.append(f"  {s.name} ({s.type}): drawn {g(s.drawn_kg)} = "
                          f"{s.normal_litres:.6g} NL, returned {g(s.returned_kg)}, "
@@ -152,99 +155,101 @@ class AirReport:
                          f"{g(self.stored_change_kg)}, mismatch {g(c)} "
                          f"({100 * self.closure_rel:.3g} %)")
         else:
-            lines.append("  closure: n/a (a storage declares no mass variable in kg)")
+            lines.append("  closure: n/a (a component exchanges mass but declares no "
+                         "Stored mass)")
         for name, w in self.work_J.items():
             lines.append(f"  work delivered by {name}: {w:.6g} J")
         return "\n".join(lines)
 
 
-def _pneumatic_ports(spec):
-    return [k for k, d in spec.cls.of_kind("port").items() if d.domain.name == "pneumatic"]
+def _series(res, name):
+    return np.asarray(res[name], dtype=float)
 
 
-def air_consumption(model: Model, res) -> AirReport:
-    """Air drawn, exhausted and stored, and mechanical work, of the run ``res``
-    (module docstring)."""
+def _mass_ports(cls) -> list[str]:
+    """The ports of a component class whose domain carries a mass flow."""
+    return [k for k, d in cls.of_kind("port").items()
+            if any(v.name == MASS_FLOW for v in d.domain.through)]
+
+
+def _ambient_pressure(comps, res, default):
+    for name, spec in comps.items():
+        for acc in accounts(spec.cls):
+            if isinstance(acc, Exhaust) and acc.ambient and f"{name}.{acc.p}" in res:
+                return float(np.mean(_series(res, f"{name}.{acc.p}")))
+    return default
+
+
+def _source_use(name, spec, supplies, res, t, p_amb) -> SourceUse:
+    """Sum the Supply declarations of one component."""
+    m = sum(-_series(res, f"{name}.{s.m_flow}") for s in supplies)
+    H = sum(-_series(res, f"{name}.{s.H_flow}") for s in supplies)
+    iso = 0.0
+    for s in supplies:
+        mp = np.maximum(-_series(res, f"{name}.{s.m_flow}"), 0.0)
+        pp, Tp = _series(res, f"{name}.{s.p}"), _series(res, f"{name}.{s.T}")
+        iso += _trapz(mp * s.gas_constant * Tp * np.log(np.maximum(pp, 1.0) / p_amb), t)
+    pos = np.maximum(m, 0.0)
+    return SourceUse(name, spec.type, _trapz(pos, t), _trapz(np.maximum(-m, 0.0), t),
+                     float(np.max(pos)) if len(pos) else 0.0, _trapz(H, t), iso)
+
+
+def _undeclared_inflow(name, spec, res, scale):
+    """Net mass inflow of a component that declares no account, or None when its port
+    flows cancel (a restriction, a valve) or it has no mass ports."""
+    ports = _mass_ports(spec.cls)
+    if not ports:
+        return None
+    q = sum(_series(res, f"{name}.{p}.{MASS_FLOW}") for p in ports)
+    return None if not len(q) or np.max(np.abs(q)) <= 1e-9 * scale else q
+
+
+def air_consumption(model: "Model", res) -> AirReport:
+    """Air drawn, exhausted and stored, mechanical work and heat of the run ``res``, summed
+    from the components' accounting declarations (module docstring)."""
     t = np.asarray(res.time, dtype=float)
     rep = AirReport(float(t[0]) if len(t) else 0.0, float(t[-1]) if len(t) else 0.0)
     rep.series["time"] = t
     comps = model.netlist.components
-    instances = model.dae.instances
-    units = model.dae.var_units
-    p_amb = P_AMB
+    supplies = [s for spec in comps.values() for s in accounts(spec.cls)
+                if isinstance(s, Supply)]
+    p_amb = _ambient_pressure(comps, res, supplies[0].p_ambient if supplies else 0.0)
+    scale = max([1e-30] + [float(np.max(np.abs(_series(res, f"{n}.{p}.{MASS_FLOW}"))))
+                           for n, spec in comps.items() for p in _mass_ports(spec.cls)
+                           if len(t)])
     for name, spec in comps.items():
-        if "Atmosphere" in spec.type and _pneumatic_ports(spec):
-            key = f"{name}.{_pneumatic_ports(spec)[0]}.p"
-            if key in res:
-                p_amb = float(np.mean(res[key]))
-                break
-    flow_scale = 1e-30
-    inflows = {}
-    for name, spec in comps.items():
-        ports = _pneumatic_ports(spec)
-        if not ports:
-            continue
-        q = sum(np.asarray(res[f"{name}.{p}.m_flow"], dtype=float) for p in ports)
-        inflows[name] = q
-        flow_scale = max(flow_scale, float(np.max(np.abs(q))) if len(q) else 0.0)
-    for name, spec in comps.items():
-        ports = _pneumatic_ports(spec)
-        if not ports:
-            continue
-        if "Source" in spec.type:
-            m = -inflows[name]
-            H = -sum(np.asarray(res[f"{name}.{p}.H_flow"], dtype=float) for p in ports)
-            pos = np.maximum(m, 0.0)
-            iso = 0.0
-            for p in ports:
-                mp = np.maximum(-np.asarray(res[f"{name}.{p}.m_flow"], dtype=float), 0.0)
-                pp = np.asarray(res[f"{name}.{p}.p"], dtype=float)
-                Tp = np.asarray(res[f"{name}.{p}.T"], dtype=float)
-                iso += _trapz(mp * R_AIR * Tp * np.log(np.maximum(pp, 1.0) / p_amb), t)
+        accs = accounts(spec.cls)
+        by = {kind: [a for a in accs if isinstance(a, kind)]
+              for kind in (Supply, Exhaust, Stored, Work, Heat)}
+        if by[Supply]:
+            use = _source_use(name, spec, by[Supply], res, t, p_amb)
+            rep.sources.append(use)
+            m = sum(-_series(res, f"{name}.{s.m_flow}") for s in by[Supply])
             rep.series[f"drawn:{name}"] = _cumtrapz(m, t)
-            rep.sources.append(SourceUse(name, spec.type, _trapz(pos, t),
-                                         _trapz(np.maximum(-m, 0.0), t),
-                                         float(np.max(pos)) if len(pos) else 0.0,
-                                         _trapz(H, t), iso))
-            continue
-        inst = instances.get(name)
-        has_states = bool(type(inst).of_kind("state")) if inst is not None else False
-        q = inflows[name]
-        cancels = not len(q) or np.max(np.abs(q)) <= 1e-9 * flow_scale
-        mass_vars = [f"{name}.{k}" for k, d in spec.cls.of_kind("var").items()
-                     if units.get(f"{name}.{k}") == "kg"]
-        if mass_vars:
-            M = sum(np.asarray(res[v], dtype=float) for v in mass_vars)
-            rep.storages[name] = float(M[-1] - M[0])
-            rep.series[f"stored:{name}"] = M - M[0]
-            rep.storage_inflow_kg += _trapz(q, t)
-        elif cancels:
-            continue                       # restriction, valve: internal
-        elif has_states:
-            rep.storages[name] = float("nan")
-            rep.storage_inflow_kg += _trapz(q, t)
-        else:
+        q = sum((_series(res, f"{name}.{e.m_flow}") for e in by[Exhaust]), np.zeros(len(t)))
+        if by[Exhaust] and len(t) and np.max(np.abs(q)) > 1e-9 * scale:   # idle: not listed
             rep.sinks[name] = _trapz(q, t)
             rep.series[f"exhausted:{name}"] = _cumtrapz(q, t)
-    for name, spec in comps.items():
-        if not _pneumatic_ports(spec):
-            continue
-        power = 0.0
-        found = False
-        for k, d in spec.cls.of_kind("port").items():
-            if d.domain.name == "translational":
-                power = power - (np.asarray(res[f"{name}.{k}.f"])
-                                 * np.asarray(res[f"{name}.{k}.v"]))
-                found = True
-            elif d.domain.name == "rotational":
-                power = power - (np.asarray(res[f"{name}.{k}.tau"])
-                                 * np.asarray(res[f"{name}.{k}.w"]))
-                found = True
-        if found:
-            rep.work_J[name] = _trapz(power, t)
+        inflow = sum((_series(res, f"{name}.{p}.{MASS_FLOW}") for p in _mass_ports(spec.cls)),
+                     np.zeros(len(t)))
+        if by[Stored]:
+            M = sum(_series(res, f"{name}.{v}") for st in by[Stored] for v in st.masses)
+            rep.storages[name] = float(M[-1] - M[0])
+            rep.series[f"stored:{name}"] = M - M[0]
+            rep.storage_inflow_kg += _trapz(inflow, t)
+        elif not accs and _undeclared_inflow(name, spec, res, scale) is not None:
+            rep.storages[name] = float("nan")
+            rep.storage_inflow_kg += _trapz(inflow, t)
+        if by[Work]:
+            rep.work_J[name] = sum(_trapz(-_series(res, f"{name}.{w.force}")
+                                          * _series(res, f"{name}.{w.velocity}"), t)
+                                   for w in by[Work])
+        if by[Heat]:
+            rep.heat_J[name] = sum(_trapz(_series(res, f"{name}.{h.q_flow}"), t)
+                                   for h in by[Heat])
     return rep
 
 
-def air_consumption_report(model: Model, res) -> str:
+def air_consumption_report(model: "Model", res) -> str:
     """The printed summary of :func:`air_consumption` (``sepp-net simulate --summary``)."""
     return str(air_consumption(model, res))
