@@ -54,7 +54,18 @@ def plot_result(res: Result, names: list[str] | None = None, path: str | Path | 
     return fig
 
 
-def default_plot_names(res: Result) -> list[str]:
-    """Position and chamber pressures if the netlist names them, else what is recorded."""
-    preferred = [n for n in ("x", "pA", "pB", "ref") if n in res]
-    return preferred if len(preferred) >= 2 else res.recorded[:6]
+def default_plot_names(res: Result, max_panels: int = 4) -> list[str]:
+    """What the netlist declares: its ``outputs:`` aliases in their declared order, grouped
+    by unit (one panel per quantity), keeping the first ``max_panels`` quantities; without
+    aliases, the first recorded variables (states, or the ``record`` list) the same way."""
+    names = list(res.aliases) or list(res.recorded)
+    units: list[str] = []
+    chosen = []
+    for n in names:
+        u = res.unit(n)
+        if u not in units:
+            if len(units) == max_panels:
+                continue
+            units.append(u)
+        chosen.append(n)
+    return chosen
