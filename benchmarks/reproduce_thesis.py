@@ -5,10 +5,9 @@
 
 Writes ``docs/thesis_reproduction.md`` (thesis value, ours, ratio) and
 ``docs/figures/thesis_*.png`` (the schemes' responses in the style of the thesis's
-Amesim figures). Sources: the thesis (``../shared/seeds/000_605ce66922c4480f.txt``,
-Cococi 2023, ch. 4-5) and ``reference/pneumatic_physics.md`` (§7 scenario sets S1-S5,
-§8 expected results and the known differences). No parameter is fitted: the netlists
-hold the stated thesis data and the reference's proposals for what the thesis leaves
+Amesim figures). Sources: the SEPP thesis (Cococi 2023, ch. 4-5) and the
+equations of docs/physics.md. No parameter is fitted: the netlists hold the stated thesis
+data and this project's proposals (scenario sets S1-S5) for what the thesis leaves
 unstated.
 
 The functions below are also used by ``tests/test_thesis.py``.
@@ -51,7 +50,7 @@ KPS = sorted(THESIS_5_2)
 STEPS = (0.1, 1.0, 10.0)
 # Table 5.3: (T, Tr, Ts) [s], error [mm]
 THESIS_5_3 = {"symmetric": (1.13, 2.45, 4.8, 0.0), "asymmetric": (0.51, 1.15, 1.92, 0.0)}
-# reference §8.1 / §8.2 / §8.3 Proto numbers (an independent SciPy model) for comparison
+# the checks of tests/test_thesis.py / §8.2 / §8.3 Proto numbers (an independent SciPy model) for comparison
 PROTO_5_2 = {(2, 0.1): 1.704, (5, 0.1): 0.688, (10, 0.1): 0.316, (2, 1.0): 0.916,
              (5, 1.0): 0.349, (8, 1.0): 0.211, (2, 10.0): 1.246, (5, 10.0): 1.205,
              (12, 10.0): 1.205}
@@ -128,7 +127,7 @@ def sine_response(f: float, amp: float = 5.0, offset: float = 5.0, periods: int 
                   measure: int = 2, ppp: int = 400, kp: float = 5.0) -> complex:
     """closed_loop_sine.yaml from rest (x = 0, chambers at 1 atm): the reference starts at
     offset − amp and swings ``periods`` times; the gain x_V/ref (first harmonic over the
-    last ``measure`` periods). This is reference §8.3's method (Proto)."""
+    last ``measure`` periods). This is the checks of tests/test_thesis.py's method (Proto)."""
     T = 1.0 / f
     res = model("closed_loop_sine.yaml").simulate(
         t_end=periods * T, output_step=T / ppp,
@@ -218,10 +217,10 @@ def butterfly(t_settled: float = 20.0) -> dict:
             "t_settled": t_settled}
 
 
-# -- §4.4 / reference §2.5 -------------------------------------------------------------
+# -- §4.4 / docs/physics.md §Volume -------------------------------------------------------------
 def valve_chamber_checks() -> dict:
     """Full-opening charge (u = +10 V) and blow-down (8 bar, u = -10 V) of the 1 L chamber
-    against the closed forms of reference §2.5 (cases A and B)."""
+    against the closed forms of docs/physics.md §Volume (cases A and B)."""
     m = model("valve_chamber.yaml")
     out = {}
     r = m.simulate(t_end=1.0, params={"u_cmd": 10.0, "period": 4.0})
@@ -495,9 +494,9 @@ def report(t52, t52_cd, t53, bodes, lib, hy, bf, vc, wall) -> str:
     w("")
     w("Every number below comes from the shipped netlists in `netlists/`, run unchanged or "
       "with the parameter overrides stated. The model uses the thesis's stated data and, "
-      "where the thesis says nothing, the proposals of `reference/pneumatic_physics.md` §7 "
+      "where the thesis says nothing, the proposals of this project "
       "(dead volumes 50 cm³, chambers at 1 atm initially, h = 50 W/(m²·K), ζ = 0.8, ...). "
-      "Nothing is fitted. \"Proto\" is the reference's independent SciPy model of the same "
+      "Nothing is fitted. \"Proto\" is an independent SciPy model of the same "
       "equations (§8).")
     w("")
     # summary
@@ -505,7 +504,7 @@ def report(t52, t52_cd, t53, bodes, lib, hy, bf, vc, wall) -> str:
     k1 = [t52[(k, 1.0)]["T63"] * k for k in KPS if k <= 8]
     sym, asym = t53["symmetric"], t53["asymmetric"]
     b5 = bodes[5.0]
-    w("## Summary against the reference's §8 targets")
+    w("## Summary against the targets of tests/test_thesis.py")
     w("")
     w("| check | thesis | target | ours | verdict |")
     w("|---|---|---|---|---|")
@@ -532,11 +531,11 @@ def report(t52, t52_cd, t53, bodes, lib, hy, bf, vc, wall) -> str:
     w("## §4.4 Valve and one chamber (scenario S4, `valve_chamber.yaml`)")
     w("")
     w("The thesis's Figs 4.11–4.20 are curves without tabulated numbers. At full opening the "
-      "netlist must match the closed forms of reference §2.5 (charging through P→A, "
+      "netlist must match the closed forms of docs/physics.md §Volume (charging through P→A, "
       "0.82 × 7.30 mm², and blow-down through A→T, 0.82 × 11.71 mm², 1 L, 8 barA, "
       "adiabatic); ours include the 100 Hz spool's few-millisecond opening delay.")
     w("")
-    w("| quantity | reference §2.5 | ours | ratio |")
+    w("| quantity | docs/physics.md §Volume | ours | ratio |")
     w("|---|---|---|---|")
     w(f"| charge: dp/dt in the choked phase | 13.32 bar/s | {vc['dpdt'] / 1e5:.2f} bar/s | {vc['dpdt'] / 1e5 / 13.32:.3f} |")
     w(f"| charge: time to 0.5283·p_s | 0.2413 s | {vc['t_cr']:.4f} s | {vc['t_cr'] / 0.2413:.3f} |")
@@ -553,7 +552,7 @@ def report(t52, t52_cd, t53, bodes, lib, hy, bf, vc, wall) -> str:
     w("## §5.4 Open-loop actuator (Table 5.1, scenario S1, `open_loop_{cc,abt}_{sine,square,trapezoid}.yaml`)")
     w("")
     w("Qualitative only: the thesis gives neither the signals' amplitude and frequency nor "
-      "numbers (reference §7 S1; ±10 V, 0.1 Hz and a 10 s trapezoid are proposals). With "
+      "numbers (this project's S1 proposal; ±10 V, 0.1 Hz and a 10 s trapezoid are proposals). With "
       "±10 V the rod travels the whole stroke and rests on the end stops, at speeds of "
       "0.1–0.4 m/s, the order of Figs 5.1–5.2 (0.1–0.5 m/s). At full command the ABT centre "
       "changes little; it differs while the command crosses zero (both chambers vent).")
@@ -571,7 +570,7 @@ def report(t52, t52_cd, t53, bodes, lib, hy, bf, vc, wall) -> str:
       "order of our 2 % time). \"osc.\" marks a response that never settles (it still "
       "swings by more than 2 % of the step at the end of a 15 s run). Runs start from rest "
       "at x = 0 with both chambers at 1 atm. The last column repeats T with the valve's "
-      "Cd lowered to 0.62 (reference §8.1: 14 % less conductance, a presumed Amesim valve "
+      "Cd lowered to 0.62 (the checks of tests/test_thesis.py: 14 % less conductance, a presumed Amesim valve "
       "convention), a sensitivity, not our model.")
     w("")
     for s in STEPS:
@@ -614,7 +613,7 @@ def report(t52, t52_cd, t53, bodes, lib, hy, bf, vc, wall) -> str:
     # Bode
     w("## §5.4 Bode cutoff (`closed_loop_sine.yaml`)")
     w("")
-    w("Sine reference about 5 V (the offset is unstated; reference §7 S2), Kp = 5. Each "
+    w("Sine reference about 5 V (the offset is unstated; this project's S2 proposal), Kp = 5. Each "
       "frequency is a run from rest (x = 0, chambers at 1 atm, the reference starting at "
       "5 V − A) over four periods; the gain is the first harmonic of the transducer signal "
       "over the reference's, on the last two periods.")
@@ -676,7 +675,7 @@ def report(t52, t52_cd, t53, bodes, lib, hy, bf, vc, wall) -> str:
     w("The positioning axis is `netlists/axis.yaml`, included as a subsystem "
       "(`type: subsystem, file: axis.yaml`). The thesis gives no numbers, only that the flow "
       "stays constant on the supply line and at each diffuser while the compressor pressure "
-      "swings; every line, controller and compressor value is a proposal (reference §7 S5).")
+      "swings; every line, controller and compressor value is a proposal of this project.")
     w("")
     w("| quantity | thesis | ours | Proto (§8.4) |")
     w("|---|---|---|---|")
@@ -696,15 +695,15 @@ def report(t52, t52_cd, t53, bodes, lib, hy, bf, vc, wall) -> str:
     w("")
     ratios10 = [t52[(k, 10.0)]["T63"] / 1.397 for k in KPS]
     w(f"* **We are faster than Amesim by 10–20 %** (10 V steps: T/T_thesis = "
-      f"{min(ratios10):.2f}–{max(ratios10):.2f}), exactly as the reference's Proto model of "
+      f"{min(ratios10):.2f}–{max(ratios10):.2f}), exactly as the independent Proto model of "
       "the same equations (§8.1). With the stated Cd 0.72 and 7 mm² the valve passes more air "
       "than Amesim's valve does; with Cd 0.62 (14 % less conductance) the 10 V and 1 V "
       "rows match to a few per cent (last column of Table 5.2). The likely cause is an Amesim "
-      "valve-flow convention we cannot see (reference §10); we keep the stated 0.72 and "
+      "valve-flow convention we cannot see (an open item); we keep the stated 0.72 and "
       "report the sensitivity instead of fitting.")
     w("* **Small steps depend on unstated data.** The 0.1 V and 1 V rows scale as 1/Kp as in "
       "the thesis, but their level depends on the dead volumes (50 cm³ proposed) and on the "
-      "initial chamber pressures (1 atm proposed): reference §2.3 gives T63 = 0.46 / 0.69 / "
+      "initial chamber pressures (1 atm proposed): an independent prototype model gives T63 = 0.46 / 0.69 / "
       "1.02 s at Kp 5, 0.1 V, for 20 / 50 / 100 cm³.")
     osc = [f"Kp {k} at {s:g} V" for s in STEPS for k in KPS if t52[(k, s)]["oscillating"]]
     w("* **High gains.** " + (f"For {', '.join(osc)} our small-step responses end in a "
@@ -717,12 +716,12 @@ def report(t52, t52_cd, t53, bodes, lib, hy, bf, vc, wall) -> str:
             if math.isfinite(t52[(k, s)]["Ts"])]
     w(f"* **Settling times** compare only roughly: ours (2 % band) are {min(ts_r):.2f}–"
       f"{max(ts_r):.2f} × the thesis's, mostly shorter; the thesis's \"100 % of the "
-      "response\" has no stated band (reference §8.5: Tr/Ts ± 25 % at best). Proto's "
+      "response\" has no stated band (the checks of tests/test_thesis.py: Tr/Ts ± 25 % at best). Proto's "
       "T99.9 tracks the thesis's Ts for the 10 V steps.")
     w(f"* **Table 5.3**: the symmetric T63 matches (ratio {sym['T63'] / 1.13:.2f}), the "
       f"asymmetric one is {100 * (1 - asym['T63'] / 0.51):.0f} % faster than the thesis "
       "(Proto: 0.422 s); both depend strongly on the unstated initial pressures "
-      "(symmetric T63 1.13 / 1.68 / 2.67 s for 1 / 4 / 7 barA, reference §8.2).")
+      "(symmetric T63 1.13 / 1.68 / 2.67 s for 1 / 4 / 7 barA, the checks of tests/test_thesis.py).")
     w(f"* **Bode**: −3 dB at {b5['cutoff']:.3f} Hz for ±5 V against the thesis's 0.2 Hz; the "
       "cutoff rises as the amplitude falls (velocity saturation), so the thesis's unstated "
       "offset and amplitude matter. A sweep that starts each frequency from a computed steady "
@@ -732,9 +731,9 @@ def report(t52, t52_cd, t53, bodes, lib, hy, bf, vc, wall) -> str:
       "position.")
     w("* **§5.6** has no thesis numbers; the netlist meets the ±2 % flow band, and the disc "
       "sits near 15° rather than Proto's 11–12° because the default butterfly law is IEC "
-      "60534 (Y expansion factor, x_T) where Proto used the orifice law (reference §5.2).")
+      "60534 (Y expansion factor, x_T) where Proto used the orifice law (docs/physics.md §Butterfly valve and linkage).")
     w("* **Open loop (S1) and §4.4**: qualitative only in the thesis; the §4.4 netlist "
-      "reproduces the closed-form charge and blow-down of reference §2.5 to within the "
+      "reproduces the closed-form charge and blow-down of docs/physics.md §Volume to within the "
       "spool's opening delay.")
     w("")
     return "\n".join(L) + "\n"

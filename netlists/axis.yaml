@@ -1,7 +1,7 @@
 name: axis
 description: >
   Positioning axis (SEPP) that turns the butterfly valve of thesis section 5.6, for use as a
-  subsystem (`type: subsystem, file: axis.yaml`); scenario S5 of reference/pneumatic_physics.md §7.
+  subsystem (`type: subsystem, file: axis.yaml`); scenario S5 of docs/thesis_reproduction.md.
   Cylinder D 50 mm, d 12 mm, stroke 0.1 m; the valve data of S2/S3 (4/3 closed centre, 7 mm^2,
   Cd 0.72, 80 Hz, zeta 0.8) on its own 7 barA instrument-air supply; 25 V/m transducer
   (full stroke = 2.5 V); P position controller saturated at +-10 V (proposed: Kp = 5, as S2).

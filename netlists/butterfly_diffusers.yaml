@@ -1,7 +1,7 @@
 name: butterfly_diffusers
 description: >
   Flow control of an aeration air line with an electro-pneumatically actuated butterfly
-  valve, thesis section 5.6 (Figs 5.13-5.14); scenario S5 of reference/pneumatic_physics.md §7.
+  valve, thesis section 5.6 (Figs 5.13-5.14); scenario S5 of docs/thesis_reproduction.md.
   A compressor with a sinusoidal absolute pressure (1.6 barA +- 0.1 bar at 1/60 Hz, proposed)
   feeds, through a flow meter (tau 0.2 s), a DN200 butterfly valve (Valmate Cv table, IEC 60534
   gas law); the valve feeds a 0.5 m^3 manifold and three diffusers of 325 / 375 / 200 mm^2

@@ -1,6 +1,6 @@
 name: closed_loop
 description: >
-  SEPP closed position loop, thesis section 5.4, scenario S2 (reference/pneumatic_physics.md §7):
+  SEPP closed position loop, thesis section 5.4, scenario S2 (docs/thesis_reproduction.md):
   asymmetric cylinder D100/d50, stroke 0.4 m, 25 kg, 75 N*s/m, 2000 N load opposing extension
   plus a 1000 N/m spring; 4/3 closed-centre proportional valve 7 mm^2, Cd 0.72, 80 Hz;
   7 barA supply; 25 V/m transducer; P controller saturated at +-10 V.

@@ -1,15 +1,15 @@
 name: closed_loop_sine
 description: >
-  SEPP closed position loop of thesis section 5.4 (scenario S2, reference/pneumatic_physics.md §7)
+  SEPP closed position loop of thesis section 5.4 (scenario S2, docs/thesis_reproduction.md)
   following a sinusoidal reference: the dynamic characteristic and Bode plot (thesis Fig. 5.6a,
-  Fig. 5.8; the Fig. 5.8 caption's "50 Hz" is a typo for 0.05 Hz, reference §9.8).
+  Fig. 5.8; the Fig. 5.8 caption's "50 Hz" is a typo for 0.05 Hz, docs/thesis_reproduction.md).
   The reference is ref_offset + ref_amp sin(2 pi ref_freq t - pi/2), so it starts at
   ref_offset - ref_amp (0 V = the cylinder's rest position at the cap end) without a jump.
   Hardware as netlists/closed_loop.yaml.
 parameters:
   kp: 5              # controller gain [V/V]
   ref_offset: 5 V    # mean of the reference (5 V = 0.2 m, mid-stroke; offset unstated in the thesis)
-  ref_amp: 5 V       # amplitude of the reference (thesis: "10 V", read as 5 V +- 5 V, reference §7 S2)
+  ref_amp: 5 V       # amplitude of the reference (thesis: "10 V", read as 5 V +- 5 V, docs/thesis_reproduction.md S2)
   ref_freq: 0.05 Hz  # frequency of the reference (thesis: 0.05 Hz)
 components:
   supply:    {type: pneumatic.PressureSource, p: 7 bar, T: 293.15 K}

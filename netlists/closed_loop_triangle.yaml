@@ -1,6 +1,6 @@
 name: closed_loop_triangle
 description: >
-  SEPP closed position loop of thesis section 5.4 (scenario S2, reference/pneumatic_physics.md §7)
+  SEPP closed position loop of thesis section 5.4 (scenario S2, docs/thesis_reproduction.md)
   driven by a triangular reference for the static (hysteresis) characteristic, thesis Fig. 5.4:
   0.05 Hz, amplitude 0.1 V, 1 V or 10 V (set ref_amp). The reference rises from ref_base to
   ref_base + ref_amp and back once per period, starting at ref_base (0 V = the rest position at

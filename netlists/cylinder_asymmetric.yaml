@@ -1,11 +1,11 @@
 name: cylinder_asymmetric
 description: >
   SEPP with an asymmetric (single-rod) cylinder, thesis section 5.5, Fig. 5.9b / 5.12, Table 5.3;
-  scenario S3 of reference/pneumatic_physics.md §7. D 80 mm, d 25 mm (A = 5026.55 mm^2 cap side,
+  scenario S3 of docs/thesis_reproduction.md. D 80 mm, d 25 mm (A = 5026.55 mm^2 cap side,
   4535.67 mm^2 rod side), stroke 0.4 m, 30 kg, 100 N*s/m viscous friction, 5000 N/m spring (zero at the start
   position); 4/3 closed-centre valve 7 mm^2, Cd 0.72, 70 Hz, zeta 0.8; 7 barA; 25 V/m;
   P controller Kp = 1 saturated at +-10 V. The thesis's sign inverter (block 8, a port-orientation
-  convention, reference §4.1) is not needed here: u > 0 opens P->A and extends the rod.
+  convention, docs/physics.md §Valves) is not needed here: u > 0 opens P->A and extends the rod.
   The piston starts at the end of stroke (cap end, x = 0); x is measured from there (1 V = 40 mm).
   Proposed (unstated): h = 50 W/(m^2 K), dead volumes 50 cm^3, chambers at 1 atm initially.
 parameters:

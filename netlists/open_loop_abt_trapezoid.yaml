@@ -1,14 +1,14 @@
 name: open_loop_abt_trapezoid
 description: >
   Open-loop linear actuator, thesis section 5.4 Table 5.1 case PA-ABT-PV-TRAP (Figs 5.1-5.2);
-  scenario S1 of reference/pneumatic_physics.md §7: the S2 hardware (asymmetric cylinder
+  scenario S1 of docs/thesis_reproduction.md: the S2 hardware (asymmetric cylinder
   D100/d50, stroke 0.4 m, 25 kg, 75 N*s/m, 2000 N load opposing extension plus a 1000 N/m spring;
   4/3 valve 7 mm^2, Cd 0.72, 80 Hz; 7 barA) without feedback, the valve driven directly by a
   trapezoidal command between -u_amp and +u_amp (10 V), period 10 s,
   1 s ramps, 4 s at each level.
-  Semi-open ABT centre, 'DPP semi-opened ABT' (reference §4.3): exhaust edges
+  Semi-open ABT centre, 'DPP semi-opened ABT' (docs/physics.md §Valves): exhaust edges
   underlapped by o_T = -0.05 (proposed), so A and B vent to T at u = 0 while P stays closed.
-  The signal's amplitude and frequency are unstated in the thesis; these are the reference's
+  The signal's amplitude and frequency are unstated in the thesis; these are this project's
   proposals. The rod runs into its end stops (k 1e7 N/m, c 2e4 N*s/m) at both ends of the stroke.
 parameters:
   u_amp: 10 V       # command amplitude (10 V = full opening)

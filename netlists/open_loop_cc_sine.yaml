@@ -1,12 +1,12 @@
 name: open_loop_cc_sine
 description: >
   Open-loop linear actuator, thesis section 5.4 Table 5.1 case PA-CC-PV-SIMW (Figs 5.1-5.2);
-  scenario S1 of reference/pneumatic_physics.md §7: the S2 hardware (asymmetric cylinder
+  scenario S1 of docs/thesis_reproduction.md: the S2 hardware (asymmetric cylinder
   D100/d50, stroke 0.4 m, 25 kg, 75 N*s/m, 2000 N load opposing extension plus a 1000 N/m spring;
   4/3 valve 7 mm^2, Cd 0.72, 80 Hz; 7 barA) without feedback, the valve driven directly by a
   sine command, amplitude u_amp (10 V) at u_freq (0.1 Hz).
   Closed-centre (critical centre) valve, 'DPP closed-center': all edges closed at u = 0.
-  The signal's amplitude and frequency are unstated in the thesis; these are the reference's
+  The signal's amplitude and frequency are unstated in the thesis; these are this project's
   proposals. The rod runs into its end stops (k 1e7 N/m, c 2e4 N*s/m) at both ends of the stroke.
 parameters:
   u_amp: 10 V       # command amplitude (10 V = full opening)

@@ -1,7 +1,7 @@
 name: test_stand
 description: >
-  SEPP closed position loop (thesis section 5.4, scenario S2 hardware; reference
-  pneumatic_physics.md section 7) driven the way a test stand drives it (thesis ch. 6,
+  SEPP closed position loop (thesis section 5.4, scenario S2 hardware; see
+  docs/thesis_reproduction.md) driven the way a test stand drives it (thesis ch. 6,
   Table 6.1): a 28.5 s reference sequence of steps up and down of several sizes with holds
   long enough to settle, a slow triangle and a sine segment. Nominal model: no Coulomb
   friction, no leakage, no spool dead band. The default experiment of

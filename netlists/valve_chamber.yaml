@@ -2,10 +2,10 @@ name: valve_chamber
 description: >
   MPYE-type proportional valve filling and exhausting one chamber, thesis section 4.4
   (Nouri & Saudi reconstruction, Table 4.2, Figs 4.11-4.20); scenario S4 of
-  reference/pneumatic_physics.md §7. Measured edge areas P->A 7.30, P->B 7.57, B->T 11.96,
+  docs/thesis_reproduction.md. Measured edge areas P->A 7.30, P->B 7.57, B->T 11.96,
   A->T 11.71 mm^2, Cd 0.82, 8 barA supply. Port A ("port 1") feeds a 1 L chamber; port B is
   plugged (a 5 cm^3 valve passage). The command is a square wave +u_cmd / -u_cmd (thesis: +-1 V,
-  +-3 V; +-10 V full scale, Amesim convention, reference §4.1): the chamber fills for half a
+  +-3 V; +-10 V full scale, Amesim convention, docs/physics.md §Valves): the chamber fills for half a
   period through P->A and empties through A->T for the other half.
   Proposed (unstated): chamber 1.0 L at 1 atm, spool 100 Hz / zeta 0.7, adiabatic walls (h = 0;
   set h = 50 for wall heat transfer).
@@ -14,7 +14,7 @@ parameters:
   u_cmd: 1 V         # command amplitude (thesis: 1 or 3 V; 10 V = full opening)
   period: 20 s       # period of the +-u_cmd command (fill for half of it, exhaust for half)
   V: 1 L             # chamber volume (unstated; a round test-tank size)
-  p0: 1 atm          # initial chamber pressure (8 bar with u_cmd < 0: the blow-down of reference §2.5 B)
+  p0: 1 atm          # initial chamber pressure (8 bar with u_cmd < 0: the blow-down of docs/physics.md §Volume B)
   h: 0 W/(m^2*K)     # wall heat-transfer coefficient (0: adiabatic)
 components:
   supply:  {type: pneumatic.PressureSource, p: 8 bar, T: 293.15 K}

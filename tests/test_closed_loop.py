@@ -1,6 +1,6 @@
 """The §5.4 closed position loop (scenario S2) against thesis Table 5.2.
 
-Reference: pneumatic_physics.md §8.1: 10 V steps reach 63.2 % in 1.40 s ± 20 % for every
+Reference: docs/thesis_reproduction.md: 10 V steps reach 63.2 % in 1.40 s ± 20 % for every
 Kp (flow-limited slewing); 1 V steps follow T63·Kp ≈ 2.2 s ± 25 %.
 """
 import numpy as np

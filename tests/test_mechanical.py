@@ -261,7 +261,7 @@ def test_linkage_angle_at_stroke_ends_and_power_balance():
     power = res["link.a.f"] * res["link.a.v"] + res["link.b.tau"] * res["link.b.w"]
     scale = np.max(np.abs(res["link.a.f"] * res["link.a.v"]))
     assert scale > 1.0 and np.max(np.abs(power)) < 1e-9 * scale
-    # the torque on the shaft of a rod force f_a is f_a r cos(θ - π/4) (reference §5.3)
+    # the torque on the shaft of a rod force f_a is f_a r cos(θ - π/4) (virtual work)
     assert np.allclose(-res["link.b.tau"], res["link.a.f"] * r * np.cos(th - math.pi / 4),
                        rtol=1e-9)
     assert np.allclose(res["link.b.tau"], -T)

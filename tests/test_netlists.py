@@ -121,7 +121,7 @@ def test_open_loop_travels_the_stroke(centre, signal):
 def test_abt_centre_vents_the_chambers():
     """Valve at centre (u = 0), chambers charged to 5 bar: the closed centre traps the
     air, the semi-open ABT centre (exhaust edges open at centre) vents both chambers to
-    the exhaust (reference §4.3)."""
+    the exhaust (docs/physics.md §Valves)."""
     p = {"u_amp": 0.0, "cylinder.pA0": 5e5, "cylinder.pB0": 5e5}
     cc = net("open_loop_cc_sine.yaml").simulate(t_end=5.0, params=p)
     abt = net("open_loop_abt_sine.yaml").simulate(t_end=5.0, params=p)

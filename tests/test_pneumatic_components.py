@@ -1,5 +1,6 @@
 """Pneumatic components in small networks, against closed forms and hand calculations
-(reference/pneumatic_physics.md §2.5 cases A and B, §2.1, §3, §4, §5, §6)."""
+(docs/physics.md §Volume cases A and B, §Cylinder, §Valves, §Butterfly valve and linkage,
+§Restrictions)."""
 import math
 
 import casadi as ca
@@ -20,7 +21,7 @@ def at(res, name, t):
     return float(np.interp(t, res.time, res[name]))
 
 
-# -- sources, volume: reference §2.5 -------------------------------------------------------
+# -- sources, volume: docs/physics.md §Volume -----------------------------------------------------
 def charge_net(heat="adiabatic", law="eq44", **orifice):
     net = sepp_net.Netlist(name="charge")
     net.add("src", "pneumatic.PressureSource", p="8 bar", T=T20)
@@ -33,7 +34,7 @@ def charge_net(heat="adiabatic", law="eq44", **orifice):
 
 def test_case_a_adiabatic_charging():
     """dp/dt = k sqrt(R Ts) Cd A ps ψmax / V = 13.32 bar/s while choked; T(p) closed form;
-    reaches 0.5283 ps at 0.2413 s with T = 374.5 K (reference §2.5, case A)."""
+    reaches 0.5283 ps at 0.2413 s with T = 374.5 K (docs/physics.md §Volume, case A)."""
     res = sepp_net.compile(charge_net()).simulate(t_end=0.3, output_step=1e-3, rtol=1e-8,
                                                   atol=1e-8)
     p, T, t = res["tank.p"], res["tank.T"], res.time
@@ -106,7 +107,7 @@ def test_isothermal_charging():
 
 def test_wall_heat_relaxation_with_sphere_area():
     """Closed rigid volume at 350 K: T - Tw = (T0 - Tw) exp(-t/τ), τ = m cv/(h A_w),
-    A_w = (36π)^(1/3) V^(2/3) when A_w = 0 (reference §2.1)."""
+    A_w = (36π)^(1/3) V^(2/3) when A_w = 0 (docs/physics.md §Volume)."""
     net = sepp_net.Netlist(name="cool")
     net.add("tank", "pneumatic.Volume", V="1 L", p0="5 bar", T0=350.0, h=50.0)
     net.add("plug", "pneumatic.Orifice", area=0.0)     # a closed valve to the atmosphere
@@ -171,7 +172,7 @@ def f(x):
     return float(x)
 
 
-# -- valve: reference §4 -------------------------------------------------------------------
+# -- valve: docs/physics.md §Valves ---------------------------------------------------------------
 def valve_net(u=0.0, o_T=0.0, order=2, p_cham="3 bar", area_PA="7 mm^2", cd=0.72, ps="7 bar",
               V="1 L", step=None, f_n=80.0, zeta=0.8):
     net = sepp_net.Netlist(name="valve")
@@ -194,7 +195,8 @@ def valve_net(u=0.0, o_T=0.0, order=2, p_cham="3 bar", area_PA="7 mm^2", cd=0.72
 
 
 def test_spool_second_order_step_overshoot():
-    """ζ = 0.8: overshoot exp(-πζ/sqrt(1-ζ²)) = 1.52 %, peak at π/(ωn sqrt(1-ζ²)) (§4.2)."""
+    """ζ = 0.8: overshoot exp(-πζ/sqrt(1-ζ²)) = 1.52 %, peak at π/(ωn sqrt(1-ζ²)) 
+    (docs/physics.md §Valves)."""
     res = sepp_net.compile(valve_net(step=5.0)).simulate(t_end=0.03, output_step=1e-5,
                                                          rtol=1e-9, atol=1e-9)
     xs = res["valve.xs"]
@@ -251,7 +253,7 @@ def test_abt_centre_vents_a_and_b():
 
 def test_valve_full_opening_reproduces_case_a():
     """u = 10 V, P -> A 0.82 × 7.30 mm² from 8 barA into 1 L: 13.32 bar/s once the spool
-    is open (reference §2.5 case A, 'charge through P -> A, full opening')."""
+    is open (docs/physics.md §Volume case A, 'charge through P -> A, full opening')."""
     net = valve_net(step=10.0, o_T=0.0, p_cham="1 atm", area_PA="7.30 mm^2", cd=0.82,
                     ps="8 bar")
     res = sepp_net.compile(net).simulate(t_end=0.06, output_step=1e-4, rtol=1e-8, atol=1e-8)
@@ -296,7 +298,7 @@ def test_valve_with_volume_less_junctions():
     assert res["vb.p"][-1] == pytest.approx(ATM, rel=1e-3)
 
 
-# -- cylinder: reference §3 ----------------------------------------------------------------
+# -- cylinder: docs/physics.md §Cylinder ----------------------------------------------------------
 def cylinder_net(pA="5 bar", pB="2 bar", kind="asymmetric", fixed_x=None, mass=None, x0=0.2,
                  v0=0.0, big="1 cm^2", **cyl):
     net = sepp_net.Netlist(name="cyl")
@@ -406,7 +408,7 @@ def test_closed_chamber_is_isentropic_air_spring():
     assert np.max(np.abs(res["cyl.m_A"] / res["cyl.m_A"][0] - 1)) < 1e-6
 
 
-# -- butterfly valve: reference §5 ---------------------------------------------------------
+# -- butterfly valve: docs/physics.md §Butterfly valve and linkage --------------------------------
 def test_pchip_log_cv_through_table_and_monotone():
     th = ca.SX.sym("th")
     fun = ca.Function("cv", [th], [ca.exp(pchip_expr(THETA_TABLE, np.log(CV_TABLE), th))])
@@ -476,12 +478,12 @@ def test_butterfly_orifice_law_and_torque():
     assert res["bfv.m_flow"][0] == pytest.approx(f(flow.mdot_eq44(S, 1.6e5, T20, ATM, T20)),
                                                  rel=1e-9)
     dp = 1.6e5 - ATM
-    # T_h = Ct D³ Δp (closing): the shaft holds it (reference §5.4: 24 N m at 0.3 bar)
+    # T_h = Ct D³ Δp (closing): the shaft holds it (24 N m at 0.3 bar)
     assert res["bfv.torque"][0] == pytest.approx(0.1 * 0.2 ** 3 * dp, rel=1e-9)
     assert res["shaft.flange.tau"][0] == pytest.approx(-0.1 * 0.2 ** 3 * dp, rel=1e-9)
 
 
-# -- diffuser, pipe, sensors: reference §6 -------------------------------------------------
+# -- diffuser, pipe, sensors: docs/physics.md §Restrictions --------------------------------
 def test_diffuser_choked_and_subsonic():
     for p, choked in ((3e5, True), (1.5e5, False)):
         net = sepp_net.Netlist(name="dif")

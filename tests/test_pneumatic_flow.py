@@ -1,5 +1,5 @@
 """Flow laws of the pneumatic family (components/pneumatic/flow.py) against the closed
-forms and tabulated numbers of reference/pneumatic_physics.md §1, §1.3, §1.4, §1.5, §6."""
+forms and tabulated numbers of docs/physics.md §Orifice flow and §Restrictions."""
 import math
 
 import casadi as ca
@@ -18,14 +18,14 @@ def f(x):
     return float(x)
 
 
-# -- constants (reference §0, §1.1) -----------------------------------------------------
+# -- constants (docs/physics.md §Conventions, §Orifice flow) ---------------------------
 def test_air_constants():
     assert flow.CP == pytest.approx(1004.5, rel=1e-12)
     assert flow.CV == pytest.approx(717.5, rel=1e-12)
     assert flow.R_CR == pytest.approx(0.528282, abs=1e-6)
     assert flow.PSI_MAX == pytest.approx(0.684731, abs=1e-6)
     assert flow.C0 == pytest.approx(0.040418, abs=1e-6)
-    # C2 = sqrt(2k/(R(k-1))) = 0.156174 and Ck = C2/C0 = 3.8639 (reference §1.1)
+    # C2 = sqrt(2k/(R(k-1))) = 0.156174 and Ck = C2/C0 = 3.8639 (docs/physics.md §Orifice flow)
     assert math.sqrt(2 * K / (R * (K - 1))) / flow.C0 == pytest.approx(3.8639, abs=1e-4)
 
 
@@ -36,7 +36,7 @@ def test_psi_values_and_choke_clamp():
     assert f(flow.psi(0.8)) == pytest.approx(math.sqrt(7 * (0.8 ** (10 / 7) - 0.8 ** (12 / 7))),
                                             rel=1e-12)
     assert f(flow.psi(0.8)) == pytest.approx(0.56066, abs=1e-5)
-    # tabulated in reference §1.4: ψ(0.999) = 0.044697, ψ(0.995) = 0.099732
+    # tabulated in docs/physics.md §Orifice flow: ψ(0.999) = 0.044697, ψ(0.995) = 0.099732
     assert f(flow.psi(0.999)) == pytest.approx(0.044697, abs=1e-6)
     assert f(flow.psi(0.995)) == pytest.approx(0.099732, abs=1e-6)
     # the clamp: below r_cr the flow function is ψ_max (no decreasing branch)
@@ -56,7 +56,7 @@ def test_normalized_flow_fig_4_6():
     assert vals[0] == pytest.approx(1.0) and vals[-1] == pytest.approx(0.0, abs=1e-12)
 
 
-# -- ISO 6358 (§1.3) -----------------------------------------------------------------------
+# -- ISO 6358 (docs/physics.md §Orifice flow) -----------------------------------------------------
 def test_iso_bracket_values():
     assert f(flow.iso_bracket(0.3)) == 1.0
     assert f(flow.iso_bracket(1.0)) == pytest.approx(0.0, abs=1e-12)
@@ -67,14 +67,14 @@ def test_iso_bracket_values():
 
 
 def test_sonic_conductance_per_mm2():
-    # reference §1.3: C = 1.992e-9 m³/(s Pa) per mm² of S, i.e. C [dm³/(s bar)] ≈ 0.199 S [mm²]
+    # C = 1.992e-9 m³/(s Pa) per mm² of S, i.e. C [dm³/(s bar)] ≈ 0.199 S [mm²]
     assert flow.sonic_conductance(1e-6) == pytest.approx(1.992e-9, rel=1e-3)
     assert flow.effective_area(flow.sonic_conductance(5e-6)) == pytest.approx(5e-6, rel=1e-12)
 
 
 def test_iso_equals_eq44_within_0p3_percent():
-    """b = 0.5283, m = 0.5, C from §1.3: within 0.3 % of the choked flow for r < 0.99,
-    max deviation 0.0015 near r ≈ 0.87 (reference §1.3)."""
+    """b = 0.5283, m = 0.5, C from docs/physics.md: within 0.3 % of the choked flow for r < 0.99,
+    max deviation 0.0015 near r ≈ 0.87 (docs/physics.md §Orifice flow)."""
     r = np.linspace(0.0, 0.99, 991)
     iso = np.array([f(flow.iso_bracket(x, 0.5283, 0.5)) for x in r])
     eq44 = np.array([f(flow.psi(x)) for x in r]) / flow.PSI_MAX
@@ -105,7 +105,7 @@ def test_iso_mass_flow_closed_form():
         C * 1.185 * pu * math.sqrt(293.15 / Tu), rel=1e-12)
 
 
-# -- laminar blend (§1.4) ------------------------------------------------------------------
+# -- laminar blend (docs/physics.md §Orifice flow) ------------------------------------------------
 @pytest.mark.parametrize("b_lam,fL,SL,a,c", [(0.999, 0.044697, 0.022325, 0.055884, -0.011186),
                                              (0.995, 0.099732, 0.049597, 0.124799, -0.025067)])
 def test_blend_coefficients_table(b_lam, fL, SL, a, c):
@@ -152,8 +152,8 @@ def test_law_is_c1_at_r_cr():
 
 
 def test_laminar_conductance_and_reverse_flow():
-    """G = S a/((1-b_lam) sqrt(R T)) = 0.1927 s/m × S at 293 K, independent of p_u (§1.4);
-    ṁ(Δp) odd, and C¹ at Δp = 0 (§1.5)."""
+    """G = S a/((1-b_lam) sqrt(R T)) = 0.1927 s/m × S at 293 K, independent of p_u;
+    ṁ(Δp) odd, and C¹ at Δp = 0 (docs/physics.md §Orifice flow)."""
     S = 5e-6
     G = flow.laminar_conductance(S, 293.0)
     assert G / S == pytest.approx(0.1927, abs=1e-4)
@@ -183,7 +183,7 @@ def test_choked_mass_flow_closed_form():
     assert m == pytest.approx(0.0113, abs=1e-4)
 
 
-# -- Perry Cd (§1.2) -----------------------------------------------------------------------
+# -- Perry Cd (docs/physics.md §Orifice flow) -----------------------------------------------------
 def test_perry_cd_values():
     assert f(flow.perry_cd(0.0)) == pytest.approx(0.8414, abs=1e-4)
     assert f(flow.perry_cd(0.5283)) == pytest.approx(0.7374, abs=1e-4)
@@ -196,7 +196,7 @@ def test_perry_cd_values():
                               rel=1e-12)
 
 
-# -- enthalpy flow (§1.5) ------------------------------------------------------------------
+# -- enthalpy flow (docs/physics.md §Orifice flow) ------------------------------------------------
 def test_upwind_enthalpy():
     assert f(flow.upwind_enthalpy(0.01, 300.0, 250.0, g_th=0.0)) == pytest.approx(
         0.01 * 1004.5 * 300.0)
@@ -210,7 +210,7 @@ def test_upwind_enthalpy():
     assert f(flow.upwind_enthalpy(0.0, 250.0, 300.0, g)) == pytest.approx(-g * 50.0)
 
 
-# -- valve edge ramps (§4.3) ---------------------------------------------------------------
+# -- valve edge ramps (docs/physics.md §Valves) ---------------------------------------------------
 def test_edge_opening_is_exact_at_the_ends_and_c1():
     eps = 1e-3
     assert f(flow.edge_opening(0.0, 0.0, eps)) == 0.0
@@ -228,7 +228,7 @@ def test_edge_opening_is_exact_at_the_ends_and_c1():
     assert np.max(np.abs(np.diff(dy))) < 0.06      # slope changes gradually: C¹
 
 
-# -- pipe (§6) -----------------------------------------------------------------------------
+# -- pipe (docs/physics.md §Restrictions) ---------------------------------------------------------
 def test_pipe_laminar_hagen_poiseuille():
     D, L, mu = 0.006, 2.0, flow.MU_AIR
     pb = 2e5

@@ -1,8 +1,8 @@
-"""The thesis's numbers (reference/pneumatic_physics.md §8 targets) from the shipped
+"""The thesis's numbers (docs/thesis_reproduction.md targets) from the shipped
 netlists, computed with the same functions as docs/thesis_reproduction.md
 (benchmarks/reproduce_thesis.py); and subsystem error reporting (issue 3).
 
-Targets (§8.5): Table 5.2 10 V rows T63 = 1.40 s ± 20 % for every Kp (2-8); 1 V rows
+Targets: Table 5.2 10 V rows T63 = 1.40 s ± 20 % for every Kp (2-8); 1 V rows
 T63·Kp ≈ 2.2 s ± 25 %; Table 5.3 T63 ± 25 % with the asymmetric cylinder faster; Bode
 −3 dB at 0.2 Hz ± 30 %; §5.6 supply flow within ± 2 % of its set point.
 """
@@ -113,7 +113,7 @@ def test_first_harmonic_of_a_known_sine():
 def test_bode_cutoff_rises_as_the_amplitude_falls():
     freqs = (0.02, 0.1, 0.2, 0.3, 0.4, 0.5)
     cut = {a: rt.bode(a, freqs)["cutoff"] for a in (5.0, 2.0, 0.5)}
-    assert cut[5.0] < cut[2.0] < cut[0.5]                         # reference §8.3
+    assert cut[5.0] < cut[2.0] < cut[0.5]                         # docs/thesis_reproduction.md
     assert cut[2.0] == pytest.approx(0.28, rel=0.2)
 
 
@@ -126,7 +126,7 @@ def test_butterfly_flow_stays_within_2_percent():
     assert sum(bf["diffusers"]) == pytest.approx(bf["set"], rel=0.02)
 
 
-# -- §4.4 / reference §2.5 -------------------------------------------------------------
+# -- §4.4 / docs/physics.md §Volume -------------------------------------------------------------
 def test_valve_chamber_matches_the_closed_forms():
     vc = rt.valve_chamber_checks()
     assert vc["dpdt"] / 1e5 == pytest.approx(13.32, rel=0.005)

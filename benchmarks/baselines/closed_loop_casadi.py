@@ -1,6 +1,6 @@
 """The closed loop of ``netlists/closed_loop.yaml`` written by hand in CasADi SX + IDAS.
 
-Written directly from the physics (reference/pneumatic_physics.md §1-4, scenario S2 of §7),
+Written directly from the physics (docs/physics.md §Orifice flow-4, scenario S2 of §7),
 mirroring the equations of the library components term by term, so that a benchmark can
 compare sepp-net against "what an expert would type": no netlist, no connection sets,
 no alias elimination, one ``ca.integrator`` over the whole 1 ms grid.
@@ -47,7 +47,7 @@ NOMINAL = np.array([1.0, 100.0, 1e5, 300.0, 1e5, 300.0, 0.1, 0.1])
 X0 = np.array([0.0, 0.0, P_ATM, 293.15, P_ATM, 293.15, 0.0, 0.0])
 
 
-# -- the laws (reference §1, §1.4(b), §1.5, §4.3) -------------------------------------------
+# -- the laws (docs/physics.md §Orifice flow, §1.4(b), §1.5, §4.3) -------------------------------------------
 def softplus(a, eps):
     return eps * ca.log1p(ca.exp(-ca.fabs(a) / eps)) + ca.fmax(a, 0)
 
@@ -73,7 +73,7 @@ def dpsi(r):
 
 
 def psi_reg(r, b_lam):
-    """ψ with the C¹ cubic blend a y + c y³ above b_lam (reference §1.4(b))."""
+    """ψ with the C¹ cubic blend a y + c y³ above b_lam (docs/physics.md §Orifice flow)."""
     f_l, s_l = psi(b_lam), -dpsi(b_lam) * (1 - b_lam)
     a, c = 0.5 * (3 * f_l - s_l), 0.5 * (s_l - f_l)
     y = (1 - r) / (1 - b_lam)
@@ -101,7 +101,7 @@ def ramp(z, eps):
 
 
 def opening(z, eps):
-    """Critical-centre edge: C¹ sat((z)(1 + 2 eps)) to [0, 1] (reference §4.3)."""
+    """Critical-centre edge: C¹ sat((z)(1 + 2 eps)) to [0, 1] (docs/physics.md §Valves)."""
     zz = z * (1 + 2 * eps)
     return ramp(zz, eps) - ramp(zz - 1, eps)
 
@@ -136,7 +136,7 @@ def rhs(t, x, P):
     H_AT = enthalpy(m_AT, TA, T_ATM, A_AT)
     H_PB = enthalpy(m_PB, P["T_s"], TB, A_PB)
     H_BT = enthalpy(m_BT, TB, T_ATM, A_BT)
-    # cylinder chambers (reference §2.1) with wall heat exchange
+    # cylinder chambers (docs/physics.md §Volume) with wall heat exchange
     D, L = P["D"], P["L"]
     AA = math.pi * D ** 2 / 4
     AB = math.pi * (D ** 2 - P["d"] ** 2) / 4

@@ -14,7 +14,7 @@ _ASIN_EPS = 1e-4        # width of the guard's smooth corner
 
 
 def scotch_yoke_angle(s, r):
-    """θ(s) = π/4 + asin(s/r - sin π/4), reference §5.3; floats or CasADi symbols.
+    """θ(s) = π/4 + asin(s/r - sin π/4); floats or CasADi symbols.
 
     θ(0) = 0 and θ(r·√2) = π/2 (a quarter turn for the stroke L = r√2). The asin
     argument is smoothly clamped to ±(1 - 1e-3), so θ stays finite beyond the
@@ -29,15 +29,16 @@ class Linkage(Component, type_name="mechanical.Linkage"):
 
     Kinematics: ``phi_b = theta0 + θ(x_a)``, ``w_b = θ'(x_a) v_a``; statics by virtual
     work, ``f_a v_a + tau_b w_b = 0``, i.e. ``f_a = -θ'(x_a) tau_b``: a rod force F
-    on the yoke gives the shaft torque ``F r cos(θ - π/4)`` (reference §5.3).
+    on the yoke gives the shaft torque ``F r cos(θ - π/4)``.
 
     * ``kind: scotch_yoke`` (default): ``θ(s) = π/4 + asin(s/r - sin π/4)``
       (r = L/√2 = 70.7 mm turns the disc 0..90° over L = 0.1 m).
     * ``kind: rack_pinion``: ``θ(s) = s / r_p`` (r_p = 2L/π = 63.7 mm for L = 0.1 m).
 
-    Units: x [m], phi [rad], r, r_p [m]. Source: reference §5.3; thesis §5.6.
+    Units: x [m], phi [rad], r, r_p [m]. Source: SEPP thesis §5.6; docs/physics.md
+    §Butterfly valve and linkage. Reference test: tests/test_mechanical.py (virtual work).
     Put the storage on one side only (a mass on a, or an inertia on b): the disc inertia
-    reflects to the rod as J/r_eff² (reference §5.3).
+    reflects to the rod as J/r_eff² (docs/physics.md §Butterfly valve and linkage).
     """
     a = Port("translational", doc="the rod (stroke s = x_a)")
     b = Port("rotational", doc="the shaft (angle phi_b)")

@@ -32,7 +32,8 @@ class RotationalCompliant(Component):
 class Inertia(Component, type_name="mechanical.Inertia"):
     """Rotational inertia: ``J dw/dt = flange.tau``, ``dphi/dt = w``.
 
-    Units: J [kg*m^2], phi [rad], w [rad/s]. Source: Newton–Euler; reference §5.3
+    Units: J [kg*m^2], phi [rad], w [rad/s]. Source: Newton–Euler;
+    docs/physics.md §Butterfly valve and linkage
     (disc inertia J of the butterfly valve).
     """
     flange = Port("rotational", storage=True, doc="the inertia's shaft (phi, w)")
@@ -66,7 +67,8 @@ class Torque(Component, type_name="mechanical.Torque"):
     """Ideal torque source: drives its node with ``tau + tau_in`` (in +phi).
 
     ``flange.tau = -(tau + tau_in)``; ``tau_in`` is an optional signal (0 when open).
-    Units: [N*m]. Source: Modelica.Mechanics.Rotational.Sources.Torque; reference §5.4
+    Units: [N*m]. Source: Modelica.Mechanics.Rotational.Sources.Torque;
+    docs/physics.md §Butterfly valve and linkage
     (load torque on the butterfly disc).
     """
     flange = Port("rotational", doc="the shaft the torque acts on")

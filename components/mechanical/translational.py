@@ -57,7 +57,7 @@ class Mass(Component, type_name="mechanical.Mass"):
     """Point mass (sliding, no gravity).
 
     ``m dv/dt = flange.f``, ``dx/dt = v``; the flange takes the mass's x and v.
-    Units: m [kg], x [m], v [m/s]. Source: Newton's second law, reference §3.1
+    Units: m [kg], x [m], v [m/s]. Source: Newton's second law, docs/physics.md §Cylinder
     (the cylinder's moving mass M).
     """
     flange = Port("translational", storage=True, doc="the mass's flange (x, v of the mass)")
@@ -92,7 +92,7 @@ class Spring(Compliant, type_name="mechanical.Spring"):
 
     ``F = k (x_a - x_b - l0)``, ``f_a = F``, ``f_b = -F``: for F > 0 (x_a - x_b longer
     than l0) the spring pulls a towards b and b towards a. Units: k [N/m], l0 [m],
-    F [N]. Source: Hooke's law; reference §7 (load spring k_s of S2/S3).
+    F [N]. Source: Hooke's law; docs/thesis_reproduction.md (load spring k_s of S2/S3).
     """
     k = Param("N/m", default=1e3, min=0, doc="stiffness")
     l0 = Param("m", default=0.0, doc="free length: F = 0 when x_a - x_b = l0")
@@ -106,7 +106,7 @@ class Damper(Compliant, type_name="mechanical.Damper"):
     """Linear viscous damper between flanges a and b.
 
     ``F = d (v_a - v_b)``, ``f_a = F``, ``f_b = -F``. Units: d [N*s/m], F [N].
-    Source: reference §3.3 (viscous friction F = b·v).
+    Source: docs/physics.md §Mechanical laws (viscous friction F = b·v).
     """
     d = Param("N*s/m", default=100.0, min=0, doc="damping coefficient")
     F = Var("N", nominal=100.0, doc="damper force, > 0 when a moves away from b (v_a > v_b)")
@@ -120,7 +120,7 @@ class Force(Component, type_name="mechanical.Force"):
 
     ``flange.f = -(F + F_in)``; ``F_in`` is an optional signal input (0 when open).
     Units: F, F_in [N]. Source: Modelica.Mechanics.Translational.Sources.Force;
-    reference §3.1 (constant load F_0).
+    docs/physics.md §Cylinder (constant load F_0).
     """
     flange = Port("translational", doc="the flange the force acts on")
     F = Param("N", default=0.0, doc="constant force on the node, in +x")

@@ -1,4 +1,5 @@
-"""pneumatic.ButterflyValve: DN200 butterfly valve on an air line (reference §5)."""
+"""pneumatic.ButterflyValve: DN200 butterfly valve on an air line (docs/physics.md §Butterfly
+valve and linkage)."""
 from __future__ import annotations
 
 import math
@@ -13,11 +14,11 @@ from sepp_net.component import Param, Port, Var
 from . import flow
 from .restrictions import Restriction
 
-# Valmate split-shaft DN200 (8") Cv table, reference §5.1 [VM]; 0° = seat-leakage floor,
-# 0.1 % of the fully open Cv (reference §5.1 "add a seat-leakage floor").
+# Valmate split-shaft DN200 (8") Cv table (Valmate data sheet); 0° = seat-leakage floor,
+# 0.1 % of the fully open Cv.
 THETA_TABLE = [0.0, 10.0, 20.0, 30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0]
 CV_TABLE = [3.25, 4.0, 148.0, 250.0, 420.0, 700.0, 1300.0, 1750.0, 2725.0, 3250.0]
-# x_T: proposed default, linear from 0.55 at 10° to 0.25 at 90° (reference §5.2, an assumption)
+# x_T: proposed default, linear from 0.55 at 10° to 0.25 at 90° (an assumption)
 XT_TABLE = [0.55, 0.55, 0.5125, 0.475, 0.4375, 0.4, 0.3625, 0.325, 0.2875, 0.25]
 AV_PER_CV = 2.4027e-5       # m²: Av (ṁ = Av sqrt(ρ Δp)) per US Cv [MSL]
 
@@ -51,21 +52,21 @@ def pchip_expr(x_table, y_table, xq):
 
 
 class ButterflyValve(Restriction, type_name="pneumatic.ButterflyValve"):
-    """Butterfly valve a <-> b with a disc angle from a rotational flange (reference §5).
+    """Butterfly valve a <-> b with a disc angle from a rotational flange.
 
     Angle θ = flange.phi [rad] (0 closed, π/2 open), smoothly clamped to the table range;
     with the flange open (unconnected) θ = ``angle``. Cv(θ): PCHIP (monotone, C¹) on
-    log Cv (``interp="log"``, default, reference §5.1) or on Cv (``interp="linear"``) of the
+    log Cv (``interp="log"``, default) or on Cv (``interp="linear"``) of the
     structural table ``cv_table`` at ``theta_table`` [deg] (default: Valmate DN200 with a
-    0.1 % seat-leakage floor at 0°, reference §5.1). Av = 2.4027e-5 Cv m².
+    0.1 % seat-leakage floor at 0°). Av = 2.4027e-5 Cv m².
     Note: near 10° the two differ a lot (Cv(11.7°) = 5.4 log, 12.4 linear; the table
     jumps 4 -> 148 between 10° and 20°), so a flow loop settles at a different angle.
-    ``law="iec60534"`` (default, reference §5.2a, Modelica ValveCompressible):
+    ``law="iec60534"`` (default, Modelica ValveCompressible):
     x = Δp/pu, x_s = min(x, Fγ x_T), Y = 1 - x_s/(3 Fγ x_T), ṁ = Av Y sqrt(ρu) regRoot(pu x_s),
     Fγ = k/1.4, x_T(θ) PCHIP of ``xt_table`` (proposed 0.55 at 10° -> 0.25 at 90°).
-    ``law="orifice"``: thesis eq. (4.4) with S = Av/√2 (reference §5.2c).
+    ``law="orifice"``: thesis eq. (4.4) with S = Av/√2.
     Reverse flow by symmetry, upwind enthalpy.
-    Torque (reference §5.4, AWWA form): T_h = Ct D³ |Δp|, self-closing, so the valve exerts
+    Torque (AWWA form): T_h = Ct D³ |Δp|, self-closing, so the valve exerts
     -T_h on the flange node (flange.tau = +T_h); 0 unless Ct > 0.
     Units: ṁ kg/s (a -> b), torque N m.
     """

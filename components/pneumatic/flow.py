@@ -3,18 +3,18 @@
 Every function takes floats or CasADi SX/DM expressions and returns the same kind, so the
 laws are unit-tested directly with floats and used symbolically inside ``equations()``.
 
-Contents (reference ``pneumatic_physics.md``):
+Contents (docs/physics.md §Orifice flow, §Restrictions):
 
-* air constants ``R_AIR``, ``KAPPA``, ``CP``, ``CV``; ``R_CR``, ``PSI_MAX`` (§0, §1.1);
-* :func:`psi` -- thesis eq. (4.4) flow function with the choke clamp (§1.1);
-* :func:`psi_reg` -- the same with the C¹ cubic laminar blend of §1.4(b) for r > b_lam;
+* air constants ``R_AIR``, ``KAPPA``, ``CP``, ``CV``; ``R_CR``, ``PSI_MAX`` (§Conventions);
+* :func:`psi` -- thesis eq. (4.4) flow function with the choke clamp;
+* :func:`psi_reg` -- the same with the C¹ cubic laminar blend for r > b_lam;
 * :func:`iso_bracket`, :func:`iso_reg` -- ISO 6358 subsonic bracket ``[1-((r-b)/(1-b))²]^m``
-  (choked: 1), and with the same blend (§1.3, §1.4(b));
-* :func:`perry_cd` -- Perry's discharge coefficient polynomial, thesis eq. (4.5) (§1.2);
+  (choked: 1), and with the same blend (docs/physics.md §Orifice flow);
+* :func:`perry_cd` -- Perry's discharge coefficient polynomial, thesis eq. (4.5);
 * :func:`mdot_eq44`, :func:`mdot_iso6358` -- signed mass flow a -> b of a restriction,
-  reverse flow by symmetry (§1.5);
-* :func:`upwind_enthalpy` -- the enthalpy flow carried by a mass flow (§1.5);
-* :func:`laminar_conductance`, :func:`sonic_conductance` -- closed forms of §1.3 / §1.4.
+  reverse flow by symmetry (docs/physics.md §Orifice flow);
+* :func:`upwind_enthalpy` -- the enthalpy flow carried by a mass flow;
+* :func:`laminar_conductance`, :func:`sonic_conductance` -- closed forms.
 
 Reverse flow: the law is evaluated with the upstream port (the one with the higher
 pressure) and its sign flipped. Both branches are odd in Δp and have the same slope G at
@@ -28,7 +28,7 @@ import casadi as ca
 
 from sepp_net.smooth import smooth_max
 
-# -- air (reference §0) ---------------------------------------------------------------
+# -- air (docs/physics.md §Conventions) -----------------------------------------------------------
 R_AIR = 287.0                                   # specific gas constant [J/(kg K)]
 KAPPA = 1.4                                     # cp/cv
 CP = KAPPA * R_AIR / (KAPPA - 1.0)              # 1004.5 J/(kg K)
@@ -67,7 +67,7 @@ def _psi_sub(r):
 
 
 def psi(r):
-    """Thesis eq. (4.4) flow function ψ(r) with the mandatory choke clamp (reference §1.1).
+    """Thesis eq. (4.4) flow function ψ(r) with the mandatory choke clamp.
 
     ψ = sqrt(2k/(k-1) (r^(2/k) - r^((k+1)/k))) for r > r_cr, ψ_max for r ≤ r_cr.
     """
@@ -83,7 +83,7 @@ def dpsi_dr(r):
 
 
 def iso_bracket(r, b=B_ISO, m=0.5):
-    """ISO 6358 flow function: 1 for r ≤ b, [1 - ((r-b)/(1-b))²]^m above (reference §1.3)."""
+    """ISO 6358 flow function: 1 for r ≤ b, [1 - ((r-b)/(1-b))²]^m above."""
     w = (r - b) / (1.0 - b)
     return ca.if_else(r <= b, 1.0, ca.fmax(1.0 - w * w, 1e-300) ** m)
 
@@ -96,7 +96,7 @@ def diso_bracket_dr(r, b=B_ISO, m=0.5):
 
 
 def cubic_blend(r, b_lam, f_l, df_l):
-    """C¹ cubic laminar zone of reference §1.4(b) for r in [b_lam, 1].
+    """C¹ cubic laminar zone of docs/physics.md §Orifice flow for r in [b_lam, 1].
 
     With y = (1-r)/(1-b_lam): f = a y + c y³, a = (3 f_L - S_L)/2, c = (S_L - f_L)/2,
     S_L = -f'(b_lam)(1-b_lam). Matches value and slope at b_lam, and f(1) = 0.
@@ -115,7 +115,7 @@ def blend_coefficients(f_l, df_l, b_lam):
 
 
 def psi_reg(r, b_lam=B_LAM):
-    """ψ(r) with the C¹ cubic laminar blend above ``b_lam`` (reference §1.4(b))."""
+    """ψ(r) with the C¹ cubic laminar blend above ``b_lam``."""
     return ca.if_else(r > b_lam, cubic_blend(r, b_lam, psi(b_lam), dpsi_dr(b_lam)), psi(r))
 
 
@@ -127,7 +127,7 @@ def iso_reg(r, b=B_ISO, m=0.5, b_lam=B_LAM):
 
 
 def perry_cd(r):
-    """Perry (1949) discharge coefficient, thesis eq. (4.5) with the r⁵ term (reference §1.2)."""
+    """Perry (1949) discharge coefficient, thesis eq. (4.5) with the r⁵ term."""
     return (0.8414 - 0.1002 * r + 0.8415 * r ** 2 - 3.9 * r ** 3 + 4.6001 * r ** 4
             - 1.6827 * r ** 5)
 
@@ -148,7 +148,7 @@ def mdot_eq44(S, pa, Ta, pb, Tb, b_lam=B_LAM, perry=False):
     """Mass flow a -> b [kg/s] of thesis eq. (4.4), ṁ = S pu/sqrt(R Tu) ψ_reg(r).
 
     ``S`` is the effective area Cd·A [m²]. ``perry=True``: ``S`` is the geometric area and
-    the discharge coefficient is Perry's Cd(r) at the actual ratio (reference §1.2).
+    the discharge coefficient is Perry's Cd(r) at the actual ratio.
     """
     def mag(pu, Tu, r):
         s = S * perry_cd(r) if perry else S
@@ -157,7 +157,7 @@ def mdot_eq44(S, pa, Ta, pb, Tb, b_lam=B_LAM, perry=False):
 
 
 def mdot_iso6358(C, pa, Ta, pb, Tb, b=B_ISO, m=0.5, b_lam=B_LAM):
-    """Mass flow a -> b [kg/s] of ISO 6358: ṁ = C ρ0 pu sqrt(T0/Tu) f(r) (reference §1.3).
+    """Mass flow a -> b [kg/s] of ISO 6358: ṁ = C ρ0 pu sqrt(T0/Tu) f(r).
 
     ``C`` is the sonic conductance [m³/(s·Pa)] (1 dm³/(s·bar) = 1e-8 m³/(s·Pa)).
     """
@@ -179,19 +179,19 @@ def conduction(S):
 
 
 def upwind_enthalpy(mdot, Ta, Tb, g_th=0.0):
-    """Enthalpy flow a -> b [W] carried by ``mdot`` (a -> b): ṁ cp T_upstream (§1.5).
+    """Enthalpy flow a -> b [W] carried by ``mdot`` (a -> b): ṁ cp T_upstream.
 
     Plus an optional tiny conduction ``g_th (Ta - Tb)`` [W/K] (the components pass
     :func:`conduction` of their area). It conserves energy (what leaves a enters b) and
     keeps the temperature of a volume-less junction determined when every flow through it
-    vanishes (reference §2.4, the ε of the inStream mixing rule).
+    vanishes (docs/physics.md §Volume, the ε of the inStream mixing rule).
     """
     return mdot * CP * ca.if_else(mdot >= 0, Ta, Tb) + g_th * (Ta - Tb)
 
 
 # -- closed forms ------------------------------------------------------------------------
 def sonic_conductance(S, T0=T0_ISO):
-    """ISO sonic conductance C [m³/(s·Pa)] equivalent to effective area S = Cd·A (§1.3)."""
+    """ISO sonic conductance C [m³/(s·Pa)] equivalent to effective area S = Cd·A."""
     return S * PSI_MAX / (RHO0_ISO * math.sqrt(R_AIR * T0))
 
 
@@ -201,7 +201,7 @@ def effective_area(C, T0=T0_ISO):
 
 
 def laminar_conductance(S, T, b_lam=B_LAM):
-    """G = dṁ/dΔp at Δp = 0 for eq. (4.4) with the blend: S a/((1-b_lam) sqrt(R T)) (§1.4)."""
+    """G = dṁ/dΔp at Δp = 0 for eq. (4.4) with the blend: S a/((1-b_lam) sqrt(R T))."""
     a, _ = blend_coefficients(float(psi(b_lam)), float(dpsi_dr(b_lam)), b_lam)
     return S * a / ((1.0 - b_lam) * math.sqrt(R_AIR * T))
 
@@ -217,7 +217,7 @@ def c1_sat01(z, eps):
     return c1_ramp(z, eps) - c1_ramp(z - 1.0, eps)
 
 
-# -- pipe friction (reference §6) ----------------------------------------------------------
+# -- pipe friction ----------------------------------------------------------
 MU_AIR = 1.8552e-5      # Pa s, thesis §5.5
 
 
@@ -228,7 +228,7 @@ def colebrook_inv_sqrt_f(s, rel_rough):
 
 def mdot_pipe(pa, Ta, pb, Tb, length, diameter, roughness=0.0, zeta=0.0, mu=MU_AIR,
               n_blend=8.0):
-    """Mass flow a -> b [kg/s] of a pipe, explicit in the pressures (reference §6).
+    """Mass flow a -> b [kg/s] of a pipe, explicit in the pressures.
 
     Isothermal compressible line at the mean density: Y = (pa² - pb²)/(2 R T_m) = ρ_m Δp
     (T_m = (Ta+Tb)/2), and Darcy friction ρΔp = f (L/D) ṁ²/(2A²) with
@@ -259,7 +259,7 @@ def mdot_pipe(pa, Ta, pb, Tb, length, diameter, roughness=0.0, zeta=0.0, mu=MU_A
 def edge_opening(z, offset, eps):
     """Opening fraction in [0, 1] of a valve metering edge at normalized spool travel z.
 
-    sat((z - o)/(1 - o)) of reference §4.3 with the C¹ :func:`c1_sat01` (width ``eps``):
+    sat((z - o)/(1 - o)) of docs/physics.md §Valves with the C¹ :func:`c1_sat01` (width ``eps``):
     exactly 0 while the edge is covered (z ≤ o), and exactly 1 for a fully stroked spool
     (z ≥ 1 - eps ln 2, the smooth spool saturation's top) thanks to a (1 + 2 eps) gain.
     """

@@ -1,7 +1,8 @@
 """R-type pneumatic elements (no storage): pneumatic.Orifice, pneumatic.Diffuser, pneumatic.Pipe.
 
 Each computes the mass flow and the upwind enthalpy flow from the p and T it sees at its
-ports (reference §1, §1.5, §6). Put a pneumatic.Volume (or a cylinder chamber) on at
+ports (docs/physics.md §Orifice flow, §Restrictions). Put a pneumatic.Volume (or a
+cylinder chamber) on at
 least one side; two restrictions in series make a volume-less junction, which is legal
 (the compiler solves its p and T) but slower than a small Volume.
 """
@@ -20,7 +21,7 @@ class Restriction(Component):
 
     What enters at a leaves at b: ``a.m_flow = ṁ``, ``b.m_flow = -ṁ``, ``a.H_flow = Ḣ``,
     ``b.H_flow = -Ḣ`` (:meth:`pass_through`), with the upwind enthalpy flow of
-    :meth:`upwind` (docs/physics.md §Restrictions). Subclasses compute ṁ from
+    :meth:`upwind`. Subclasses compute ṁ from
     ``self.a`` and ``self.b`` in their ``equations()``.
     """
     a = Port("pneumatic", doc="port a")
@@ -52,13 +53,13 @@ class Orifice(Restriction, type_name="pneumatic.Orifice"):
     """Fixed compressible orifice a <-> b.
 
     ``law="eq44"`` (default): thesis eq. (4.4), ṁ = Cd A pu/sqrt(R Tu) ψ(pd/pu), choke clamp
-    at r_cr = 0.5283 (reference §1.1). ``cd_model="perry"`` replaces the constant ``cd`` by
-    Perry's Cd(r), thesis eq. (4.5) (reference §1.2).
+    at r_cr = 0.5283. ``cd_model="perry"`` replaces the constant ``cd`` by
+    Perry's Cd(r), thesis eq. (4.5).
     ``law="iso6358"``: ṁ = C ρ0 pu sqrt(T0/Tu) [1-((r-b)/(1-b))²]^m, ρ0 = 1.185 kg/m³,
-    T0 = 293.15 K (reference §1.3); C = 0 (default) takes the sonic conductance equivalent
+    T0 = 293.15 K; C = 0 (default) takes the sonic conductance equivalent
     to cd·area (C = S ψ_max/(ρ0 sqrt(R T0)), 1.992e-9 m³/(s Pa) per mm²).
-    Both laws get the C¹ cubic laminar blend for r > ``b_lam`` (reference §1.4(b)), reverse
-    flow by symmetry and the upwind enthalpy flow ṁ cp T_up (reference §1.5).
+    Both laws get the C¹ cubic laminar blend for r > ``b_lam``, reverse
+    flow by symmetry and the upwind enthalpy flow ṁ cp T_up.
     Units: ṁ kg/s (a -> b positive), Ḣ W.
     """
     area = Param("m^2", default=7e-6, min=0,
@@ -90,12 +91,13 @@ class Orifice(Restriction, type_name="pneumatic.Orifice"):
 
 
 class Diffuser(Component, type_name="pneumatic.Diffuser"):
-    """Orifice from port a to a fixed back-pressure (an aeration diffuser, reference §6).
+    """Orifice from port a to a fixed back-pressure (an aeration diffuser).
 
     ṁ = Cd A pu/sqrt(R Tu) ψ_reg(r) of thesis eq. (4.4) between (a.p, a.T) and
     (p_back, T_back), reverse flow by symmetry (gas coming back enters at T_back).
     Thesis §5.6 diffusers: 325 / 375 / 200 mm²; Cd 0.7 and p_back = p_atm are proposals
-    (reference §6, §7 S5). ``m_flow`` is positive out of the node into the diffuser [kg/s].
+   . ``m_flow`` is positive out of the node into the
+    diffuser [kg/s]. Reference test: tests/test_pneumatic_components.py (eq. 4.4 flow).
     """
     a = Port("pneumatic", doc="inlet")
     area = Param("m^2", default=325e-6, min=0, doc="orifice area")
@@ -118,7 +120,7 @@ class Diffuser(Component, type_name="pneumatic.Diffuser"):
 
 
 class Pipe(Restriction, type_name="pneumatic.Pipe"):
-    """A pipe or hose as a pure resistance a <-> b (no storage; reference §6).
+    """A pipe or hose as a pure resistance a <-> b (no storage).
 
     Isothermal line at the mean density, ρ_m Δp = (pa² - pb²)/(2 R T_m), with Darcy
     friction: laminar 64/Re, turbulent Colebrook (solved explicitly for the flow), a smooth

@@ -1,11 +1,12 @@
-"""Pneumatic sensors: pneumatic.FlowSensor, pneumatic.PressureSensor (reference §6)."""
+"""Pneumatic sensors: pneumatic.FlowSensor, pneumatic.PressureSensor (docs/physics.md
+§Sources and sensors)."""
 from __future__ import annotations
 
 from sepp_net.component import Component, Output, Param, Port, State
 
 
 class FlowSensor(Component, type_name="pneumatic.FlowSensor"):
-    """Ideal in-line mass-flow meter a -> b with a first-order lag (reference §6).
+    """Ideal in-line mass-flow meter a -> b with a first-order lag.
 
     The gas passes unchanged: p_a = p_b, T_a = T_b, ṁ_a = -ṁ_b, Ḣ_a = -Ḣ_b. The reading
     obeys τ dm_meas/dt = ṁ(a -> b) - m_meas (τ = 0.2 s proposed) and is the Output

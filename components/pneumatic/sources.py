@@ -1,7 +1,7 @@
 """Ideal pressure sources: pneumatic.PressureSource and pneumatic.Atmosphere.
 
 Both are storages (they set p and T of their node; the network decides the flows).
-Reference §6 "Compressor / supply": an ideal source at 293.15 K.
+docs/physics.md §Sources and sensors: an ideal supply at 293.15 K.
 """
 from __future__ import annotations
 
@@ -19,8 +19,9 @@ class PressureSource(Component, type_name="pneumatic.PressureSource"):
     Absolute pressure [Pa]. Inflowing gas (reverse flow into the source) is absorbed at any
     temperature; outflowing gas leaves at T. ``m_flow`` is the mass flow delivered to the
     network (positive out of the source) [kg/s]. A time-varying supply (compressor,
-    reference §6) is a signal.Sine (or any signal) driving ``p_in``.
-    Source: reference §6, §7 (S2: 7 barA, S4: 8 barA, 293.15 K).
+    docs/physics.md §Sources and sensors) is a signal.Sine (or any signal) driving ``p_in``.
+    Source: docs/physics.md §Sources and sensors; SEPP thesis §5.4 (7 barA) and §4.4
+    (8 barA), 293.15 K.
     """
     port = Port("pneumatic", doc="supply port (the source sets its p and T)", storage=True)
     p = Param("Pa", default=7e5, min=0, min_open=True, doc="absolute supply pressure")
@@ -39,7 +40,9 @@ class PressureSource(Component, type_name="pneumatic.PressureSource"):
 
 
 class Atmosphere(Component, type_name="pneumatic.Atmosphere"):
-    """Ambient air: an infinite reservoir at p (101325 Pa) and T (293.15 K) (reference §6).
+    """Ambient air: an infinite reservoir at p (101325 Pa) and T (293.15 K).
+
+    docs/physics.md §Sources and sensors.
 
     ``m_flow`` is the mass flow into the atmosphere (exhaust positive) [kg/s].
     """

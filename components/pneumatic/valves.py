@@ -1,4 +1,4 @@
-"""pneumatic.ProportionalValve43: proportional 4/3 directional valve (reference §4)."""
+"""pneumatic.ProportionalValve43: proportional 4/3 directional valve (docs/physics.md §Valves)."""
 from __future__ import annotations
 
 import math
@@ -14,19 +14,19 @@ from . import flow
 class ProportionalValve43(Component, type_name="pneumatic.ProportionalValve43"):
     """Proportional 4/3 valve (MPYE-type 5/3 with merged exhausts), ports P, T, A, B.
 
-    Command (reference §4.1, Amesim convention): s_cmd = u/u_max, u in ±u_max (±10 V);
+    Command (docs/physics.md §Valves, Amesim convention): s_cmd = u/u_max, u in ±u_max (±10 V);
     s > 0 opens P->A and B->T, s < 0 opens P->B and A->T.
-    Spool (reference §4.2): order 2, ẍs + 2ζωn ẋs + ωn² xs = ωn² s_cmd (ωn = 2π f_n),
+    Spool: order 2, ẍs + 2ζωn ẋs + ωn² xs = ωn² s_cmd (ωn = 2π f_n),
     states xs, vs; order 1, τ ẋs = s_cmd - xs (τ = 0: 1/(2π f_n); vs is then a variable,
     stays 0). The spool position is saturated smoothly to [-1, 1]: s = smooth_sat(xs).
-    Metering edges (reference §4.3): A_PA = area_PA sat((s - o_P)/(1 - o_P)),
+    Metering edges (docs/physics.md §Valves): A_PA = area_PA sat((s - o_P)/(1 - o_P)),
     A_BT = area_BT sat((s - o_T)/(1 - o_T)), A_PB = area_PB sat((-s - o_P)/(1 - o_P)),
     A_AT = area_AT sat((-s - o_T)/(1 - o_T)), with a C¹ sat that is exactly 0 when the edge
     is covered and exactly 1 for a saturated spool (width eps, :func:`flow.edge_opening`),
     plus the leakage floor ``leak`` on every edge. o_P = o_T = 0 is
     the critical closed centre; o_T = -0.05 the semi-open "ABT" centre (A and B vent at
     s = 0). Each edge is an orifice of thesis eq. (4.4) with cd and the laminar blend,
-    upwind enthalpy (reference §1, §4.3).
+    upwind enthalpy (docs/physics.md §Orifice flow, §Valves).
     Units: areas m², flows kg/s; m_flow_A / m_flow_B are the flows out of the valve into
     the A / B lines.
     """

@@ -1,7 +1,7 @@
 """C-type element: pneumatic.Volume, and the chamber balance shared with the cylinder.
 
-Energy and mass balance of a uniform ideal-gas volume with (p, T) as states, reference
-§2.1:
+Energy and mass balance of a uniform ideal-gas volume with (p, T) as states
+(docs/physics.md §Volume):
 
     ṗ = [ (k-1)(ΣḢ + Q̇) - k p V̇ ] / V
     Ṫ = T/(p V) [ (k-1) ΣḢ - R T Σṁ + (k-1)(Q̇ - p V̇) ]
@@ -26,7 +26,7 @@ V_MIN_FRACTION = 1e-3           # volumes are kept above this fraction of their 
 
 
 def chamber_rates(p, T, V, dV, m_in, H_in, Q):
-    """(ṗ, Ṫ) of reference §2.1 for a chamber of volume V(t) (dV = V̇)."""
+    """(ṗ, Ṫ) of docs/physics.md §Volume for a chamber of volume V(t) (dV = V̇)."""
     dp = ((K - 1.0) * (H_in + Q) - K * p * dV) / V
     dT = T / (p * V) * ((K - 1.0) * H_in - R * T * m_in + (K - 1.0) * (Q - p * dV))
     return dp, dT
@@ -57,13 +57,13 @@ def sphere_area(V):
 class Volume(Component, type_name="pneumatic.Volume"):
     """Rigid pneumatic volume (tank, hose, manifold) with one or two ports.
 
-    States p [Pa abs] and T [K]; reference §2.1 balances (module docstring). ``heat``:
+    States p [Pa abs] and T [K]; docs/physics.md §Volume balances (module docstring). ``heat``:
     ``"wall"`` (default) Q̇ = h A_w (T_wall - T) with A_w = ``A_w`` or, when A_w = 0, the
     area of a sphere of volume V; ``"adiabatic"`` Q̇ = 0; ``"isothermal"`` the gas stays at
     T_wall: ṗ = R T_wall Σṁ / V (T is then a variable equal to T_wall; ports carry
     T_wall). Both ports see the same p and T (a well-mixed volume); b may stay open
     (plugged). Var ``m`` = p V/(R T) is the gas mass [kg].
-    Source: reference §2.1, §2.4; thesis §5.4 (h = 50 W/(m² K), T_wall = 293.15 K).
+    Source: docs/physics.md §Volume, §2.4; thesis §5.4 (h = 50 W/(m² K), T_wall = 293.15 K).
     """
     a = Port("pneumatic", doc="port a", storage=True)
     b = Port("pneumatic", doc="optional second port (plugged when open)", storage=True,

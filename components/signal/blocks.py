@@ -61,7 +61,8 @@ class Saturation(SISO, type_name="signal.Saturation"):
 
     Corners of width ``eps`` (``eps = 0``: 1e-3·(y_max - y_min)); away from the corners
     ``y = u`` inside and ``y = y_min`` / ``y_max`` outside, to within eps·e^(-d/eps)
-    at a distance d. Source: reference §6 (±10 V command limit), casadi_notes §2.3;
+    at a distance d. Source: docs/physics.md §Signal blocks and PID (±10 V command
+    limit), §Conventions;
     thesis §5.5 block 7 (erratum 11: a saturation, not a filter).
     """
     y_min = Param("*", default=-10.0, doc="lower limit")
@@ -79,7 +80,7 @@ class DeadZone(SISO, type_name="signal.DeadZone"):
 
     That is y = 0 for u_min < u < u_max, u - u_max above and u - u_min below, with
     corners of width ``eps`` (``eps = 0``: 1e-3·(u_max - u_min)). Source:
-    Modelica.Blocks.Nonlinear.DeadZone (smoothed); reference §4.3 (spool overlap).
+    Modelica.Blocks.Nonlinear.DeadZone (smoothed); docs/physics.md §Valves (spool overlap).
     """
     u_min = Param("*", doc="lower end of the dead band")
     u_max = Param("*", doc="upper end of the dead band (>= u_min)")
@@ -96,7 +97,8 @@ class FirstOrder(SISO, type_name="signal.FirstOrder"):
     """First-order lag ``tau dy/dt = k u - y`` (transfer function k/(tau s + 1)).
 
     State ``x`` (= y), starting at ``y0``. A step of u reaches 63.2 % of k·Δu at t = tau.
-    Units: tau [s]. Source: Modelica.Blocks.Continuous.FirstOrder; reference §6
+    Units: tau [s]. Source: Modelica.Blocks.Continuous.FirstOrder;
+    docs/physics.md §Signal blocks and PID
     (flow meter lag τ = 0.2 s).
     """
     k = Param("*", default=1.0, doc="static gain")

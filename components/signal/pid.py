@@ -10,13 +10,14 @@ from .blocks import SISO
 
 
 class PID(SISO, type_name="signal.PID"):
-    """Parallel PID on the error ``u``, thesis eq. (4.9) with the filter of reference §6.
+    """Parallel PID on the error ``u``, thesis eq. (4.9) (docs/physics.md §Signal blocks
+    and PID).
 
     ``y_unsat = P + I + D`` with
 
     * ``P = kp u``;
-    * ``D``: ``kd s / (1 + s/w_f)`` applied to u, ``w_f = N |kp| / |kd|`` (reference §6:
-      K_D s/(1 + s K_D/(K_P N))), realised as ``D = w_f (kd u - xd)``,
+    * ``D``: ``kd s / (1 + s/w_f)`` applied to u, ``w_f = N |kp| / |kd|``
+      (K_D s/(1 + s K_D/(K_P N))), realised as ``D = w_f (kd u - xd)``,
       ``dxd/dt = w_f (kd u - xd)``. With ``kd = 0`` the filter is off (D ≡ 0, w_f = 1);
       with ``kp = 0`` and ``kd ≠ 0``, ``w_f = N/|kd|``. The filter state starts at 0,
       so an error already present at t = 0 gives a derivative kick like a step would;
@@ -27,7 +28,7 @@ class PID(SISO, type_name="signal.PID"):
     1e-3·(y_max - y_min)). While clamped the integrator settles at
     ``y_unsat - y_max = ki u / k_aw`` instead of winding up; a large k_aw approaches
     conditional integration. Units: ki [1/s], kd [s], k_aw [1/s]; u and y in any
-    (consistent) units. Source: thesis eq. (4.9); reference §6; Åström & Hägglund,
+    (consistent) units. Source: thesis eq. (4.9); Åström & Hägglund,
     back-calculation anti-windup.
     """
     u = Input("1", doc="control error (setpoint - measurement)")

@@ -175,7 +175,8 @@ class Trapezoid(Component, type_name="signal.Trapezoid"):
     period (``period - rising - width - falling`` ≥ 0). ``y = low`` before t_start.
     ``rising = 0`` or ``falling = 0`` give jumps. Corners are breakpoints.
     Source: Modelica.Blocks.Sources.Trapezoid, but symmetric about ``offset``
-    (thesis §5.4 Table 5.1: ±10 V trapezoid; reference §7 S1: period 10 s, 1 s ramps).
+    (thesis §5.4 Table 5.1: ±10 V trapezoid; this project's S1:
+    period 10 s, 1 s ramps, docs/thesis_reproduction.md).
     """
     amplitude = Param("*", default=1.0, doc="half the swing: low/high = offset ∓ amplitude")
     offset = Param("*", default=0.0, doc="mean of low and high")

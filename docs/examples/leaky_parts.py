@@ -10,7 +10,7 @@ from sepp_net.components.pneumatic.flow import upwind_enthalpy
 class LaminarLeak(Component, type_name="custom.LaminarLeak"):
     """Laminar leak a -> b: ṁ = K (p_a − p_b), upwind enthalpy flow ṁ cp T_up.
 
-    Units: K [kg/(s·Pa)], ṁ [kg/s]. Source: reference §3.4 (seal leakage, laminar form).
+    Units: K [kg/(s·Pa)], ṁ [kg/s]. Source: docs/physics.md §Cylinder (seal leakage, laminar form).
     """
     a = Port("pneumatic", doc="high-pressure side")
     b = Port("pneumatic", doc="low-pressure side")
