@@ -7,9 +7,11 @@ relative) except where a physics fix is deliberate, and then the report says how
         --new .venv/bin/sepp-net --out /tmp/compare [--netlists netlists/*.yaml]
 
 For each netlist it runs both commands (``simulate NETLIST -o CSV``), then prints, per
-column, the largest deviation relative to the column's range (max|new - base| /
-max(max|base|, 1e-30)) and flags columns above ``--rtol`` (default 1e-9). Exit status 1
-when a netlist fails in one installation or a column moves more than ``--rtol``.
+column, the largest deviation relative to the column's largest value (max|new - base| /
+max|base|) and flags columns above ``--rtol`` (default 1e-9) whose absolute deviation is
+also above ``--atol`` (default 1e-12: a column that is 0 up to round-off, such as an unused
+integrator state, is not a move). Exit status 1 when a netlist fails in one installation
+or a column moves.
 """
 from __future__ import annotations
 
@@ -36,15 +38,17 @@ def read(csv: Path) -> dict[str, np.ndarray]:
     return {name: body[:, i] for i, name in enumerate(header)}
 
 
-def deviations(base: dict, new: dict) -> dict[str, float]:
-    """Per column: max |new - base| / max |base| (inf when the shapes differ)."""
+def deviations(base: dict, new: dict, atol: float = 0.0) -> dict[str, float]:
+    """Per column: max |new - base| / max |base|, 0 when max |new - base| <= atol (inf
+    when the shapes differ)."""
     out = {}
     for name, b in base.items():
         n = new.get(name)
         if n is None or n.shape != b.shape:
             out[name] = float("inf")
             continue
-        out[name] = float(np.max(np.abs(n - b)) / max(float(np.max(np.abs(b))), 1e-30))
+        diff = float(np.max(np.abs(n - b)))
+        out[name] = 0.0 if diff <= atol else diff / max(float(np.max(np.abs(b))), 1e-300)
     for name in new.keys() - base.keys():
         out[name] = float("inf")
     return out
@@ -58,6 +62,7 @@ def main(argv=None) -> int:
     ap.add_argument("--netlists", nargs="*", type=Path,
                     default=sorted((ROOT / "netlists").glob("*.yaml")))
     ap.add_argument("--rtol", type=float, default=1e-9)
+    ap.add_argument("--atol", type=float, default=1e-12)
     ap.add_argument("--reuse-base", action="store_true",
                     help="keep baseline CSVs already in --out")
     args = ap.parse_args(argv)
@@ -72,7 +77,7 @@ def main(argv=None) -> int:
             print(f"{net.name}: FAILED base={err_b!r} new={err_n!r}")
             bad += 1
             continue
-        dev = deviations(read(csv_b), read(csv_n))
+        dev = deviations(read(csv_b), read(csv_n), args.atol)
         worst = max(dev, key=dev.get)
         moved = {k: v for k, v in dev.items() if v > args.rtol}
         flag = "MOVED" if moved else "same"
