@@ -133,3 +133,18 @@ def test_default_plot_reads_the_declared_outputs():
     res = model.simulate(t_end=0.1)
     res.aliases.clear()
     assert default_plot_names(res) == res.recorded[:len(default_plot_names(res))]
+
+
+def test_rod_seal_leak_is_an_exhaust_and_the_balance_closes():
+    """closed_loop.yaml with a rod-seal leak K_leak_ext = 1e-9 kg/(s Pa): the cylinder
+    declares Exhaust(m_flow="m_leak"), so sinks["cylinder"] = ∫ K (pB - p_atm) dt and the
+    mass closure stays within 1e-3 (without the declaration it would be off by the leak)."""
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[1]
+    model = sepp_net.compile(sepp_net.load(root / "netlists" / "closed_loop.yaml"))
+    res = model.simulate(t_end=2.0, params={"cylinder.K_leak_ext": 1e-9})
+    rep = air_consumption(model, res)
+    leak = np.trapezoid(1e-9 * (res["cylinder.pB"] - 101325.0), res.time)
+    assert rep.sinks["cylinder"] == pytest.approx(leak, rel=1e-9)
+    assert leak > 1e-3 * rep.sources[0].drawn_kg
+    assert abs(rep.closure_rel) < 1e-3

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 
-from sepp_net.accounting import Stored, Work
+from sepp_net.accounting import Exhaust, Heat, Stored, Work
 from sepp_net.component import Param, Port, State, Var
 
 from ..mechanical.laws import contact_force
@@ -77,8 +77,12 @@ class Cylinder(StribeckParams, type_name="pneumatic.Cylinder"):
     F_stop = Var("N", nominal=1e3, doc="end-stop force (+: pushes towards extension)")
     m_A = Var("kg", nominal=1e-3, doc="gas mass in A")
     m_B = Var("kg", nominal=1e-3, doc="gas mass in B")
+    m_leak = Var("kg/s", nominal=1e-6, start=0.0, doc="rod-seal leakage B -> atmosphere")
+    Q_flow = Var("W", nominal=10.0, start=0.0, doc="wall heat flow into both chambers")
     stored = Stored("m_A", "m_B")
+    leaked = Exhaust(m_flow="m_leak")
     work = Work("rod.f", "rod.v")
+    heat_in = Heat("Q_flow")
 
     def equations(self):
         D, d, L = self.bore, self.rod_diameter, self.stroke
@@ -129,3 +133,5 @@ class Cylinder(StribeckParams, type_name="pneumatic.Cylinder"):
         self.eq(self.F_stop, F_s)
         self.eq(self.m_A, pA * V_A / (flow.R_AIR * TA))
         self.eq(self.m_B, pB * V_B / (flow.R_AIR * TB))
+        self.eq(self.m_leak, m_ext)
+        self.eq(self.Q_flow, QA + QB)
