@@ -50,7 +50,7 @@ KPS = sorted(THESIS_5_2)
 STEPS = (0.1, 1.0, 10.0)
 # Table 5.3: (T, Tr, Ts) [s], error [mm]
 THESIS_5_3 = {"symmetric": (1.13, 2.45, 4.8, 0.0), "asymmetric": (0.51, 1.15, 1.92, 0.0)}
-# the checks of tests/test_thesis.py / §8.2 / §8.3 Proto numbers (an independent SciPy model) for comparison
+# Proto numbers (an independent SciPy model of the same equations) for comparison
 PROTO_5_2 = {(2, 0.1): 1.704, (5, 0.1): 0.688, (10, 0.1): 0.316, (2, 1.0): 0.916,
              (5, 1.0): 0.349, (8, 1.0): 0.211, (2, 10.0): 1.246, (5, 10.0): 1.205,
              (12, 10.0): 1.205}

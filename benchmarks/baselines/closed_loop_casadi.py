@@ -1,6 +1,6 @@
 """The closed loop of ``netlists/closed_loop.yaml`` written by hand in CasADi SX + IDAS.
 
-Written directly from the physics (docs/physics.md §Orifice flow-4, scenario S2 of §7),
+Written directly from the physics (docs/physics.md §Orifice flow to §Valves; SEPP thesis §5.4),
 mirroring the equations of the library components term by term, so that a benchmark can
 compare sepp-net against "what an expert would type": no netlist, no connection sets,
 no alias elimination, one ``ca.integrator`` over the whole 1 ms grid.
@@ -47,7 +47,7 @@ NOMINAL = np.array([1.0, 100.0, 1e5, 300.0, 1e5, 300.0, 0.1, 0.1])
 X0 = np.array([0.0, 0.0, P_ATM, 293.15, P_ATM, 293.15, 0.0, 0.0])
 
 
-# -- the laws (docs/physics.md §Orifice flow, §1.4(b), §1.5, §4.3) -------------------------------------------
+# -- the laws (docs/physics.md §Orifice flow, §Valves) --------------------------------
 def softplus(a, eps):
     return eps * ca.log1p(ca.exp(-ca.fabs(a) / eps)) + ca.fmax(a, 0)
 

@@ -2,8 +2,7 @@
 
 The same equations as ``closed_loop_casadi.py`` (and as the library components), written
 the way a Python user would: scalar ``math`` calls and ``if`` statements in one right-hand
-side function (the fastest pure-Python form; numpy ufuncs on scalars are about 2x slower,
-docs/physics.md §Conventions). Jacobians by finite differences (solve_ivp's default).
+side function (the fastest pure-Python form; numpy ufuncs on scalars are about 2x slower). Jacobians by finite differences (solve_ivp's default).
 """
 from __future__ import annotations
 
