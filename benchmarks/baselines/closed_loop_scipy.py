@@ -79,9 +79,9 @@ def opening(z, eps):
 
 
 def stop_force(delta, ddelta, k, c, x_eps):
-    pen = softplus(delta, x_eps)
-    gate = 0.5 * (1 + math.tanh(delta / x_eps))
-    return softplus(k * pen + c * ddelta * gate, 1.0)
+    """The library's contact law: a C¹ gate over the first x_eps times a softplus max."""
+    s = min(max(delta / x_eps, 0.0), 1.0)
+    return s * s * (3.0 - 2.0 * s) * softplus(k * delta + c * ddelta, k * x_eps)
 
 
 def make_rhs(P=S2):
