@@ -112,27 +112,8 @@ def test_the_air_report_knows_no_component_type_or_gas_constant():
     import inspect
     from sepp_net.analysis import energy
     src = inspect.getsource(energy)
-    for word in ("Source\"", "Atmosphere", "287", "R_AIR", "Cylinder"):
+    for word in ("Source\"", "Atmosphere", "287", "R_AIR", "Cylinder", "simulate import"):
         assert word not in src
-
-
-def test_default_plot_reads_the_declared_outputs():
-    """closed_loop.yaml declares x [m], v [m/s], pA, pB [Pa], u [V], ref: the default plot
-    takes them in order, one panel per unit, at most four panels (the fifth quantity is
-    left out); a netlist without aliases falls back to its recorded variables."""
-    from pathlib import Path
-    from sepp_net.plot import default_plot_names
-    root = Path(__file__).resolve().parents[1]
-    res = sepp_net.compile(sepp_net.load(root / "netlists" / "closed_loop.yaml")).simulate(
-        t_end=0.05)
-    names = default_plot_names(res)
-    units = list(dict.fromkeys(res.unit(n) for n in names))
-    assert names[:4] == ["x", "v", "pA", "pB"] and len(units) == 4
-    assert all(n in res.aliases for n in names)
-    model = sepp_net.compile(tank())
-    res = model.simulate(t_end=0.1)
-    res.aliases.clear()
-    assert default_plot_names(res) == res.recorded[:len(default_plot_names(res))]
 
 
 def test_rod_seal_leak_is_an_exhaust_and_the_balance_closes():

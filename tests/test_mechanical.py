@@ -303,3 +303,25 @@ def test_inertia_torsion_spring_period_and_damped_torque():
     exact = T / d * (1 - np.exp(-res.time * d / J))
     assert np.max(np.abs(res["disc.w"] - exact)) < 1e-6
     assert np.allclose(res["frame.flange.phi"], 1.0)
+
+
+def test_shared_stribeck_law_closed_form():
+    """stribeck_friction(v) = tanh(v/v_eps)[F_C + (F_S - F_C) exp(-(v/v_S)²)] + b v
+    (thesis eq. 4.8): at v = v_S, F = tanh(v_S/v_eps)(F_C + (F_S - F_C)/e) + b v_S; odd in v;
+    F_S at the peak for v_eps ≪ v ≪ v_S."""
+    import math
+    from sepp_net.components.mechanical.laws import stribeck_friction
+    Fc, Fs, vs, ve, b = 100.0, 150.0, 0.01, 1e-4, 75.0
+    F = float(stribeck_friction(vs, Fc, Fs, vs, ve, b))
+    assert F == pytest.approx(math.tanh(vs / ve) * (Fc + (Fs - Fc) / math.e) + b * vs, rel=1e-12)
+    assert float(stribeck_friction(-vs, Fc, Fs, vs, ve, b)) == pytest.approx(-F, rel=1e-12)
+    assert float(stribeck_friction(1e-3, Fc, Fs, vs, ve, 0.0)) == pytest.approx(Fs, rel=0.02)
+
+
+def test_contact_gate_is_c1():
+    """g(s) = 3s² - 2s³ on [0, 1], 0 below, 1 above: value and slope continuous at both ends."""
+    from sepp_net.components.mechanical.laws import contact_gate
+    g = lambda d: float(contact_gate(d, 1.0))   # noqa: E731
+    h = 1e-7
+    assert g(0.0) == 0.0 and g(1.0) == 1.0 and g(0.5) == 0.5
+    assert (g(h) - g(0.0)) / h < 1e-6 and (g(1.0) - g(1.0 - h)) / h < 1e-6

@@ -39,10 +39,10 @@ class Cylinder(StribeckParams, type_name="pneumatic.Cylinder"):
     (shared law ``stribeck_friction``). End stops at x = 0 and x = stroke: the shared
     penalty contact law ``contact_force`` (k_stop 1e7 N/m, c_stop 2e4 N s/m), exactly
     zero at and between the stroke ends. Leakage: laminar K_leak (pA - pB) A -> B,
-    K_leak_ext (pB - p_atm) B -> atmosphere, upwind enthalpy. Reference tests
-    (tests/test_pneumatic_components.py): static force balance, isentropic air spring,
-    the rest position L + F/k_stop, the friction coast-down, energy conservation of a
-    20 m/s impact.
+    K_leak_ext (pB - p_atm) B -> atmosphere, upwind enthalpy. Reference tests:
+    tests/test_pneumatic_components.py (static force balance, isentropic air spring, the
+    rest position L + F/k_stop, the friction coast-down) and tests/test_pneumatic_audit.py
+    (energy balance of a 20 m/s impact, no stop force at x = 0).
     """
     A = Port("pneumatic", doc="cap-side chamber port", storage=True)
     B = Port("pneumatic", doc="rod-side chamber port", storage=True)

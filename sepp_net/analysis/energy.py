@@ -24,14 +24,9 @@ the mismatch measures how well the integration conserves mass (states p, T are n
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
-
 import numpy as np
 
 from ..accounting import Exhaust, Heat, Stored, Supply, Work, accounts
-
-if TYPE_CHECKING:                       # no runtime import: simulate imports result
-    from ..simulate import Model
 
 RHO_N = 1.185          # kg/m³: normal density of air (ANR, ISO 8778: 20 °C, 1 atm, 65 % RH)
 MASS_FLOW = "m_flow"   # the through variable of a port that carries mass [kg/s]
@@ -204,9 +199,11 @@ def _undeclared_inflow(name, spec, res, scale):
     return None if not len(q) or np.max(np.abs(q)) <= 1e-9 * scale else q
 
 
-def air_consumption(model: "Model", res) -> AirReport:
-    """Air drawn, exhausted and stored, mechanical work and heat of the run ``res``, summed
-    from the components' accounting declarations (module docstring)."""
+def air_consumption(model, res) -> AirReport:
+    """Air drawn, exhausted and stored, mechanical work and heat of the run ``res`` of the
+    compiled ``model`` (a :class:`sepp_net.simulate.Model`, not imported here: simulate
+    imports result, which calls this), summed from the components' accounting
+    declarations (module docstring)."""
     t = np.asarray(res.time, dtype=float)
     rep = AirReport(float(t[0]) if len(t) else 0.0, float(t[-1]) if len(t) else 0.0)
     rep.series["time"] = t
@@ -250,6 +247,6 @@ def air_consumption(model: "Model", res) -> AirReport:
     return rep
 
 
-def air_consumption_report(model: "Model", res) -> str:
+def air_consumption_report(model, res) -> str:
     """The printed summary of :func:`air_consumption` (``sepp-net simulate --summary``)."""
     return str(air_consumption(model, res))
