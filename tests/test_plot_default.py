@@ -8,7 +8,8 @@ from test_analysis_parts import tank
 
 def test_default_plot_reads_the_declared_outputs():
     """closed_loop.yaml declares x [m], v [m/s], pA, pB [Pa], u, ref [1]: the default plot
-    takes them in order, one panel per unit (four here, the maximum); a netlist without aliases falls back to its recorded variables."""
+    takes them in order, one panel per unit (four here, the maximum); a
+    netlist without aliases falls back to its recorded variables."""
     from sepp_net.plot import default_plot_names
     root = Path(__file__).resolve().parents[1]
     res = sepp_net.compile(sepp_net.load(root / "netlists" / "closed_loop.yaml")).simulate(
