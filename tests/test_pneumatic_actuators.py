@@ -66,14 +66,14 @@ def test_single_acting_cylinder_spring_balance(kind):
 
 def test_single_acting_cylinder_rests_on_its_stop_under_the_preload():
     """Vented: the preload F0 = 20 N holds the rod on the stop at x = 0: the stop takes
-    the spring force F0 + k x, the penetration is ≈ F0/k_stop = 2 µm (a little more: the
-    contact gate)."""
+    the spring force F0 + k x, the penetration is ≈ F0/k_stop = 2 µm (within the
+    softplus rounding k·x_eps of the shared contact law: 1.6-2.4 µm)."""
     net = sepp_net.Netlist(name="rest")
     net.add("cyl", "pneumatic.SingleActingCylinder", F_spring0=20)
     fed(net, "cyl.A", "1 atm")
     damped(net, "cyl.rod")
     res = steady(net, 0.5)
-    assert -3e-6 < float(res["cyl.x"][-1]) < -2e-6
+    assert -2.4e-6 < float(res["cyl.x"][-1]) < -1.6e-6
     x = float(res["cyl.x"][-1])
     assert float(res["cyl.F_stop"][-1]) == pytest.approx(20.0 + 1000.0 * x, rel=1e-6)
 
