@@ -1,17 +1,21 @@
 """Netlist -> one flat semi-explicit DAE in CasADi SX.
 
-Steps:
+Stages (each a function returning a dataclass):
 
-1. Instantiate every component with SX symbols for its parameters, states, variables
-   and port variables; call its ``equations()``.
-2. Connection sets (networkx connected components of the port graph): across variables
-   equal, through variables sum to zero; signal inputs equal their one driving output.
-   The storage rule: two storage ports of one domain in a set are an error.
-3. Structural analysis: a full bipartite matching of equations to unknowns (preferring
+1. :func:`instantiate` -> :class:`Instantiated`: SX symbols for every component's
+   parameters, states, variables and port variables (a composite's own ports are its
+   parts' ports).
+2. :func:`assemble` -> :class:`Assembled`: every component's ``equations()``
+   (:meth:`Component.build`), then the connection sets (networkx connected components of
+   the port graph): across variables equal, through variables sum to zero; signal inputs
+   equal their one driving output. Two storage ports of one domain in a set are an error.
+3. :func:`causalize` -> :class:`Causalized`: a full bipartite matching of equations to unknowns (preferring
    equations that are linear with a constant coefficient in their variable), block
    ordering (strongly connected components) and tearing. Explicit assignments are
    substituted away (alias elimination included); only tearing variables remain as
    algebraic states ``z`` with their residuals ``alg``.
+4. :func:`build_dae` -> :class:`DAE`, with the netlist parameters as symbols ``q`` and
+   the component parameters ``p`` as expressions of them (:mod:`sepp_net.values`).
 
 The result, :class:`DAE`, holds ``der(x) = ode(t, x, z, p)``, ``0 = alg(t, x, z, p)``, and
 an expression of every named variable, so any of them can be recorded.
@@ -20,14 +24,20 @@ from __future__ import annotations
 
 import difflib
 from dataclasses import dataclass, field
+from types import SimpleNamespace
 from typing import Any
 
 import casadi as ca
 import networkx as nx
+import numpy as np
 
-from .component import REQUIRED, Component, PortVars
+from .component import REQUIRED, Component, Equations, PortVars
+from .dimensions import check_bindings, parameter_dims
 from .errors import NetlistError, Problems
+from .names import display_name
 from .netlist import Expr, Netlist
+from .units import ANY, si_unit_of
+from .values import Bindings, build_bindings
 
 
 @dataclass
@@ -60,65 +70,116 @@ class DAE:
     instances: dict[str, Component]
     counts: dict[str, int] = field(default_factory=dict)
     aliases: dict[str, str] = field(default_factory=dict)
+    # netlist-level parameters: one symbol each; every component parameter (p) as an
+    # expression of them; ``bindings`` resolves a run's overrides to the vectors (q, p)
+    q: Any = None
+    netlist_params: list[Symbol] = field(default_factory=list)   # names as users write
+    p_of_q: Any = None
+    bindings: Bindings | None = None
 
 
 def _loc(spec):
     return spec.loc.file, spec.loc.line
 
 
-def compile_netlist(net: Netlist) -> DAE:
-    """Compile a :class:`Netlist`; raises :class:`NetlistError` for structural mistakes."""
-    problems = Problems()
-    t = ca.SX.sym("time")
-    params: list[Symbol] = []
-    states: list[Symbol] = []
-    unknowns: list[Symbol] = []
-    nodes: dict[tuple[str, str], Any] = {}          # (comp, port) -> declaration
-    bound_of: dict[str, dict] = {}
-    structural_values = _structural_defaults(net)
+# -- stage 1: instantiate -------------------------------------------------------------------
+@dataclass
+class Instantiated:
+    """Symbols of every declaration of every component (stage 1)."""
+    t: Any
+    params: list[Symbol]
+    states: list[Symbol]
+    unknowns: list[Symbol]
+    nodes: dict[tuple[str, str], Any]          # (component, port) -> declaration
+    bound_of: dict[str, dict]                  # component -> declaration name -> value
 
+
+def instantiate(net: Netlist) -> Instantiated:
+    """SX symbols for the parameters, states, variables and port variables; structural
+    parameters get their values. A composite's own ports are its parts' (no symbols)."""
+    out = Instantiated(ca.SX.sym("time"), [], [], [], {}, {})
+    structural_values = _structural_defaults(net)
     for spec in net.components.values():
         bound: dict[str, Any] = {}
         for key, d in spec.cls.declarations.items():
             full = f"{spec.name}.{key}"
-            if d.kind == "param":
-                if d.structural:
-                    value = spec.values.get(key, d.default)
-                    if isinstance(value, Expr):
-                        value = value.evaluate(structural_values)
-                    bound[key] = value
-                else:
-                    s = ca.SX.sym(full)
-                    bound[key] = s
-                    params.append(Symbol(s, full, unit=d.unit, owner=spec.name))
-            elif d.kind == "state":
-                s = ca.SX.sym(full)
-                bound[key] = s
-                states.append(Symbol(s, full, d.nominal, d.start, d.unit, spec.name))
-            elif d.kind == "var":
-                s = ca.SX.sym(full)
-                bound[key] = s
-                unknowns.append(Symbol(s, full, d.nominal, d.start, d.unit, spec.name))
-            elif d.kind == "port":
-                pv = PortVars(d.domain)
-                for v in d.domain.variables:
-                    s = ca.SX.sym(f"{full}.{v.name}")
-                    pv.symbols[v.name] = s
-                    unknowns.append(Symbol(s, f"{full}.{v.name}", v.nominal, v.nominal, v.unit,
-                                           spec.name))
-                bound[key] = pv
-                nodes[(spec.name, key)] = d
-            elif d.kind in ("input", "output"):
-                s = ca.SX.sym(full)
-                bound[key] = s
-                nom = getattr(d, "nominal", 1.0)
-                unknowns.append(Symbol(s, full, nom, 0.0, d.unit, spec.name))
-                nodes[(spec.name, key)] = d
-        bound_of[spec.name] = bound
+            if d.kind == "param" and d.structural:
+                value = spec.values.get(key, d.default)
+                bound[key] = value.evaluate(structural_values) if isinstance(value, Expr) \
+                    else value
+            elif d.kind in ("port", "input", "output") and full in net.ports:
+                continue                       # bound to the part's port below
+            elif d.kind != "part":
+                bound[key] = _symbols(out, spec.name, full, d)
+                if d.kind in ("port", "input", "output"):
+                    out.nodes[(spec.name, key)] = d
+        out.bound_of[spec.name] = bound
+    for spec in net.components.values():       # composites see their parts
+        bound = out.bound_of[spec.name]
+        for key, d in spec.cls.declarations.items():
+            full = f"{spec.name}.{key}"
+            if d.kind == "part":
+                bound[key] = SimpleNamespace(**out.bound_of[full])
+            elif d.kind in ("port", "input", "output") and full in net.ports:
+                c, p = net.ports[full]
+                bound[key] = out.bound_of[c][p]
+    return out
 
-    # -- connection sets ------------------------------------------------------------------
+
+def _symbols(out: Instantiated, owner: str, full: str, d):
+    """The symbol(s) of one declaration, recorded in ``out``'s lists."""
+    if d.kind == "port":
+        pv = PortVars(d.domain)
+        for v in d.domain.variables:
+            s = ca.SX.sym(f"{full}.{v.name}")
+            pv.symbols[v.name] = s
+            out.unknowns.append(Symbol(s, f"{full}.{v.name}", v.nominal, v.nominal, v.unit,
+                                       owner))
+        return pv
+    s = ca.SX.sym(full)
+    if d.kind == "param":
+        out.params.append(Symbol(s, full, unit=d.unit, owner=owner))
+    elif d.kind == "state":
+        out.states.append(Symbol(s, full, d.nominal, d.start, d.unit, owner))
+    elif d.kind == "var":
+        out.unknowns.append(Symbol(s, full, d.nominal, d.start, d.unit, owner))
+    else:                                      # a signal input or output
+        out.unknowns.append(Symbol(s, full, getattr(d, "nominal", 1.0), 0.0, d.unit, owner))
+    return s
+
+
+# -- stage 2: equations and connection sets -------------------------------------------------
+@dataclass
+class Assembled:
+    """Every equation of the flat system (stage 2), before structural analysis."""
+    residuals: list
+    owners: list[str]                          # who wrote each residual
+    states: list[Symbol]
+    unknowns: list[Symbol]
+    ode: list                                  # der() of each state, in order of states
+    instances: dict[str, Component]
+    n_sets: int
+
+
+def assemble(net: Netlist, inst: Instantiated) -> Assembled:
+    """Components' equations, then the connection-set equations (across variables equal,
+    through variables summing to zero; a signal input equals its one driving output)."""
+    graph, edge_loc = _port_graph(net, inst)
+    connected = {n for n in graph.nodes if graph.degree(n) > 0}
+    out = Assembled([], [], list(inst.states), list(inst.unknowns), [], {}, 0)
+    written = _component_equations(net, inst, connected, out)
+    problems = Problems()
+    for members in nx.connected_components(graph):
+        out.n_sets += 1
+        _connection_set(sorted(members), net, inst, edge_loc, out, problems)
+    problems.raise_if_any()
+    out.ode = _derivatives(net, out.states, written)
+    return out
+
+
+def _port_graph(net, inst):
     graph = nx.Graph()
-    graph.add_nodes_from(nodes)
+    graph.add_nodes_from(inst.nodes)
     edge_loc = {}
     for conn in net.connections:
         first = conn.ends[0]
@@ -127,16 +188,18 @@ def compile_netlist(net: Netlist) -> DAE:
             edge_loc[frozenset((first, other))] = conn.loc
         for end in conn.ends:
             edge_loc.setdefault(end, conn.loc)
-    connected = {n for n in graph.nodes if graph.degree(n) > 0}
+    return graph, edge_loc
 
-    residuals: list[Any] = []
-    owners: list[str] = []
-    instances: dict[str, Component] = {}
+
+def _component_equations(net, inst, connected, out: Assembled) -> dict[str, Equations]:
+    """Call every component's equations(); dropped states become unknowns."""
+    problems = Problems()
+    written: dict[str, Equations] = {}
     for spec in net.components.values():
-        inst = spec.cls(spec.name, bound_of[spec.name], t)
-        inst._connected = {p for (c, p) in connected if c == spec.name}
+        ports = {p for (c, p) in connected if c == spec.name}
+        comp = spec.cls(spec.name, inst.bound_of[spec.name], inst.t, ports)
         try:
-            inst.equations()
+            eqs = comp.build()
         except NetlistError as exc:
             problems.items.extend(exc.problems)
             continue
@@ -144,70 +207,73 @@ def compile_netlist(net: Netlist) -> DAE:
             problems.add(f"{spec.type}.equations() failed: {type(exc).__name__}: {exc}",
                          *_loc(spec), spec.name)
             continue
-        instances[spec.name] = inst
-        for r in inst._eqs:
-            residuals.append(ca.SX(r))
-            owners.append(spec.name)
-        for s, value in inst._dropped:       # a state that is a plain variable in this mode
-            k = next((k for k, st in enumerate(states) if st.sym is s or
+        out.instances[spec.name] = comp
+        written[spec.name] = eqs
+        for r in eqs.residuals:
+            out.residuals.append(ca.SX(r))
+            out.owners.append(spec.name)
+        for s, value in eqs.dropped:       # a state that is a plain variable in this mode
+            k = next((k for k, st in enumerate(out.states) if st.sym is s or
                       (st.owner == spec.name and str(st.sym) == str(s))), None)
             if k is None:
                 problems.add(f"drop() of '{s}' which is not a State of this component",
                              *_loc(spec), spec.name)
                 continue
-            unknowns.append(states.pop(k))
-            residuals.append(s - value)
-            owners.append(spec.name)
-
-    n_sets = 0
-    for members in nx.connected_components(graph):
-        n_sets += 1
-        members = sorted(members)
-        decls = [nodes[m] for m in members]
-        names = [f"{c}.{p}" for c, p in members]
-        loc = next((edge_loc[m] for m in members if m in edge_loc), None)
-        file, line = (loc.file, loc.line) if loc else (net.file, None)
-        doms = {d.domain.name for d in decls}
-        if len(doms) > 1:
-            kinds = ", ".join(f"{n} ({d.domain.name})" for n, d in zip(names, decls))
-            problems.add(f"ports of different domains are connected: {kinds}", file, line,
-                         hint="connect pneumatic to pneumatic, translational to translational")
-            continue
-        if decls[0].domain.causal:
-            _signal_set(members, decls, names, bound_of, net, residuals, owners, problems,
-                        file, line)
-            continue
-        if len(members) == 1:
-            (c, p), d = members[0], decls[0]
-            if d.required:
-                spec = net.components[c]
-                problems.add(f"required port '{c}.{p}' ({d.domain.name}) is not connected",
-                             *_loc(spec), f"{c}.{p}",
-                             d.doc or "connect it; only optional ports may be left open")
-                continue
-        storages = [n for n, d in zip(names, decls) if d.storage]
-        if len(storages) > 1:
-            types = [f"'{n}' ({net.components[n.rsplit('.', 1)[0]].type})" for n in storages]
-            problems.add(f"two storages in one connection set: {' and '.join(types)} both set "
-                         f"the node's {'/'.join(v.name for v in decls[0].domain.across)}",
-                         file, line, hint=decls[0].domain.storage_hint)
-            continue
-        pvs = [bound_of[c][p] for c, p in members]
-        where = f"node {' '.join(names)}"
-        for v in decls[0].domain.across:
-            for pv in pvs[1:]:
-                residuals.append(pv.symbols[v.name] - pvs[0].symbols[v.name])
-                owners.append(where)
-        for v in decls[0].domain.through:
-            residuals.append(ca.sum1(ca.vertcat(*[pv.symbols[v.name] for pv in pvs])))
-            owners.append(where)
+            out.unknowns.append(out.states.pop(k))
+            out.residuals.append(s - value)
+            out.owners.append(spec.name)
     problems.raise_if_any()
+    return written
 
-    # -- states ---------------------------------------------------------------------------
+
+def _connection_set(members, net, inst, edge_loc, out: Assembled, problems) -> None:
+    decls = [inst.nodes[m] for m in members]
+    names = [f"{c}.{p}" for c, p in members]
+    loc = next((edge_loc[m] for m in members if m in edge_loc), None)
+    file, line = (loc.file, loc.line) if loc else (net.file, None)
+    doms = {d.domain.name for d in decls}
+    if len(doms) > 1:
+        kinds = ", ".join(f"{n} ({d.domain.name})" for n, d in zip(names, decls))
+        problems.add(f"ports of different domains are connected: {kinds}", file, line,
+                     hint="connect pneumatic to pneumatic, translational to translational")
+        return
+    if decls[0].domain.causal:
+        _signal_set(members, decls, names, inst.bound_of, net, out.residuals, out.owners,
+                    problems, file, line)
+        return
+    if len(members) == 1:
+        (c, p), d = members[0], decls[0]
+        if d.required:
+            spec = net.components[c]
+            problems.add(f"required port '{c}.{p}' ({d.domain.name}) is not connected",
+                         *_loc(spec), f"{c}.{p}",
+                         d.doc or "connect it; only optional ports may be left open")
+            return
+    storages = [n for n, d in zip(names, decls) if d.storage]
+    if len(storages) > 1:
+        types = [f"'{n}' ({net.components[n.rsplit('.', 1)[0]].type})" for n in storages]
+        problems.add(f"two storages in one connection set: {' and '.join(types)} both set "
+                     f"the node's {'/'.join(v.name for v in decls[0].domain.across)}",
+                     file, line, hint=decls[0].domain.storage_hint)
+        return
+    pvs = [inst.bound_of[c][p] for c, p in members]
+    where = f"node {' '.join(names)}"
+    for v in decls[0].domain.across:
+        for pv in pvs[1:]:
+            out.residuals.append(pv.symbols[v.name] - pvs[0].symbols[v.name])
+            out.owners.append(where)
+    for v in decls[0].domain.through:
+        out.residuals.append(ca.sum1(ca.vertcat(*[pv.symbols[v.name] for pv in pvs])))
+        out.owners.append(where)
+
+
+def _derivatives(net, states, written) -> list:
+    """The der() expression of each state; every state needs exactly one."""
+    problems = Problems()
     state_index = {str(s.sym): i for i, s in enumerate(states)}
     ode = [None] * len(states)
-    for name, inst in instances.items():
-        for s, expr in inst._der:
+    for name, eqs in written.items():
+        for s, expr in eqs.derivatives:
             key = str(s) if isinstance(s, ca.SX) and s.is_symbolic() else None
             if key not in state_index:
                 problems.add(f"der() of '{s}' which is not a State of this component",
@@ -219,25 +285,79 @@ def compile_netlist(net: Netlist) -> DAE:
             ode[i] = ca.SX(expr)
     for i, s in enumerate(states):
         if ode[i] is None:
-            problems.add(f"state '{s.name}' has no der() equation", *_loc(net.components[s.owner]),
-                         s.owner)
+            problems.add(f"state '{s.name}' has no der() equation",
+                         *_loc(net.components[s.owner]), s.owner)
     problems.raise_if_any()
+    return ode
 
-    # -- structure: matching, blocks, tearing ----------------------------------------------
-    order, tears = _causalize(residuals, owners, unknowns, net, problems)
+
+# -- stage 3: matching, block ordering, tearing ---------------------------------------------
+@dataclass
+class Causalized:
+    """Which variable each equation solves (stage 3)."""
+    explicit: list          # (unknown index, expression): substituted away
+    tears: list             # (unknown index, residual index): algebraic states z, alg
+
+
+def causalize(net: Netlist, system: Assembled) -> Causalized:
+    problems = Problems()
+    order, tears = _causalize(system.residuals, system.owners, system.unknowns, net, problems)
     problems.raise_if_any()
-    solved_vars = [unknowns[j].sym for j, _ in order]
-    solved_defs = [expr for _, expr in order]
-    z_syms = [unknowns[j].sym for j, _ in tears]
-    alg = [residuals[i] for _, i in tears]
-    var_syms = [u.sym for u in unknowns]
-    ex = [ca.vertcat(*ode) if ode else ca.SX(0, 1), ca.vertcat(*alg) if alg else ca.SX(0, 1),
-          ca.vertcat(*var_syms)]
+    return Causalized(order, tears)
+
+
+# -- stage 4: the DAE -------------------------------------------------------------------------
+def compile_netlist(net: Netlist) -> DAE:
+    """Compile a :class:`Netlist`; raises :class:`NetlistError` for structural mistakes."""
+    problems = Problems()
+    check_bindings(net, parameter_dims(net), problems)     # netlists built in Python too
+    problems.raise_if_any()
+    inst = instantiate(net)
+    system = assemble(net, inst)
+    return build_dae(net, inst, system, causalize(net, system))
+
+
+def build_dae(net: Netlist, inst: Instantiated, system: Assembled, causal: Causalized) -> DAE:
+    """Substitute the explicit assignments away and collect the DAE (stage 4)."""
+    unknowns, states = system.unknowns, system.states
+    solved_vars = [unknowns[j].sym for j, _ in causal.explicit]
+    solved_defs = [expr for _, expr in causal.explicit]
+    z_syms = [unknowns[j].sym for j, _ in causal.tears]
+    alg = [system.residuals[i] for _, i in causal.tears]
+    ex = [_vec(system.ode), _vec(alg), _vec([u.sym for u in unknowns])]
     if solved_vars:
         _, ex = ca.substitute_inplace(solved_vars, solved_defs, ex, False)
     ex = ca.cse(ex)          # merge equal subexpressions built separately by the components
     ode_v, alg_v, var_v = ex
+    x0 = _start_values(net, states, inst.params)
+    var_names = [s.name for s in states] + [u.name for u in unknowns]
+    var_units = {s.name: s.unit for s in states}
+    var_units.update({u.name: u.unit for u in unknowns})
+    aliases = _outputs(net, set(var_names))
+    bindings = build_bindings(net, [s.name for s in inst.params])
+    dae = DAE(t=inst.t, x=_vec([s.sym for s in states]), z=_vec(z_syms),
+              p=_vec([s.sym for s in inst.params]), ode=ode_v, alg=alg_v, states=states,
+              algebraics=[unknowns[j] for j, _ in causal.tears], params=inst.params,
+              x0=_vec(x0), var_names=var_names,
+              var_exprs=ca.vertcat(*[s.sym for s in states], var_v), var_units=var_units,
+              alg_owners=[system.owners[i] for _, i in causal.tears],
+              instances=system.instances, aliases=aliases, q=bindings.q,
+              netlist_params=_netlist_symbols(net, bindings), p_of_q=bindings.p_of_q,
+              bindings=bindings)
+    dae.counts = {"components": len(net.components), "connection sets": system.n_sets,
+                  "states": len(states), "algebraic variables": len(causal.tears),
+                  "equations": len(system.residuals) + len(states),
+                  "eliminated variables": len(causal.explicit)}
+    return dae
 
+
+def _vec(items):
+    return ca.vertcat(*items) if items else ca.SX(0, 1)
+
+
+def _start_values(net, states, params) -> list:
+    """x0 of each state: a number or the symbol of the parameter its start names."""
+    problems = Problems()
     x0 = []
     pindex = {s.name: s.sym for s in params}
     for s in states:
@@ -251,13 +371,13 @@ def compile_netlist(net: Netlist) -> DAE:
         else:
             x0.append(ca.SX(float(s.start)))
     problems.raise_if_any()
+    return x0
 
-    var_names = [s.name for s in states] + [u.name for u in unknowns]
-    var_units = {s.name: s.unit for s in states}
-    var_units.update({u.name: u.unit for u in unknowns})
-    var_exprs = ca.vertcat(*[s.sym for s in states], var_v)
+
+def _outputs(net, known: set[str]) -> dict[str, str]:
+    """Output aliases resolved to variable names; every output and record name checked."""
+    problems = Problems()
     aliases = {}
-    known = set(var_names)
     for alias, (target, loc) in net.outputs.items():
         seen = {alias}
         while target in net.outputs and target not in seen:   # an alias of an alias
@@ -277,20 +397,21 @@ def compile_netlist(net: Netlist) -> DAE:
                          hint=f"did you mean '{close[0]}'?" if close else
                          "use component.variable or component.port.variable")
     problems.raise_if_any()
+    return aliases
 
-    tear_syms = [unknowns[j] for j, _ in tears]
-    dae = DAE(t=t, x=ca.vertcat(*[s.sym for s in states]) if states else ca.SX(0, 1),
-              z=ca.vertcat(*z_syms) if z_syms else ca.SX(0, 1),
-              p=ca.vertcat(*[s.sym for s in params]) if params else ca.SX(0, 1),
-              ode=ode_v, alg=alg_v, states=states, algebraics=tear_syms, params=params,
-              x0=ca.vertcat(*x0) if x0 else ca.SX(0, 1), var_names=var_names,
-              var_exprs=var_exprs, var_units=var_units,
-              alg_owners=[owners[i] for _, i in tears], instances=instances, aliases=aliases)
-    dae.counts = {"components": len(net.components), "connection sets": n_sets,
-                  "states": len(states), "algebraic variables": len(tears),
-                  "equations": len(residuals) + len(states),
-                  "eliminated variables": len(order)}
-    return dae
+
+def _netlist_symbols(net, bindings) -> list[Symbol]:
+    """One Symbol per netlist parameter: its name as users write it, its default value."""
+    q0, _ = bindings.function(*[[0.0] * len(bindings.net_names)] * 2,
+                              *[[0.0] * len(bindings.comp_names)] * 2)
+    q0 = np.array(q0).ravel()
+    out = []
+    for k, name in enumerate(bindings.net_names):
+        p = net.parameters[name]
+        unit = si_unit_of(p.dim) if p.dim is not None else ANY
+        out.append(Symbol(bindings.q[k], display_name(name), start=float(q0[k]), unit=unit,
+                          owner=""))
+    return out
 
 
 def _signal_set(members, decls, names, bound_of, net, residuals, owners, problems, file, line):

@@ -121,6 +121,21 @@ class Param(Declaration):
         return None
 
 
+class Part(Declaration):
+    """A sub-component: ``chamber = Part("pneumatic.Volume", V="V0", T0=293.15)``.
+
+    Values are numbers (SI), quantity strings, or the name of a parameter of the
+    enclosing component (the part's parameter then takes that parameter's value, in
+    every run). The part is flattened into the netlist as ``<component>.<part>``; the
+    class attribute ``connections`` joins parts and the component's own ports.
+    """
+    kind = "part"
+
+    def __init__(self, type_name: "str | type[Component]", doc: str = "", **values):
+        self.type_name = type_name if isinstance(type_name, str) else type_name.type_name
+        self.doc, self.values = doc, values
+
+
 class State(Declaration):
     kind = "state"
 
@@ -152,6 +167,14 @@ class PortVars:
                                  f"(it has {', '.join(self.symbols)})") from None
 
 
+@dataclass
+class Equations:
+    """What a component's :meth:`Component.equations` wrote, for the compiler."""
+    residuals: list = field(default_factory=list)      # 0 = r
+    derivatives: list = field(default_factory=list)    # (state, expr): der(state) = expr
+    dropped: list = field(default_factory=list)        # (state, value): state = value
+
+
 REGISTRY: dict[str, type["Component"]] = {}
 
 
@@ -160,6 +183,8 @@ class Component:
 
     type_name: ClassVar[str | None] = None
     declarations: ClassVar[dict[str, Declaration]] = {}
+    #: a composite's joins: tuples of two or more ``"part.port"`` or own port names
+    connections: ClassVar[tuple] = ()
 
     def __init_subclass__(cls, type_name: str | None = None, **kw):
         super().__init_subclass__(**kw)
@@ -170,36 +195,53 @@ class Component:
         cls.declarations = decls
         cls.type_name = type_name
         if type_name is not None:
-            if cls.equations is Component.equations:
+            if cls.equations is Component.equations and not cls.of_kind("part"):
                 raise TypeError(f"component {cls.__name__} ({type_name}) must define "
-                                "equations()")
+                                "equations() or Parts")
             register(cls, type_name)
 
-    def __init__(self, name: str, bound: dict[str, Any], time=None):
+    def __init__(self, name: str, bound: dict[str, Any], time=None, connected=()):
+        """``bound``: the value of every declaration (SX symbols, numbers for structural
+        parameters, :class:`PortVars`); ``connected``: the ports connected in the netlist."""
         self.name = name
-        self._bound = bound
+        self._bound = dict(bound)
         self.time = time
-        self._der: list[tuple[Any, Any]] = []
-        self._eqs: list[Any] = []
-        self._dropped: list[tuple[Any, Any]] = []
+        self._connected = frozenset(connected)
+        self._written = Equations()
+
+    # -- the compiler's contract -----------------------------------------------------
+    def build(self) -> Equations:
+        """Call :meth:`equations` and return what it wrote."""
+        self._written = Equations()
+        self.equations()
+        return self._written
+
+    def with_values(self, values: dict[str, Any]) -> "Component":
+        """A copy with some declarations bound to other values (e.g. numbers for the
+        parameters, to ask :meth:`breakpoints` of a run)."""
+        return type(self)(self.name, {**self._bound, **values}, self.time, self._connected)
+
+    @property
+    def connected_ports(self) -> frozenset:
+        return self._connected
 
     # -- what components write in equations() -------------------------------------
     def der(self, state, expr) -> None:
         """``der(state) = expr``."""
-        self._der.append((state, expr))
+        self._written.derivatives.append((state, expr))
 
     def drop(self, state, value) -> None:
         """In this structural mode ``state`` is not a state: it is the variable ``= value``
         (e.g. an isothermal volume's T, a first-order spool's velocity)."""
-        self._dropped.append((state, value))
+        self._written.dropped.append((state, value))
 
     def eq(self, lhs, rhs=0.0) -> None:
         """The algebraic equation ``lhs = rhs`` (residual ``lhs - rhs``)."""
-        self._eqs.append(lhs - rhs)
+        self._written.residuals.append(lhs - rhs)
 
     def connected(self, port: str) -> bool:
         """Whether ``port`` is connected in the netlist (known at compile time)."""
-        return port in getattr(self, "_connected", ())
+        return port in self._connected
 
     def equations(self) -> None:
         """Write the component's equations with :meth:`der` and :meth:`eq` (every
@@ -240,6 +282,8 @@ class Component:
                                     "doc": d.doc}
             elif d.kind == "var":
                 out["outputs"][k] = {"unit": d.unit, "doc": d.doc}
+            elif d.kind == "part":
+                out.setdefault("parts", {})[k] = {"type": d.type_name, "doc": d.doc}
         for k, d in cls.of_kind("output").items():
             out["outputs"][k] = {"unit": d.unit, "doc": d.doc}
         return out

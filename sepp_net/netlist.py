@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import ast
 import difflib
+import functools
 import importlib.util
 import math
 import operator
@@ -32,11 +33,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import casadi as ca
 import yaml
 
 from .component import REQUIRED, Component, Param, lookup
+from .dimensions import FUNCS as DIM_FUNCS, Dim, check_bindings, parameter_dims
 from .errors import NetlistError, Problems
-from .units import ANY, UnitError, to_si
+from .names import internal_name
+from .units import ANY, UnitError, dimension_of, to_si
 
 
 # -- YAML with line numbers ---------------------------------------------------------------
@@ -138,22 +142,42 @@ class Expr:
 
     def evaluate(self, values: dict[str, float]) -> float:
         """The value for netlist parameter ``values``; ValueError if it cannot be computed."""
+        try:
+            return float(self.build(values, _FUNCS))
+        except (ArithmeticError, ValueError, TypeError) as exc:
+            raise ValueError(f"'{self.text}' cannot be evaluated: {exc}") from None
+
+    def to_sx(self, symbols: dict[str, Any]):
+        """The expression in CasADi SX of ``symbols`` (one per referenced parameter)."""
+        return self.build(symbols, _SX_FUNCS)
+
+    def dimension(self, dims: dict[str, Dim]) -> Dim:
+        """The :class:`~sepp_net.dimensions.Dim` of the expression; UnitError if it adds
+        unlike dimensions. A name missing from ``dims`` is a bare number (any)."""
+        out = self.build({r: dims.get(r, Dim()) for r in self.refs}, DIM_FUNCS)
+        return out if isinstance(out, Dim) else Dim.literal(out)
+
+    def build(self, values: dict[str, Any], funcs: dict[str, Any]):
+        """The expression evaluated on ``values`` with the function table ``funcs`` (numbers
+        with ``math``, SX with ``casadi``, dimensions with :mod:`sepp_net.dimensions`)."""
         def ev(n):
             if isinstance(n, ast.Expression):
                 return ev(n.body)
             if isinstance(n, ast.Constant):
                 return n.value
             if isinstance(n, ast.Name):
-                return values[n.id] if n.id in values else _FUNCS[n.id]
+                return values[n.id] if n.id in values else funcs[n.id]
             if isinstance(n, ast.BinOp):
                 return _OPS[type(n.op)](ev(n.left), ev(n.right))
             if isinstance(n, ast.UnaryOp):
                 return _OPS[type(n.op)](ev(n.operand))
-            return _FUNCS[n.func.id](*[ev(a) for a in n.args])
-        try:
-            return float(ev(self._tree))
-        except (ArithmeticError, ValueError, TypeError) as exc:
-            raise ValueError(f"'{self.text}' cannot be evaluated: {exc}") from None
+            return funcs[n.func.id](*[ev(a) for a in n.args])
+        return ev(self._tree)
+
+
+_SX_FUNCS = {"sqrt": ca.sqrt, "pi": math.pi, "sin": ca.sin, "cos": ca.cos, "exp": ca.exp,
+             "log": ca.log, "abs": ca.fabs, "min": lambda *a: functools.reduce(ca.fmin, a),
+             "max": lambda *a: functools.reduce(ca.fmax, a)}
 
 
 def _is_expr(value) -> bool:
@@ -177,6 +201,12 @@ class ComponentSpec:
     loc: Loc = field(default_factory=Loc)
 
 
+@dataclass(frozen=True)
+class PartRef:
+    """A part's parameter bound to a parameter of its enclosing component (``act.V0``)."""
+    target: str
+
+
 @dataclass
 class Connection:
     ends: list[tuple[str, str]]          # (component, port)
@@ -185,9 +215,23 @@ class Connection:
 
 @dataclass
 class NetParam:
+    """A netlist-level parameter: ``kp: 5``, ``p_s: 6 bar``, ``$p_s * 0.9`` or the mapping
+    ``{value: 6 bar, min: 1 bar, max: 10 bar, doc: supply pressure}``."""
     value: Any                           # SI float or Expr
     loc: Loc = field(default_factory=Loc)
     doc: str = ""
+    min: float | None = None             # SI bounds, checked on every value a run takes
+    max: float | None = None
+    dim: Any = None                      # pint dimensionality of the quantity; None: bare number
+    text: str = ""                       # as written (for messages)
+
+    def check(self, value: float) -> str | None:
+        """A message if ``value`` breaks the bounds, else None."""
+        if self.min is not None and value < self.min:
+            return f"{value:g} is below its lower bound {self.min:g}"
+        if self.max is not None and value > self.max:
+            return f"{value:g} is above its upper bound {self.max:g}"
+        return None
 
 
 class Netlist:
@@ -229,8 +273,12 @@ class Netlist:
         problems.raise_if_any()
         self.connections.append(Connection(ends, loc))
 
-    def parameter(self, name: str, value, doc: str = "") -> None:
-        self.parameters[name] = NetParam(_param_value(value), Loc(self.file), doc)
+    def parameter(self, name: str, value, doc: str = "", min=None, max=None) -> None:
+        """A netlist parameter: a number (SI), a quantity string or ``$expr``; optional
+        bounds (numbers or quantities of the same dimension)."""
+        raw = {"value": value, "doc": doc, "min": min, "max": max}
+        self.parameters[name] = net_param({k: v for k, v in raw.items() if v is not None},
+                                          Loc(self.file))
 
     # -- internals -------------------------------------------------------------------------
     def _make_component(self, name, type_name, raw: dict[str, Node], loc, problems):
@@ -283,7 +331,42 @@ class Netlist:
                 problems.add(f"{type_name} needs parameter '{key}' [{decl.unit}]", loc.file,
                              loc.line, name, decl.doc or None)
         self.components[name] = spec
+        self._add_parts(spec, problems)
         return spec
+
+    def _add_parts(self, spec: ComponentSpec, problems: Problems) -> None:
+        """Flatten the :class:`~sepp_net.component.Part` declarations of a composite as
+        components ``<name>.<part>``; its own ports become aliases of the parts' ports."""
+        cls, name, loc = spec.cls, spec.name, spec.loc
+        params = cls.of_kind("param")
+        for pname, part in cls.of_kind("part").items():
+            values = {}
+            for key, v in part.values.items():
+                if isinstance(v, str) and v in params:        # the parent's parameter
+                    d = params[v]
+                    v = spec.values.get(v, d.default) if d.structural else \
+                        PartRef(f"{name}.{v}")
+                values[key] = Node(v, loc.line)
+            self._make_component(f"{name}.{pname}", part.type_name, values, loc, problems)
+        own = {k for k, d in cls.declarations.items() if d.kind in ("port", "input", "output")}
+        for conn in cls.connections:
+            inner = []
+            for ref in conn:
+                if ref in own:
+                    continue
+                inner.append(self._resolve_ref(f"{name}.{ref}", loc, problems))
+            for ref in conn:
+                if ref not in own:
+                    continue
+                if not inner:
+                    problems.add(f"{cls.type_name}.connections joins only its own ports "
+                                 f"{conn}", loc.file, loc.line, name)
+                elif f"{name}.{ref}" in self.ports:
+                    inner.insert(0, self.ports[f"{name}.{ref}"])
+                else:
+                    self.ports[f"{name}.{ref}"] = inner[0]
+            if len(inner) > 1:
+                self.connections.append(Connection(inner, loc))
 
     def _resolve_ref(self, ref, loc, problems):
         if not isinstance(ref, str) or "." not in ref:
@@ -310,6 +393,39 @@ class Netlist:
         return (comp, port)
 
 
+_NET_PARAM_KEYS = ("value", "min", "max", "doc")
+
+
+def net_param(raw, loc: Loc) -> NetParam:
+    """A :class:`NetParam` from its netlist form (a value, or the mapping ``{value:, min:,
+    max:, doc:}``); UnitError/ValueError for a bad value or bound."""
+    if not isinstance(raw, dict):
+        raw = {"value": raw}
+    bad = sorted(set(raw) - set(_NET_PARAM_KEYS))
+    if bad or "value" not in raw:
+        raise ValueError(f"unknown key '{bad[0]}'" if bad else "the mapping needs 'value:'"
+                         f" (keys: {', '.join(_NET_PARAM_KEYS)})")
+    value = _param_value(raw["value"])
+    dim = None if isinstance(value, Expr) else dimension_of(raw["value"])
+    bounds = {}
+    for key in ("min", "max"):
+        if raw.get(key) is not None:
+            b = _param_value(raw[key])
+            if isinstance(b, Expr):
+                raise ValueError(f"'{key}' must be a number or a quantity")
+            bdim = dimension_of(raw[key])
+            if bdim is not None and dim is not None and bdim != dim:
+                raise UnitError(f"'{key}: {raw[key]}' is not of the dimension of "
+                                f"'{raw['value']}'")
+            bounds[key] = b
+    p = NetParam(value, loc, str(raw.get("doc", "")), dim=dim, text=str(raw["value"]), **bounds)
+    if not isinstance(value, Expr):
+        msg = p.check(value)
+        if msg:
+            raise ValueError(msg)
+    return p
+
+
 def _param_value(raw):
     if _is_expr(raw):
         return Expr(raw)
@@ -329,6 +445,8 @@ def _component_value(decl: Param, raw):
         return raw
     if _is_expr(raw):
         return Expr(raw)
+    if isinstance(raw, PartRef):
+        return raw
     if isinstance(raw, list):
         raise ValueError("expected one number or quantity, got a list")
     return to_si(raw, decl.unit)
@@ -394,7 +512,7 @@ def _load_text(text: str, path: Path, file: str, _stack: tuple) -> Netlist:
         else:
             for key, node in params.value.items():
                 try:
-                    net.parameters[key] = NetParam(_param_value(plain(node)), Loc(file, node.line))
+                    net.parameters[key] = net_param(plain(node), Loc(file, node.line))
                 except (UnitError, ValueError) as exc:
                     problems.add(f"netlist parameter '{key}': {exc}", file, node.line)
             for key, p in net.parameters.items():
@@ -477,6 +595,7 @@ def _load_text(text: str, path: Path, file: str, _stack: tuple) -> Netlist:
                 net.sim_lines[key] = node.line
             except UnitError as exc:
                 problems.add(f"simulation '{key}': {exc}", file, node.line)
+    check_bindings(net, parameter_dims(net), problems)
     problems.raise_if_any()
     return net
 
@@ -534,13 +653,21 @@ def _add_subsystem(net: Netlist, name, raw: dict[str, Node], loc, path: Path, st
     def requalify(value):
         if isinstance(value, Expr):       # whole names only: '$a' must not touch '$ab'
             return Expr(re.sub(r"\$\s*([A-Za-z_]\w*)",
-                               lambda m: "$" + _qual(prefix + m.group(1)), value.text))
+                               lambda m: "$" + internal_name(prefix + m.group(1)), value.text))
         return value
 
     for key, p in sub.parameters.items():
         if key in raw:
-            try:
-                value = _param_value(plain(raw[key]))
+            try:       # the parent's value, with the bounds and doc of the subsystem's
+                given = net_param(plain(raw[key]), Loc(loc.file, raw[key].line))
+                value = given.value
+                new = NetParam(value, given.loc, p.doc, p.min, p.max, given.dim, given.text)
+                msg = None if isinstance(value, Expr) else new.check(value)
+                if given.dim is not None and p.dim is not None and given.dim != p.dim:
+                    msg = (f"'{given.text}' has dimension {given.dim}, but '{key}' of "
+                           f"{sub_path.name} is {p.text} ({p.dim})")
+                if msg:
+                    raise ValueError(msg)
             except (UnitError, ValueError) as exc:
                 problems.add(f"parameter '{key}': {exc}", loc.file, raw[key].line, name)
                 continue
@@ -553,9 +680,10 @@ def _add_subsystem(net: Netlist, name, raw: dict[str, Node], loc, path: Path, st
                              f"did you mean '${close[0]}'?" if close else
                              "define it under 'parameters:' of this netlist")
                 continue
-            net.parameters[_qual(prefix + key)] = NetParam(value, Loc(loc.file, raw[key].line))
+            net.parameters[internal_name(prefix + key)] = new
         else:
-            net.parameters[_qual(prefix + key)] = NetParam(requalify(p.value), p.loc, p.doc)
+            net.parameters[internal_name(prefix + key)] = NetParam(
+                requalify(p.value), p.loc, p.doc, p.min, p.max, p.dim, p.text)
     for cname, spec in sub.components.items():
         spec.name = rename(cname)
         spec.values = {k: requalify(v) for k, v in spec.values.items()}
@@ -566,9 +694,3 @@ def _add_subsystem(net: Netlist, name, raw: dict[str, Node], loc, path: Path, st
         net.outputs[prefix + alias] = (prefix + target, oloc)
     for pname, (c, p) in sub.ports.items():
         net.ports[prefix + pname] = (rename(c), p)
-
-
-def _qual(name: str) -> str:
-    """A dotted subsystem parameter name as a $-name usable in expressions."""
-    return name.replace(".", "__")
-

@@ -20,7 +20,8 @@ from .component import Component
 from .errors import NetlistError, SolverError
 from .netlist import Netlist
 from .result import Result
-from .values import component_values, display_name, resolve_netlist_params, split_overrides
+from .names import internal_name
+from .values import split_overrides
 
 DEFAULTS = {"t_end": 1.0, "output_step": 1e-3, "rtol": 1e-6, "atol": 1e-6, "max_step": 0.0}
 
@@ -83,33 +84,42 @@ class Model:
     def parameter_values(self, params: dict | None = None) -> dict[str, float]:
         """The SI value of every parameter (names as in :attr:`parameters`) with the
         overrides ``params`` applied; NetlistError for unknown names, units or bounds."""
-        net_values, values = self._values(params or {})
-        out = {display_name(k): v for k, v in net_values.items()}
-        out.update(values)
+        q, p = self._values(params or {})
+        out = {s.name: float(v) for s, v in zip(self.dae.netlist_params, q)}
+        out.update(zip(self.param_names, p.tolist()))
         return out
 
     def _values(self, params):
+        """(q, p): the netlist-parameter and component-parameter vectors of a run."""
         net_over, comp_over = split_overrides(self.netlist, self.param_names, params)
-        net_values = resolve_netlist_params(self.netlist, net_over)
-        return net_values, component_values(self.netlist, self.param_names, net_values,
-                                            comp_over)
+        return self.dae.bindings.resolve(net_over, comp_over)
 
     def param_vector(self, params: dict | None = None) -> np.ndarray:
         """The numeric vector ``p`` for ``params`` (names as in :attr:`parameters`)."""
-        _, values = self._values(params)
-        return np.array([values[n] for n in self.param_names], dtype=float)
+        return self._values(params)[1]
+
+    def parameter_sensitivity(self, name: str, params: dict | None = None):
+        """(value, dp/dvalue): the SI value of parameter ``name`` (a netlist parameter or
+        'component.param') with the overrides ``params``, and the exact derivative of the
+        parameter vector ``p`` with respect to it (CasADi, through every ``$expression``
+        and default that uses it)."""
+        values = self.parameter_values(params)
+        if name not in values:
+            raise NetlistError(f"unknown parameter '{name}'", file=self.netlist.file)
+        net_over, comp_over = split_overrides(self.netlist, self.param_names, params)
+        key = name if name in self.param_names else internal_name(name)
+        over = comp_over if name in self.param_names else net_over
+        over[key] = values[name]
+        return values[name], self.dae.bindings.jacobian(key, net_over, comp_over)
 
     def breakpoints(self, pvec: np.ndarray, t_end: float) -> list[float]:
         """Times in (0, t_end) where a source jumps, from each source's ``breakpoints()``."""
         values = dict(zip(self.param_names, pvec))
         times: set[float] = set()
         for name, inst in self._breakpoint_sources:
-            bound = dict(inst._bound)
-            for key, d in type(inst).of_kind("param").items():
-                if not d.structural:
-                    bound[key] = values[f"{name}.{key}"]
-            numeric = type(inst)(name, bound, None)
-            numeric._connected = inst._connected
+            numeric = inst.with_values({key: values[f"{name}.{key}"] for key, d in
+                                        type(inst).of_kind("param").items()
+                                        if not d.structural})
             times.update(float(b) for b in numeric.breakpoints(t_end))
         eps = 1e-9 * max(t_end, 1.0)
         return sorted(b for b in times if eps < b < t_end - eps)

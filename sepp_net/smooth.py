@@ -18,11 +18,6 @@ def smooth_max(a, b, eps):
     return b + softplus(a - b, eps)
 
 
-def smooth_min(a, b, eps):
-    """Smooth ``min(a, b)`` with transition width ``eps``."""
-    return a - softplus(a - b, eps)
-
-
 def smooth_sat(a, lo, hi, eps):
     """Smooth saturation of ``a`` to ``[lo, hi]`` (softplus corners of width ``eps``)."""
     return lo + softplus(a - lo, eps) - softplus(a - hi, eps)
@@ -36,11 +31,6 @@ def smooth_sign(x, x_eps):
 def reg_root(x, delta):
     """Modelica ``regRoot``: ``sqrt(|x|)*sign(x)`` with a linear core, ``x/(x²+δ²)^¼``."""
     return x / (x * x + delta * delta) ** 0.25
-
-
-def smooth_abs(x, eps):
-    """``sqrt(x² + eps²)``: |x| with a round bottom of width ``eps``."""
-    return ca.sqrt(x * x + eps * eps)
 
 
 def sat(a, lo, hi):

@@ -85,10 +85,23 @@ def si_unit(expected: str) -> str:
     return f"{q.units:~}" or "1"
 
 
-def is_dimension_of(value, expected: str) -> bool:
-    """True if ``value`` converts to ``expected`` without error."""
-    try:
-        to_si(value, expected)
-        return True
-    except UnitError:
-        return False
+def si_unit_of(dims) -> str:
+    """The SI unit string of a pint dimensionality ('kg / m / s ** 2' for a pressure)."""
+    q = ureg.Quantity(1.0, ureg.Unit("dimensionless"))
+    for base, exp in dims.items():
+        q = q * ureg.Quantity(1.0, _BASE[base]) ** exp
+    return f"{q.units:~}" or "1"
+
+
+_BASE = {"[length]": "m", "[mass]": "kg", "[time]": "s", "[current]": "A",
+         "[temperature]": "K", "[substance]": "mol", "[luminosity]": "cd"}
+
+
+def dimension_of(value):
+    """The pint dimensionality of a quantity string (``"6 bar"`` -> [mass] / [length] /
+    [time] ** 2); None for a bare number, which means SI of whatever it is used for."""
+    if isinstance(value, str):
+        m = _NUMBER.match(value)
+        if m and m.group(2):
+            return unit(m.group(2)).dimensionality
+    return None

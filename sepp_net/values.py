@@ -1,98 +1,167 @@
 """Parameter values: netlist-level parameters, component parameters, overrides, bounds.
 
-Every non-structural component parameter is a CasADi symbol; its value is computed here
-for each run, so changing any of them never recompiles:
+Every netlist parameter is a CasADi symbol (``q``) and every non-structural component
+parameter an SX expression of them, built once at compile time (:class:`Bindings`):
 
 * a number given in the netlist (SI);
-* an expression of netlist parameters (``$kp``, ``$kp * 2``), re-evaluated when those change;
+* an expression of netlist parameters (``$kp``, ``$kp * 2``): one SX of the symbol ``kp``;
 * the declared default, or the value of the parameter the default names (``default="area"``).
 
-Overrides (``params={"kp": 8, "valve.cd": 0.6}``) name netlist parameters or component
-parameters (``component.param``); subsystem parameters are ``subsystem.param``.
+A run hands the overrides (``params={"kp": 8, "valve.cd": 0.6}``) to one CasADi Function
+that returns the vectors ``q`` and ``p``; nothing is re-evaluated in Python. Overrides
+name netlist parameters (``kp``, a subsystem's ``axis.kp``) or component parameters
+(``component.param``); a quantity of the wrong dimension is an error at the line where the
+parameter is defined (or bound).
 """
 from __future__ import annotations
 
 import difflib
+from dataclasses import dataclass
+from typing import Any
+
+import casadi as ca
+import numpy as np
 
 from .component import REQUIRED
-from .errors import NetlistError, Problem
-from .netlist import Expr, Netlist
-from .units import ANY, UnitError, to_si
+from .dimensions import Dim, check_bindings, parameter_dims
+from .errors import NetlistError, Problem, Problems
+from .names import display_name, internal_name
+from .netlist import Expr, Netlist, PartRef
+from .units import ANY, UnitError, dimension_of, to_si
 
 
-def display_name(internal: str) -> str:
-    """Netlist parameter names of subsystems are stored as 'axis__kp'; users write 'axis.kp'."""
-    return internal.replace("__", ".")
+@dataclass
+class Bindings:
+    """The parameters of a netlist as CasADi expressions.
+
+    ``q`` holds one symbol per netlist parameter (``net_names``, internal names);
+    ``p_of_q`` each component parameter (``comp_names``) as an expression of ``q``;
+    ``function(q_value, q_set, p_value, p_set) -> (q, p)`` applies a run's overrides
+    (``*_set`` is 1 where a value is given) and every default and expression in one call.
+    """
+    net: Netlist
+    net_names: list[str]
+    comp_names: list[str]
+    q: Any
+    p_of_q: Any
+    function: ca.Function
+
+    def resolve(self, net_over: dict[str, float], comp_over: dict[str, float]):
+        """(q, p) as numpy vectors for SI overrides; NetlistError (file, line) for a value
+        that cannot be computed or breaks its bounds."""
+        q, p = self.function(*_masked(self.net_names, net_over),
+                             *_masked(self.comp_names, comp_over))
+        q, p = np.array(q).ravel(), np.array(p).ravel()
+        self._check(q, p)
+        return q, p
+
+    def jacobian(self, name: str, net_over: dict, comp_over: dict) -> np.ndarray:
+        """d p / d (parameter ``name``, internal or 'comp.param'), the others as given:
+        exact (CasADi), through every expression and default that uses it."""
+        oq, mq = _masked(self.net_names, net_over)
+        op, mp = _masked(self.comp_names, comp_over)
+        q_val, q_set = ca.SX.sym("q", len(oq)), ca.SX.sym("q_set", len(oq))
+        p_val, p_set = ca.SX.sym("p", len(op)), ca.SX.sym("p_set", len(op))
+        _, p = self.function(q_val, q_set, p_val, p_set)
+        wrt = q_val if name in self.net_names else p_val
+        k = (self.net_names if name in self.net_names else self.comp_names).index(name)
+        (mq if wrt is q_val else mp)[k] = 1.0
+        jac = ca.Function("dp", [q_val, q_set, p_val, p_set], [ca.jacobian(p, wrt[k])])
+        return np.array(jac(oq, mq, op, mp)).ravel()
+
+    def _check(self, q, p):
+        problems = Problems()
+        qv = dict(zip(self.net_names, q))
+        for name, v in qv.items():
+            np_ = self.net.parameters[name]
+            msg = _not_finite(np_.value, v, qv) or (np_.check(v) if np.isfinite(v) else None)
+            if msg:
+                problems.add(f"netlist parameter '{display_name(name)}' {msg}", np_.loc.file,
+                             np_.loc.line, hint=np_.doc or None)
+        for full, v in zip(self.comp_names, p):
+            cname, pname = full.rsplit(".", 1)
+            spec = self.net.components[cname]
+            decl = spec.cls.declarations[pname]
+            msg = _not_finite(spec.values.get(pname), v, qv) or decl.check(float(v))
+            if msg:
+                problems.add(f"parameter '{pname}' {msg}", spec.loc.file,
+                             spec.lines.get(pname, spec.loc.line), cname, decl.doc or None)
+        problems.raise_if_any()
 
 
-def resolve_netlist_params(net: Netlist, overrides: dict[str, float]) -> dict[str, float]:
-    """Values of the netlist-level parameters (internal names), overrides applied."""
-    values: dict[str, float] = {}
+def _masked(names, over):
+    value = np.array([float(over.get(n, 0.0)) for n in names])
+    return value, np.array([1.0 if n in over else 0.0 for n in names])
+
+
+def _not_finite(raw, v, qv) -> str | None:
+    if np.isfinite(v):
+        return None
+    if isinstance(raw, Expr):          # say why, in the words of Python's arithmetic
+        try:
+            raw.evaluate({r: float(qv[r]) for r in raw.refs})
+        except ValueError as exc:
+            return f": {exc}"
+    return f"is {v} (not a finite number)"
+
+
+def build_bindings(net: Netlist, comp_names: list[str]) -> Bindings:
+    """Symbols for the netlist parameters and SX expressions for the component parameters
+    ``comp_names``; NetlistError for a parameter that depends on itself or has no value."""
+    order = _netlist_order(net)
+    n, m = len(order), len(comp_names)
+    q = {name: ca.SX.sym(display_name(name)) for name in order}
+    q_val, q_set = ca.SX.sym("q_value", n), ca.SX.sym("q_set", n)
+    p_val, p_set = ca.SX.sym("p_value", m), ca.SX.sym("p_set", m)
+    resolved: dict[str, Any] = {}
+    for i, name in enumerate(order):
+        resolved[name] = ca.if_else(q_set[i], q_val[i], _default(net.parameters[name].value,
+                                                                 resolved))
+    index = {full: j for j, full in enumerate(comp_names)}
+    p_free = _component_exprs(net, comp_names, q, lambda j, d: d)
+    p_run = _component_exprs(net, comp_names, resolved,
+                             lambda j, d: ca.if_else(p_set[j], p_val[j], d), index)
+    qv = ca.vertcat(*[resolved[nm] for nm in order]) if order else ca.SX(0, 1)
+    function = ca.Function("parameters", [q_val, q_set, p_val, p_set],
+                           [qv, ca.vertcat(*p_run) if p_run else ca.SX(0, 1)],
+                           ["q_value", "q_set", "p_value", "p_set"], ["q", "p"])
+    return Bindings(net, order, list(comp_names),
+                    ca.vertcat(*q.values()) if q else ca.SX(0, 1),
+                    ca.vertcat(*p_free) if p_free else ca.SX(0, 1), function)
+
+
+def _default(value, symbols):
+    return value.to_sx({r: symbols[r] for r in value.refs}) if isinstance(value, Expr) \
+        else ca.SX(float(value))
+
+
+def _netlist_order(net: Netlist) -> list[str]:
+    """Netlist parameters in netlist order, each after those its expression uses."""
+    order: list[str] = []
     visiting: set[str] = set()
 
-    def value(name):
-        if name in values:
-            return values[name]
-        if name in overrides:
-            values[name] = overrides[name]
-            return values[name]
+    def visit(name):
+        if name in order:
+            return
+        p = net.parameters[name]
         if name in visiting:
-            p = net.parameters[name]
             raise NetlistError(f"netlist parameter '{display_name(name)}' depends on itself",
                                file=p.loc.file, line=p.loc.line)
         visiting.add(name)
-        p = net.parameters[name]
-        if isinstance(p.value, Expr):
-            try:
-                values[name] = p.value.evaluate({r: value(r) for r in p.value.refs})
-            except ValueError as exc:
-                raise NetlistError(f"netlist parameter '{display_name(name)}': {exc}",
-                                   file=p.loc.file, line=p.loc.line) from None
-        else:
-            values[name] = float(p.value)
-        return values[name]
+        for r in sorted(p.value.refs) if isinstance(p.value, Expr) else ():
+            visit(r)
+        order.append(name)
 
     for name in net.parameters:
-        value(name)
-    return values
+        visit(name)
+    return order
 
 
-def split_overrides(net: Netlist, component_params: list[str], params: dict | None):
-    """Sort user overrides into netlist-level and component-level, converting units."""
-    net_over: dict[str, float] = {}
-    comp_over: dict[str, float] = {}
-    problems = []
-    comp_set = set(component_params)
-    for name, raw in (params or {}).items():
-        internal = name.replace(".", "__")
-        if internal in net.parameters:
-            target, unit = net_over, ANY
-            key = internal
-        elif name in comp_set:
-            cname, pname = name.rsplit(".", 1)
-            decl = net.components[cname].cls.declarations[pname]
-            target, unit, key = comp_over, decl.unit, name
-        else:
-            choices = [display_name(n) for n in net.parameters] + component_params
-            close = difflib.get_close_matches(name, choices, n=1)
-            problems.append(Problem(f"unknown parameter '{name}'", net.file, None,
-                                    hint=f"did you mean '{close[0]}'?" if close else
-                                    "see 'model.parameters' or 'sepp-net check'"))
-            continue
-        try:
-            target[key] = to_si(raw, unit) if not isinstance(raw, (int, float)) else float(raw)
-        except UnitError as exc:
-            problems.append(Problem(f"parameter '{name}': {exc}", net.file, None))
-    if problems:
-        raise NetlistError(problems)
-    return net_over, comp_over
-
-
-def component_values(net: Netlist, names: list[str], net_values: dict[str, float],
-                     comp_over: dict[str, float]) -> dict[str, float]:
-    """SI values of the component parameters ``names`` ('comp.param'), bounds checked."""
-    out: dict[str, float] = {}
-    problems = []
+def _component_exprs(net, names, symbols, override, index=None) -> list:
+    """Each component parameter as SX of the netlist ``symbols``; ``override(j, default)``
+    wraps parameter j (``index``) so that a run may replace it."""
+    index = index or {full: j for j, full in enumerate(names)}
+    out: dict[str, Any] = {}
 
     def value(full, stack=()):
         if full in out:
@@ -100,35 +169,84 @@ def component_values(net: Netlist, names: list[str], net_values: dict[str, float
         cname, pname = full.rsplit(".", 1)
         spec = net.components[cname]
         decl = spec.cls.declarations[pname]
-        if full in comp_over:
-            v = comp_over[full]
-        elif pname in spec.values:
-            raw = spec.values[pname]
-            try:
-                v = raw.evaluate(net_values) if isinstance(raw, Expr) else float(raw)
-            except ValueError as exc:
-                raise NetlistError(f"parameter '{pname}': {exc}", file=spec.loc.file,
-                                   line=spec.lines.get(pname, spec.loc.line),
-                                   where=cname) from None
-        elif isinstance(decl.default, str):
-            if decl.default in stack:
+        raw = spec.values.get(pname, decl.default)
+        if isinstance(raw, PartRef):                   # the value of the parent's parameter
+            raw = raw.target
+        elif pname not in spec.values and isinstance(raw, str):
+            raw = f"{cname}.{raw}"
+        if isinstance(raw, str) and not isinstance(raw, Expr):
+            if raw in stack:
                 raise NetlistError(f"defaults of '{full}' form a loop", file=spec.loc.file)
-            v = value(f"{cname}.{decl.default}", stack + (pname,))
-        elif decl.default is REQUIRED:
+            d = value(raw, stack + (full,))
+        elif raw is REQUIRED:
             raise NetlistError(f"parameter '{full}' has no value", file=spec.loc.file,
                                line=spec.loc.line)
         else:
-            v = float(decl.default)
-        msg = decl.check(v)
-        if msg:
-            problems.append(Problem(f"parameter '{pname}' {msg}", spec.loc.file,
-                                    spec.lines.get(pname, spec.loc.line), cname,
-                                    decl.doc or None))
-        out[full] = v
-        return v
+            d = _default(raw, symbols)
+        out[full] = override(index[full], d) if full in index else d
+        return out[full]
 
-    for full in names:
-        value(full)
-    if problems:
-        raise NetlistError(problems)
-    return out
+    return [value(full) for full in names]
+
+
+# -- overrides ---------------------------------------------------------------------------
+def split_overrides(net: Netlist, component_params: list[str], params: dict | None):
+    """Sort user overrides into netlist-level and component-level, converting units; a
+    quantity of the wrong dimension is a NetlistError at the parameter's line."""
+    net_over: dict[str, float] = {}
+    comp_over: dict[str, float] = {}
+    dims: dict[str, Dim] = {}
+    problems = Problems()
+    comp_set = set(component_params)
+    for name, raw in (params or {}).items():
+        internal = internal_name(name)
+        if internal in net.parameters:
+            p = net.parameters[internal]
+            try:
+                net_over[internal] = _si(raw, ANY)
+                dim = dimension_of(raw)
+            except UnitError as exc:
+                problems.add(f"parameter '{name}': {exc}", p.loc.file, p.loc.line)
+                continue
+            if dim is not None and p.dim is not None and dim != p.dim:
+                problems.add(f"parameter '{name}': '{raw}' has dimension {dim}, but '{name}' "
+                             f"is {p.text} ({p.dim})", p.loc.file, p.loc.line)
+            elif dim is not None:
+                dims[internal] = Dim(dim)
+        elif name in comp_set:
+            cname, pname = name.rsplit(".", 1)
+            spec = net.components[cname]
+            try:
+                comp_over[name] = _si(raw, spec.cls.declarations[pname].unit)
+            except UnitError as exc:
+                problems.add(f"parameter '{name}': {exc}", spec.loc.file,
+                             spec.lines.get(pname, spec.loc.line), cname)
+        else:
+            choices = [display_name(n) for n in net.parameters] + component_params
+            close = difflib.get_close_matches(name, choices, n=1)
+            problems.items.append(Problem(f"unknown parameter '{name}'", net.file, None,
+                                          hint=f"did you mean '{close[0]}'?" if close else
+                                          "see 'model.parameters' or 'sepp-net check'"))
+    if dims:                  # a quantity given for a bare-number parameter: check its uses
+        check_bindings(net, parameter_dims(net, dims), problems)
+    problems.raise_if_any()
+    return net_over, comp_over
+
+
+def _si(raw, unit: str) -> float:
+    return float(raw) if isinstance(raw, (int, float)) and not isinstance(raw, bool) \
+        else to_si(raw, unit)
+
+
+# -- plain values (for code that has a netlist but no compiled model) --------------------
+def resolve_netlist_params(net: Netlist, overrides: dict[str, float]) -> dict[str, float]:
+    """Values of the netlist-level parameters (internal names), overrides applied."""
+    q, _ = build_bindings(net, []).resolve(overrides, {})
+    return dict(zip(_netlist_order(net), q.tolist()))
+
+
+def component_values(net: Netlist, names: list[str], net_values: dict[str, float],
+                     comp_over: dict[str, float]) -> dict[str, float]:
+    """SI values of the component parameters ``names`` ('comp.param'), bounds checked."""
+    _, p = build_bindings(net, names).resolve(net_values, comp_over)
+    return dict(zip(names, p.tolist()))

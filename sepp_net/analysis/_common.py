@@ -15,7 +15,6 @@ import numpy as np
 from ..compiler import Symbol
 from ..errors import NetlistError
 from ..simulate import DEFAULTS, Model
-from ..units import UnitError, to_si
 
 
 # -- names ----------------------------------------------------------------------------
@@ -29,10 +28,6 @@ def output_name(model: Model, name: str) -> str:
     raise NetlistError(f"unknown output '{name}'", file=model.netlist.file,
                        hint=(f"did you mean {' or '.join(repr(c) for c in close)}?" if close
                              else "an output alias of the netlist or component.variable"))
-
-
-def output_index(model: Model, name: str) -> int:
-    return model.dae.var_names.index(output_name(model, name))
 
 
 def default_output(model: Model) -> str:
@@ -74,42 +69,13 @@ def unit_of(model: Model, name: str) -> str:
     return "1"
 
 
-def to_float(value, unit: str = "1") -> float:
-    """A number or a quantity string (``"6 bar"``) as an SI float."""
-    try:
-        return to_si(value, unit) if isinstance(value, str) else float(value)
-    except (UnitError, ValueError) as exc:
-        raise NetlistError(f"{value!r}: {exc}") from None
-
-
 def sensitivity(model: Model, name: str, params: dict | None) -> tuple[float, np.ndarray]:
     """(θ0, dp/dθ): the value of parameter ``name`` and how the parameter vector ``p``
-    changes with it. A component parameter moves one entry (exactly); a netlist-level
-    parameter moves every component parameter whose expression uses it (central
-    difference; exact for the usual affine ``$name`` expressions)."""
-    theta0 = param_value(model, name, params)
-    base = dict(params or {})
-    if name in model.param_names:
-        s = np.zeros(len(model.param_names))
-        s[model.param_names.index(name)] = 1.0
-        return theta0, s
-    h = 1e-6 * max(1.0, abs(theta0))
-    p0 = model.param_vector({**base, name: theta0})
-    try:
-        hi = model.param_vector({**base, name: theta0 + h})
-    except NetlistError:
-        hi, h_hi = p0, 0.0
-    else:
-        h_hi = h
-    try:
-        lo = model.param_vector({**base, name: theta0 - h})
-    except NetlistError:
-        lo, h_lo = p0, 0.0
-    else:
-        h_lo = h
-    if h_hi + h_lo == 0:
-        raise NetlistError(f"parameter '{name}' cannot be varied about {theta0:g} (bounds)")
-    return theta0, (hi - lo) / (h_hi + h_lo)
+    changes with it: exact, from CasADi (:meth:`Model.parameter_sensitivity`). A
+    component parameter moves its own entry; a netlist-level parameter every component
+    parameter whose expression or default uses it."""
+    check_param(model, name)
+    return model.parameter_sensitivity(name, params)
 
 
 def operating_time(model: Model, t: float | None) -> float:

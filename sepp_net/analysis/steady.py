@@ -31,7 +31,7 @@ import numpy as np
 
 from ..errors import SolverError, unknown_name
 from ..simulate import Model
-from ._common import operating_time, output_name
+from ._common import operating_time
 
 _SOLVERS: "weakref.WeakKeyDictionary[Model, _Solver]" = weakref.WeakKeyDictionary()
 
@@ -314,8 +314,3 @@ def model_x(model: Model, x) -> np.ndarray:
     """``x`` as the model's Functions take it (a model without states has a dummy)."""
     x = np.asarray(x, dtype=float).ravel()
     return x if len(x) == model.nx else np.zeros(model.nx)
-
-
-def value_at(op: OperatingPoint, model: Model, name: str) -> float:
-    """The value of output ``name`` (alias or variable) at the operating point."""
-    return op.values[output_name(model, name)]

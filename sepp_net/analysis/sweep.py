@@ -22,6 +22,7 @@ from typing import Any, Callable
 import numpy as np
 
 from ..errors import NetlistError, SolverError
+from ..names import internal_name
 from ..netlist import Expr
 from ..result import write_atomic
 from ..values import split_overrides
@@ -114,7 +115,7 @@ def resolve_spec(model, spec, params: dict, res=None):
         pass
     if "$" in text:
         values = model.parameter_values(params)
-        return Expr(text).evaluate({k.replace(".", "__"): v for k, v in values.items()})
+        return Expr(text).evaluate({internal_name(k): v for k, v in values.items()})
     if text in model.parameters:
         return param_value(model, text, params)
     if res is not None and text in res:
