@@ -7,11 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from .result import Result, write_atomic
-
-# display conversions: SI unit -> (factor, label)
-_DISPLAY = {"Pa": (1e-5, "bar (abs)"), "m": (1e3, "mm"), "m/s": (1.0, "m/s"),
-            "kg/s": (1e3, "g/s"), "K": (1.0, "K"), "V": (1.0, "V"), "rad": (180 / np.pi, "deg"),
-            "N": (1.0, "N"), "W": (1.0, "W"), "kg": (1e3, "g")}
+from .units import display_unit
 
 
 def figure():
@@ -40,7 +36,7 @@ def plot_result(res: Result, names: list[str] | None = None, path: str | Path | 
     fig = figure()
     axes = fig.subplots(len(groups), 1, sharex=True, squeeze=False)[:, 0]
     for ax, (unit, members) in zip(axes, groups.items()):
-        factor, label = _DISPLAY.get(unit, (1.0, unit))
+        factor, label = display_unit(unit)
         for n in members:
             ax.plot(res.time, np.asarray(res[n]) * factor, label=n)
         ax.set_ylabel(label)

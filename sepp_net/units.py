@@ -85,6 +85,22 @@ def si_unit(expected: str) -> str:
     return f"{q.units:~}" or "1"
 
 
+# How results are shown (plots, reports): SI unit -> (factor, label). The one table.
+# Pressures are absolute everywhere in sepp-net, so "bar" is bar absolute.
+DISPLAY_UNITS = {"Pa": (1e-5, "bar"), "m": (1e3, "mm"), "m/s": (1.0, "m/s"),
+                 "kg/s": (1e3, "g/s"), "K": (1.0, "K"), "V": (1.0, "V"),
+                 "rad": (180 / 3.141592653589793, "deg"), "N": (1.0, "N"), "W": (1.0, "W"),
+                 "kg": (1e3, "g")}
+
+
+def display_unit(unit: str) -> tuple[float, str]:
+    """(factor, label) to show a value of SI ``unit``: ``display_unit("Pa") == (1e-5,
+    "bar")``; other units as they are, a pure number with the label ``""``."""
+    if unit in ("", "1", "-"):
+        return 1.0, ""
+    return DISPLAY_UNITS.get(unit, (1.0, unit))
+
+
 def si_unit_of(dims) -> str:
     """The SI unit string of a pint dimensionality ('kg / m / s ** 2' for a pressure)."""
     q = ureg.Quantity(1.0, ureg.Unit("dimensionless"))

@@ -34,3 +34,22 @@ def test_unparsable_quantities(bad):
 def test_si_unit_strings():
     assert si_unit("bar") == "kg / m / s ** 2"
     assert si_unit("1") == "1"
+
+
+def test_one_table_of_display_units():
+    """Plots and reports show SI values through one table: 6e5 Pa is 6 bar, 0.1 m is
+    100 mm, a velocity stays in m/s, a pure number has no label."""
+    from sepp_net.units import display_unit
+    f, label = display_unit("Pa")
+    assert (6e5 * f, label) == (pytest.approx(6.0), "bar")
+    assert display_unit("m") == (1e3, "mm")
+    assert display_unit("m/s") == (1.0, "m/s")
+    assert display_unit("1") == (1.0, "")
+    assert display_unit("J") == (1.0, "J")
+
+
+def test_dimension_of_a_quantity_string():
+    from sepp_net.units import dimension_of, si_unit_of
+    assert dimension_of(6.0) is None and dimension_of("6") is None
+    assert si_unit_of(dimension_of("6 bar")) == "kg / m / s ** 2"
+    assert dimension_of("5 V") == dimension_of("5 kg*m^2/(A*s^3)")

@@ -5,12 +5,15 @@ import re
 
 import numpy as np
 
-from ..plot import _DISPLAY, figure, save  # noqa: F401 (figure re-exported)
+from ..plot import figure, save  # noqa: F401 (figure re-exported)
+from ..units import display_unit
 
 
 def display(unit: str) -> tuple[float, str]:
-    """(factor, label) to show a quantity of SI ``unit`` (bar, mm, g/s ...)."""
-    return _DISPLAY.get(unit, (1.0, unit if unit not in ("", "1") else "-"))
+    """(factor, axis label) to show a quantity of SI ``unit`` (bar, mm, g/s ...; a pure
+    number is labelled '-'), from :func:`sepp_net.units.display_unit`."""
+    factor, label = display_unit(unit)
+    return factor, label or "-"
 
 
 def _save(fig, path):

@@ -8,9 +8,8 @@ from pathlib import Path
 import numpy as np
 
 from ..result import write_atomic
+from ..units import display_unit
 from . import effects as fx
-
-_SHOW = {"Pa": (1e-5, "bar"), "m": (1e3, "mm"), "m/s": (1e3, "mm/s"), "V": (1.0, "V")}
 
 
 def _clean(obj):
@@ -44,7 +43,7 @@ def _unit_of(report, signal):
 def fmt_signal(value, unit) -> str:
     if value is None or (isinstance(value, float) and not math.isfinite(value)):
         return "-"
-    f, label = _SHOW.get(unit, (1.0, "" if unit in ("1", "") else unit))
+    f, label = display_unit(unit)
     return f"{value * f:.3g} {label}".strip()
 
 
@@ -173,7 +172,7 @@ def plot_signals(ax_list, report, series, data, residual_axes=None):
     t = series["time"]
     for s, ax in zip(report["signals"], ax_list):
         u = _unit_of(report, s)
-        f, label = _SHOW.get(u, (1.0, u))
+        f, label = display_unit(u)
         ax.plot(t, data.columns[s] * f, color="0.6", lw=0.8, label="measured")
         ax.plot(t, series["nominal"][s] * f, color="tab:red", lw=1.0, label="nominal")
         if report["added"]:
