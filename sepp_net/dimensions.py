@@ -35,7 +35,9 @@ class Dim:
     def any(self) -> bool:
         return self.dims is None
 
-    def _join(self, other: "Dim", op: str) -> "Dim":
+    def join(self, other: "Dim", op: str) -> "Dim":
+        """The dimension of ``self (op) other`` for a sum or comparison: like dimensions,
+        or whatever the other is when one is any or a literal; UnitError otherwise."""
         if self.any or other.flex:
             return other if self.any else self
         if other.any or self.flex:
@@ -45,15 +47,15 @@ class Dim:
         return self
 
     def __add__(self, other):
-        return self._join(_dim(other), "add")
+        return self.join(_dim(other), "add")
 
     __radd__ = __add__
 
     def __sub__(self, other):
-        return self._join(_dim(other), "subtract")
+        return self.join(_dim(other), "subtract")
 
     def __rsub__(self, other):
-        return _dim(other)._join(self, "subtract")
+        return _dim(other).join(self, "subtract")
 
     def _product(self, other: "Dim", sign: int) -> "Dim":
         if self.any or other.any:
@@ -124,7 +126,7 @@ def _number_fn(*args):
 def _extreme(*args):
     out = _dim(args[0])
     for a in args[1:]:
-        out = out._join(_dim(a), "compare")
+        out = out.join(_dim(a), "compare")
     return out
 
 

@@ -229,7 +229,7 @@ def settle_times(lin, f_Hz, eps: float = 1e-3, cap: float = 120.0) -> np.ndarray
     exp(Re λi t). Modes the path does not see (ri ≈ 0) and modes that do not decay are
     ignored; at most ``cap`` seconds."""
     f = np.atleast_1d(np.asarray(f_Hz, dtype=float))
-    A, B, C, D = lin._scaled()
+    A, B, C, D = lin.scaled()
     if not len(A):
         return np.zeros(len(f))
     lam, V = np.linalg.eig(A)

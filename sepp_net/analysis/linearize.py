@@ -45,12 +45,13 @@ class LinearModel:
     @property
     def eigenvalues(self) -> np.ndarray:
         """Eigenvalues of A [1/s], sorted by real part (slowest first)."""
-        ev = np.linalg.eigvals(self._scaled()[0]) if self.A.size else np.zeros(0, complex)
+        ev = np.linalg.eigvals(self.scaled()[0]) if self.A.size else np.zeros(0, complex)
         return ev[np.argsort(-ev.real)]
 
     poles = eigenvalues
 
-    def _scaled(self):
+    def scaled(self):
+        """(A, B, C, D) in states divided by their nominal values (better conditioned)."""
         n = self.nominal if self.nominal is not None else np.ones(len(self.A))
         A = self.A * (1.0 / n)[:, None] * n[None, :]
         B = self.B / n[:, None]
@@ -69,7 +70,7 @@ class LinearModel:
     def frequency_response(self, f_Hz, input=0, output=0) -> np.ndarray:
         """Complex ``G(j 2π f)`` from ``input`` to ``output`` (names or indices)."""
         i, o = self._io(input, output)
-        A, B, C, D = self._scaled()
+        A, B, C, D = self.scaled()
         f = np.atleast_1d(np.asarray(f_Hz, dtype=float))
         n = len(A)
         out = np.empty(len(f), complex)
@@ -87,7 +88,7 @@ class LinearModel:
         excite (a zero eigenvalue of an unused integrator) does not make it undefined;
         a true integrator on the path gives a huge value."""
         i, o = self._io(input, output)
-        A, B, C, D = self._scaled()
+        A, B, C, D = self.scaled()
         if not len(A):
             return float(D[o, i])
         s = 1e-9
@@ -99,7 +100,7 @@ class LinearModel:
         transfer function from ``input`` to ``output`` (scipy.signal.ss2tf)."""
         from scipy.signal import ss2tf
         i, o = self._io(input, output)
-        A, B, C, D = self._scaled()
+        A, B, C, D = self.scaled()
         num, den = ss2tf(A, B[:, [i]], C[[o]], D[[o]][:, [i]])
         return np.asarray(num).ravel(), np.asarray(den).ravel()
 

@@ -1,0 +1,83 @@
+"""The public contract between Component and the compiler, and the rule that no module
+reaches into another module's private attributes.
+
+Closed forms: the hand-written component below writes 0 = y - k u, der(s) = -s / tau and
+drops nothing; with_values(k=2) makes its breakpoint list [t_step] = [0.5].
+"""
+import re
+from pathlib import Path
+
+import casadi as ca
+
+import sepp_net
+from sepp_net import Component, Input, Output, Param, State
+from sepp_net.component import Equations
+
+
+class Probe(Component, type_name="contract.Probe"):
+    u = Input("1", default=0.0)
+    y = Output("1")
+    k = Param("1", default=1.0)
+    tau = Param("s", default=1.0)
+    t_step = Param("s", default=0.5)
+    s = State("1")
+
+    def equations(self):
+        self.eq(self.y, self.k * self.u)
+        self.der(self.s, -self.s / self.tau)
+
+    def breakpoints(self, t_end):
+        return [self.t_step] if 0 < self.t_step < t_end else []
+
+
+def probe():
+    syms = {k: ca.SX.sym(k) for k in ("u", "y", "k", "tau", "t_step", "s")}
+    return Probe("p", syms, ca.SX.sym("t"), connected={"y"}), syms
+
+
+def test_build_returns_what_equations_wrote():
+    comp, s = probe()
+    eqs = comp.build()
+    assert isinstance(eqs, Equations)
+    assert len(eqs.residuals) == 1 and not eqs.dropped
+    assert ca.is_equal(ca.simplify(eqs.residuals[0] - (s["y"] - s["k"] * s["u"])), 0)
+    (state, rate), = eqs.derivatives
+    assert state is s["s"] and ca.is_equal(ca.simplify(rate + s["s"] / s["tau"]), 0)
+    assert len(comp.build().residuals) == 1           # a second build starts afresh
+
+
+def test_connected_ports_and_numeric_values():
+    comp, _ = probe()
+    assert comp.connected("y") and not comp.connected("u")
+    assert comp.connected_ports == frozenset({"y"})
+    numeric = comp.with_values({"t_step": 0.5, "k": 2.0})
+    assert numeric.breakpoints(1.0) == [0.5] and numeric.connected("y")
+    assert numeric.k == 2.0
+
+
+def test_the_model_asks_breakpoints_through_the_contract():
+    net = sepp_net.Netlist("probe")
+    net.add("p", "contract.Probe", t_step=0.25)
+    model = sepp_net.compile(net)
+    assert model.breakpoints(model.param_vector(), 1.0) == [0.25]
+    assert model.breakpoints(model.param_vector({"p.t_step": 0.75}), 1.0) == [0.75]
+
+
+ROOT = Path(sepp_net.__file__).resolve().parent
+OWN = {"self", "cls", "obj"}     # an object's own (or its class's) attributes
+
+
+def test_no_module_reaches_into_private_attributes():
+    """Outside its own class, nothing reads or writes ``x._name`` of a sepp_net object
+    (module names such as ``ca._`` aside, none exist)."""
+    found = []
+    for path in ROOT.rglob("*.py"):
+        if "calibrate" in path.parts:       # the diagnosis is reworked separately
+            continue
+        for n, line in enumerate(path.read_text().splitlines(), 1):
+            for m in re.finditer(r"\b(\w+)\.(_[a-z]\w*)", line):
+                if m.group(1) not in OWN and not line.lstrip().startswith("#"):
+                    found.append(f"{path.relative_to(ROOT)}:{n}: {m.group(0)}")
+    allowed = {"netlist.py"}               # the loader builds its Netlist (same module)
+    found = [f for f in found if f.split(":")[0] not in allowed]
+    assert found == []
