@@ -1,18 +1,51 @@
 """The Component base class, its declarations, and the registry of component types.
 
-A component is a small class that reads like the physics::
+A component is a small class that reads like the physics (this example runs as a
+doctest, see tests/test_component_contract.py)::
 
-    class Orifice(Component, type_name="pneumatic.Orifice"):
-        '''Compressible orifice, thesis eq. (4.4).'''
-        a = Port("pneumatic", doc="inlet")
-        b = Port("pneumatic", doc="outlet")
-        area = Param("m^2", default=7e-6, min=0, doc="geometric area")
+    >>> from sepp_net import Component, Netlist, Param, Part, Port, State, compile
+    >>> class Spring(Component, type_name="example.Spring"):
+    ...     '''Linear spring to ground: f = k x.'''
+    ...     flange = Port("translational", doc="the moving end")
+    ...     k = Param("N/m", default=100.0, min=0, doc="stiffness")
+    ...
+    ...     def equations(self):
+    ...         self.eq(self.flange.f, self.k * self.flange.x)      # 0 = lhs - rhs
+    >>> class Mass(Component, type_name="example.Mass"):
+    ...     '''Newton's second law: dx/dt = v, m dv/dt = f.'''
+    ...     flange = Port("translational", storage=True, doc="sets the node's x and v")
+    ...     m = Param("kg", default=1.0, min=0, min_open=True, doc="mass")
+    ...     x = State("m", start=0.1, nominal=0.1)
+    ...     v = State("m/s", nominal=0.1)
+    ...
+    ...     def equations(self):
+    ...         self.eq(self.flange.x, self.x)
+    ...         self.eq(self.flange.v, self.v)
+    ...         self.der(self.x, self.v)
+    ...         self.der(self.v, self.flange.f / self.m)
+    >>> net = Netlist("oscillator")
+    >>> _ = net.add("mass", "example.Mass", m="2 kg")
+    >>> _ = net.add("spring", "example.Spring", k="200 N/m")
+    >>> net.connect("mass.flange", "spring.flange")
+    >>> res = compile(net).simulate(t_end=1.0, output_step=0.01, rtol=1e-10, atol=1e-12)
+    >>> import math                        # x(t) = x0 cos(w t), w = sqrt(k / m) = 10 rad/s
+    >>> bool(abs(res["mass.x"][-1] - 0.1 * math.cos(10.0)) < 1e-6)
+    True
 
-        def equations(self):
-            m_flow, H_flow = orifice_law(self.area, self.a, self.b)
-            self.eq(self.a.m_flow, m_flow)        # 0 = lhs - rhs
-            self.eq(self.b.m_flow, -m_flow)
-            ...
+A component may be built from parts instead, connected like a netlist's components::
+
+    >>> class Oscillator(Component, type_name="example.Oscillator"):
+    ...     '''A mass on a spring; its flange is the mass's.'''
+    ...     flange = Port("translational")
+    ...     k = Param("N/m", default=100.0)
+    ...     mass = Part("example.Mass", m="2 kg")
+    ...     spring = Part("example.Spring", k="k")          # the parent's parameter k
+    ...     connections = (("flange", "mass.flange", "spring.flange"),)
+    >>> net = Netlist("composed")
+    >>> _ = net.add("osc", "example.Oscillator", k="200 N/m")
+    >>> res = compile(net).simulate(t_end=1.0, output_step=0.01, rtol=1e-10, atol=1e-12)
+    >>> bool(abs(res["osc.mass.x"][-1] - 0.1 * math.cos(10.0)) < 1e-6)
+    True
 
 Declarations (class attributes, in order):
 
@@ -29,11 +62,19 @@ Declarations (class attributes, in order):
 * :class:`State` -- a differential variable with unit, start (a number or a Param name)
   and nominal value (used to scale tolerances).
 * :class:`Var` -- an algebraic variable (recorded, solved by the compiler).
+* :class:`Part` -- a sub-component, flattened as ``<component>.<part>``; the class
+  attribute ``connections`` joins parts' ports and the component's own ports (an own
+  port joined to parts is theirs: it has no variables of its own). In ``equations()``
+  ``self.mass.x`` is a part's variable.
 
 In :meth:`Component.equations` attribute access gives CasADi SX symbols: ``self.area``,
 ``self.a.p``, ``self.x``; ``self.time`` is time. Write ``self.der(state, expr)`` for
 ``der(state) = expr`` and ``self.eq(lhs, rhs)`` for ``0 = lhs - rhs``;
 ``self.drop(state, value)`` turns a state into a plain variable in a structural mode.
+
+The compiler's side of the contract: ``Component(name, bound, time, connected)``, then
+:meth:`Component.build` returns the :class:`Equations` written; :meth:`with_values` makes
+the copy with numeric parameters whose :meth:`breakpoints` a run asks.
 """
 from __future__ import annotations
 

@@ -64,6 +64,10 @@ def component_reference() -> str:
                 lines.append("States: " + ", ".join(f"`{k}` [{s['unit']}]"
                                                      for k, s in d["states"].items()) + ".")
                 lines.append("")
+            if d.get("parts"):
+                lines.append("Parts: " + ", ".join(f"`{k}` ({q['type']})"
+                                                    for k, q in d["parts"].items()) + ".")
+                lines.append("")
             if d["outputs"]:
                 lines.append("Outputs: " + ", ".join(f"`{k}` [{o['unit']}]"
                                                       for k, o in d["outputs"].items()) + ".")

@@ -1,7 +1,11 @@
 """C¹ regularised functions for DAE-friendly models (CasADi SX or floats).
 
-Non-smooth terms (sign, |x|, max, sqrt near 0) make IDAS crawl or fail
-(``../shared/reference/casadi_notes.md`` §2.3); components use these instead.
+Non-smooth terms (sign, |x|, max, sqrt near 0) make IDAS crawl or fail: its Newton
+iteration and error estimate assume a smooth residual, so a kink forces the step size down
+at every crossing (Hindmarsh et al., "SUNDIALS: Suite of nonlinear and differential/
+algebraic equation solvers", ACM TOMS 31(3), 2005; Cellier & Kofman, *Continuous System
+Simulation*, Springer 2006, ch. 9). Components use these instead; ``reg_root`` is
+Modelica.Fluid.Utilities.regRoot.
 """
 from __future__ import annotations
 

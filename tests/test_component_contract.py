@@ -81,3 +81,11 @@ def test_no_module_reaches_into_private_attributes():
     allowed = {"netlist.py"}               # the loader builds its Netlist (same module)
     found = [f for f in found if f.split(":")[0] not in allowed]
     assert found == []
+
+
+def test_the_module_docstring_example_runs():
+    """component.py's example: x(t) = 0.1 cos(10 t) for m = 2 kg, k = 200 N/m."""
+    import doctest
+    import sepp_net.component as mod
+    result = doctest.testmod(mod)
+    assert result.attempted >= 10 and result.failed == 0

@@ -118,3 +118,12 @@ def test_a_composite_needs_parts_or_equations():
     with pytest.raises(TypeError, match="equations"):
         class Empty(Component, type_name="comptest.Empty"):
             flange = Port("translational")
+
+
+
+def test_the_generated_reference_lists_parts(monkeypatch):
+    from sepp_net import docgen
+    monkeypatch.setattr(Oscillator, "__module__", "sepp_net.components.comptest")
+    text = docgen.component_reference()
+    assert "### `comptest.Oscillator`" in text
+    assert "Parts: `mass` (atest.Mass), `spring` (atest.SpringDamper)." in text
