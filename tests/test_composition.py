@@ -122,8 +122,9 @@ def test_a_composite_needs_parts_or_equations():
 
 
 def test_the_generated_reference_lists_parts(monkeypatch):
-    from sepp_net import docgen
-    monkeypatch.setattr(Oscillator, "__module__", "sepp_net.components.comptest")
+    from sepp_net import docgen        # (the YAML test re-imports this file: look it up)
+    monkeypatch.setattr(sepp_net.lookup("comptest.Oscillator"), "__module__",
+                        "sepp_net.components.comptest")
     text = docgen.component_reference()
     assert "### `comptest.Oscillator`" in text
     assert "Parts: `mass` (atest.Mass), `spring` (atest.SpringDamper)." in text
