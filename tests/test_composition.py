@@ -128,3 +128,15 @@ def test_the_generated_reference_lists_parts(monkeypatch):
     text = docgen.component_reference()
     assert "### `comptest.Oscillator`" in text
     assert "Parts: `mass` (atest.Mass), `spring` (atest.SpringDamper)." in text
+
+
+def test_the_documented_library_composite(tmp_path):
+    """docs/examples/oscillator_parts.py: m = 2 kg, k = 200 N/m: x = 0.1 cos(10 t)."""
+    from pathlib import Path
+    example = Path(__file__).resolve().parent.parent / "docs" / "examples" / "oscillator_parts.py"
+    path = tmp_path / "osc.yaml"
+    path.write_text(f"imports: [{example}]\ncomponents:\n  osc: {{type: custom.Oscillator}}\n")
+    res = sepp_net.compile(sepp_net.load(path)).simulate(t_end=1.0, output_step=0.01,
+                                                         rtol=1e-10, atol=1e-12)
+    assert np.max(np.abs(res["osc.mass.x"] - 0.1 * np.cos(10 * res.time))) < 1e-6
+    assert res["osc.spring.F"][0] == pytest.approx(200 * 0.1)
