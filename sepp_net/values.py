@@ -69,29 +69,55 @@ class Bindings:
         jac = ca.Function("dp", [q_val, q_set, p_val, p_set], [ca.jacobian(p, wrt[k])])
         return np.array(jac(oq, mq, op, mp)).ravel()
 
-    def _check(self, q, p):
-        problems = Problems()
-        qv = dict(zip(self.net_names, q))
-        for name, v in qv.items():
-            np_ = self.net.parameters[name]
-            msg = _not_finite(np_.value, v, qv) or (np_.check(v) if np.isfinite(v) else None)
-            if msg:
-                problems.add(f"netlist parameter '{display_name(name)}' {msg}", np_.loc.file,
-                             np_.loc.line, hint=np_.doc or None)
-        for full, v in zip(self.comp_names, p):
+    def __post_init__(self):
+        """Bounds as arrays, so that a run checks them in one vector operation."""
+        self._decls = []
+        for full in self.comp_names:
             cname, pname = full.rsplit(".", 1)
             spec = self.net.components[cname]
-            decl = spec.cls.declarations[pname]
-            msg = _not_finite(spec.values.get(pname), v, qv) or decl.check(float(v))
-            if msg:
-                problems.add(f"parameter '{pname}' {msg}", spec.loc.file,
-                             spec.lines.get(pname, spec.loc.line), cname, decl.doc or None)
+            self._decls.append((spec, pname, spec.cls.declarations[pname]))
+        netp = [self.net.parameters[n] for n in self.net_names]
+        self._q_bounds = _bounds([(p.min, p.max, False) for p in netp])
+        self._p_bounds = _bounds([(d.min, d.max, d.min_open) for _, _, d in self._decls])
+
+    def _check(self, q, p):
+        bad_q, bad_p = _outside(q, *self._q_bounds), _outside(p, *self._p_bounds)
+        if not (bad_q.any() or bad_p.any()):
+            return
+        problems = Problems()
+        qv = dict(zip(self.net_names, q))
+        for i in np.flatnonzero(bad_q):
+            name, v = self.net_names[i], q[i]
+            np_ = self.net.parameters[name]
+            msg = _not_finite(np_.value, v, qv) or np_.check(v)
+            problems.add(f"netlist parameter '{display_name(name)}' {msg}", np_.loc.file,
+                         np_.loc.line, hint=np_.doc or None)
+        for j in np.flatnonzero(bad_p):
+            spec, pname, decl = self._decls[j]
+            msg = _not_finite(spec.values.get(pname), p[j], qv) or decl.check(float(p[j]))
+            problems.add(f"parameter '{pname}' {msg}", spec.loc.file,
+                         spec.lines.get(pname, spec.loc.line), spec.name, decl.doc or None)
         problems.raise_if_any()
 
 
+def _bounds(triples):
+    lo = np.array([-np.inf if a is None else a for a, _, _ in triples], dtype=float)
+    hi = np.array([np.inf if b is None else b for _, b, _ in triples], dtype=float)
+    return lo, hi, np.array([bool(o) for _, _, o in triples], dtype=bool)
+
+
+def _outside(v, lo, hi, lo_open):
+    """Where ``v`` is not finite or breaks its bounds (``lo_open``: must be > lo)."""
+    return ~np.isfinite(v) | (v < lo) | (lo_open & (v == lo)) | (v > hi)
+
+
 def _masked(names, over):
-    value = np.array([float(over.get(n, 0.0)) for n in names])
-    return value, np.array([1.0 if n in over else 0.0 for n in names])
+    value, given = np.zeros(len(names)), np.zeros(len(names))
+    if over:
+        for i, n in enumerate(names):
+            if n in over:
+                value[i], given[i] = float(over[n]), 1.0
+    return value, given
 
 
 def _not_finite(raw, v, qv) -> str | None:
