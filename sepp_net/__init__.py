@@ -8,11 +8,11 @@
 from .component import (Component, Input, Output, Param, Part, Port, State, Var, lookup,
                         register)
 from .errors import NetlistError, SolverError
-from .netlist import Netlist, load
+from .netlist import Netlist, load, load_document
 from .result import Result
 from .simulate import Model, compile
 
 __all__ = ["Component", "Port", "Input", "Output", "Param", "State", "Var", "Part", "register",
-           "lookup", "Netlist", "load", "compile", "Model", "Result", "NetlistError",
-           "SolverError"]
+           "lookup", "Netlist", "load", "load_document", "compile", "Model", "Result",
+           "NetlistError", "SolverError"]
 __version__ = "0.1.0"

@@ -112,6 +112,19 @@ class Model:
         over[key] = values[name]
         return values[name], self.dae.bindings.jacobian(key, net_over, comp_over)
 
+    def output_sensitivity(self, outputs: list[str], wrt: list[str],
+                           params: dict | None = None, *, rtol: float | None = None,
+                           atol: float | None = None, **sim):
+        """d(outputs)(t)/d(wrt) along a run, from IDAS forward sensitivities: a
+        :class:`~sepp_net.sensitivity.Sensitivity` with ``values[name]`` (n_t) and
+        ``jacobian[name]`` (n_t x len(wrt)). ``wrt`` are netlist parameters or
+        'component.param'; ``sim`` as :meth:`simulate` (t_end, output_step, t_grid)."""
+        from .sensitivity import output_sensitivity
+        settings = {**DEFAULTS, **self.netlist.simulation}
+        return output_sensitivity(self, list(outputs), list(wrt), params,
+                                  settings["rtol"] if rtol is None else rtol,
+                                  settings["atol"] if atol is None else atol, **sim)
+
     def breakpoints(self, pvec: np.ndarray, t_end: float) -> list[float]:
         """Times in (0, t_end) where a source jumps, from each source's ``breakpoints()``."""
         values = dict(zip(self.param_names, pvec))
