@@ -37,7 +37,7 @@ from .errors import NetlistError, Problems
 from .names import display_name
 from .netlist import Expr, Netlist
 from .units import ANY, si_unit_of
-from .values import Bindings, build_bindings
+from .values import Bindings, build_bindings, resolve_netlist_params
 
 
 @dataclass
@@ -443,7 +443,6 @@ def _signal_set(members, decls, names, bound_of, net, residuals, owners, problem
 
 def _structural_defaults(net: Netlist) -> dict[str, float]:
     """Netlist parameter values at their defaults (for structural parameters)."""
-    from .values import resolve_netlist_params
     try:
         return resolve_netlist_params(net, {})
     except NetlistError:
@@ -455,11 +454,22 @@ def _causalize(residuals, owners, unknowns, net, problems):
     n_eq, n_var = len(residuals), len(unknowns)
     if n_eq == n_var == 0:
         return [], []
+    deps, explicit_coef, edges = _incidence(residuals, unknowns)
+    var_of = _full_matching(edges, n_eq, n_var) if n_eq == n_var else None
+    if var_of is None:
+        _report_singular(edges, residuals, owners, unknowns, net, problems)
+        return [], []
+    return _blocks_and_tears(residuals, unknowns, deps, explicit_coef, var_of)
+
+
+def _incidence(residuals, unknowns):
+    """Which unknowns each residual uses (deps), the constant nonzero coefficients
+    (explicit_coef[(eq, var)]: solvable by substitution) and the weighted edges
+    (rows, cols, weights) preferring those for the matching."""
     index = {u.name: j for j, u in enumerate(unknowns)}
     deps: list[list[int]] = []
     for r in residuals:
         deps.append(sorted({index[str(s)] for s in ca.symvar(r) if str(s) in index}))
-
     explicit_coef: dict[tuple[int, int], float] = {}
     rows, cols, weights = [], [], []
     for i, r in enumerate(residuals):
@@ -476,49 +486,61 @@ def _causalize(residuals, owners, unknowns, net, problems):
                     explicit_coef[(i, j)] = c
                     w = 1.0
             rows.append(i); cols.append(j); weights.append(w)
+    return deps, explicit_coef, (rows, cols, weights)
 
-    var_of = None
-    if n_eq == n_var:
-        # sparse and deterministic (networkx's dense matching iterates over sets of
-        # tuple nodes whose order changes with PYTHONHASHSEED, and allocates n_eq x n_var)
-        from scipy.sparse import csr_matrix
-        from scipy.sparse.csgraph import min_weight_full_bipartite_matching
-        try:
-            _, col = min_weight_full_bipartite_matching(
-                csr_matrix((weights, (rows, cols)), shape=(n_eq, n_var)))
-            var_of = {i: int(col[i]) for i in range(n_eq)}
-        except ValueError:
-            var_of = None
-    if var_of is None:        # no full matching: a maximum one says what is left over
-        graph = nx.Graph()
-        eq_nodes = [("e", i) for i in range(n_eq)]
-        graph.add_nodes_from(eq_nodes, bipartite=0)
-        graph.add_nodes_from([("v", j) for j in range(n_var)], bipartite=1)
-        graph.add_edges_from((("e", i), ("v", j)) for i, j in zip(rows, cols))
-        mm = nx.bipartite.hopcroft_karp_matching(graph, eq_nodes)
-        bad_eq = [i for i in range(n_eq) if ("e", i) not in mm]
-        bad_var = [j for j in range(n_var) if ("v", j) not in mm]
-        detail = []
-        if bad_var:
-            detail.append("variables no equation determines: "
-                          + ", ".join(unknowns[j].name for j in bad_var[:8]))
-        if bad_eq:
-            detail.append("equations with nothing left to determine (from "
-                          + ", ".join(sorted({owners[i] for i in bad_eq})[:8]) + ")")
-        owner = unknowns[bad_var[0]].owner if bad_var else owners[bad_eq[0]].split()[-1]
-        owner = owner.rsplit(".", 1)[0] if owner not in net.components else owner
-        spec = net.components.get(owner)
-        problems.add(f"the system is structurally singular ({n_eq} equations, {n_var} "
-                     f"unknowns): " + "; ".join(detail), spec.loc.file if spec else net.file,
-                     spec.loc.line if spec else None, owner if spec else None,
-                     hint="check for a missing connection, a port that should be connected, "
-                          "or two components that both fix the same quantity")
-        return [], []
 
+def _full_matching(edges, n_eq, n_var) -> dict[int, int] | None:
+    """Equation -> variable of a minimum-weight full matching, or None if there is none.
+
+    Sparse and deterministic (networkx's dense matching iterates over sets of tuple nodes
+    whose order changes with PYTHONHASHSEED, and allocates n_eq x n_var)."""
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import min_weight_full_bipartite_matching
+    rows, cols, weights = edges
+    try:
+        _, col = min_weight_full_bipartite_matching(
+            csr_matrix((weights, (rows, cols)), shape=(n_eq, n_var)))
+    except ValueError:
+        return None
+    return {i: int(col[i]) for i in range(n_eq)}
+
+
+def _report_singular(edges, residuals, owners, unknowns, net, problems) -> None:
+    """No full matching: a maximum one says which variables and equations are left over."""
+    n_eq, n_var = len(residuals), len(unknowns)
+    rows, cols, _ = edges
+    graph = nx.Graph()
+    eq_nodes = [("e", i) for i in range(n_eq)]
+    graph.add_nodes_from(eq_nodes, bipartite=0)
+    graph.add_nodes_from([("v", j) for j in range(n_var)], bipartite=1)
+    graph.add_edges_from((("e", i), ("v", j)) for i, j in zip(rows, cols))
+    mm = nx.bipartite.hopcroft_karp_matching(graph, eq_nodes)
+    bad_eq = [i for i in range(n_eq) if ("e", i) not in mm]
+    bad_var = [j for j in range(n_var) if ("v", j) not in mm]
+    detail = []
+    if bad_var:
+        detail.append("variables no equation determines: "
+                      + ", ".join(unknowns[j].name for j in bad_var[:8]))
+    if bad_eq:
+        detail.append("equations with nothing left to determine (from "
+                      + ", ".join(sorted({owners[i] for i in bad_eq})[:8]) + ")")
+    owner = unknowns[bad_var[0]].owner if bad_var else owners[bad_eq[0]].split()[-1]
+    owner = owner.rsplit(".", 1)[0] if owner not in net.components else owner
+    spec = net.components.get(owner)
+    problems.add(f"the system is structurally singular ({n_eq} equations, {n_var} "
+                 f"unknowns): " + "; ".join(detail), spec.loc.file if spec else net.file,
+                 spec.loc.line if spec else None, owner if spec else None,
+                 hint="check for a missing connection, a port that should be connected, "
+                      "or two components that both fix the same quantity")
+
+
+def _blocks_and_tears(residuals, unknowns, deps, explicit_coef, var_of):
+    """Block-lower-triangular order (strongly connected components) and, inside each
+    algebraic loop, tearing until the rest is explicit."""
     eq_of = {j: i for i, j in var_of.items()}
     dg = nx.DiGraph()
-    dg.add_nodes_from(range(n_eq))
-    for i in range(n_eq):
+    dg.add_nodes_from(range(len(residuals)))
+    for i in range(len(residuals)):
         for j in deps[i]:
             k = eq_of[j]
             if k != i:
