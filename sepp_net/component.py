@@ -1,18 +1,51 @@
 """The Component base class, its declarations, and the registry of component types.
 
-A component is a small class that reads like the physics::
+A component is a small class that reads like the physics (this example runs as a
+doctest, see tests/test_component_contract.py)::
 
-    class Orifice(Component, type_name="pneumatic.Orifice"):
-        '''Compressible orifice, thesis eq. (4.4).'''
-        a = Port("pneumatic", doc="inlet")
-        b = Port("pneumatic", doc="outlet")
-        area = Param("m^2", default=7e-6, min=0, doc="geometric area")
+    >>> from sepp_net import Component, Netlist, Param, Part, Port, State, compile
+    >>> class Spring(Component, type_name="example.Spring"):
+    ...     '''Linear spring to ground: f = k x.'''
+    ...     flange = Port("translational", doc="the moving end")
+    ...     k = Param("N/m", default=100.0, min=0, doc="stiffness")
+    ...
+    ...     def equations(self):
+    ...         self.eq(self.flange.f, self.k * self.flange.x)      # 0 = lhs - rhs
+    >>> class Mass(Component, type_name="example.Mass"):
+    ...     '''Newton's second law: dx/dt = v, m dv/dt = f.'''
+    ...     flange = Port("translational", storage=True, doc="sets the node's x and v")
+    ...     m = Param("kg", default=1.0, min=0, min_open=True, doc="mass")
+    ...     x = State("m", start=0.1, nominal=0.1)
+    ...     v = State("m/s", nominal=0.1)
+    ...
+    ...     def equations(self):
+    ...         self.eq(self.flange.x, self.x)
+    ...         self.eq(self.flange.v, self.v)
+    ...         self.der(self.x, self.v)
+    ...         self.der(self.v, self.flange.f / self.m)
+    >>> net = Netlist("oscillator")
+    >>> _ = net.add("mass", "example.Mass", m="2 kg")
+    >>> _ = net.add("spring", "example.Spring", k="200 N/m")
+    >>> net.connect("mass.flange", "spring.flange")
+    >>> res = compile(net).simulate(t_end=1.0, output_step=0.01, rtol=1e-10, atol=1e-12)
+    >>> import math                        # x(t) = x0 cos(w t), w = sqrt(k / m) = 10 rad/s
+    >>> bool(abs(res["mass.x"][-1] - 0.1 * math.cos(10.0)) < 1e-6)
+    True
 
-        def equations(self):
-            m_flow, H_flow = orifice_law(self.area, self.a, self.b)
-            self.eq(self.a.m_flow, m_flow)        # 0 = lhs - rhs
-            self.eq(self.b.m_flow, -m_flow)
-            ...
+A component may be built from parts instead, connected like a netlist's components::
+
+    >>> class Oscillator(Component, type_name="example.Oscillator"):
+    ...     '''A mass on a spring; its flange is the mass's.'''
+    ...     flange = Port("translational")
+    ...     k = Param("N/m", default=100.0)
+    ...     mass = Part("example.Mass", m="2 kg")
+    ...     spring = Part("example.Spring", k="k")          # the parent's parameter k
+    ...     connections = (("flange", "mass.flange", "spring.flange"),)
+    >>> net = Netlist("composed")
+    >>> _ = net.add("osc", "example.Oscillator", k="200 N/m")
+    >>> res = compile(net).simulate(t_end=1.0, output_step=0.01, rtol=1e-10, atol=1e-12)
+    >>> bool(abs(res["osc.mass.x"][-1] - 0.1 * math.cos(10.0)) < 1e-6)
+    True
 
 Declarations (class attributes, in order):
 
@@ -31,11 +64,19 @@ Declarations (class attributes, in order):
 * :class:`State` -- a differential variable with unit, start (a number or a Param name)
   and nominal value (used to scale tolerances).
 * :class:`Var` -- an algebraic variable (recorded, solved by the compiler).
+* :class:`Part` -- a sub-component, flattened as ``<component>.<part>``; the class
+  attribute ``connections`` joins parts' ports and the component's own ports (an own
+  port joined to parts is theirs: it has no variables of its own). In ``equations()``
+  ``self.mass.x`` is a part's variable.
 
 In :meth:`Component.equations` attribute access gives CasADi SX symbols: ``self.area``,
 ``self.a.p``, ``self.x``; ``self.time`` is time. Write ``self.der(state, expr)`` for
 ``der(state) = expr`` and ``self.eq(lhs, rhs)`` for ``0 = lhs - rhs``;
 ``self.drop(state, value)`` turns a state into a plain variable in a structural mode.
+
+The compiler's side of the contract: ``Component(name, bound, time, connected)``, then
+:meth:`Component.build` returns the :class:`Equations` written; :meth:`with_values` makes
+the copy with numeric parameters whose :meth:`breakpoints` a run asks.
 """
 from __future__ import annotations
 
@@ -132,6 +173,21 @@ class PathParam(Param):
         super().__init__("1", default=default, doc=doc, structural=True)
 
 
+class Part(Declaration):
+    """A sub-component: ``chamber = Part("pneumatic.Volume", V="V0", T0=293.15)``.
+
+    Values are numbers (SI), quantity strings, or the name of a parameter of the
+    enclosing component (the part's parameter then takes that parameter's value, in
+    every run). The part is flattened into the netlist as ``<component>.<part>``; the
+    class attribute ``connections`` joins parts and the component's own ports.
+    """
+    kind = "part"
+
+    def __init__(self, type_name: "str | type[Component]", doc: str = "", **values):
+        self.type_name = type_name if isinstance(type_name, str) else type_name.type_name
+        self.doc, self.values = doc, values
+
+
 class State(Declaration):
     kind = "state"
 
@@ -163,6 +219,14 @@ class PortVars:
                                  f"(it has {', '.join(self.symbols)})") from None
 
 
+@dataclass
+class Equations:
+    """What a component's :meth:`Component.equations` wrote, for the compiler."""
+    residuals: list = field(default_factory=list)      # 0 = r
+    derivatives: list = field(default_factory=list)    # (state, expr): der(state) = expr
+    dropped: list = field(default_factory=list)        # (state, value): state = value
+
+
 REGISTRY: dict[str, type["Component"]] = {}
 
 
@@ -171,6 +235,8 @@ class Component:
 
     type_name: ClassVar[str | None] = None
     declarations: ClassVar[dict[str, Declaration]] = {}
+    #: a composite's joins: tuples of two or more ``"part.port"`` or own port names
+    connections: ClassVar[tuple] = ()
 
     def __init_subclass__(cls, type_name: str | None = None, **kw):
         super().__init_subclass__(**kw)
@@ -181,36 +247,53 @@ class Component:
         cls.declarations = decls
         cls.type_name = type_name
         if type_name is not None:
-            if cls.equations is Component.equations:
+            if cls.equations is Component.equations and not cls.of_kind("part"):
                 raise TypeError(f"component {cls.__name__} ({type_name}) must define "
-                                "equations()")
+                                "equations() or Parts")
             register(cls, type_name)
 
-    def __init__(self, name: str, bound: dict[str, Any], time=None):
+    def __init__(self, name: str, bound: dict[str, Any], time=None, connected=()):
+        """``bound``: the value of every declaration (SX symbols, numbers for structural
+        parameters, :class:`PortVars`); ``connected``: the ports connected in the netlist."""
         self.name = name
-        self._bound = bound
+        self._bound = dict(bound)
         self.time = time
-        self._der: list[tuple[Any, Any]] = []
-        self._eqs: list[Any] = []
-        self._dropped: list[tuple[Any, Any]] = []
+        self._connected = frozenset(connected)
+        self._written = Equations()
+
+    # -- the compiler's contract -----------------------------------------------------
+    def build(self) -> Equations:
+        """Call :meth:`equations` and return what it wrote."""
+        self._written = Equations()
+        self.equations()
+        return self._written
+
+    def with_values(self, values: dict[str, Any]) -> "Component":
+        """A copy with some declarations bound to other values (e.g. numbers for the
+        parameters, to ask :meth:`breakpoints` of a run)."""
+        return type(self)(self.name, {**self._bound, **values}, self.time, self._connected)
+
+    @property
+    def connected_ports(self) -> frozenset:
+        return self._connected
 
     # -- what components write in equations() -------------------------------------
     def der(self, state, expr) -> None:
         """``der(state) = expr``."""
-        self._der.append((state, expr))
+        self._written.derivatives.append((state, expr))
 
     def drop(self, state, value) -> None:
         """In this structural mode ``state`` is not a state: it is the variable ``= value``
         (e.g. an isothermal volume's T, a first-order spool's velocity)."""
-        self._dropped.append((state, value))
+        self._written.dropped.append((state, value))
 
     def eq(self, lhs, rhs=0.0) -> None:
         """The algebraic equation ``lhs = rhs`` (residual ``lhs - rhs``)."""
-        self._eqs.append(lhs - rhs)
+        self._written.residuals.append(lhs - rhs)
 
     def connected(self, port: str) -> bool:
         """Whether ``port`` is connected in the netlist (known at compile time)."""
-        return port in getattr(self, "_connected", ())
+        return port in self._connected
 
     def equations(self) -> None:
         """Write the component's equations with :meth:`der` and :meth:`eq` (every
@@ -251,6 +334,8 @@ class Component:
                                     "doc": d.doc}
             elif d.kind == "var":
                 out["outputs"][k] = {"unit": d.unit, "doc": d.doc}
+            elif d.kind == "part":
+                out.setdefault("parts", {})[k] = {"type": d.type_name, "doc": d.doc}
         for k, d in cls.of_kind("output").items():
             out["outputs"][k] = {"unit": d.unit, "doc": d.doc}
         return out

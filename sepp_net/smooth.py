@@ -1,7 +1,11 @@
 """C¹ regularised functions for DAE-friendly models (CasADi SX or floats).
 
-Non-smooth terms (sign, |x|, max, sqrt near 0) make IDAS crawl or fail
-(``../shared/reference/casadi_notes.md`` §2.3); components use these instead.
+Non-smooth terms (sign, |x|, max, sqrt near 0) make IDAS crawl or fail: its Newton
+iteration and error estimate assume a smooth residual, so a kink forces the step size down
+at every crossing (Hindmarsh et al., "SUNDIALS: Suite of nonlinear and differential/
+algebraic equation solvers", ACM TOMS 31(3), 2005; Cellier & Kofman, *Continuous System
+Simulation*, Springer 2006, ch. 9). Components use these instead; ``reg_root`` is
+Modelica.Fluid.Utilities.regRoot.
 """
 from __future__ import annotations
 
@@ -18,11 +22,6 @@ def smooth_max(a, b, eps):
     return b + softplus(a - b, eps)
 
 
-def smooth_min(a, b, eps):
-    """Smooth ``min(a, b)`` with transition width ``eps``."""
-    return a - softplus(a - b, eps)
-
-
 def smooth_sat(a, lo, hi, eps):
     """Smooth saturation of ``a`` to ``[lo, hi]`` (softplus corners of width ``eps``)."""
     return lo + softplus(a - lo, eps) - softplus(a - hi, eps)
@@ -36,11 +35,6 @@ def smooth_sign(x, x_eps):
 def reg_root(x, delta):
     """Modelica ``regRoot``: ``sqrt(|x|)*sign(x)`` with a linear core, ``x/(x²+δ²)^¼``."""
     return x / (x * x + delta * delta) ** 0.25
-
-
-def smooth_abs(x, eps):
-    """``sqrt(x² + eps²)``: |x| with a round bottom of width ``eps``."""
-    return ca.sqrt(x * x + eps * eps)
 
 
 def sat(a, lo, hi):
