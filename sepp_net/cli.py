@@ -99,7 +99,10 @@ def blame(what: str, check, *args):
         return check(*args)
     except NetlistError as exc:
         prob = exc.problems[0]
-        hint = f" ({prob.hint})" if prob.hint else ""
+        notes = [prob.hint] if prob.hint else []
+        if prob.file and prob.line:
+            notes.append(f"declared on line {prob.line} of {prob.file}")
+        hint = f" ({'; '.join(notes)})" if notes else ""
         raise UserError(f"{what}: {prob.message}{hint}") from None
 
 

@@ -94,6 +94,9 @@ class Instantiated:
     bound_of: dict[str, dict]                  # component -> declaration name -> value
 
 
+_SYMBOL_KINDS = ("param", "state", "var", "port", "input", "output")
+
+
 def instantiate(net: Netlist) -> Instantiated:
     """SX symbols for the parameters, states, variables and port variables; structural
     parameters get their values. A composite's own ports are its parts' (no symbols)."""
@@ -109,7 +112,7 @@ def instantiate(net: Netlist) -> Instantiated:
                     else value
             elif d.kind in ("port", "input", "output") and full in net.ports:
                 continue                       # bound to the part's port below
-            elif d.kind != "part":
+            elif d.kind in _SYMBOL_KINDS:      # other kinds (parts, accounts) have none
                 bound[key] = _symbols(out, spec.name, full, d)
                 if d.kind in ("port", "input", "output"):
                     out.nodes[(spec.name, key)] = d

@@ -37,6 +37,11 @@ def reg_root(x, delta):
     return x / (x * x + delta * delta) ** 0.25
 
 
+def smooth_abs(x, eps):
+    """``sqrt(x² + eps²)``: |x| with a round bottom of width ``eps``."""
+    return ca.sqrt(x * x + eps * eps)
+
+
 def sat(a, lo, hi):
     """Hard saturation (C⁰); use for command limits that are physical clamps."""
     return ca.fmin(ca.fmax(a, lo), hi)

@@ -124,7 +124,8 @@ def test_set_of_the_wrong_dimension(tmp_path, capsys):
     path = write(tmp_path, text)
     code, err = cli(path, "--set", "u_ref=5 bar", command="simulate", capsys=capsys)
     assert code == 2 and "Traceback" not in err
-    assert f"{path}:2:" in err and "'5 bar'" in err and "10 V" in err
+    assert err.startswith("sepp-net: --set u_ref=5 bar:")      # blamed on the flag ...
+    assert f"declared on line 2 of {path}" in err and "'5 bar'" in err and "10 V" in err  # ... and the line
     assert cli(path, "--set", "u_ref=5 V", command="simulate", capsys=capsys)[0] == 0
     assert cli(path, "--set", "u_ref=5", command="simulate", capsys=capsys)[0] == 0
 
@@ -148,7 +149,8 @@ def test_vary_of_the_wrong_dimension(tmp_path, capsys):
     code, err = cli(path, "--vary", "kp=1 m,2 m", "--metric", "lag.y", command="sweep",
                     capsys=capsys)
     assert code == 2 and "Traceback" not in err
-    assert f"net.yaml:{LINE['lag']}:" in err and "dimension [length]" in err
+    assert err.startswith("sepp-net: --vary") and "dimension [length]" in err
+    assert f"line {LINE['lag']} of " in err and "net.yaml" in err
 
 
 def test_subsystem_parameter_of_the_wrong_dimension(tmp_path, capsys):
