@@ -10,6 +10,7 @@ import argparse
 import importlib
 import sys
 import traceback
+from pathlib import Path
 
 from .errors import NetlistError, SolverError, UserError
 
@@ -39,8 +40,9 @@ def load_model(path):
 
 def cmd_simulate(args):
     from .plot import default_plot_names, plot_result
-    if args.t_end is not None and args.t_end <= 0:
-        raise UserError(f"--t-end {args.t_end:g}: the simulated time must be positive")
+    if args.t_end is not None and not 0 < args.t_end < float("inf"):
+        raise UserError(f"--t-end {args.t_end:g}: the simulated time must be positive and "
+                        "finite")
     model = load_model(args.netlist)
     res = model.simulate(t_end=args.t_end, params=parse_set(args.set), jit=args.jit)
     m = res.meta
@@ -63,6 +65,10 @@ def cmd_check(args):
     c = model.dae.counts
     print(f"{args.netlist}: ok: " + ", ".join(f"{v} {k}" for k, v in c.items())
           + f", {len(model.param_names)} parameters")
+    folder = Path(args.netlist).resolve().parent
+    for path in model.netlist.imports:    # imports run code: say which (docs/reliability.md)
+        outside = "" if path.is_relative_to(folder) else " (outside the netlist's folder)"
+        print(f"{args.netlist}: runs code from {path}{outside}")
 
 
 def cmd_components(args):

@@ -43,6 +43,7 @@ from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 from .domains import Domain, domain as _domain
+from .guard import finite_problem
 
 REQUIRED = object()   # marker: a Param without default must be given in the netlist
 
@@ -107,13 +108,18 @@ class Param(Declaration):
         self.min_open = min_open   # True: value must be > min, not >= min
 
     def check(self, value) -> str | None:
-        """A message if a numeric ``value`` breaks the bounds, else None."""
+        """A message if a numeric ``value`` is NaN or infinite or breaks the bounds, else None."""
         if self.choices is not None:
             if value not in self.choices:
                 return f"must be one of {', '.join(map(repr, self.choices))}"
             return None
+        if isinstance(value, (list, tuple)):       # a structural table: every entry finite
+            return next((f"entry {k + 1} {m}" for k, v in enumerate(value)
+                         if (m := finite_problem(v))), None)
         if not isinstance(value, (int, float)):
             return None
+        if finite_problem(value):
+            return finite_problem(value)
         if self.min is not None and (value < self.min or (self.min_open and value == self.min)):
             return f"{value:g} is below its lower bound {'>' if self.min_open else '>='} {self.min:g}"
         if self.max is not None and value > self.max:

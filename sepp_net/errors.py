@@ -17,7 +17,13 @@ class Problem:
         loc = f"{self.file or '<netlist>'}:{self.line if self.line is not None else '?'}"
         where = f" {self.where}:" if self.where else ""
         hint = f" ({self.hint})" if self.hint else ""
-        return f"{loc}:{where} {self.message}{hint}"
+        return _one_line(f"{loc}:{where} {self.message}{hint}")
+
+
+def _one_line(text: str) -> str:
+    """A problem is one line: control characters (a newline in a name) are escaped."""
+    return "".join(c if c.isprintable() or c == " " else c.encode("unicode_escape").decode()
+                   for c in text)
 
 
 class NetlistError(Exception):

@@ -34,6 +34,7 @@ from typing import Any
 
 import yaml
 
+from . import guard
 from .component import REQUIRED, Component, Param, lookup
 from .errors import NetlistError, Problems
 from .units import ANY, UnitError, to_si
@@ -49,36 +50,45 @@ class Node:
 
 
 def _convert(node, file, problems):
+    """The YAML node as Nodes; its size and depth were bounded by ``guard.compose``."""
     line = node.start_mark.line + 1
+    if isinstance(node, (yaml.MappingNode, yaml.SequenceNode)):
+        bad_tag = guard.tag_problem(node)
+        if bad_tag:
+            problems.add(bad_tag, file, line)
+            return Node(None, line)
     if isinstance(node, yaml.MappingNode):
         out: dict[str, Node] = {}
         for knode, vnode in node.value:
-            key = _convert(knode, file, problems).value
+            kline = knode.start_mark.line + 1
+            if guard.is_merge_key(knode):
+                problems.add("merge keys '<<' are not supported", file, kline,
+                             hint="write the keys out")
+                continue
+            key = _convert(knode, file, problems).value if isinstance(
+                knode, yaml.ScalarNode) else None
             if not isinstance(key, (str, int, float)):
-                problems.add("a key must be a plain name", file, knode.start_mark.line + 1)
+                problems.add("a key must be a plain name", file, kline)
                 continue
             key = str(key)
             if key in out:
                 problems.add(f"'{key}' is given twice (the first is on line {out[key].line})",
-                             file, knode.start_mark.line + 1, hint="names must be unique")
+                             file, kline, hint="names must be unique")
             out[key] = _convert(vnode, file, problems)
-            out[key].line = knode.start_mark.line + 1
+            out[key].line = kline
         return Node(out, line)
     if isinstance(node, yaml.SequenceNode):
         return Node([_convert(n, file, problems) for n in node.value], line)
-    value = yaml.SafeLoader("").construct_object(node, deep=True)
-    return Node(value, line)
+    try:
+        return Node(guard.scalar(node), line)
+    except ValueError as exc:
+        problems.add(str(exc), file, line)
+        return Node(None, line)
 
 
 def parse_yaml(text: str, file: str | None) -> Node:
     problems = Problems()
-    try:
-        root = yaml.compose(text, Loader=yaml.SafeLoader)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        raise NetlistError(f"YAML syntax error: {getattr(exc, 'problem', None) or exc}",
-                           file=file, line=(mark.line + 1) if mark else None,
-                           hint="check indentation, colons and brackets") from None
+    root = guard.compose(text, file)      # syntax, nesting, alias budget, recursive anchors
     if root is None:
         raise NetlistError("the netlist is empty", file=file, line=1)
     node = _convert(root, file, problems)
@@ -115,10 +125,7 @@ class Expr:
     text: str
 
     def __post_init__(self):
-        try:
-            tree = ast.parse(self.text.replace("$", ""), mode="eval")
-        except SyntaxError:
-            raise ValueError(f"cannot read the expression '{self.text}'") from None
+        tree = guard.expression_tree(self.text)     # bounded: length, depth, exponents
         for n in ast.walk(tree):
             ok = (isinstance(n, (ast.Expression, ast.Name, ast.Load, ast.BinOp, ast.UnaryOp))
                   or type(n) in _OPS
@@ -127,7 +134,7 @@ class Expr:
                   or (isinstance(n, ast.Call) and isinstance(n.func, ast.Name)
                       and n.func.id in _FUNCS and not n.keywords))
             if not ok:
-                raise ValueError(f"'{self.text}': only numbers, $names, + - * / ** and "
+                raise ValueError(f"{guard.quote(self.text)}: only numbers, $names, + - * / ** and "
                                  f"{', '.join(_FUNCS)} are allowed")
         object.__setattr__(self, "_tree", tree)
 
@@ -189,6 +196,11 @@ class NetParam:
     loc: Loc = field(default_factory=Loc)
     doc: str = ""
 
+    def __post_init__(self):
+        msg = guard.finite_problem(self.value)
+        if msg:
+            raise ValueError(msg)
+
 
 class Netlist:
     """A validated netlist: the input of :func:`sepp_net.compile`.
@@ -211,6 +223,7 @@ class Netlist:
         self.simulation: dict[str, float] = {}
         self.ports: dict[str, tuple[str, str]] = {}      # exposed ports of a subsystem
         self.sim_lines: dict[str, int] = {}
+        self.imports: list[Path] = []     # Python files the netlist and its subsystems ran
 
     # -- building by hand ------------------------------------------------------------------
     def add(self, name: str, type: str, _loc: Loc | None = None, **values) -> ComponentSpec:
@@ -342,12 +355,13 @@ _SIM_KEYS = {"t_end": "s", "output_step": "s", "rtol": "1", "atol": "1", "max_st
 
 def _read(path: Path) -> str:
     try:
-        return path.read_text()
+        return guard.read_text(path)          # at most guard.MAX_FILE_BYTES of UTF-8
     except FileNotFoundError:
         raise NetlistError("netlist file not found", file=str(path), line=None,
                            hint="check the path") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise NetlistError(f"cannot read the netlist: {exc}", file=str(path)) from None
+    except OSError as exc:
+        raise NetlistError(f"cannot read the netlist: {exc.strerror or exc}",
+                           file=str(path)) from None
 
 
 def load(path: str | Path, _stack: tuple = ()) -> Netlist:
@@ -379,13 +393,11 @@ def _load_text(text: str, path: Path, file: str, _stack: tuple) -> Netlist:
             problems.add(f"unknown top-level key '{key}'", file, node.line,
                          hint=f"did you mean '{close[0]}'?" if close else
                          f"allowed: {', '.join(_TOP_KEYS)}")
-    net = Netlist(str(plain(top.get("name", Node(path.stem, 1)))),
-                  str(plain(top.get("description", Node("", 1)))), file)
-
-    imports = top.get("imports")
-    for node in (imports.value if imports and isinstance(imports.value, list) else
-                 ([imports] if imports else [])):
-        _import_file(path.parent / str(node.value), file, node.line, problems)
+    net = Netlist(_text(top.get("name", Node(path.stem, 1)), "'name'", file, problems) or "",
+                  _text(top.get("description", Node("", 1)), "'description'", file, problems)
+                  or "", file)
+    _read_imports(net, top.get("imports"), path, problems)
+    _check_names(top.get("parameters"), "netlist parameter", file, problems)
 
     params = top.get("parameters")
     if params is not None:
@@ -411,15 +423,18 @@ def _load_text(text: str, path: Path, file: str, _stack: tuple) -> Netlist:
     else:
         for name, node in comps.value.items():
             loc = Loc(file, node.line)
-            if "." in name:
-                problems.add(f"component name '{name}' must not contain '.'", file, node.line)
+            bad_name = guard.name_problem(name, "the component name")
+            if bad_name:
+                problems.add(bad_name, file, node.line)
                 continue
             if not isinstance(node.value, dict) or "type" not in node.value:
                 problems.add("a component needs a 'type:'", file, node.line, name,
                              "e.g. {type: pneumatic.Orifice, area: 7 mm^2}")
                 continue
             raw = dict(node.value)
-            type_name = str(raw.pop("type").value)
+            type_name = _text(raw.pop("type"), "'type'", file, problems, name)
+            if type_name is None:
+                continue
             if type_name == "subsystem":
                 _add_subsystem(net, name, raw, loc, path, _stack, problems)
             else:
@@ -439,64 +454,157 @@ def _load_text(text: str, path: Path, file: str, _stack: tuple) -> Netlist:
                     problems.add("a connection is a list of two or more ports", file, node.line,
                                  hint="- [valve.A, cylinder.A]")
                     continue
-                ends = [net._resolve_ref(e.value, loc, problems) for e in node.value]
+                ends = [net._resolve_ref(plain(e), loc, problems) for e in node.value]
                 net.connections.append(Connection(ends, loc))
 
-    outs = top.get("outputs")
-    if outs is not None:
-        if not isinstance(outs.value, dict):
-            problems.add("'outputs' must be a mapping alias: component.variable", file, outs.line)
-        else:       # the netlist's own outputs first, then those of its subsystems
-            own = {alias: (str(node.value), Loc(file, node.line))
-                   for alias, node in outs.value.items()}
-            net.outputs = {**own, **{k: v for k, v in net.outputs.items() if k not in own}}
-    rec = top.get("record")
-    if rec is not None:
-        if isinstance(rec.value, list):
-            net.record = [str(n.value) for n in rec.value]
-            net.record_lines = [n.line for n in rec.value]
-        else:
-            problems.add("'record' must be a list of variables", file, rec.line,
-                         hint="record: [cylinder.A.p, valve.s]")
-    ports = top.get("ports")
-    if ports is not None and isinstance(ports.value, dict):
-        for pname, node in ports.value.items():
-            end = net._resolve_ref(str(node.value), Loc(file, node.line), problems)
-            net.ports[pname] = end
-    sim = top.get("simulation")
-    if sim is not None and isinstance(sim.value, dict):
-        for key, node in sim.value.items():
-            if key not in _SIM_KEYS:
-                close = difflib.get_close_matches(key, _SIM_KEYS, n=1)
-                problems.add(f"unknown simulation setting '{key}'", file, node.line,
-                             hint=f"did you mean '{close[0]}'?" if close else
-                             f"allowed: {', '.join(_SIM_KEYS)}")
-                continue
-            try:
-                net.simulation[key] = to_si(plain(node), _SIM_KEYS[key])
-                net.sim_lines[key] = node.line
-            except UnitError as exc:
-                problems.add(f"simulation '{key}': {exc}", file, node.line)
+    _read_outputs(net, top.get("outputs"), problems)
+    _read_record(net, top.get("record"), problems)
+    _read_ports(net, top.get("ports"), problems)
+    _read_simulation(net, top.get("simulation"), problems)
     problems.raise_if_any()
     return net
 
 
-def _import_file(path: Path, file, line, problems):
+def _text(node: Node | None, what: str, file, problems, where=None) -> str | None:
+    """The one-line text of a scalar ``node`` (numbers are written out); None, with a
+    problem, for a list, a mapping or null."""
+    if node is None:
+        return None
+    value = node.value
+    if isinstance(value, (str, int, float)) and not isinstance(value, bool):
+        return str(value)
+    kind = "null" if value is None else type(plain(node)).__name__.replace("dict", "mapping")
+    problems.add(f"{what} must be a text, not a {kind}", file, node.line, where)
+    return None
+
+
+def _section(node: Node | None, kind: type, message: str, file, problems, hint=None):
+    """The value of a top-level section of the right kind, else None (with a problem)."""
+    if node is None:
+        return None
+    if not isinstance(node.value, kind):
+        problems.add(message, file, node.line, hint=hint)
+        return None
+    return node.value
+
+
+def _check_names(node: Node | None, what: str, file, problems):
+    for key, item in (node.value.items() if node and isinstance(node.value, dict) else ()):
+        msg = guard.name_problem(key, what)
+        if msg:
+            problems.add(msg, file, item.line)
+
+
+def _read_outputs(net: Netlist, node, problems):
+    outs = _section(node, dict, "'outputs' must be a mapping alias: component.variable",
+                    net.file, problems, "outputs: {x: cylinder.x}")
+    if outs is None:
+        return
+    own = {}
+    for alias, item in outs.items():
+        msg = guard.alias_problem(alias)
+        target = _text(item, f"output '{alias}'", net.file, problems)
+        if msg:
+            problems.add(msg, net.file, item.line, hint="write e.g. x: cylinder.x")
+        elif target is not None:
+            own[alias] = (target, Loc(net.file, item.line))
+    # the netlist's own outputs first, then those of its subsystems
+    net.outputs = {**own, **{k: v for k, v in net.outputs.items() if k not in own}}
+
+
+def _read_record(net: Netlist, node, problems):
+    rec = _section(node, list, "'record' must be a list of variables", net.file, problems,
+                   "record: [cylinder.A.p, valve.s]")
+    if rec is not None:
+        names = [_text(n, "a 'record' entry", net.file, problems) for n in rec]
+        net.record = [n for n in names if n is not None]
+        net.record_lines = [n.line for n, name in zip(rec, names) if name is not None]
+
+
+def _read_ports(net: Netlist, node, problems):
+    ports = _section(node, dict, "'ports' must be a mapping name: component.port", net.file,
+                     problems, "ports: {rod: cylinder.rod}")
+    for pname, item in (ports or {}).items():
+        msg = guard.name_problem(pname, "the port name")
+        target = _text(item, f"port '{pname}'", net.file, problems)
+        if msg:
+            problems.add(msg, net.file, item.line)
+        elif target is not None:
+            net.ports[pname] = net._resolve_ref(target, Loc(net.file, item.line), problems)
+
+
+def _read_simulation(net: Netlist, node, problems):
+    """The ``simulation:`` settings in SI, each finite and positive; the grid bounded."""
+    sim = _section(node, dict, "'simulation' must be a mapping setting: value", net.file,
+                   problems, "simulation: {t_end: 10 s, output_step: 1 ms}")
+    file = net.file
+    for key, item in (sim or {}).items():
+        if key not in _SIM_KEYS:
+            close = difflib.get_close_matches(key, _SIM_KEYS, n=1)
+            problems.add(f"unknown simulation setting '{key}'", file, item.line,
+                         hint=f"did you mean '{close[0]}'?" if close else
+                         f"allowed: {', '.join(_SIM_KEYS)}")
+            continue
+        try:
+            value = to_si(plain(item), _SIM_KEYS[key])
+        except UnitError as exc:
+            problems.add(f"simulation '{key}': {exc}", file, item.line)
+            continue
+        msg = guard.setting_problem(key, value)
+        if msg:
+            problems.add(f"simulation '{key}' {msg}", file, item.line)
+            continue
+        net.simulation[key] = value
+        net.sim_lines[key] = item.line
+    if "t_end" in net.simulation and "output_step" in net.simulation:
+        msg = guard.grid_problem(net.simulation["t_end"], net.simulation["output_step"])
+        if msg:
+            problems.add(msg, file, net.sim_lines["output_step"],
+                         hint="a larger output_step or a shorter t_end")
+
+
+def _read_imports(net: Netlist, node, path: Path, problems):
+    """Run the ``imports:`` files (docs/netlist_format.md, Imports): Python files, relative
+    to the netlist's folder; files elsewhere are allowed and listed by ``sepp-net check``."""
+    if node is None:
+        return
+    items = node.value if isinstance(node.value, list) else [node]
+    for item in items:
+        name = _text(item, "an 'imports' entry", net.file, problems)
+        if name is None:
+            continue
+        if guard.path_problem(name):
+            problems.add(guard.path_problem(name), net.file, item.line)
+            continue
+        if not name.endswith(".py"):
+            problems.add(f"imported file '{name}' is not a Python file (.py)", net.file,
+                         item.line, hint="imports run Python code; a netlist is used as "
+                         "{type: subsystem, file: ...}")
+            continue
+        target = (path.parent / name)
+        if _import_file(target, net.file, item.line, problems):
+            net.imports.append(target.resolve())
+
+
+def _import_file(path: Path, file, line, problems) -> bool:
+    """Execute the Python file once per process; False (with a problem) if it fails."""
     if not path.is_file():
         problems.add(f"imported file '{path}' not found", file, line,
                      hint="imports are relative to the netlist's folder")
-        return
+        return False
     modname = f"sepp_net_user_{abs(hash(str(path.resolve())))}"
     if modname in sys.modules:
-        return
+        return True
     spec = importlib.util.spec_from_file_location(modname, path)
     module = importlib.util.module_from_spec(spec)
     try:
         sys.modules[modname] = module
         spec.loader.exec_module(module)
-    except Exception as exc:  # the user's code: report, don't crash
+    except (Exception, SystemExit) as exc:  # the user's code: report, don't crash
         sys.modules.pop(modname, None)
         problems.add(f"importing '{path}' failed: {type(exc).__name__}: {exc}", file, line)
+        return False
+    return True
 
 
 def _add_subsystem(net: Netlist, name, raw: dict[str, Node], loc, path: Path, stack, problems):
@@ -506,7 +614,13 @@ def _add_subsystem(net: Netlist, name, raw: dict[str, Node], loc, path: Path, st
         problems.add("a subsystem needs 'file:'", loc.file, loc.line, name,
                      "e.g. {type: subsystem, file: axis.yaml}")
         return
-    sub_path = (path.parent / str(fnode.value)).resolve()
+    sub_file = _text(fnode, "'file'", loc.file, problems, name)
+    bad_path = sub_file is not None and guard.path_problem(sub_file)
+    if bad_path:
+        problems.add(bad_path, loc.file, fnode.line, name)
+    if sub_file is None or bad_path:
+        return
+    sub_path = (path.parent / sub_file).resolve()
     if not sub_path.is_file():
         problems.add(f"subsystem file '{fnode.value}' not found", loc.file, fnode.line, name,
                      f"the path is relative to the folder of {Path(path).name} ({path.parent})")
@@ -564,6 +678,7 @@ def _add_subsystem(net: Netlist, name, raw: dict[str, Node], loc, path: Path, st
         net.connections.append(Connection([(rename(c), p) for c, p in conn.ends], conn.loc))
     for alias, (target, oloc) in sub.outputs.items():
         net.outputs[prefix + alias] = (prefix + target, oloc)
+    net.imports.extend(p for p in sub.imports if p not in net.imports)
     for pname, (c, p) in sub.ports.items():
         net.ports[prefix + pname] = (rename(c), p)
 

@@ -8,6 +8,7 @@ evaluates every named variable on the grid in one mapped call.
 """
 from __future__ import annotations
 
+import math
 import re
 import time as _time
 from typing import Any
@@ -15,6 +16,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from . import guard
 from .compiler import DAE, compile_netlist
 from .component import Component
 from .errors import NetlistError, SolverError
@@ -167,21 +169,18 @@ class Model:
         ready parameter vector (order of :attr:`param_names`, from :meth:`param_vector`),
         for fits and sweeps that set it directly.
         """
-        sim = {**DEFAULTS, **self.netlist.simulation}
-        rtol = sim["rtol"] if rtol is None else rtol
-        atol = sim["atol"] if atol is None else atol
-        max_step = sim["max_step"] if max_step is None else max_step
+        given = {"t_end": t_end, "output_step": output_step, "rtol": rtol, "atol": atol,
+                 "max_step": max_step}
+        sim = self._settings(given, with_grid=t_grid is None)
+        rtol, atol, max_step = sim["rtol"], sim["atol"], sim["max_step"]
         if t_grid is not None:
-            grid = np.asarray(t_grid, dtype=float)
+            grid = np.asarray(t_grid, dtype=float).ravel()
+            if not grid.size or not np.isfinite(grid).all():
+                raise NetlistError("output times must be finite numbers, at least one",
+                                   file=self.netlist.file)
             t_end = float(grid[-1])
         else:
-            t_end = float(sim["t_end"] if t_end is None else t_end)
-            dt = float(sim["output_step"] if output_step is None else output_step)
-            if t_end <= 0 or dt <= 0:
-                key = "t_end" if t_end <= 0 else "output_step"
-                raise NetlistError(f"t_end ({t_end:g} s) and output_step ({dt:g} s) must be "
-                                   "positive", file=self.netlist.file,
-                                   line=self.netlist.sim_lines.get(key))
+            t_end, dt = sim["t_end"], sim["output_step"]
             n = int(np.floor(t_end / dt + 1e-9))
             grid = np.arange(n + 1) * dt
             if t_end - grid[-1] > 1e-9 * t_end:
@@ -220,6 +219,30 @@ class Model:
                             {"wall_time": _time.perf_counter() - start, "steps": steps,
                              "t_end": t_end, "segments": len(cuts) - 1, "rtol": rtol,
                              "params": dict(zip(self.param_names, pvec.tolist()))})
+
+    def _settings(self, given: dict, with_grid: bool) -> dict[str, float]:
+        """The run's settings: arguments, else the netlist's, else DEFAULTS; each finite and
+        positive and the grid bounded (NetlistError at the netlist line it comes from)."""
+        sim = {**DEFAULTS, **self.netlist.simulation}
+        for key, value in given.items():
+            if value is not None:
+                try:
+                    sim[key] = float(value)
+                except (TypeError, ValueError):
+                    sim[key] = math.nan
+            if key in ("t_end", "output_step") and not with_grid:
+                continue
+            msg = guard.setting_problem(key, sim[key])
+            if msg:
+                raise NetlistError(f"simulation '{key}' {msg}", file=self.netlist.file,
+                                   line=self.netlist.sim_lines.get(key) if value is None
+                                   else None, where=None if value is None else "argument")
+        msg = with_grid and guard.grid_problem(sim["t_end"], sim["output_step"])
+        if msg:
+            raise NetlistError(msg, file=self.netlist.file,
+                               line=self.netlist.sim_lines.get("output_step"),
+                               hint="a larger output_step or a shorter t_end")
+        return sim
 
     def _restart_z(self, ta, x, z, pvec, T, X, Z, grid):
         try:

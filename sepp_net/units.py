@@ -10,6 +10,8 @@ from functools import lru_cache
 
 import pint
 
+from .guard import finite_problem, quantity_problem, quote
+
 ureg = pint.UnitRegistry()
 ureg.define("barA = bar")            # absolute bar: all sepp-net pressures are absolute
 ureg.define("normal_litre = 1.185e-3 kg = NL")   # ISO 8778 normal litre of air (rho0 = 1.185)
@@ -32,7 +34,7 @@ def unit(spec: str) -> pint.Unit:
         return ureg.dimensionless
     try:
         return ureg.Unit(spec)
-    except Exception as exc:  # pint raises several kinds
+    except Exception as exc:  # pint raises several kinds (and arithmetic errors)
         raise UnitError(f"unknown unit '{spec}'") from exc
 
 
@@ -47,16 +49,36 @@ def to_si(value, expected: str = "1") -> float:
     if isinstance(value, bool):
         raise UnitError(f"expected a number with unit [{expected}], got {value!r}")
     if isinstance(value, (int, float)):
+        problem = finite_problem(value)
+        if problem:
+            raise UnitError(f"the value {problem}")
         return float(value)
     if not isinstance(value, str):
         raise UnitError(f"expected a number with unit [{expected}], got {value!r}")
-    m = _NUMBER.match(value)
+    m = _NUMBER.match(value) if len(value) < 1000 else None
     if not m:
-        raise UnitError(f"cannot read '{value}' as a quantity (write e.g. '7 bar' or '0.5')")
+        raise UnitError(f"cannot read {quote(value)} as a quantity (write e.g. '7 bar' or '0.5')")
     num, _, den = m.group(1).partition("/")
+    if den and float(den) == 0:
+        raise UnitError(f"{quote(value)} divides by zero")
     number, ustr = float(num) / (float(den) if den else 1.0), m.group(2)
+    problem = quantity_problem(number, ustr)     # before pint parses the unit
+    if problem:
+        raise UnitError(f"{quote(value)}: {problem}")
     if not ustr:
         return number
+    try:
+        si = _convert(value, number, ustr, expected)
+    except UnitError:
+        raise
+    except Exception as exc:  # pint's arithmetic on odd units (offsets, overflow)
+        raise UnitError(f"cannot convert {quote(value)} to SI ({type(exc).__name__})") from None
+    if finite_problem(si):
+        raise UnitError(f"{quote(value)} is out of range in SI units")
+    return si
+
+
+def _convert(value: str, number: float, ustr: str, expected: str) -> float:
     if expected == ANY:
         try:
             q = ureg.Quantity(number, unit(ustr)).to_base_units()

@@ -80,7 +80,7 @@ def split_overrides(net: Netlist, component_params: list[str], params: dict | No
                                     "see 'model.parameters' or 'sepp-net check'"))
             continue
         try:
-            target[key] = to_si(raw, unit) if not isinstance(raw, (int, float)) else float(raw)
+            target[key] = to_si(raw, unit)        # finite, or UnitError
         except UnitError as exc:
             problems.append(Problem(f"parameter '{name}': {exc}", net.file, None))
     if problems:
@@ -120,7 +120,10 @@ def component_values(net: Netlist, names: list[str], net_values: dict[str, float
         else:
             v = float(decl.default)
         msg = decl.check(v)
-        if msg:
+        if msg and full in comp_over:     # a value set for this run: not the netlist's line
+            problems.append(Problem(f"parameter '{full}' (set for this run) {msg}",
+                                    spec.loc.file, None, hint=decl.doc or None))
+        elif msg:
             problems.append(Problem(f"parameter '{pname}' {msg}", spec.loc.file,
                                     spec.lines.get(pname, spec.loc.line), cname,
                                     decl.doc or None))
