@@ -10,7 +10,6 @@ import argparse
 import importlib
 import sys
 import traceback
-from pathlib import Path
 
 from .errors import NetlistError, SolverError, UserError
 
@@ -65,10 +64,9 @@ def cmd_check(args):
     c = model.dae.counts
     print(f"{args.netlist}: ok: " + ", ".join(f"{v} {k}" for k, v in c.items())
           + f", {len(model.param_names)} parameters")
-    folder = Path(args.netlist).resolve().parent
-    for path in model.netlist.imports:    # imports run code: say which (docs/reliability.md)
-        outside = "" if path.is_relative_to(folder) else " (outside the netlist's folder)"
-        print(f"{args.netlist}: runs code from {path}{outside}")
+    for imp in model.netlist.imports:    # imports run code: say which (docs/reliability.md)
+        outside = " (outside the netlist's folder)" if imp.outside else ""
+        print(f"{imp.loc.file}:{imp.loc.line}: runs code from {imp.path}{outside}")
 
 
 def cmd_components(args):

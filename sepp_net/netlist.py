@@ -190,6 +190,14 @@ class Connection:
     loc: Loc = field(default_factory=Loc)
 
 
+@dataclass(frozen=True)
+class Import:
+    """A Python file a netlist ran (``imports:``): where it is, and which line asked."""
+    path: Path                           # resolved
+    loc: Loc
+    outside: bool                        # not inside the folder of the netlist that asked
+
+
 @dataclass
 class NetParam:
     value: Any                           # SI float or Expr
@@ -223,7 +231,7 @@ class Netlist:
         self.simulation: dict[str, float] = {}
         self.ports: dict[str, tuple[str, str]] = {}      # exposed ports of a subsystem
         self.sim_lines: dict[str, int] = {}
-        self.imports: list[Path] = []     # Python files the netlist and its subsystems ran
+        self.imports: list[Import] = []   # Python files the netlist and its subsystems ran
 
     # -- building by hand ------------------------------------------------------------------
     def add(self, name: str, type: str, _loc: Loc | None = None, **values) -> ComponentSpec:
@@ -581,9 +589,11 @@ def _read_imports(net: Netlist, node, path: Path, problems):
                          item.line, hint="imports run Python code; a netlist is used as "
                          "{type: subsystem, file: ...}")
             continue
-        target = (path.parent / name)
+        target = path.parent / name
         if _import_file(target, net.file, item.line, problems):
-            net.imports.append(target.resolve())
+            resolved = target.resolve()
+            net.imports.append(Import(resolved, Loc(net.file, item.line),
+                                      not resolved.is_relative_to(path.parent.resolve())))
 
 
 def _import_file(path: Path, file, line, problems) -> bool:
@@ -678,7 +688,7 @@ def _add_subsystem(net: Netlist, name, raw: dict[str, Node], loc, path: Path, st
         net.connections.append(Connection([(rename(c), p) for c, p in conn.ends], conn.loc))
     for alias, (target, oloc) in sub.outputs.items():
         net.outputs[prefix + alias] = (prefix + target, oloc)
-    net.imports.extend(p for p in sub.imports if p not in net.imports)
+    net.imports.extend(sub.imports)
     for pname, (c, p) in sub.ports.items():
         net.ports[prefix + pname] = (rename(c), p)
 
