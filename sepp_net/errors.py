@@ -14,7 +14,8 @@ class Problem:
     hint: str | None = None
 
     def __str__(self) -> str:
-        loc = f"{self.file or '<netlist>'}:{self.line if self.line is not None else '?'}"
+        loc = self.file or "<netlist>"            # FILE:LINE, or FILE where no line is known
+        loc += f":{self.line}" if self.line is not None else ""
         where = f" {self.where}:" if self.where else ""
         hint = f" ({self.hint})" if self.hint else ""
         return _one_line(f"{loc}:{where} {self.message}{hint}")
