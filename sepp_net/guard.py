@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import ast
 import math
+import operator
 import re
 from pathlib import Path
 
@@ -246,7 +247,7 @@ def expression_tree(text: str) -> ast.Expression:
     if len(text) > MAX_EXPR_CHARS:
         raise ValueError(f"the expression is longer than {MAX_EXPR_CHARS} characters")
     try:
-        tree = ast.parse(text.replace("$", ""), mode="eval")
+        tree = ast.parse(text.replace("$", "").strip(), mode="eval")
     except (SyntaxError, ValueError, RecursionError, MemoryError):
         raise ValueError(f"cannot read the expression {quote(text)}") from None
     if _depth(tree) > MAX_EXPR_DEPTH:
@@ -290,13 +291,16 @@ def _constant(node) -> float | None:
             return None
         if isinstance(node.op, ast.Pow) and not abs(b) <= MAX_EXPONENT:
             return math.inf
-        ops = {ast.Add: float.__add__, ast.Sub: float.__sub__, ast.Mult: float.__mul__,
-               ast.Div: float.__truediv__, ast.Pow: float.__pow__}
         try:
-            return ops[type(node.op)](a, b) if type(node.op) in ops else None
+            value = _ARITHMETIC[type(node.op)](a, b) if type(node.op) in _ARITHMETIC else None
         except (ArithmeticError, ValueError):
             return math.inf
+        return value if isinstance(value, float) else None     # (-8)**0.5 is complex
     return None
+
+
+_ARITHMETIC = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul,
+               ast.Div: operator.truediv, ast.Pow: operator.pow}
 
 
 # -- quantity strings ----------------------------------------------------------------------

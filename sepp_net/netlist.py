@@ -134,8 +134,8 @@ class Expr:
                   or (isinstance(n, ast.Call) and isinstance(n.func, ast.Name)
                       and n.func.id in _FUNCS and not n.keywords))
             if not ok:
-                raise ValueError(f"{guard.quote(self.text)}: only numbers, $names, + - * / ** and "
-                                 f"{', '.join(_FUNCS)} are allowed")
+                raise ValueError(f"{guard.quote(self.text)}: only numbers, $names, "
+                                 f"+ - * / ** and {', '.join(_FUNCS)} are allowed")
         object.__setattr__(self, "_tree", tree)
 
     @property

@@ -10,6 +10,7 @@ Two hypothesis profiles: ``FAST`` (deterministic, a few hundred cases, in the de
 run) and ``LONG`` (random, thousands of cases, ``-m slow``).
 """
 import contextlib
+import copy
 import io
 import re
 import shutil
@@ -113,7 +114,7 @@ def _mutate_tree(data, tree):
         node[key] = value
     elif op == "copy":              # a value from somewhere else: wrong type, same shape
         other, okey = slots[data.draw(st.integers(0, len(slots) - 1))]
-        node[key] = other[okey] if other is not node else None
+        node[key] = copy.deepcopy(other[okey])    # a copy: the tree stays a finite tree
     else:
         node[key] = data.draw(VALUES, label="value")
     return tree

@@ -12,18 +12,9 @@ import pytest
 
 from sepp_net import guard
 from sepp_net.cli import main
+from test_cli_errors import GOOD
 
-TANK = """\
-name: tank
-components:
-  supply:  {type: pneumatic.PressureSource, p: 8 bar}
-  orifice: {type: pneumatic.Orifice, area: 7.3 mm^2, cd: 0.82}
-  tank:    {type: pneumatic.Volume, V: 1 L}
-connections:
-  - [supply.port, orifice.a]
-  - [orifice.b, tank.a]
-simulation: {t_end: 0.05 s}
-"""
+TANK = GOOD      # the tank of test_cli_errors: supply, orifice, 1 L volume
 P_LINE, CD_LINE, V_LINE, SIM_LINE = 3, 4, 5, 9
 
 
