@@ -28,7 +28,7 @@ NETLISTS = Path(__file__).resolve().parent.parent / "netlists"
 CASE_SECONDS = 30
 # no shrinking: a case costs up to a compile and a run, and the draws of a failing case
 # are printed (with @reproduce_failure) as they are
-settings.register_profile("sepp-fast", max_examples=200, deadline=None, derandomize=True,
+settings.register_profile("sepp-fast", max_examples=300, deadline=None, derandomize=True,
                           database=None, print_blob=True,
                           phases=[Phase.explicit, Phase.generate],
                           suppress_health_check=[HealthCheck.too_slow,
@@ -36,7 +36,7 @@ settings.register_profile("sepp-fast", max_examples=200, deadline=None, derandom
 settings.register_profile("sepp-long", parent=settings.get_profile("sepp-fast"),
                           max_examples=2500, derandomize=False)
 FAST = settings(settings.get_profile("sepp-fast"))
-FAST_SIM = settings(settings.get_profile("sepp-fast"), max_examples=80)
+FAST_SIM = settings(settings.get_profile("sepp-fast"), max_examples=100)
 LONG = settings(settings.get_profile("sepp-long"))
 
 PROBLEM = re.compile(r"(?P<file>.+?)(?P<line>:\d+)?: \S")
@@ -95,9 +95,11 @@ def _mutate_tree(data, tree):
     if not slots:
         return tree
     node, key = slots[data.draw(st.integers(0, len(slots) - 1), label="slot")]
-    op = data.draw(st.sampled_from(["delete", "rename", "retype", "unit", "nest", "copy"]),
-                   label="op")
-    if op == "delete":
+    op = data.draw(st.sampled_from(["delete", "rename", "retype", "unit", "nest", "copy",
+                                    "scale", "scale"]), label="op")
+    if op == "scale":               # a plausible but different value: runs reach the solver
+        node[key] = _scaled(node[key], data.draw(FACTORS, label="factor"))
+    elif op == "delete":
         del node[key]
     elif op == "rename" and isinstance(node, dict):
         new = data.draw(st.one_of(st.text(max_size=10), st.sampled_from(HOSTILE_TEXT),
@@ -118,6 +120,23 @@ def _mutate_tree(data, tree):
     else:
         node[key] = data.draw(VALUES, label="value")
     return tree
+
+
+FACTORS = st.one_of(st.sampled_from([0.0, -1.0, 1e-3, 0.5, 2.0, 10.0, 1e3, 1e6]),
+                    st.floats(-1e3, 1e3))
+
+
+def _scaled(value, factor):
+    """``value`` (a number or a quantity string) times ``factor``; other values as they are."""
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return value * factor
+    if isinstance(value, str):
+        number, _, unit = value.partition(" ")
+        try:
+            return f"{float(number) * factor:g} {unit}".strip()
+        except ValueError:
+            return value
+    return value
 
 
 def _mutate_text(data, text):
@@ -155,7 +174,7 @@ def _mutant(data, folder):
     for _ in range(data.draw(st.integers(0, 3), label="tree mutations")):
         tree = _mutate_tree(data, tree)
     text = yaml.safe_dump(tree, sort_keys=False, allow_unicode=True, width=100)
-    for _ in range(data.draw(st.integers(0 if text != "" else 1, 2), label="text mutations")):
+    for _ in range(data.draw(st.sampled_from([0, 0, 1, 2]), label="text mutations")):
         text = _mutate_text(data, text)
     path = folder / "mutant.yaml"
     path.write_bytes(text.encode("utf-8", "surrogatepass"))
