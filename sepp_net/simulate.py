@@ -8,6 +8,8 @@ evaluates every named variable on the grid in one mapped call.
 """
 from __future__ import annotations
 
+import contextlib
+import io
 import math
 import re
 import time as _time
@@ -128,7 +130,8 @@ class Model:
         guess = self.z_guess if guess is None else guess
         for solver in self._init:
             try:
-                return np.array(solver(guess, np.concatenate([[t], x, pvec]))).ravel()
+                with quiet_solver():
+                    return np.array(solver(guess, np.concatenate([[t], x, pvec]))).ravel()
             except RuntimeError:
                 continue
         res = np.array(self._alg_function(guess, t, x, pvec)).ravel()
@@ -263,7 +266,8 @@ class Model:
                 continue
             try:
                 F = self._integrator(t_last, seg[idx], *opts)
-                r = F(x0=x, z0=z, p=pvec)
+                with quiet_solver():
+                    r = F(x0=x, z0=z, p=pvec)
             except RuntimeError:
                 break
             xf, zf = np.array(r["xf"]), np.array(r["zf"])
@@ -337,6 +341,15 @@ class Model:
                 f"{c['algebraic variables']} algebraic, {len(self.param_names)} parameters>")
 
 
+@contextlib.contextmanager
+def quiet_solver():
+    """Swallow what SUNDIALS prints through sys.stderr when it fails ('Newton/Linesearch
+    algorithm failed to converge.', even with disable_internal_warnings): the failure is
+    reported once, as a SolverError of one line."""
+    with contextlib.redirect_stderr(io.StringIO()):
+        yield
+
+
 def _call_integrator(F: ca.Function, x, z, pvec, n: int):
     """One IDAS call over n output points -> (xf [nx, n], zf [nz, n], stats).
 
@@ -353,5 +366,6 @@ def _call_integrator(F: ca.Function, x, z, pvec, n: int):
         buf.set_arg(i, memoryview(a))
     buf.set_res(0, memoryview(xf))
     buf.set_res(1, memoryview(zf))
-    trigger()                    # raises RuntimeError when IDAS fails, like F(...)
+    with quiet_solver():
+        trigger()                # raises RuntimeError when IDAS fails, like F(...)
     return xf.T, zf.T, buf.stats()

@@ -298,3 +298,14 @@ def test_import_raising_system_exit_is_reported(tmp_path, capsys):
     code, _, err, path = run(tmp_path, capsys, "imports: [bye.py]\n" + TANK, "check")
     assert code == 2
     assert_problems(err, path, 1, ["SystemExit"])
+
+
+def test_solver_failure_is_one_line(tmp_path, capsys):
+    """Found by the fuzz suite: a spool of 8e7 Hz makes IDAS's initial-condition Newton fail,
+    and SUNDIALS printed 'Newton/Linesearch algorithm failed to converge.' twice before the
+    solver-failure line. Exit 3 is one line."""
+    shipped = Path(__file__).resolve().parent.parent / "netlists" / "open_loop_cc_square.yaml"
+    text = shipped.read_text().replace("f_n: 80 Hz", "f_n: 8e7 Hz")
+    code, _, err, _ = run(tmp_path, capsys, text, "simulate", "--t-end", "0.005")
+    assert code == 3
+    assert len(err.strip().splitlines()) == 1 and err.startswith("sepp-net: solver failure:")
