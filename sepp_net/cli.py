@@ -167,6 +167,9 @@ def cmd_check(args):
     c = model.dae.counts
     print(f"{args.netlist}: ok: " + ", ".join(f"{v} {k}" for k, v in c.items())
           + f", {len(model.param_names)} parameters")
+    for imp in model.netlist.imports:    # imports run code: say which (docs/reliability.md)
+        outside = " (outside the netlist's folder)" if imp.outside else ""
+        print(f"{imp.loc.file}:{imp.loc.line}: runs code from {imp.path}{outside}")
 
 
 def cmd_components(args):

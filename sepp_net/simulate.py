@@ -8,6 +8,9 @@ evaluates every named variable on the grid in one mapped call.
 """
 from __future__ import annotations
 
+import contextlib
+import io
+import math
 import re
 import time as _time
 from typing import Any
@@ -15,6 +18,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from . import guard
 from .compiler import DAE, compile_netlist
 from .component import Component
 from .errors import NetlistError, SolverError
@@ -149,7 +153,8 @@ class Model:
         guess = self.z_guess if guess is None else guess
         for solver in self._init:
             try:
-                return np.array(solver(guess, np.concatenate([[t], x, pvec]))).ravel()
+                with quiet_solver():
+                    return np.array(solver(guess, np.concatenate([[t], x, pvec]))).ravel()
             except RuntimeError:
                 continue
         res = np.array(self._alg_function(guess, t, x, pvec)).ravel()
@@ -190,21 +195,18 @@ class Model:
         ready parameter vector (order of :attr:`param_names`, from :meth:`param_vector`),
         for fits and sweeps that set it directly.
         """
-        sim = {**DEFAULTS, **self.netlist.simulation}
-        rtol = sim["rtol"] if rtol is None else rtol
-        atol = sim["atol"] if atol is None else atol
-        max_step = sim["max_step"] if max_step is None else max_step
+        given = {"t_end": t_end, "output_step": output_step, "rtol": rtol, "atol": atol,
+                 "max_step": max_step}
+        sim = self._settings(given, with_grid=t_grid is None)
+        rtol, atol, max_step = sim["rtol"], sim["atol"], sim["max_step"]
         if t_grid is not None:
-            grid = np.asarray(t_grid, dtype=float)
+            grid = np.asarray(t_grid, dtype=float).ravel()
+            if not grid.size or not np.isfinite(grid).all():
+                raise NetlistError("output times must be finite numbers, at least one",
+                                   file=self.netlist.file)
             t_end = float(grid[-1])
         else:
-            t_end = float(sim["t_end"] if t_end is None else t_end)
-            dt = float(sim["output_step"] if output_step is None else output_step)
-            if t_end <= 0 or dt <= 0:
-                key = "t_end" if t_end <= 0 else "output_step"
-                raise NetlistError(f"t_end ({t_end:g} s) and output_step ({dt:g} s) must be "
-                                   "positive", file=self.netlist.file,
-                                   line=self.netlist.sim_lines.get(key))
+            t_end, dt = sim["t_end"], sim["output_step"]
             n = int(np.floor(t_end / dt + 1e-9))
             grid = np.arange(n + 1) * dt
             if t_end - grid[-1] > 1e-9 * t_end:
@@ -244,6 +246,30 @@ class Model:
                              "t_end": t_end, "segments": len(cuts) - 1, "rtol": rtol,
                              "params": dict(zip(self.param_names, pvec.tolist()))})
 
+    def _settings(self, given: dict, with_grid: bool) -> dict[str, float]:
+        """The run's settings: arguments, else the netlist's, else DEFAULTS; each finite and
+        positive and the grid bounded (NetlistError at the netlist line it comes from)."""
+        sim = {**DEFAULTS, **self.netlist.simulation}
+        for key, value in given.items():
+            if value is not None:
+                try:
+                    sim[key] = float(value)
+                except (TypeError, ValueError):
+                    sim[key] = math.nan
+            if key in ("t_end", "output_step") and not with_grid:
+                continue
+            msg = guard.setting_problem(key, sim[key])
+            if msg:
+                raise NetlistError(f"simulation '{key}' {msg}", file=self.netlist.file,
+                                   line=self.netlist.sim_lines.get(key) if value is None
+                                   else None, where=None if value is None else "argument")
+        msg = with_grid and guard.grid_problem(sim["t_end"], sim["output_step"])
+        if msg:
+            raise NetlistError(msg, file=self.netlist.file,
+                               line=self.netlist.sim_lines.get("output_step"),
+                               hint="a larger output_step or a shorter t_end")
+        return sim
+
     def _restart_z(self, ta, x, z, pvec, T, X, Z, grid):
         try:
             return self.consistent_z(ta, x, pvec, guess=z)
@@ -263,7 +289,8 @@ class Model:
                 continue
             try:
                 F = self._integrator(t_last, seg[idx], *opts)
-                r = F(x0=x, z0=z, p=pvec)
+                with quiet_solver():
+                    r = F(x0=x, z0=z, p=pvec)
             except RuntimeError:
                 break
             xf, zf = np.array(r["xf"]), np.array(r["zf"])
@@ -342,6 +369,15 @@ class Model:
         return export_fmu(self, path)
 
 
+@contextlib.contextmanager
+def quiet_solver():
+    """Swallow what SUNDIALS prints through sys.stderr when it fails ('Newton/Linesearch
+    algorithm failed to converge.', even with disable_internal_warnings): the failure is
+    reported once, as a SolverError of one line."""
+    with contextlib.redirect_stderr(io.StringIO()):
+        yield
+
+
 def _call_integrator(F: ca.Function, x, z, pvec, n: int):
     """One IDAS call over n output points -> (xf [nx, n], zf [nz, n], stats).
 
@@ -358,5 +394,6 @@ def _call_integrator(F: ca.Function, x, z, pvec, n: int):
         buf.set_arg(i, memoryview(a))
     buf.set_res(0, memoryview(xf))
     buf.set_res(1, memoryview(zf))
-    trigger()                    # raises RuntimeError when IDAS fails, like F(...)
+    with quiet_solver():
+        trigger()                # raises RuntimeError when IDAS fails, like F(...)
     return xf.T, zf.T, buf.stats()
