@@ -52,7 +52,7 @@ class Bindings:
         q, p = self.function(*_masked(self.net_names, net_over),
                              *_masked(self.comp_names, comp_over))
         q, p = np.array(q).ravel(), np.array(p).ravel()
-        self._check(q, p)
+        self._check(q, p, net_over or {}, comp_over or {})
         return q, p
 
     def jacobian(self, name: str, net_over: dict, comp_over: dict) -> np.ndarray:
@@ -80,7 +80,9 @@ class Bindings:
         self._q_bounds = _bounds([(p.min, p.max, False) for p in netp])
         self._p_bounds = _bounds([(d.min, d.max, d.min_open) for _, _, d in self._decls])
 
-    def _check(self, q, p):
+    def _check(self, q, p, net_over, comp_over):
+        """Every value that is not finite or breaks its bounds, each at its netlist line;
+        a value set for this run (``*_over``) is not the netlist's mistake: no line."""
         bad_q, bad_p = _outside(q, *self._q_bounds), _outside(p, *self._p_bounds)
         if not (bad_q.any() or bad_p.any()):
             return
@@ -90,14 +92,29 @@ class Bindings:
             name, v = self.net_names[i], q[i]
             np_ = self.net.parameters[name]
             msg = _not_finite(np_.value, v, qv) or np_.check(v)
-            problems.add(f"netlist parameter '{display_name(name)}' {msg}", np_.loc.file,
-                         np_.loc.line, hint=np_.doc or None)
+            if name in net_over:
+                problems.add(f"netlist parameter '{display_name(name)}' (set for this run) "
+                             f"{msg}", np_.loc.file, None,
+                             hint=_joined(np_.doc, f"declared on line {np_.loc.line}"))
+            else:
+                problems.add(f"netlist parameter '{display_name(name)}' {msg}", np_.loc.file,
+                             np_.loc.line, hint=np_.doc or None)
         for j in np.flatnonzero(bad_p):
             spec, pname, decl = self._decls[j]
+            full = self.comp_names[j]
             msg = _not_finite(spec.values.get(pname), p[j], qv) or decl.check(float(p[j]))
-            problems.add(f"parameter '{pname}' {msg}", spec.loc.file,
-                         spec.lines.get(pname, spec.loc.line), spec.name, decl.doc or None)
+            if full in comp_over:
+                problems.add(f"parameter '{full}' (set for this run) {msg}", spec.loc.file,
+                             None, hint=_joined(decl.doc, f"component on line {spec.loc.line}"))
+            else:
+                problems.add(f"parameter '{pname}' {msg}", spec.loc.file,
+                             spec.lines.get(pname, spec.loc.line), spec.name,
+                             decl.doc or None)
         problems.raise_if_any()
+
+
+def _joined(*notes) -> str | None:
+    return "; ".join(n for n in notes if n) or None
 
 
 def _bounds(triples):

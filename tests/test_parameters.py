@@ -93,7 +93,9 @@ def test_mapping_form_bounds_and_doc(tmp_path, capsys):
     model = sepp_net.compile(net)
     with pytest.raises(NetlistError) as exc:
         model.param_vector({"p_s": "0.5 bar"})
-    assert f"net.yaml:{LINE['p_s']}:" in str(exc.value) and "lower bound" in str(exc.value)
+    msg = str(exc.value)       # a run's value: not the netlist's mistake, but where it is declared
+    assert "set for this run" in msg and f"declared on line {LINE['p_s']}" in msg
+    assert "lower bound" in msg
     bad = LAG.replace("min: 1 bar,", "min: 1 m,")
     code, err = cli(write(tmp_path, bad), capsys=capsys)
     assert code == 2 and f"net.yaml:{LINE['p_s']}:" in err and "dimension" in err
