@@ -5,6 +5,7 @@ unit raises :class:`UnitError`; the caller adds file and line.
 """
 from __future__ import annotations
 
+import os
 import re
 from functools import lru_cache
 
@@ -12,7 +13,24 @@ import pint
 
 from .guard import finite_problem, quantity_problem, quote
 
-ureg = pint.UnitRegistry()
+
+
+def _registry() -> pint.UnitRegistry:
+    """pint's registry, its parsed definitions cached in ``<cache_dir>/pint`` (the JIT's
+    folder, sepp_net/jit.py): about 30 ms instead of 250-350 ms per process. Without a
+    writable folder, or when the cache cannot be read, pint parses its definitions anew."""
+    from .jit import cache_dir
+    folder = cache_dir() / "pint"
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        if os.access(folder, os.W_OK):
+            return pint.UnitRegistry(cache_folder=folder)
+    except Exception:  # noqa: BLE001 - an unusable cache only costs time
+        pass
+    return pint.UnitRegistry()
+
+
+ureg = _registry()
 ureg.define("barA = bar")            # absolute bar: all sepp-net pressures are absolute
 ureg.define("normal_litre = 1.185e-3 kg = NL")   # ISO 8778 normal litre of air (rho0 = 1.185)
 
