@@ -30,15 +30,28 @@ from .values import split_overrides
 DEFAULTS = {"t_end": 1.0, "output_step": 1e-3, "rtol": 1e-6, "atol": 1e-6, "max_step": 0.0}
 
 
-def compile(net: Netlist) -> "Model":  # noqa: A001 - the public name of the API
-    """Compile a netlist once into a :class:`Model`."""
-    return Model(net, compile_netlist(net))
+def compile(net: Netlist, frozen=None) -> "Model":  # noqa: A001 - the public name of the API
+    """Compile a netlist once into a :class:`Model`. ``frozen`` (True, or parameter names)
+    folds parameters a run never changes into the equations (sepp_net/freeze.py)."""
+    return Model(net, compile_netlist(net), frozen=frozen)
+
+
+def _frozen_dae(dae: DAE, frozen):
+    """(DAE, frozen p indices, their values, state names at compile) for ``frozen``."""
+    names = [s.name for s in dae.states]
+    if not frozen:
+        return dae, [], np.zeros(0), names
+    from .freeze import freeze, frozen_indices
+    indices = frozen_indices(dae, frozen)
+    pvec = dae.bindings.resolve({}, {})[1]
+    return (freeze(dae, pvec, indices)[0], indices, pvec[indices], names)
 
 
 class Model:
     """A compiled netlist. ``simulate()`` as often as you like with other parameters."""
 
-    def __init__(self, net: Netlist, dae: DAE):
+    def __init__(self, net: Netlist, dae: DAE, frozen=None):
+        dae, self._frozen, self._frozen_values, self._state_names = _frozen_dae(dae, frozen)
         self.netlist, self.dae = net, dae
         self.param_names = [s.name for s in dae.params]
         t, x, z, p = dae.t, dae.x, dae.z, dae.p
@@ -96,7 +109,12 @@ class Model:
     def _values(self, params):
         """(q, p): the netlist-parameter and component-parameter vectors of a run."""
         net_over, comp_over = split_overrides(self.netlist, self.param_names, params)
-        return self.dae.bindings.resolve(net_over, comp_over)
+        q, p = self.dae.bindings.resolve(net_over, comp_over)
+        if self._frozen:
+            from .freeze import check_unchanged
+            check_unchanged(p, self._frozen, self._frozen_values, self.param_names,
+                            self.netlist.file)
+        return q, p
 
     def param_vector(self, params: dict | None = None) -> np.ndarray:
         """The numeric vector ``p`` for ``params`` (names as in :attr:`parameters`)."""
@@ -350,8 +368,8 @@ class Model:
     def recorded(self) -> list[str]:
         """What the CSV holds: outputs aliases, then the record list or the states."""
         names = list(self.dae.aliases)
-        rest = self.netlist.record if self.netlist.record is not None else [
-            s.name for s in self.dae.states]
+        rest = self.netlist.record if self.netlist.record is not None else list(
+            self._state_names)
         return names + [n for n in rest if n not in names]
 
     @property
