@@ -61,6 +61,17 @@ def interleaved(fns: dict, rounds: int = 7) -> dict:
     return {k: statistics.median(v) for k, v in times.items()}
 
 
+def interleaved_stats(fns: dict, rounds: int = 7) -> dict:
+    """{name: (min, median)} wall time of each callable, called in turn each round."""
+    times = {k: [] for k in fns}
+    for _ in range(rounds):
+        for k, fn in fns.items():
+            t0 = time.perf_counter()
+            fn()
+            times[k].append(time.perf_counter() - t0)
+    return {k: (min(v), statistics.median(v)) for k, v in times.items()}
+
+
 def ms(s: float) -> str:
     return f"{s * 1e3:,.1f}" if s < 10 else f"{s * 1e3:,.0f}"
 

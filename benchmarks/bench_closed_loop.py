@@ -5,6 +5,10 @@ Measured in one process, against baselines run in the same process:
 * hand CasADi: the same equations typed by hand in CasADi SX, one IDAS call over the
   grid (baselines/closed_loop_casadi.py); also with every constant as a symbolic
   parameter, as sepp-net keeps them;
+* independent: the same physics formulated independently from docs/physics.md (chambers
+  in mass and internal energy; baselines/closed_loop_independent.py); the targets
+  simulate()/independent ≤ 1.2 and simulate(jit=True)/independent ≤ 0.8, min and median
+  of interleaved rounds, for the model as compiled and with ``frozen=True``;
 * scipy: the same equations in plain Python for solve_ivp, LSODA and BDF
   (baselines/closed_loop_scipy.py).
 
@@ -28,11 +32,13 @@ import time
 
 import numpy as np
 
-from _common import NETLISTS, ROOT, header, interleaved, ms, table, timed, verdict
+from _common import (NETLISTS, ROOT, header, interleaved, interleaved_stats, ms, table, timed,
+                     verdict)
 
 import casadi as ca  # noqa: E402
 
 from baselines import closed_loop_casadi as hand  # noqa: E402
+from baselines import closed_loop_independent as ind  # noqa: E402
 from baselines import closed_loop_scipy as spy  # noqa: E402
 
 NETLIST = NETLISTS / "closed_loop.yaml"
@@ -69,6 +75,61 @@ def state_rows(res, names):
     return np.vstack([res[n] for n in names])
 
 
+def independent_section(net, rounds):
+    """Both ratios against the independent baseline, in one interleaved run."""
+    import sepp_net
+    grid = np.arange(int(round(T_END / DT)) + 1) * DT
+    F_ind = ind.integrator(grid)
+    F_ind_jit = ind.integrator(grid, jit=True, compiler="shell",
+                               jit_options={"compiler": "gcc", "flags": ["-O1"]})
+    p_ind = ind.p_default()
+    X_ind = np.array(F_ind(x0=ind.X0, p=p_ind)["xf"])
+    obs = ind.observed(X_ind)
+    plain, frozen = sepp_net.compile(net), sepp_net.compile(net, frozen=True)
+    ref = plain.simulate()
+    for m in (plain, frozen):
+        m.simulate(jit=True)                      # compile (or load) before timing
+    print("## Against the independent baseline (chambers in m, U; baselines/"
+          "closed_loop_independent.py)")
+    print()
+    print(f"independent: 8 states, {ind.n_instructions()} SX instructions; sepp-net: "
+          f"{plain.dae.counts['states']} states, {plain.dae_function.n_instructions()} "
+          f"instructions; frozen=True: {frozen.dae.counts['states']} states, "
+          f"{frozen.dae_function.n_instructions()} instructions")
+    print()
+    table([[n, f"{np.ptp(ref[n]):.4g}", f"{np.abs(obs[n] - ref[n]).max():.2e}",
+            f"{np.abs(obs[n] - ref[n]).max() / np.ptp(ref[n]):.1e}", "≤ 1e-4",
+            verdict(np.abs(obs[n] - ref[n]).max() <= 1e-4 * np.ptp(ref[n]))]
+           for n in ("x", "pA", "pB")],
+          ["trajectory", "range", "max |sepp - independent|", "/ range", "tolerance", ""])
+    fns = {"independent": lambda: np.array(F_ind(x0=ind.X0, p=p_ind)["xf"]),
+           "independent, CasADi jit": lambda: np.array(F_ind_jit(x0=ind.X0, p=p_ind)["xf"]),
+           "simulate()": lambda: plain.simulate(),
+           "simulate(jit=True)": lambda: plain.simulate(jit=True),
+           "frozen=True: simulate()": lambda: frozen.simulate(),
+           "frozen=True: simulate(jit=True)": lambda: frozen.simulate(jit=True)}
+    st = interleaved_stats(fns, rounds)
+    steps = {"independent": F_ind.stats()["nsteps"],
+             "independent, CasADi jit": F_ind_jit.stats()["nsteps"],
+             "simulate()": ref.meta["steps"], "simulate(jit=True)": ref.meta["steps"],
+             "frozen=True: simulate()": frozen.simulate().meta["steps"]}
+    steps["frozen=True: simulate(jit=True)"] = steps["frozen=True: simulate()"]
+    h_min, h_med = st["independent"]
+    targets = {"simulate()": 1.2, "simulate(jit=True)": 0.8, "frozen=True: simulate()": 1.2,
+               "frozen=True: simulate(jit=True)": 0.8}
+    rows = []
+    for k, (t_min, t_med) in st.items():
+        tg = targets.get(k)
+        rows.append([k, ms(t_min), ms(t_med), steps[k], f"{t_med / steps[k] * 1e6:.1f}",
+                     f"{t_min / h_min:.2f}", f"{t_med / h_med:.2f}",
+                     f"≤ {tg}" if tg else "",
+                     verdict(t_min / h_min <= tg and t_med / h_med <= tg) if tg else ""])
+    table(rows, ["run", "min [ms]", "median [ms]", "steps", "µs/step (median)",
+                 "× independent (min)", "× independent (median)", "target", ""])
+    print(f"{rounds} interleaved rounds; 'meets' needs both the min and the median ratio.")
+    print()
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--rounds", type=int, default=7)
@@ -79,6 +140,8 @@ def main():
 
     import sepp_net
     from sepp_net import jit as J
+
+    independent_section(sepp_net.load(NETLIST), rounds)
 
     # -- load + compile -------------------------------------------------------------------
     cold = cold_process()
