@@ -34,6 +34,7 @@ import numpy as np
 from .component import REQUIRED, Component, Equations, PortVars
 from .dimensions import check_bindings, parameter_dims
 from .errors import NetlistError, Problems
+from .matching import min_weight_full_matching
 from .names import display_name
 from .netlist import Expr, Netlist
 from .units import ANY, si_unit_of
@@ -496,16 +497,10 @@ def _full_matching(edges, n_eq, n_var) -> dict[int, int] | None:
     """Equation -> variable of a minimum-weight full matching, or None if there is none.
 
     Sparse and deterministic (networkx's dense matching iterates over sets of tuple nodes
-    whose order changes with PYTHONHASHSEED, and allocates n_eq x n_var)."""
-    from scipy.sparse import csr_matrix
-    from scipy.sparse.csgraph import min_weight_full_bipartite_matching
+    whose order changes with PYTHONHASHSEED, and allocates n_eq x n_var); in pure Python
+    (sepp_net/matching.py), as importing scipy.sparse for it costs more than the compile."""
     rows, cols, weights = edges
-    try:
-        _, col = min_weight_full_bipartite_matching(
-            csr_matrix((weights, (rows, cols)), shape=(n_eq, n_var)))
-    except ValueError:
-        return None
-    return {i: int(col[i]) for i in range(n_eq)}
+    return min_weight_full_matching(rows, cols, weights, n_eq, n_var)
 
 
 def _report_singular(edges, residuals, owners, unknowns, net, problems) -> None:
