@@ -6,7 +6,7 @@ Stages (each a function returning a dataclass):
    parameters, states, variables and port variables (a composite's own ports are its
    parts' ports).
 2. :func:`assemble` -> :class:`Assembled`: every component's ``equations()``
-   (:meth:`Component.build`), then the connection sets (networkx connected components of
+   (:meth:`Component.build`), then the connection sets (connected components of
    the port graph): across variables equal, through variables sum to zero; signal inputs
    equal their one driving output. Two storage ports of one domain in a set are an error.
 3. :func:`causalize` -> :class:`Causalized`: a full bipartite matching of equations to unknowns (preferring
@@ -28,12 +28,12 @@ from types import SimpleNamespace
 from typing import Any
 
 import casadi as ca
-import networkx as nx
 import numpy as np
 
 from .component import REQUIRED, Component, Equations, PortVars
 from .dimensions import check_bindings, parameter_dims
 from .errors import NetlistError, Problems
+from .graphs import condensation, connected_sets, strongly_connected, topological_order
 from .matching import min_weight_full_matching
 from .names import display_name
 from .netlist import Expr, Netlist
@@ -168,12 +168,12 @@ class Assembled:
 def assemble(net: Netlist, inst: Instantiated) -> Assembled:
     """Components' equations, then the connection-set equations (across variables equal,
     through variables summing to zero; a signal input equals its one driving output)."""
-    graph, edge_loc = _port_graph(net, inst)
-    connected = {n for n in graph.nodes if graph.degree(n) > 0}
+    edges, edge_loc = _port_edges(net)
+    connected = {n for e in edges for n in e}
     out = Assembled([], [], list(inst.states), list(inst.unknowns), [], {}, 0)
     written = _component_equations(net, inst, connected, out)
     problems = Problems()
-    for members in nx.connected_components(graph):
+    for members in connected_sets(inst.nodes, edges):
         out.n_sets += 1
         _connection_set(sorted(members), net, inst, edge_loc, out, problems)
     problems.raise_if_any()
@@ -181,18 +181,18 @@ def assemble(net: Netlist, inst: Instantiated) -> Assembled:
     return out
 
 
-def _port_graph(net, inst):
-    graph = nx.Graph()
-    graph.add_nodes_from(inst.nodes)
+def _port_edges(net):
+    """The connections as port pairs (a star from each connection's first end)."""
+    edges = []
     edge_loc = {}
     for conn in net.connections:
         first = conn.ends[0]
         for other in conn.ends[1:]:
-            graph.add_edge(first, other)
+            edges.append((first, other))
             edge_loc[frozenset((first, other))] = conn.loc
         for end in conn.ends:
             edge_loc.setdefault(end, conn.loc)
-    return graph, edge_loc
+    return edges, edge_loc
 
 
 def _component_equations(net, inst, connected, out: Assembled) -> dict[str, Equations]:
@@ -506,6 +506,7 @@ def _full_matching(edges, n_eq, n_var) -> dict[int, int] | None:
 def _report_singular(edges, residuals, owners, unknowns, net, problems) -> None:
     """No full matching: a maximum one says which variables and equations are left over."""
     n_eq, n_var = len(residuals), len(unknowns)
+    import networkx as nx      # only to explain a failed compile
     rows, cols, _ = edges
     graph = nx.Graph()
     eq_nodes = [("e", i) for i in range(n_eq)]
@@ -536,14 +537,13 @@ def _blocks_and_tears(residuals, unknowns, deps, explicit_coef, var_of):
     """Block-lower-triangular order (strongly connected components) and, inside each
     algebraic loop, tearing until the rest is explicit."""
     eq_of = {j: i for i, j in var_of.items()}
-    dg = nx.DiGraph()
-    dg.add_nodes_from(range(len(residuals)))
+    succ: list[dict[int, None]] = [{} for _ in residuals]   # equation -> equations using it
     for i in range(len(residuals)):
         for j in deps[i]:
             k = eq_of[j]
             if k != i:
-                dg.add_edge(k, i)
-    cond = nx.condensation(dg)
+                succ[k].setdefault(i, None)
+    blocks, block_succ = condensation(succ)
     explicit: list[tuple[int, Any]] = []
     tears: list[tuple[int, int]] = []
 
@@ -552,8 +552,8 @@ def _blocks_and_tears(residuals, unknowns, deps, explicit_coef, var_of):
         c = explicit_coef[(i, j)]
         return j, -ca.substitute(residuals[i], unknowns[j].sym, ca.SX(0.0)) / c
 
-    for c in nx.topological_sort(cond):
-        block = cond.nodes[c]["members"]
+    for c in topological_order(block_succ):
+        block = blocks[c]
         if len(block) == 1:
             (i,) = block
             if (i, var_of[i]) in explicit_coef:
@@ -563,13 +563,26 @@ def _blocks_and_tears(residuals, unknowns, deps, explicit_coef, var_of):
             continue
         torn = {i for i in block if (i, var_of[i]) not in explicit_coef}
         while True:
-            sub = dg.subgraph([i for i in block if i not in torn])
-            loops = [s for s in nx.strongly_connected_components(sub) if len(s) > 1]
+            sub = sorted(i for i in block if i not in torn)
+            loops = [s for s in strongly_connected(succ, sub) if len(s) > 1]
             if not loops:
                 break
+            degree = _degrees(succ, sub)
             for s in loops:
-                torn.add(max(s, key=lambda i: (sub.in_degree(i) + sub.out_degree(i), -i)))
-        for i in nx.topological_sort(sub):
+                torn.add(max(s, key=lambda i: (degree[i], -i)))
+        for i in topological_order(succ, sub):
             explicit.append(solve(i))
         tears.extend((var_of[i], i) for i in sorted(torn))
     return explicit, tears
+
+
+def _degrees(succ, nodes) -> dict[int, int]:
+    """In- plus out-degree of each node in the subgraph induced on ``nodes``."""
+    inside = set(nodes)
+    degree = dict.fromkeys(nodes, 0)
+    for v in nodes:
+        for w in succ[v]:
+            if w in inside:
+                degree[v] += 1
+                degree[w] += 1
+    return degree
