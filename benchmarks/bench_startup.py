@@ -2,7 +2,8 @@
 process, beside the target (≤ 0.5 s), and what ``python -X importtime`` says the import
 spends its time on. Each round is a fresh interpreter; the pint definition cache and the
 disk caches are warm after the first round (the first is reported on its own). Asserts
-nothing.
+nothing. The CPU time of the same span (user + system of the process) is printed too: on a
+shared machine the wall time includes waiting for a core, the CPU time much less so.
 
     python benchmarks/bench_startup.py [--rounds 7]
 """
@@ -19,10 +20,11 @@ from _common import NETLISTS, ROOT, header, ms, table, verdict
 TARGET = 0.5
 CODE = r"""
 import json, sys, time
-t0 = time.perf_counter(); import sepp_net; t1 = time.perf_counter()
+c0, t0 = time.process_time(), time.perf_counter(); import sepp_net; t1 = time.perf_counter()
 net = sepp_net.load(sys.argv[1]); t2 = time.perf_counter()
-sepp_net.compile(net); t3 = time.perf_counter()
-print(json.dumps({"import": t1 - t0, "load": t2 - t1, "compile": t3 - t2, "total": t3 - t0}))
+sepp_net.compile(net); t3 = time.perf_counter(); c3 = time.process_time()
+print(json.dumps({"import": t1 - t0, "load": t2 - t1, "compile": t3 - t2, "total": t3 - t0,
+                  "cpu": c3 - c0}))
 """
 
 
@@ -54,14 +56,14 @@ def main():
     header("bench_startup: import + load + compile of closed_loop.yaml in a new process")
     first = one_process()
     runs = [one_process() for _ in range(args.rounds)]
-    keys = ["import", "load", "compile", "total"]
+    keys = ["import", "load", "compile", "total", "cpu"]
     rows = [["first process (caches as found)"] + [ms(first[k]) for k in keys] + ["", ""]]
     for label, f in (("min", min), ("median", statistics.median)):
         vals = {k: f(r[k] for r in runs) for k in keys}
         rows.append([f"{label} of {args.rounds} new processes"] + [ms(vals[k]) for k in keys]
                     + [ms(TARGET), verdict(vals["total"] <= TARGET)])
     table(rows, ["", "import sepp_net [ms]", "load [ms]", "compile [ms]", "total [ms]",
-                 "target [ms]", ""])
+                 "CPU time of the total [ms]", "target [ms]", ""])
     print("## python -X importtime -c 'import sepp_net' (top-level and first two levels)")
     print()
     table([[n, ms(s), ms(c)] for n, s, c in importtime()],
