@@ -52,13 +52,7 @@ def timed(fn, *args, **kw):
 
 def interleaved(fns: dict, rounds: int = 7) -> dict:
     """Median wall time of each callable, calling them in turn each round (noise-fair)."""
-    times = {k: [] for k in fns}
-    for _ in range(rounds):
-        for k, fn in fns.items():
-            t0 = time.perf_counter()
-            fn()
-            times[k].append(time.perf_counter() - t0)
-    return {k: statistics.median(v) for k, v in times.items()}
+    return {k: med for k, (_, med) in interleaved_stats(fns, rounds).items()}
 
 
 def interleaved_stats(fns: dict, rounds: int = 7) -> dict:
