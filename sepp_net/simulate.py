@@ -116,6 +116,15 @@ class Model:
                             self.netlist.file)
         return q, p
 
+    def _given_p(self, p) -> np.ndarray:
+        """A ready parameter vector, refused when it moves a frozen parameter."""
+        pvec = np.asarray(p, dtype=float)
+        if self._frozen and pvec.shape == (len(self.param_names),):
+            from .freeze import check_unchanged
+            check_unchanged(pvec, self._frozen, self._frozen_values, self.param_names,
+                            self.netlist.file)
+        return pvec
+
     def param_vector(self, params: dict | None = None) -> np.ndarray:
         """The numeric vector ``p`` for ``params`` (names as in :attr:`parameters`)."""
         return self._values(params)[1]
@@ -230,7 +239,7 @@ class Model:
             if t_end - grid[-1] > 1e-9 * t_end:
                 grid = np.append(grid, t_end)
         start = _time.perf_counter()
-        pvec = self.param_vector(params) if p is None else np.asarray(p, dtype=float)
+        pvec = self.param_vector(params) if p is None else self._given_p(p)
         x = self.initial_state(pvec) if x0 is None else np.asarray(x0, dtype=float)
         if grid[0] < 0 or np.any(np.diff(grid) <= 0):
             raise NetlistError("output times must start at t >= 0 and increase",

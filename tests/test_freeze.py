@@ -57,8 +57,15 @@ def test_netlist_parameters_stay_tunable(plain, frozen):
 
 
 def test_a_run_cannot_change_a_frozen_parameter(frozen):
+    """Neither by name nor through a ready vector p (as sweeps and fits pass it)."""
     with pytest.raises(NetlistError, match="ctrl.ki' was frozen"):
         frozen.simulate(params={"ctrl.ki": 1.0})
+    p = frozen.param_vector()
+    p[frozen.param_names.index("ctrl.ki")] = 1.0
+    with pytest.raises(NetlistError, match="ctrl.ki' was frozen"):
+        frozen.simulate(p=p)
+    p = frozen.param_vector({"kp": 2})          # a tunable one through p is fine
+    assert frozen.simulate(p=p, t_end=0.1).meta["params"]["ctrl.kp"] == 2.0
 
 
 def test_named_freeze_keeps_a_state_whose_start_is_a_parameter(net):
