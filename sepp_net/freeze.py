@@ -38,6 +38,8 @@ def frozen_indices(dae: DAE, frozen) -> list[int]:
         q = dae.q if dae.q is not None else ca.SX(0, 1)
         return [k for k in range(len(names))
                 if not q.numel() or not ca.depends_on(dae.p_of_q[k], q)]
+    if isinstance(frozen, str):
+        frozen = [frozen]
     index = {n: k for k, n in enumerate(names)}
     nets = {s.name: s for s in dae.netlist_params}
     chosen: set[int] = set()

@@ -73,6 +73,7 @@ def test_named_freeze_keeps_a_state_whose_start_is_a_parameter(net):
     freezing I0 too makes I dead (9 states: xd's kd is not frozen)."""
     assert sepp_net.compile(net, frozen=["ctrl.ki"]).dae.counts["states"] == 10
     assert sepp_net.compile(net, frozen=["ctrl.ki", "ctrl.I0"]).dae.counts["states"] == 9
+    assert sepp_net.compile(net, frozen="ctrl.ki").dae.counts["states"] == 10   # one name
 
 
 def test_unknown_frozen_name(net):
