@@ -4,7 +4,7 @@ A component declares, next to its ports and parameters, what the air report
 (:func:`sepp_net.analysis.energy.air_consumption`) should sum for it; the core knows no
 component type and no gas constant::
 
-    class PressureSource(Component, type_name="pneumatic.PressureSource"):
+    class Source(Component, type_name="example.Source"):
         port = Port("pneumatic", storage=True)
         ...
         drawn = Supply("port", gas_constant=R_AIR)

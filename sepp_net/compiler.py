@@ -423,7 +423,7 @@ def _signal_set(members, decls, names, bound_of, net, residuals, owners, problem
     if len(outs) > 1:
         problems.add(f"signal node driven by {len(outs)} outputs: "
                      f"{', '.join(n for _, n in outs)}", file, line,
-                     hint="a signal has exactly one source; add a signal.Sum to combine them")
+                     hint="a signal has exactly one source; add a summing block to combine them")
         return
     if not outs:
         for (c, p), d, n in ins:
@@ -436,7 +436,7 @@ def _signal_set(members, decls, names, bound_of, net, residuals, owners, problem
             else:
                 problems.add(f"signal input '{n}' is driven by no output", spec.loc.file,
                              spec.loc.line if len(members) == 1 else line, n,
-                             "connect it to an output (e.g. a signal.Constant's y)")
+                             "connect it to an output (e.g. a constant source's)")
         return
     (oc, op), _ = outs[0]
     for (c, p), _, n in ins:

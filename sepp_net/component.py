@@ -180,7 +180,7 @@ class PathParam(Param):
 
 
 class Part(Declaration):
-    """A sub-component: ``chamber = Part("pneumatic.Volume", V="V0", T0=293.15)``.
+    """A sub-component: ``chamber = Part("example.Volume", V="V0", T0=293.15)``.
 
     Values are numbers (SI), quantity strings, or the name of a parameter of the
     enclosing component (the part's parameter then takes that parameter's value, in

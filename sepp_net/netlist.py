@@ -8,7 +8,7 @@ Format (see docs/netlist_format.md)::
     imports: [my_parts.py]              # optional Python files with custom components
     parameters: {kp: 5, u_ref: 10 V}    # netlist-level values, used as $kp or $kp * 2
     components:
-      valve: {type: pneumatic.ProportionalValve43, area: 7 mm^2, cd: 0.72}
+      valve: {type: example.Valve, area: 7 mm^2, cd: 0.72}
       axis:  {type: subsystem, file: axis.yaml, kp: $kp}   # another netlist as a component
     connections:
       - [supply.port, valve.P]          # two or more ports joined in one node
@@ -260,7 +260,7 @@ class Netlist:
     Built by :func:`load` from YAML or by hand::
 
         net = Netlist("tank")
-        net.add("src", "pneumatic.PressureSource", p="8 bar")
+        net.add("src", "example.Source", p="8 bar")
         net.connect("src.port", "orf.a")
     """
 
@@ -575,7 +575,7 @@ def _load_text(text: str, path: Path, file: str, _stack: tuple) -> Netlist:
                 continue
             if not isinstance(node.value, dict) or "type" not in node.value:
                 problems.add("a component needs a 'type:'", file, node.line, name,
-                             "e.g. {type: pneumatic.Orifice, area: 7 mm^2}")
+                             "e.g. {type: domain.Name, param: value}")
                 continue
             raw = dict(node.value)
             type_name = _text(raw.pop("type"), "'type'", file, problems, name)
@@ -659,7 +659,7 @@ def _read_inputs(net: Netlist, node, problems):
         if decl is None or decl.structural:
             problems.add(f"input '{alias}': '{target}' is not a numeric parameter of "
                          "a component", net.file, item.line,
-                         hint="e.g. inputs: {u_ref: ref.k} with ref a signal.Constant")
+                         hint="e.g. inputs: {u_ref: ref.k}, k a numeric parameter of ref")
             continue
         net.inputs[alias] = (target, Loc(net.file, item.line))
 

@@ -27,9 +27,9 @@ def smooth_sat(a, lo, hi, eps):
     return lo + softplus(a - lo, eps) - softplus(a - hi, eps)
 
 
-def smooth_sign(x, x_eps):
-    """``tanh(x/x_eps)``: a sign with a linear core of width ``x_eps``."""
-    return ca.tanh(x / x_eps)
+def smooth_sign(x, eps):
+    """``tanh(x/eps)``: a sign with a linear core of width ``eps``."""
+    return ca.tanh(x / eps)
 
 
 def reg_root(x, delta):

@@ -13,6 +13,7 @@ import numpy as np
 import sepp_net
 from sepp_net import Component, Input, Output, Param, Port, State, Var
 from sepp_net.accounting import Exhaust, Stored, Supply
+from sepp_net.excitation import Harmonic, StepTime
 from sepp_net.netlist import Loc
 
 HERE = Path(__file__).resolve()
@@ -88,6 +89,7 @@ class AStep(Component, type_name="atest.Step"):
     offset = Param("1", default=0.0)
     t_step = Param("s", default=0.0)
     y = Output("1")
+    step = StepTime("t_step")
 
     def equations(self):
         self.eq(self.y, self.offset + ca.if_else(self.time >= self.t_step, self.height, 0.0))
@@ -104,6 +106,7 @@ class ASine(Component, type_name="atest.Sine"):
     offset = Param("1", default=0.0)
     t_start = Param("s", default=0.0)
     y = Output("1")
+    wave = Harmonic(offset="offset", amplitude="amplitude", freq="freq", start="t_start")
 
     def equations(self):
         t = self.time - self.t_start

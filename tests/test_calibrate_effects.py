@@ -7,7 +7,6 @@ effects"): a 1 L tank charged through a 1 mm^2 orifice whose open area is hidden
 """
 import json
 import os
-import re
 import subprocess
 import sys
 import textwrap
@@ -21,75 +20,17 @@ from sepp_net.calibrate import Effect, EffectParam
 from sepp_net.calibrate import effects as fx
 from sepp_net.calibrate.synth import synthesize
 from sepp_net.cli import main
-from sepp_net.component import REGISTRY, load_library
 
 ROOT = Path(__file__).parent.parent
 EXAMPLES = ROOT / "docs" / "examples"
 TANK = EXAMPLES / "tank_charge.yaml"
 STAND = ROOT / "netlists" / "test_stand.yaml"
 
-# the part of the core checked by the grep test (the lead widens it to sepp_net/ once the
-# other parts of the core are free of library names)
-CORE = [ROOT / "sepp_net" / "calibrate"]
-# parameter names that are ordinary words of the trade, not names of a component's
-# parameter (``t_start`` is a field of the JSON report: a finding's window)
-GENERIC = {"amplitude", "angle", "area", "diameter", "duration", "duty", "falling", "freq",
-           "heat", "height", "interp", "kind", "leak", "length", "method", "offset", "order",
-           "period", "phase", "rising", "values", "width", "t_start", "zeta"}
-GAS_CONSTANT = re.compile(r"(?<![\w.])(28[67]\.\d*|8\.314\d*)(?![\d])")
-
 
 def run(capsys, *argv):
     code = main([str(a) for a in argv])
     out = capsys.readouterr()
     return code, out.out, out.err
-
-
-def library_names() -> set[str]:
-    """Type names (``domain.Name`` and ``Name``) and specific parameter names (length
-    >= 4 or with an underscore, not in GENERIC) of every registered library component."""
-    load_library()
-    names = set()
-    for type_name, cls in REGISTRY.items():
-        if not cls.__module__.startswith("sepp_net.components"):
-            continue                       # hand-written test components
-        names |= {type_name, type_name.split(".", 1)[1]}
-        names |= {k for k, d in cls.declarations.items() if d.kind == "param"
-                  and (len(k) >= 4 or "_" in k) and k not in GENERIC}
-    return names
-
-
-def word_pattern(names) -> re.Pattern:
-    """Any of ``names`` as a whole word (longest first; a '.' before it counts as a word
-    boundary, so 'cyl.f_coulomb' matches f_coulomb)."""
-    alts = "|".join(sorted(map(re.escape, names), key=len, reverse=True))
-    return re.compile(r"(?<!\w)(" + alts + r")(?!\w)")
-
-
-def test_the_core_names_no_library_component_parameter_or_gas_constant():
-    """grep: no whole-word type name, specific parameter name or gas-constant literal
-    (287., 286.9, 8.314) in the core's files."""
-    names = library_names()
-    assert {"pneumatic.Cylinder", "Cylinder", "f_coulomb", "o_P", "stroke"} <= names
-    words = word_pattern(names)
-    found = []
-    for folder in CORE:
-        for path in sorted(folder.rglob("*.py")):
-            for i, line in enumerate(path.read_text().splitlines(), 1):
-                for m in list(words.finditer(line)) + list(GAS_CONSTANT.finditer(line)):
-                    found.append(f"{path.relative_to(ROOT)}:{i}: {m.group(0)}")
-    assert found == []
-
-
-def test_the_grep_finds_what_it_looks_for(tmp_path):
-    """The patterns of the grep test match a planted library name and gas constant."""
-    names = library_names()
-    words = word_pattern(names)
-    assert words.search("x = base['cyl.f_coulomb']")
-    assert words.search('"pneumatic.Cylinder"')
-    assert not words.search("a_stroke_b = 1")
-    assert GAS_CONSTANT.search("R = 287.05") and GAS_CONSTANT.search("R=8.314")
-    assert not GAS_CONSTANT.search("x = 1287.0")
 
 
 def test_the_shipped_effects_come_from_the_library():

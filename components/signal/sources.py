@@ -14,6 +14,7 @@ import math
 import casadi as ca
 
 from sepp_net.component import Component, Output, Param
+from sepp_net.excitation import Harmonic, StepTime
 
 from . import interpolation as interp
 
@@ -66,6 +67,7 @@ class Step(Component, type_name="signal.Step"):
     offset = Param("*", default=0.0, doc="value before the step")
     t_step = Param("s", default=0.0, doc="time of the step")
     y = Output("1", doc="offset + height after t_step")
+    step = StepTime("t_step")           # the step metrics' default step time
 
     def equations(self):
         self.eq(self.y, self.offset + ca.if_else(self.time >= self.t_step, self.height, 0.0))
@@ -106,6 +108,7 @@ class Sine(Component, type_name="signal.Sine"):
     offset = Param("*", default=0.0, doc="offset")
     t_start = Param("s", default=0.0, doc="start time")
     y = Output("1", doc="sine")
+    wave = Harmonic(offset="offset", amplitude="amplitude", freq="freq", start="t_start")
 
     def equations(self):
         t = self.time - self.t_start

@@ -6,9 +6,10 @@
 ``method="sweep"``: one simulation per frequency with a sine on the input, and the first
 harmonic of the output over whole periods after settling (large-signal Bode: gain and
 phase depend on the amplitude, as the thesis's §5.4 cutoff does). The sine comes from
-the netlist when the input is the ``offset`` of a ``signal.Sine`` source (or a netlist
-parameter that sets it): that source's ``freq`` is set per point, and its ``amplitude``
-too if ``amplitude`` is given. Otherwise the sine is added to the input parameter itself,
+the netlist when the input is the offset of a source that declares a
+:class:`~sepp_net.excitation.Harmonic` (or a netlist parameter that sets it): that
+source's frequency is set per point, and its amplitude too if ``amplitude`` is given.
+Otherwise the sine is added to the input parameter itself,
 ``θ(t) = θ0 + amplitude · sin(2πft)``, by substitution in the compiled DAE. Each run
 starts from the steady state at the offset (amplitude 0); the gain is the ratio of the
 output's first harmonic to the sine's, both taken on the same samples.
@@ -28,6 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import NetlistError, SolverError
+from ..excitation import Harmonic, declared
 from ..result import write_atomic
 from ..simulate import Model
 from ._common import (InjectedModel, SineWave, output_name, param_value,
@@ -120,30 +122,35 @@ def log_frequencies(f_min: float, f_max: float, points: int) -> np.ndarray:
 
 
 def find_sine_source(model: Model, name: str, params: dict | None = None):
-    """``(component, d offset/d input, output variable)`` of the ``signal.Sine``-like
-    source whose offset the input ``name`` sets, or None."""
+    """``(component, d offset/d input, output variable)`` of the sine source (a
+    component declaring a :class:`~sepp_net.excitation.Harmonic`) whose offset the input
+    ``name`` sets, or None."""
     comps = model.netlist.components
-    sines = [c for c, spec in comps.items() if "Sine" in spec.type
-             and {"amplitude", "freq", "offset"} <= set(spec.cls.of_kind("param"))]
+    sines = {c: h for c in comps if (h := wave_of(model, c)) is not None}
     if not sines:
         return None
     if "." in name and name.rsplit(".", 1)[0] in comps and name in model.param_names:
         comp, pname = name.rsplit(".", 1)
-        if comp in sines and pname == "offset":
+        if comp in sines and pname == sines[comp].offset:
             return comp, 1.0, _first_output(model, comp)
         return None
     _, s = sensitivity(model, name, params)
     found = []
-    for c in sines:
-        ds = s[model.param_names.index(f"{c}.offset")]
+    for c, h in sines.items():
+        ds = s[model.param_names.index(f"{c}.{h.offset}")]
         if ds != 0.0:
             found.append((c, float(ds), _first_output(model, c)))
     if len(found) > 1:
         raise NetlistError(f"parameter '{name}' sets the offset of several sine sources "
                            f"({', '.join(f[0] for f in found)})",
                            file=model.netlist.file, hint="name one source's offset, e.g. "
-                           f"--input {found[0][0]}.offset")
+                           f"--input {found[0][0]}.{sines[found[0][0]].offset}")
     return found[0] if found else None
+
+
+def wave_of(model: Model, comp: str) -> Harmonic | None:
+    """The :class:`~sepp_net.excitation.Harmonic` component ``comp`` declares, or None."""
+    return declared(model.netlist.components[comp].cls, Harmonic)
 
 
 def _first_output(model, comp):
@@ -158,7 +165,7 @@ def bode_linear(model: Model, input: str, output: str, f_Hz, params: dict | None
     params = dict(params or {})
     src = find_sine_source(model, input, params)
     if src is not None:
-        params[f"{src[0]}.amplitude"] = 0.0
+        params[f"{src[0]}.{wave_of(model, src[0]).amplitude}"] = 0.0
     lin = linearize(model, input, output, params, op=op, t=t)
     f = np.asarray(f_Hz, dtype=float)
     G = lin.frequency_response(f)
@@ -173,13 +180,13 @@ class _SinePoint:
     worker process when needed)."""
 
     def __init__(self, input, output, base, src, amplitude, x0, settle_periods,
-                 measure_periods, ppp, t_start, sim, inject_s, src_output=None):
+                 measure_periods, ppp, t_start, sim, inject_s, src_output=None, wave=None):
         self.input, self.output, self.base, self.src = input, output, base, src
         self.amplitude, self.x0 = amplitude, x0
         self.settle_periods, self.measure_periods, self.ppp = (settle_periods,
                                                                measure_periods, ppp)
         self.t_start, self.sim, self.inject_s = t_start, sim, inject_s
-        self.src_output = src_output
+        self.src_output, self.wave = src_output, wave
         self._injected = None
 
     def _model(self, model):
@@ -200,9 +207,9 @@ class _SinePoint:
                                t0 + np.arange(n_total * ppp + 1) / (f * ppp)])
         params = dict(self.base)
         if self.src is not None:
-            params[f"{self.src}.freq"] = f
+            params[f"{self.src}.{self.wave.freq}"] = f
             if self.amplitude is not None:
-                params[f"{self.src}.amplitude"] = self.amplitude
+                params[f"{self.src}.{self.wave.amplitude}"] = self.amplitude
         else:
             params.update({"~amp": self.amplitude, "~freq": f})
         try:
@@ -275,24 +282,25 @@ def bode_sweep(model: Model, input: str, output: str, f_Hz, params: dict | None 
     out_var = output_name(model, output)
     src = None if excitation == "inject" else find_sine_source(model, input, params)
     if excitation == "source" and src is None:
-        raise NetlistError(f"no signal.Sine source has its offset set by '{input}'",
+        raise NetlistError(f"no sine source has its offset set by '{input}'",
                            file=model.netlist.file,
                            hint="add a sine source, or use excitation='inject'")
     if src is not None:
         comp, ds, src_out = src
-        op_params = {**params, f"{comp}.amplitude": 0.0}
-        t_start = param_value(model, f"{comp}.t_start", params) \
-            if f"{comp}.t_start" in model.param_names else 0.0
+        wave = wave_of(model, comp)
+        op_params = {**params, f"{comp}.{wave.amplitude}": 0.0}
+        start = wave.start and f"{comp}.{wave.start}"
+        t_start = param_value(model, start, params) if start in model.param_names else 0.0
         inject_s = None
         amp_used = amplitude if amplitude is not None else \
-            param_value(model, f"{comp}.amplitude", params)
+            param_value(model, f"{comp}.{wave.amplitude}", params)
     else:
-        comp, ds, src_out = None, 1.0, None
-        theta0, inject_s = sensitivity(model, input, params)
+        comp, ds, src_out, wave = None, 1.0, None, None
+        value, inject_s = sensitivity(model, input, params)
         op_params = params
         t_start = 0.0
         amp_used = amplitude if amplitude is not None else \
-            (0.1 * abs(theta0) if theta0 != 0 else 1.0)
+            (0.1 * abs(value) if value != 0 else 1.0)
     try:
         op = steady_state(model, op_params, t=0.0)
         x0 = op.x if len(op.x) == model.nx else None
@@ -310,7 +318,7 @@ def bode_sweep(model: Model, input: str, output: str, f_Hz, params: dict | None 
     sim = {k: v for k, v in dict(rtol=rtol, atol=atol).items() if v is not None}
     task = _SinePoint(input, out_var, params, comp, amp_used if comp is None else amplitude,
                       x0, settle_periods, measure_periods, points_per_period, t_start, sim,
-                      inject_s, src_out)
+                      inject_s, src_out, wave)
     run_model = model
     if inject_s is not None and (backend or ("serial" if jobs <= 1 else "processes")) \
             in ("serial", "processes"):

@@ -22,6 +22,7 @@ from typing import Any, Callable
 import numpy as np
 
 from ..errors import NetlistError, SolverError
+from ..excitation import StepTime, declared
 from ..names import internal_name
 from ..netlist import Expr
 from ..result import write_atomic
@@ -224,14 +225,15 @@ def _call_metric(m, res, model, params):
 
 
 def default_t_step(model) -> Any:
-    """``$t_step`` if the netlist has that parameter, else the ``t_step`` of its only
-    step source, else 0."""
+    """``$t_step`` if the netlist has that parameter, else the step time of its only
+    step source (a component declaring a :class:`~sepp_net.excitation.StepTime`), else
+    0."""
     if "t_step" in model.netlist.parameters:
         return "$t_step"
-    steps = [n for n, spec in model.netlist.components.items()
-             if "Step" in spec.type and "t_step" in spec.cls.declarations]
+    steps = [(n, d.param) for n, spec in model.netlist.components.items()
+             if (d := declared(spec.cls, StepTime)) is not None]
     if len(steps) == 1:
-        return f"{steps[0]}.t_step"
+        return "{}.{}".format(*steps[0])
     return 0.0
 
 

@@ -1,0 +1,148 @@
+"""The core (``sepp_net/``, the library excluded) names no library component type, no
+parameter name of a library component and no gas constant (issue 9): what the analyses
+need to know of a component, the component declares (``sepp_net.accounting``,
+``sepp_net.excitation``, the diagnosis's ``travel``), so a user's library is served like
+the shipped one.
+
+What counts as a name, and why (the grep reads every line of every core ``.py`` file,
+code, comments and docstrings alike):
+
+* **A type name** ``domain.Name`` (``pneumatic.Cylinder``) anywhere, and the bare ``Name``
+  where it is *used as a type*: a string literal that is just the name (``"Sine"``,
+  ``".Cylinder"``), which is how code tests ``spec.type``. A bare capitalised word in
+  prose ("Gain and phase", "Mass that entered") is English, not a type.
+* **A specific parameter name**: one with an underscore (``f_coulomb``, ``o_P``,
+  ``t_step``, ``x_eps``: the library's spelling of a symbol, never an English word) or
+  of four characters or more (``theta0``, and the terms of the trade ``stroke``,
+  ``bore``, ``jaws``, ``roughness``). Shorter names without an underscore (``k``, ``x0``,
+  ``cd``, ``pA0``, ``tau``) are letters of formulas everywhere (``x0`` is every solver's
+  start) and cannot be told apart by a grep.
+* **GENERIC** lists the plain parameter names that are ordinary English or programming
+  words (``file``, ``mode``, ``offset``, ``values``): the core uses them for its own
+  things, and a word cannot tell whose it is. Adding a word here must be argued as
+  "ordinary word", never as "the core uses this library parameter".
+* **CORE_WORDS** lists the names with an underscore (and one type name) that the core
+  defines itself, as public API, and that a library component happens to share; the
+  test checks each is really defined where it says, so the list cannot go stale.
+* **A gas constant**: 287.x, 286.9 or 8.314 as a number.
+"""
+import inspect
+import re
+from pathlib import Path
+
+import pytest
+
+import sepp_net
+import sepp_net.analysis
+import sepp_net.values
+from sepp_net.component import REGISTRY, load_library
+
+ROOT = Path(__file__).parent.parent
+CORE = ROOT / "sepp_net"
+
+GENERIC = {"amplitude", "angle", "area", "centre", "column", "delay", "diameter", "duration",
+           "duty", "extrapolation", "falling", "file", "freq", "heat", "height", "interp",
+           "interpolation", "kind", "leak", "length", "memory", "method", "mode", "normal",
+           "offset", "operator", "order", "overlap", "period", "phase", "ratio", "rising",
+           "scale", "seed", "threshold", "values", "width", "zeta"}
+
+
+def _keyword(func, name):
+    return name in inspect.signature(func).parameters
+
+
+# name -> (what the core calls it, a check that the core defines it so)
+CORE_WORDS = {
+    "t_step": ("keyword of analysis.step_metrics / sweep, the `--t-step` option and the "
+               "`$t_step` netlist convention (docs/analyses.md)",
+               lambda: _keyword(sepp_net.analysis.step_metrics, "t_step")
+               and _keyword(sepp_net.analysis.sweep, "t_step")),
+    "t_start": ("a finding's window in the diagnosis JSON report (docs/diagnosis.md)",
+                lambda: "t_start" in (ROOT / "docs" / "diagnosis.md").read_text()),
+    "f_max": ("keyword of analysis.frequency_response and `--f-max`",
+              lambda: _keyword(sepp_net.analysis.frequency_response, "f_max")),
+    "p_set": ("input of the values.Bindings function (q_value, q_set, p_value, p_set)",
+              lambda: "p_set" in inspect.getsource(sepp_net.values.Bindings)),
+    "Table": ("the sweep's result table, sepp_net.analysis.Table",
+              lambda: inspect.isclass(sepp_net.analysis.Table)),
+}
+GAS_CONSTANT = re.compile(r"(?<![\w.])(28[67]\.\d*|8\.314\d*)(?![\d])")
+
+
+def library_types() -> tuple[set[str], set[str]]:
+    """``(qualified type names, bare type names)`` of the library's components."""
+    load_library()
+    full = {t for t, cls in REGISTRY.items()
+            if cls.__module__.startswith("sepp_net.components")}
+    return full, {t.split(".", 1)[1] for t in full} - set(CORE_WORDS)
+
+
+def specific(name: str) -> bool:
+    """A parameter name the grep looks for (module docstring)."""
+    if name in GENERIC or name in CORE_WORDS:
+        return False
+    return "_" in name or len(name) >= 4
+
+
+def library_params() -> set[str]:
+    load_library()
+    return {k for cls in REGISTRY.values() if cls.__module__.startswith("sepp_net.components")
+            for k, d in cls.declarations.items() if d.kind == "param" and specific(k)}
+
+
+def patterns() -> list[re.Pattern]:
+    full, bare = library_types()
+
+    def alts(names):
+        return "|".join(sorted(map(re.escape, names), key=len, reverse=True))
+    return [re.compile(r"(?<!\w)(" + alts(full | library_params()) + r")(?!\w)"),
+            re.compile(r"""(["'])\.?(""" + alts(bare) + r")\1"),
+            GAS_CONSTANT]
+
+
+def hits(text: str, pats) -> list[str]:
+    return [m.group(0) for p in pats for m in p.finditer(text)]
+
+
+def test_the_core_names_no_library_component_parameter_or_gas_constant():
+    """grep over every file of sepp_net/ (the library lives in components/, installed as
+    sepp_net.components but not in this folder): no hit."""
+    pats = patterns()
+    found = [f"{path.relative_to(ROOT)}:{i}: {h}"
+             for path in sorted(CORE.rglob("*.py"))
+             for i, line in enumerate(path.read_text().splitlines(), 1)
+             for h in hits(line, pats)]
+    assert found == []
+
+
+def test_the_grep_finds_what_it_looks_for():
+    """Planted names are found: the issue's examples and the forms the core used before
+    the declarations replaced them; ordinary words and a longer identifier are not."""
+    pats = patterns()
+    names = library_params()
+    assert {"f_coulomb", "o_P", "stroke", "theta0", "x_eps", "bore"} <= names
+    assert not names & {"offset", "file", "mode", "values", "k"}
+    for planted in ["x = base['cyl.f_coulomb']", '"pneumatic.Cylinder"', "o_P = 0.1",
+                    "getattr(cls, 'stroke')", "lo, hi = x_eps, theta0",
+                    'if "Sine" in spec.type', 'spec.type.endswith(".Cylinder")',
+                    'if "Step" in spec.type and "t_step" in spec.cls.declarations']:
+        assert hits(planted, pats), planted
+    for clean in ["a_stroke_b = 1", "Gain and phase of the Sine sweep", "self.offset = 0",
+                  "x = 1287.0", "sweep(model, grid, t_step=0.5)"]:
+        assert not hits(clean, pats), clean
+    assert hits("R = 287.05", pats) and hits("R=8.314", pats)
+
+
+@pytest.mark.parametrize("word", sorted(CORE_WORDS))
+def test_each_core_word_is_defined_by_the_core(word):
+    """An exemption names where the core defines the word, and it is defined there."""
+    assert CORE_WORDS[word][1]()
+
+
+def test_the_core_imports_nothing_from_the_library():
+    """No core module imports sepp_net.components (it is found through the
+    sepp_net.libraries entry point)."""
+    found = [str(p.relative_to(ROOT)) for p in CORE.rglob("*.py")
+             if re.search(r"^\s*(from|import)\s+(sepp_net\.components|\.+components)\b",
+                          p.read_text(), re.M)]
+    assert found == []
