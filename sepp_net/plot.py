@@ -3,13 +3,16 @@ from __future__ import annotations
 
 import io
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .errors import UserError
 from .outputs import check_figure, figure_format, write_atomic
-from .result import Result
 from .units import display_unit
+
+if TYPE_CHECKING:                      # annotations only: result imports the analyses
+    from .result import Result
 
 
 def figure():

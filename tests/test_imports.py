@@ -3,6 +3,7 @@
 The graph is read from the source (every ``import`` of a sepp_net module, at module level
 or deferred inside a function): a cycle there is a design fault even when Python happens
 to resolve it, because importing one module then depends on which was imported first.
+An ``if TYPE_CHECKING:`` block is not an import (it never runs: annotations only).
 """
 import ast
 import subprocess
@@ -27,6 +28,9 @@ def imports_of(path: Path, deferred: bool) -> set[str]:
     name = module_name(path)
     package = name if path.name == "__init__.py" else name.rpartition(".")[0]
     tree = ast.parse(path.read_text())
+    for node in ast.walk(tree):                  # drop the annotation-only imports
+        if isinstance(node, ast.If) and ast.unparse(node.test).endswith("TYPE_CHECKING"):
+            node.body = []
     nodes = ast.walk(tree) if deferred else tree.body
     out = set()
     for node in nodes:
@@ -60,6 +64,22 @@ def graph(deferred: bool) -> nx.DiGraph:
 
 def test_no_import_cycle_at_module_level():
     cycles = list(nx.simple_cycles(graph(deferred=False)))
+    assert cycles == [], cycles
+
+
+# An edge still waiting for its fix: the FMU writer reads the simulation DEFAULTS from
+# simulate, which imports the FMU writer for Model.export_fmu (the fix: DEFAULTS move to
+# the module that owns the simulation settings; simulate.py is being changed elsewhere).
+PENDING = {("sepp_net.fmu.build", "sepp_net.simulate")}
+
+
+def test_no_import_cycle_with_deferred_imports():
+    """Also through imports inside functions: each pending edge is still there (remove
+    it from PENDING once fixed) and without it the graph has no cycle."""
+    g = graph(deferred=True)
+    assert all(g.has_edge(*e) for e in PENDING), PENDING
+    g.remove_edges_from(PENDING)
+    cycles = list(nx.simple_cycles(g))
     assert cycles == [], cycles
 
 

@@ -82,7 +82,7 @@ class AirReport:
 
     def plot(self, path=None, title: str = ""):
         """Cumulative mass drawn per source, exhausted per sink, and stored, in grams."""
-        from .plots import figure, _save
+        from ..plot import figure, save
         fig = figure()
         ax = fig.subplots()
         t = self.series.get("time", np.zeros(0))
@@ -102,7 +102,9 @@ class AirReport:
         ax.grid(True, alpha=0.3)
         ax.legend(loc="best", fontsize="small")
         ax.set_title(title or "air consumption")
-        return _save(fig, path)
+        if path is not None:
+            save(fig, path)
+        return fig
 
     @property
     def stored_change_kg(self) -> float:

@@ -10,6 +10,7 @@ import sys
 import tempfile
 import uuid
 import zipfile
+from importlib.metadata import version as package_version
 from pathlib import Path
 
 import casadi as ca
@@ -89,7 +90,6 @@ def write_fmu(model, path: str | Path) -> Path:
     """Build the FMI 2.0 FMU (Model Exchange and Co-Simulation) of ``model`` at ``path``;
     returns the path."""
     from ..jit import find_compiler
-    from .. import __version__
     path = Path(path)
     if path.suffix.lower() != ".fmu":
         raise UserError(f"{path}: an FMU file name ends in .fmu")
@@ -122,7 +122,8 @@ def write_fmu(model, path: str | Path) -> Path:
         sources = sorted(p.name for p in src.iterdir() if p.suffix == ".c")
         xml = model_description(lay, model_name=model.netlist.name, identifier=identifier,
                                 guid=guid, description=model.netlist.description.strip(),
-                                version=__version__, experiment=experiment, sources=sources)
+                                version=package_version("sepp-net"), experiment=experiment,
+                                sources=sources)
         part = path.with_name(f".{path.name}.{os.getpid()}.part")
         try:
             with zipfile.ZipFile(part, "w", zipfile.ZIP_DEFLATED) as zf:
