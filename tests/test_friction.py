@@ -188,3 +188,16 @@ def test_lugre_beside_a_cylinder_holds_below_and_slides_above_breakaway():
     assert 0.0 < res["mass.x"][-1] - 0.2 < 1.1 * presliding(80.0)
     res = _cylinder_on_lugre(250.0 / area)
     assert res["mass.x"][-1] - 0.2 > 0.05
+
+
+def test_one_stribeck_level_for_every_friction_law():
+    """The LuGre level g(v) is the shared law of mechanical/laws.py (one law per
+    phenomenon), and stribeck_friction is tanh(v/v_eps)·g(v) + b v with that same g:
+    g(v_S) = F_C + (F_S - F_C)/e."""
+    from sepp_net.components.mechanical import laws
+    assert stribeck is laws.stribeck_level
+    v, ve, b = 0.7 * VS, 1e-4, 3.0
+    assert float(laws.stribeck_level(VS, FC, FS, VS)) == pytest.approx(
+        FC + (FS - FC) / math.e, rel=1e-12)
+    assert float(laws.stribeck_friction(v, FC, FS, VS, ve, b)) == pytest.approx(
+        math.tanh(v / ve) * float(stribeck(v, FC, FS, VS)) + b * v, rel=1e-12)

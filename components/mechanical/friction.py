@@ -4,7 +4,8 @@ The laws are pure functions (floats or CasADi SX, as in ``components/pneumatic/f
 so other components (a cylinder's seals, a rotary actuator) can reuse them:
 
 * :func:`stribeck` -- the steady-state friction magnitude
-  ``g(v) = F_C + (F_S - F_C) exp(-(v/v_s)²)``;
+  ``g(v) = F_C + (F_S - F_C) exp(-(v/v_s)²)``, the one Stribeck level of
+  :func:`~sepp_net.components.mechanical.laws.stribeck_level` (re-exported here);
 * :func:`lugre` -- the bristle rate ``dz/dt`` and the friction force of the LuGre model;
 * :func:`elastoplastic` -- the same for the elasto-plastic model (Dupont et al. 2002).
 
@@ -20,11 +21,7 @@ import casadi as ca
 from sepp_net import smooth
 from sepp_net.component import Component, Param, Port, State, Var
 
-
-def stribeck(v, f_coulomb, f_static, v_stribeck):
-    """Steady friction magnitude ``g(v) = F_C + (F_S - F_C) exp(-(v/v_s)²)`` [N]
-    (Canudas de Wit et al. 1995 eq. (3); thesis eq. (4.8) without its sign)."""
-    return f_coulomb + (f_static - f_coulomb) * ca.exp(-(v / v_stribeck) ** 2)
+from .laws import stribeck_level as stribeck
 
 
 def lugre(v, z, sigma0, sigma1, sigma2, g, v_eps):

@@ -3,6 +3,9 @@
 One law per phenomenon, used by every component that has it (docs/physics.md
 §Mechanical laws):
 
+* :func:`stribeck_level` -- the steady friction magnitude g(v) of the Stribeck curve:
+  the level of :func:`stribeck_friction` and of the LuGre and elasto-plastic bristle
+  models (``mechanical/friction.py``);
 * :func:`stribeck_friction` -- thesis eq. (4.8) with a tanh sign: the friction of
   ``mechanical.Friction`` and of the pneumatic cylinders;
 * :func:`contact_force` -- the one-sided penalty end stop of ``mechanical.EndStop`` and of
@@ -19,6 +22,12 @@ import casadi as ca
 from sepp_net import smooth
 
 
+def stribeck_level(v, f_coulomb, f_static, v_stribeck):
+    """Steady friction magnitude ``g(v) = F_C + (F_S - F_C) exp(-(v/v_S)²)`` [N]: the
+    Stribeck curve without its sign (thesis eq. (4.8); Canudas de Wit et al. 1995 eq. (3))."""
+    return f_coulomb + (f_static - f_coulomb) * ca.exp(-(v / v_stribeck) ** 2)
+
+
 def stribeck_friction(v, f_coulomb, f_static, v_stribeck, v_eps, b_visc=0.0):
     """Friction force [N] (same sign as v) of thesis eq. (4.8), sgn(v) -> tanh(v/v_eps).
 
@@ -26,8 +35,8 @@ def stribeck_friction(v, f_coulomb, f_static, v_stribeck, v_eps, b_visc=0.0):
     Stribeck curve with Coulomb level F_C, breakaway F_S, Stribeck velocity v_S and
     viscous b). Linearised at v = 0 the tanh acts as a viscous damper of F_S / v_eps.
     """
-    stribeck = f_coulomb + (f_static - f_coulomb) * ca.exp(-(v / v_stribeck) ** 2)
-    return smooth.smooth_sign(v, v_eps) * stribeck + b_visc * v
+    level = stribeck_level(v, f_coulomb, f_static, v_stribeck)
+    return smooth.smooth_sign(v, v_eps) * level + b_visc * v
 
 
 def contact_gate(pen, x_eps):
