@@ -26,12 +26,17 @@ def stops(x, v, x_max, k, c, eps):
     return contact_force(-x, -v, k, c, eps) - contact_force(x - x_max, v, k, c, eps)
 
 
-class Chambers(Component):
-    """Partial base: the gas parameters of the chambers and the chamber equations."""
+class ChamberGas(Component):
+    """Partial base: the gas parameters of an actuator's chambers (initial temperature,
+    wall heat transfer, the ambient outside), shared with pneumatic.Cylinder."""
     T0 = Param("K", default=293.15, min=0, min_open=True, doc="initial gas temperature")
     h = Param("W/(m^2*K)", default=50.0, min=0, doc="wall heat-transfer coefficient (0: adiabatic)")
     T_wall = Param("K", default=293.15, min=0, min_open=True, doc="wall temperature")
     p_atm = Param("Pa", default=101325.0, min=0, doc="ambient pressure outside")
+
+
+class Chambers(ChamberGas):
+    """Partial base: the chamber equations of the actuators."""
 
     def chamber(self, port, p, T, V, dV, V0, wall_area):
         """der(p), der(T) and the port's p, T of a chamber of volume V (V̇ = dV); returns
@@ -59,7 +64,8 @@ class TwoChambers(Chambers):
 
 
 class LinearStops(Component):
-    """Partial base: the stroke-limit contact parameters of a linear actuator."""
+    """Partial base: the stroke-limit contact parameters of a linear actuator (the
+    double-acting pneumatic.Cylinder's too)."""
     k_stop = Param("N/m", default=1e7, min=0, min_open=True, doc="end-stop stiffness")
     c_stop = Param("N*s/m", default=2e4, min=0, doc="end-stop damping")
     x_eps = Param("m", default=1e-6, min=0, min_open=True, doc="contact onset smoothing length")

@@ -15,12 +15,13 @@ from sepp_net.component import Param, Port, State, Var
 from ..mechanical.laws import contact_force
 from ..mechanical.translational import StribeckParams
 from . import flow
+from .actuators import ChamberGas, LinearStops
 from .volume import chamber_rates, chamber_volume
 
 stop_force = contact_force      # the cylinder's end stops are the shared contact law
 
 
-class Cylinder(StribeckParams, type_name="pneumatic.Cylinder"):
+class Cylinder(LinearStops, ChamberGas, StribeckParams, type_name="pneumatic.Cylinder"):
     """Double-acting pneumatic cylinder, chambers A (cap side) and B (rod side) inside.
 
     Geometry: asymmetric A_A = π D²/4, A_B = π (D² - d²)/4; symmetric (through rod)
@@ -57,12 +58,6 @@ class Cylinder(StribeckParams, type_name="pneumatic.Cylinder"):
     V0_B = Param("m^3", default=50e-6, min=0, min_open=True, doc="dead volume of chamber B")
     pA0 = Param("Pa", default=101325.0, min=0, min_open=True, doc="initial pressure in A")
     pB0 = Param("Pa", default=101325.0, min=0, min_open=True, doc="initial pressure in B")
-    T0 = Param("K", default=293.15, min=0, min_open=True, doc="initial gas temperature")
-    h = Param("W/(m^2*K)", default=50.0, min=0, doc="wall heat-transfer coefficient (0: adiabatic)")
-    T_wall = Param("K", default=293.15, min=0, min_open=True, doc="wall temperature")
-    p_atm = Param("Pa", default=101325.0, min=0, doc="ambient pressure on the rod")
-    k_stop = Param("N/m", default=1e7, min=0, doc="end-stop stiffness")
-    c_stop = Param("N*s/m", default=2e4, min=0, doc="end-stop damping")
     x_eps = Param("m", default=1e-5, min=0, min_open=True, doc="end-stop smoothing width")
     K_leak = Param("kg/(s*Pa)", default=0.0, min=0, doc="internal leakage conductance A <-> B")
     K_leak_ext = Param("kg/(s*Pa)", default=0.0, min=0, doc="rod-seal leakage B -> atmosphere")
