@@ -27,15 +27,19 @@ code, comments and docstrings alike):
 * **A gas constant**: 287.x, 286.9 or 8.314 as a number.
 """
 import inspect
+import math
 import re
 from pathlib import Path
 
+import casadi as ca
 import pytest
 
 import sepp_net
 import sepp_net.analysis
 import sepp_net.values
 from sepp_net.component import REGISTRY, load_library
+from sepp_net.excitation import Harmonic, StepTime
+from sepp_net.netlist import Loc
 
 ROOT = Path(__file__).parent.parent
 CORE = ROOT / "sepp_net"
@@ -146,3 +150,76 @@ def test_the_core_imports_nothing_from_the_library():
              if re.search(r"^\s*(from|import)\s+(sepp_net\.components|\.+components)\b",
                           p.read_text(), re.M)]
     assert found == []
+
+
+class Wobble(sepp_net.Component, type_name="purity.Wobble"):
+    """y = mean + amp sin(2π f (t − t_on)) for t ≥ t_on: a sine source whose type and
+    parameter names the core has never seen."""
+    mean = sepp_net.Param("1", default=0.0)
+    amp = sepp_net.Param("1", default=1.0)
+    f = sepp_net.Param("Hz", default=1.0, min=0)
+    t_on = sepp_net.Param("s", default=0.0)
+    y = sepp_net.Output("1")
+    wave = Harmonic(offset="mean", amplitude="amp", freq="f", start="t_on")
+
+    def equations(self):
+        t = self.time - self.t_on
+        self.eq(self.y, self.mean + ca.if_else(t >= 0, self.amp * ca.sin(2 * math.pi
+                                                                          * self.f * t), 0.0))
+
+
+class Jump(sepp_net.Component, type_name="purity.Jump"):
+    """y = [t ≥ t_jump]."""
+    t_jump = sepp_net.Param("s", default=0.0)
+    y = sepp_net.Output("1")
+    when = StepTime("t_jump")
+
+    def equations(self):
+        self.eq(self.y, ca.if_else(self.time >= self.t_jump, 1.0, 0.0))
+
+
+class SineSomething(sepp_net.Component, type_name="purity.SineSomething"):
+    """A name containing 'Sine' and the old parameter names, but no declaration."""
+    offset = sepp_net.Param("1", default=0.0)
+    amplitude = sepp_net.Param("1", default=1.0)
+    freq = sepp_net.Param("Hz", default=1.0)
+    y = sepp_net.Output("1")
+
+    def equations(self):
+        self.eq(self.y, self.offset + self.amplitude * ca.sin(2 * math.pi * self.freq
+                                                              * self.time))
+
+
+def lag_net(source: str, **values):
+    net = sepp_net.Netlist("lag")
+    net.add("w", source, **values)
+    net.add("lag", "signal.FirstOrder", tau=0.1)
+    net.connect("w.y", "lag.u")
+    net.outputs["y"] = ("lag.y", Loc())
+    return net
+
+
+def test_a_declared_sine_source_is_found_and_driven_by_its_own_names():
+    """find_sine_source finds a Harmonic under any type and parameter names, not a type
+    that merely contains 'Sine'; the sweep sets its own frequency parameter: the gain of
+    1/(τs + 1) at f = 1/(2πτ) is 1/√2 (-3.01 dB) and the phase -45°."""
+    from sepp_net.analysis import bode_sweep, find_sine_source
+    model = sepp_net.compile(lag_net("purity.Wobble", amp=0.1, t_on=0.0))
+    assert find_sine_source(model, "w.mean") == ("w", 1.0, "w.y")
+    assert find_sine_source(model, "w.amp") is None
+    other = sepp_net.compile(lag_net("purity.SineSomething"))
+    assert find_sine_source(other, "w.offset") is None
+    f = 1 / (2 * math.pi * 0.1)
+    sw = bode_sweep(model, "w.mean", "y", [f], settle_periods=6, measure_periods=2,
+                    points_per_period=200, progress=False)
+    assert sw.meta["source"] == "w"
+    assert sw.gain_dB[0] == pytest.approx(20 * math.log10(1 / math.sqrt(2)), abs=0.01)
+    assert sw.phase_deg[0] == pytest.approx(-45.0, abs=0.3)
+
+
+def test_the_default_step_time_is_the_declared_parameter():
+    """sweep's default t_step is '<component>.<the StepTime parameter>' of the only step
+    source; without one it is 0."""
+    from sepp_net.analysis.sweep import default_t_step
+    assert default_t_step(sepp_net.compile(lag_net("purity.Jump", t_jump=0.2))) == "w.t_jump"
+    assert default_t_step(sepp_net.compile(lag_net("purity.Wobble"))) == 0.0
