@@ -31,7 +31,7 @@ import casadi as ca
 import networkx as nx
 import numpy as np
 
-from .component import REQUIRED, Component, Equations, PortVars
+from .component import REQUIRED, Component, Equations, PortVars, storage_hint
 from .dimensions import check_bindings, parameter_dims
 from .errors import NetlistError, Problems
 from .names import display_name
@@ -257,7 +257,7 @@ def _connection_set(members, net, inst, edge_loc, out: Assembled, problems) -> N
         types = [f"'{n}' ({net.components[n.rsplit('.', 1)[0]].type})" for n in storages]
         problems.add(f"two storages in one connection set: {' and '.join(types)} both set "
                      f"the node's {'/'.join(v.name for v in decls[0].domain.across)}",
-                     file, line, hint=decls[0].domain.storage_hint)
+                     file, line, hint=storage_hint(decls[0].domain))
         return
     pvs = [inst.bound_of[c][p] for c, p in members]
     where = f"node {' '.join(names)}"

@@ -363,6 +363,29 @@ def lookup(type_name: str) -> type[Component]:
                                                             cutoff=0.5)) from None
 
 
+def two_port_types(domain: str | Domain, most: int = 2) -> list[str]:
+    """Registered types made of exactly two ports of ``domain``, neither a storage: the
+    elements that may stand between two storages of that domain (a restriction, a
+    compliance), fewest parameters first; for the hint of a two-storage node."""
+    load_library()
+    name = _domain(domain).name
+    found = []
+    for type_name, cls in REGISTRY.items():
+        ports = [d for d in cls.declarations.values() if d.kind in ("port", "input", "output")]
+        if len(ports) == 2 and all(d.kind == "port" and d.domain.name == name and not d.storage
+                                   for d in ports):
+            found.append((len(cls.of_kind("param")), type_name))
+    return [t for _, t in sorted(found)[:most]]
+
+
+def storage_hint(domain: str | Domain) -> str:
+    """The domain's hint for two storages in one node, with examples from the registry."""
+    d = _domain(domain)
+    types = two_port_types(d)
+    return d.storage_hint + (f"; two-port {d.name} elements: {', '.join(types)}"
+                             if types else "")
+
+
 _library_loaded = False
 
 

@@ -33,14 +33,12 @@ PNEUMATIC = Domain(
     "pneumatic",
     across=(Variable("p", "Pa", 1e5), Variable("T", "K", 300.0)),
     through=(Variable("m_flow", "kg/s", 1e-3), Variable("H_flow", "W", 300.0)),
-    storage_hint="insert a restriction between them (an orifice, a pipe) or merge them "
-                 "into one volume")
+    storage_hint="insert a restriction between them or merge them into one volume")
 TRANSLATIONAL = Domain(
     "translational",
     across=(Variable("x", "m", 0.1), Variable("v", "m/s", 0.1)),
     through=(Variable("f", "N", 100.0),),
-    storage_hint="insert a compliance between them (a spring) or merge them into one "
-                 "mass")
+    storage_hint="insert a compliance between them or merge them into one mass")
 ROTATIONAL = Domain(
     "rotational",
     across=(Variable("phi", "rad", 1.0), Variable("w", "rad/s", 1.0)),

@@ -36,6 +36,7 @@ import pytest
 
 import sepp_net
 import sepp_net.analysis
+import sepp_net.domains
 import sepp_net.values
 from sepp_net.component import REGISTRY, load_library
 from sepp_net.excitation import Harmonic, StepTime
@@ -223,3 +224,18 @@ def test_the_default_step_time_is_the_declared_parameter():
     from sepp_net.analysis.sweep import default_t_step
     assert default_t_step(sepp_net.compile(lag_net("purity.Jump", t_jump=0.2))) == "w.t_jump"
     assert default_t_step(sepp_net.compile(lag_net("purity.Wobble"))) == 0.0
+
+
+def test_the_two_storage_hint_names_the_registered_two_port_elements():
+    """The hint is computed from the registry, not written in the core: the two-port
+    elements of the domain with no storage, fewest parameters first (a Damper has 1
+    parameter, a Spring 2; a Pipe 5, an Orifice 8; test components may come first); a
+    domain without one keeps its text."""
+    from sepp_net.component import storage_hint, two_port_types
+    assert two_port_types("translational") == ["mechanical.Damper", "mechanical.Spring"]
+    library = [t for t in two_port_types("pneumatic", most=100) if t.startswith("pneumatic.")]
+    assert library[:2] == ["pneumatic.Pipe", "pneumatic.Orifice"]
+    assert storage_hint("pneumatic") == (sepp_net.domains.PNEUMATIC.storage_hint
+                                         + "; two-port pneumatic elements: "
+                                         + ", ".join(two_port_types("pneumatic")))
+    assert storage_hint("thermal") == sepp_net.domains.THERMAL.storage_hint
