@@ -32,6 +32,18 @@ class Excitation(Declaration):
     def __get__(self, obj, objtype=None):
         return self                      # a declaration, never a symbol
 
+    def params(self) -> list[str]:
+        """The parameter names this declaration refers to."""
+        return []
+
+    def __set_name__(self, owner, name):
+        super().__set_name__(owner, name)
+        for p in self.params():          # a typo fails when the class is defined
+            d = getattr(owner, p, None)
+            if getattr(d, "kind", None) != "param":
+                raise TypeError(f"{owner.__name__}.{name}: '{p}' is not a parameter of "
+                                f"{owner.__name__}")
+
 
 class Harmonic(Excitation):
     """A sine of frequency ``freq`` and amplitude ``amplitude`` about ``offset`` from time
@@ -41,12 +53,18 @@ class Harmonic(Excitation):
     def __init__(self, offset: str, amplitude: str, freq: str, start: str | None = None):
         self.offset, self.amplitude, self.freq, self.start = offset, amplitude, freq, start
 
+    def params(self) -> list[str]:
+        return [p for p in (self.offset, self.amplitude, self.freq, self.start) if p]
+
 
 class StepTime(Excitation):
     """``param`` is the time [s] at which the source steps."""
 
     def __init__(self, param: str):
         self.param = param
+
+    def params(self) -> list[str]:
+        return [self.param]
 
 
 def declared(cls, kind: type[Excitation]) -> Excitation | None:

@@ -239,3 +239,16 @@ def test_the_two_storage_hint_names_the_registered_two_port_elements():
                                          + "; two-port pneumatic elements: "
                                          + ", ".join(two_port_types("pneumatic")))
     assert storage_hint("thermal") == sepp_net.domains.THERMAL.storage_hint
+
+
+def test_a_declaration_naming_no_parameter_fails_when_the_class_is_defined():
+    """Harmonic/StepTime name parameters of their own component: a typo is a TypeError
+    at class definition, not a KeyError in the middle of a Bode sweep (Python 3.11 wraps
+    an error of ``__set_name__`` in a RuntimeError; 3.12 raises it as it is)."""
+    with pytest.raises((TypeError, RuntimeError)) as err:
+        class Typo(sepp_net.Component):
+            t_jump = sepp_net.Param("s", default=0.0)
+            when = StepTime("t_jmp")
+    cause = err.value.__cause__ or err.value
+    assert isinstance(cause, TypeError)
+    assert "Typo.when: 't_jmp' is not a parameter of Typo" in str(cause)
