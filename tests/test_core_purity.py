@@ -24,6 +24,10 @@ code, comments and docstrings alike):
 * **CORE_WORDS** lists the names with an underscore (and one type name) that the core
   defines itself, as public API, and that a library component happens to share; the
   test checks each is really defined where it says, so the list cannot go stale.
+  ``t_step`` is one: the step metrics' keyword (``step_metrics(t, y, t_step=...)``,
+  ``--t-step``) long before ``signal.Step`` had a parameter of that name. The core's
+  former use of the library's, ``"Step" in spec.type and "t_step" in
+  spec.cls.declarations``, is still caught, by its type name.
 * **A gas constant**: 287.x, 286.9 or 8.314 as a number.
 """
 import inspect
