@@ -30,7 +30,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from .component import REQUIRED, Component, Equations, PortVars
+from .component import REQUIRED, Component, Equations, PortVars, storage_hint
 from .dimensions import check_bindings, parameter_dims
 from .errors import NetlistError, Problems
 from .graphs import condensation, connected_sets, strongly_connected, topological_order
@@ -258,7 +258,7 @@ def _connection_set(members, net, inst, edge_loc, out: Assembled, problems) -> N
         types = [f"'{n}' ({net.components[n.rsplit('.', 1)[0]].type})" for n in storages]
         problems.add(f"two storages in one connection set: {' and '.join(types)} both set "
                      f"the node's {'/'.join(v.name for v in decls[0].domain.across)}",
-                     file, line, hint=decls[0].domain.storage_hint)
+                     file, line, hint=storage_hint(decls[0].domain))
         return
     pvs = [inst.bound_of[c][p] for c, p in members]
     where = f"node {' '.join(names)}"
@@ -424,7 +424,7 @@ def _signal_set(members, decls, names, bound_of, net, residuals, owners, problem
     if len(outs) > 1:
         problems.add(f"signal node driven by {len(outs)} outputs: "
                      f"{', '.join(n for _, n in outs)}", file, line,
-                     hint="a signal has exactly one source; add a signal.Sum to combine them")
+                     hint="a signal has exactly one source; add a summing block to combine them")
         return
     if not outs:
         for (c, p), d, n in ins:
@@ -437,7 +437,7 @@ def _signal_set(members, decls, names, bound_of, net, residuals, owners, problem
             else:
                 problems.add(f"signal input '{n}' is driven by no output", spec.loc.file,
                              spec.loc.line if len(members) == 1 else line, n,
-                             "connect it to an output (e.g. a signal.Constant's y)")
+                             "connect it to an output (e.g. a constant source's)")
         return
     (oc, op), _ = outs[0]
     for (c, p), _, n in ins:
