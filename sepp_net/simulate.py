@@ -22,12 +22,12 @@ from . import guard
 from .compiler import DAE, compile_netlist
 from .component import Component
 from .errors import NetlistError, SolverError
-from .netlist import Netlist
+from .netlist import SIM_DEFAULTS, Netlist
 from .result import Result
 from .names import internal_name
 from .values import split_overrides
 
-DEFAULTS = {"t_end": 1.0, "output_step": 1e-3, "rtol": 1e-6, "atol": 1e-6, "max_step": 0.0}
+DEFAULTS = SIM_DEFAULTS          # the settings a netlist leaves out (owned by netlist.py)
 
 
 def compile(net: Netlist, frozen=None) -> "Model":  # noqa: A001 - the public name of the API

@@ -67,18 +67,9 @@ def test_no_import_cycle_at_module_level():
     assert cycles == [], cycles
 
 
-# An edge still waiting for its fix: the FMU writer reads the simulation DEFAULTS from
-# simulate, which imports the FMU writer for Model.export_fmu (the fix: DEFAULTS move to
-# the module that owns the simulation settings; simulate.py is being changed elsewhere).
-PENDING = {("sepp_net.fmu.build", "sepp_net.simulate")}
-
-
 def test_no_import_cycle_with_deferred_imports():
-    """Also through imports inside functions: each pending edge is still there (remove
-    it from PENDING once fixed) and without it the graph has no cycle."""
+    """Also through imports inside functions, the graph of sepp_net has no cycle."""
     g = graph(deferred=True)
-    assert all(g.has_edge(*e) for e in PENDING), PENDING
-    g.remove_edges_from(PENDING)
     cycles = list(nx.simple_cycles(g))
     assert cycles == [], cycles
 

@@ -16,6 +16,7 @@ from pathlib import Path
 import casadi as ca
 
 from ..errors import UserError
+from ..netlist import SIM_DEFAULTS
 from .description import model_description
 from .layout import Layout, model_layout
 
@@ -104,8 +105,7 @@ def write_fmu(model, path: str | Path) -> Path:
     lay = model_layout(model)
     identifier = model_identifier(model.netlist.name)
     plat, suffix = platform_folder()
-    from ..simulate import DEFAULTS
-    sim = {**DEFAULTS, **model.netlist.simulation}
+    sim = {**SIM_DEFAULTS, **model.netlist.simulation}
     experiment = {"startTime": 0.0, "stopTime": sim["t_end"], "tolerance": sim["rtol"],
                   "stepSize": sim["output_step"]}
     with tempfile.TemporaryDirectory(prefix="sepp-fmu-") as tmp:
