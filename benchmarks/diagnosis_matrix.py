@@ -36,9 +36,9 @@ STAND = ROOT / "netlists" / "test_stand.yaml"
 # hidden values: realistic, visible, across each effect's useful range
 CASES = {
     "friction.coulomb": [{"f_c": 50.0}, {"f_c": 150.0}, {"f_c": 300.0}],
-    "friction.stribeck": [{"f_c": 60.0, "f_s": 90.0, "v_s": 0.01},
-                          {"f_c": 100.0, "f_s": 140.0, "v_s": 0.01},
-                          {"f_c": 150.0, "f_s": 200.0, "v_s": 0.02}],
+    "friction.stribeck": [{"f_c": 60.0, "df": 30.0, "v_s": 0.01},
+                          {"f_c": 100.0, "df": 40.0, "v_s": 0.01},
+                          {"f_c": 150.0, "df": 50.0, "v_s": 0.02}],
     "leakage.piston": [{"K": 1e-10}, {"K": 3e-10}, {"K": 1e-9}],
     "leakage.external": [{"K": 1e-10}, {"K": 3e-10}, {"K": 1e-9}],
     "valve.dead_band": [{"overlap": 0.02}, {"overlap": 0.05}, {"overlap": 0.1}],

@@ -51,4 +51,8 @@ outputs:
   pB: cylinder.B.p
   u: ctrl.y
   ref: ref.y
+measured:
+  # the measured x is what the position transducer reported (the controller reads the
+  # same transducer), converted with its nominal 25 V/m
+  x: {sensor: transducer.y, gain: 25 V/m, unit: m}
 simulation: {t_end: 28.5 s, output_step: 10 ms, rtol: 1e-6}

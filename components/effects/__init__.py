@@ -3,7 +3,8 @@ components (``sepp-net effects`` lists them; docs/diagnosis.md explains each).
 
 Importing this package registers every effect, in the order the diagnosis queues ties:
 the pneumatic ones (cylinder seals and volumes, valve, supply), the mechanical ones
-(sensor, load), then ``nominal.recalibrate``. :mod:`.signal` tells ``diagnose --drive``
+(sensor, load), then ``nominal.recalibrate``, then the effects added with the
+measurement model and for real test stands (:mod:`.sensor`, :mod:`.stand`). :mod:`.signal` tells ``diagnose --drive``
 how to play a measured signal. The declaration API is :mod:`sepp_net.calibrate.effect`.
 """
-from . import pneumatic, mechanical, nominal, signal  # noqa: F401
+from . import pneumatic, mechanical, nominal, signal, sensor, stand  # noqa: F401

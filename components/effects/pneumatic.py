@@ -34,18 +34,19 @@ class CoulombFriction(Effect, id="friction.coulomb", applies_to=CYLINDER, hints=
 
 class StribeckFriction(Effect, id="friction.stribeck", applies_to=CYLINDER,
                        hints=SEAL_HINTS):
-    """Stribeck friction, thesis eq. (4.8): breakaway f_s falling to f_c over v_s; sets
-    Cylinder f_coulomb, f_static, v_stribeck. Stick-slip and a larger error on small
-    steps than Coulomb friction alone."""
+    """Stribeck friction, thesis eq. (4.8): breakaway f_s = f_c + df falling to f_c over
+    v_s; sets Cylinder f_coulomb, f_static, v_stribeck. Fitted as f_c >= 0 and the
+    breakaway excess df >= 0, so a fit cannot make friction grow with speed (no seal
+    does). Stick-slip and a larger error on small steps than Coulomb friction alone."""
     f_c = EffectParam("N", 100.0, 0.0, 1500.0, "Coulomb (sliding) friction", scale=100.0)
-    f_s = EffectParam("N", 150.0, 0.0, 2500.0, "static (breakaway) friction", scale=100.0,
-                      start=100.0)
+    df = EffectParam("N", 50.0, 0.0, 1500.0, "breakaway excess f_s - f_c (>= 0)",
+                     scale=50.0, start=10.0)
     v_s = EffectParam("m/s", 0.01, 1e-3, 0.2, "Stribeck velocity", show="mm/s", scale=0.01)
-    # Coulomb friction is Stribeck friction with f_s = f_c
-    nests = {"friction.coulomb": lambda v: {"f_c": v["f_c"], "f_s": v["f_c"]}}
+    # Coulomb friction is Stribeck friction with f_s = f_c (df = 0)
+    nests = {"friction.coulomb": lambda v: {"f_c": v["f_c"], "df": 0.0}}
 
     def bind(self, pl, v, base):
-        return {f"{pl.at}.f_coulomb": v["f_c"], f"{pl.at}.f_static": v["f_s"],
+        return {f"{pl.at}.f_coulomb": v["f_c"], f"{pl.at}.f_static": v["f_c"] + v["df"],
                 f"{pl.at}.v_stribeck": v["v_s"]}
 
 

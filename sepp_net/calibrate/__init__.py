@@ -6,6 +6,7 @@ The effect declaration API, for component libraries and users' own effects::
 """
 from .effect import (NETLIST, Effect, EffectError, EffectParam, Placement, members,
                      reroute, signal_player, unique_name)
+from .measure import sensors
 
 __all__ = ["NETLIST", "Effect", "EffectError", "EffectParam", "Placement", "members",
-           "reroute", "signal_player", "unique_name"]
+           "reroute", "sensors", "signal_player", "unique_name"]

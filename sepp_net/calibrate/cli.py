@@ -6,7 +6,10 @@
   a new, valid, runnable netlist with the effect inserted.
 * ``sepp-net diagnose NETLIST --data MEASURED.csv [--signals x,pA,pB] [--drive ref]
   [--json R.json] [--plot R.png] [--figures PREFIX] [--report R.md]
-  [--write-netlist FIXED.yaml] [--jobs N] [--max-effects K] [--effects IDS] [--quiet]``.
+  [--write-netlist FIXED.yaml [--force]] [--jobs N] [--max-effects K] [--effects IDS]
+  [--units x=mm,pA=barg] [--map Pos_mm=x] [--quiet]``: a progress bar on stderr (tqdm)
+  unless ``--quiet``; ``--write-netlist`` refuses a result that is not "explained" or
+  has a flagged effect (exit 2, the other outputs written) unless ``--force``.
 
 Exit status 2 for mistakes (netlist, data, options), 3 when the nominal model cannot
 be simulated.
@@ -25,6 +28,41 @@ MAX_EFFECTS = 20            # diagnose --max-effects (the library has a dozen ef
 
 def _split(text):
     return [s.strip() for s in text.split(",") if s.strip()] if text else None
+
+
+def _pairs(text, flag) -> dict[str, str]:
+    """``a=b,c=d`` -> {a: b, c: d}; a UserError naming ``flag`` otherwise."""
+    from ..errors import UserError
+    out = {}
+    for item in _split(text) or []:
+        key, eq, value = item.partition("=")
+        if not eq or not key.strip() or not value.strip():
+            raise UserError(f"{flag} {item}: expected NAME=VALUE, e.g. {flag} "
+                            + ("x=mm,pA=barg" if flag == "--units" else "Pos_mm=x"))
+        out[key.strip()] = value.strip()
+    return out
+
+
+class _ProgressBar:
+    """A tqdm bar per stage of the diagnosis (``progress=`` of :func:`.diagnose`)."""
+
+    def __init__(self):
+        self.bar, self.stage = None, None
+
+    def __call__(self, stage: str, done: int, total: int) -> None:
+        from tqdm import tqdm
+        if stage != self.stage:
+            self.close()
+            self.bar = tqdm(total=total, desc=stage, unit="fit", file=sys.stderr,
+                            leave=True, dynamic_ncols=True)
+            self.stage = stage
+        self.bar.n = done
+        self.bar.refresh()
+
+    def close(self):
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
 
 
 def cmd_effects(args):
@@ -84,11 +122,28 @@ def _effects_add(args, tx: Outputs) -> str:
     return f"wrote {out}: {effect.id} at {pl.at} ({shown})"
 
 
+class RefusedNetlist(Exception):
+    """--write-netlist refused (the other outputs are written)."""
+
+    def __init__(self, path, why, written):
+        super().__init__(why)
+        self.path, self.why, self.written = path, why, written
+
+
 def cmd_diagnose(args):
+    from ..errors import UserError
+    refused = None
     with Outputs() as tx:               # every output renamed together at the end
-        written = _diagnose(args, tx)
+        try:
+            written = _diagnose(args, tx)
+        except RefusedNetlist as exc:
+            refused, written = exc, exc.written
     for path in written:
         print(f"wrote {path}")
+    if refused is not None:
+        raise UserError(f"not writing {refused.path}: {refused.why} (the repaired netlist "
+                        "would claim an explanation the data do not support; --force "
+                        "writes it anyway)")
 
 
 def _claim_outputs(args, tx: Outputs) -> None:
@@ -110,14 +165,25 @@ def _diagnose(args, tx: Outputs) -> list[str]:
     from .data import read_csv
     from .diagnose import Diagnosis
     from .report import plot_parts, plot_report, summary, to_markdown, write_json
+    from .verdict import writable
     _claim_outputs(args, tx)
-    data = read_csv(args.data)
+    data = read_csv(args.data, units=_pairs(args.units, "--units"),
+                    rename=_pairs(args.map, "--map"))
     written = []
-    log = (lambda msg: print(msg, file=sys.stderr, flush=True)) if not args.quiet else None
+    bar = _ProgressBar() if not args.quiet else None
+
+    def log(msg):
+        if bar is not None:
+            bar.close()
+            print(msg, file=sys.stderr, flush=True)
     diag = Diagnosis(args.netlist, data, signals=_split(args.signals),
                      drive=_split(args.drive), jobs=args.jobs, max_effects=args.max_effects,
-                     log=log, effects=_split(args.effects))
-    report = diag.run()
+                     log=log, effects=_split(args.effects), progress=bar)
+    try:
+        report = diag.run()
+    finally:
+        if bar is not None:
+            bar.close()
     print(summary(report))
     if args.json:
         write_json(report, args.json)
@@ -135,6 +201,9 @@ def _diagnose(args, tx: Outputs) -> list[str]:
         write_atomic(args.report, to_markdown(report, fig))
         written.append(args.report)
     if args.write_netlist:
+        why = writable(report["assessment"])
+        if why and not args.force:
+            raise RefusedNetlist(args.write_netlist, why, written)
         text = diag.repaired_netlist(args.write_netlist)
         write_atomic(args.write_netlist, text)
         written.append(args.write_netlist)
@@ -164,7 +233,8 @@ def register(sub):
                        "the missing effect (docs/diagnosis.md)")
     d.add_argument("netlist")
     d.add_argument("--data", required=True, help="measured CSV: a 'time' column [s] and "
-                   "columns named like the netlist's outputs (SI units)")
+                   "columns named like the netlist's outputs (SI units unless the header "
+                   "says 'x [mm]' or --units does)")
     d.add_argument("--signals", help="compared columns, e.g. x,pA,pB (default: every "
                    "measured response)")
     d.add_argument("--drive", help="outputs replaced by the measured column, e.g. ref")
@@ -173,11 +243,18 @@ def register(sub):
     d.add_argument("--figures", metavar="PREFIX", help="write three separate figures "
                    "PREFIX_signals.png, PREFIX_residuals.png, PREFIX_ranking.png")
     d.add_argument("--report", help="write a markdown report")
-    d.add_argument("--write-netlist", help="write the repaired netlist (YAML)")
+    d.add_argument("--write-netlist", help="write the repaired netlist (YAML); only for an "
+                   "'explained' verdict without flagged effects, unless --force")
+    d.add_argument("--force", action="store_true", help="write the repaired netlist "
+                   "whatever the verdict")
+    d.add_argument("--units", metavar="COL=UNIT,...", help="units of data columns, e.g. "
+                   "x=mm,pA=barg (barg, bar(g), psig: gauge); also 'x [mm]' in the header")
+    d.add_argument("--map", metavar="FILE_COL=NAME,...", help="rename data columns to the "
+                   "netlist's names, e.g. Pos_mm=x,P1=pA")
     d.add_argument("--jobs", type=count(1, MAX_JOBS),
                    help="worker processes (default: the number of CPUs)")
     d.add_argument("--max-effects", type=count(0, MAX_EFFECTS), default=2,
                    help="effects added at most (default 2)")
     d.add_argument("--effects", help="only these effect ids (default: the whole library)")
-    d.add_argument("--quiet", action="store_true", help="no progress messages")
+    d.add_argument("--quiet", action="store_true", help="no progress bar or messages")
     d.set_defaults(func=cmd_diagnose)

@@ -1,22 +1,32 @@
 """Measured data: read and validate a CSV, estimate its noise.
 
 Format: a header line with a ``time`` column [s] and one column per measured signal,
-named like the netlist's outputs (``x``, ``pA`` ...), values in SI units (m, Pa, V,
-m/s); any sampling (need not be uniform); lines starting with ``#`` are comments.
-Every mistake is a :class:`DataError` (exit status 2) that names the file, the line and
-the column.
+named like the netlist's outputs (``x``, ``pA`` ...); any sampling (need not be
+uniform); lines starting with ``#`` are comments. Values are in SI units (m, Pa
+absolute, V, m/s) unless a column says its unit in the header, ``x [mm]``,
+``pA [bar]``, or ``pA [bar(g)]`` / ``pA [barg]`` for gauge pressure (relative to the
+standard atmosphere, 101325 Pa), or ``units=`` gives it (``--units x=mm,pA=barg``);
+``rename=`` maps the file's column names to the netlist's (``--map Pos_mm=x``). The
+values are converted to SI when read. Every mistake is a :class:`DataError` (exit
+status 2) that names the file, the line and the column.
 """
 from __future__ import annotations
 
 import csv
 import difflib
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import UserError
+from ..units import ANY, UnitError, to_si
+
+STANDARD_ATMOSPHERE = 101325.0   # Pa (ISO 2533): the zero of a gauge pressure
+_UNIT_IN_HEADER = re.compile(r"^(.*?)\s*\[([^\]]*)\]$")
+_GAUGE = re.compile(r"^(.*?)\s*(?:\(g\)|g)$")
 
 
 class DataError(UserError):
@@ -30,6 +40,8 @@ class Measured:
     columns: dict[str, np.ndarray]
     file: str = "<data>"
     lines: np.ndarray = field(default_factory=lambda: np.zeros(0, int))  # file line per row
+    units: dict[str, str] = field(default_factory=dict)   # unit a column was written in
+    t_shift: float = 0.0        # subtracted from the file's time (record start -> t = 0)
 
     @property
     def names(self) -> list[str]:
@@ -42,26 +54,84 @@ class Measured:
         return len(self.time)
 
 
-def read_csv(path: str | Path, from_zero: bool = True) -> Measured:
+def read_csv(path: str | Path, from_zero: bool = True, units: dict | None = None,
+             rename: dict | None = None) -> Measured:
     """Read and validate measured data; raises :class:`DataError` saying where.
 
-    ``from_zero``: time must start at t >= 0 (data compared with a model run); the
-    ``plot`` command reads any result CSV with ``from_zero=False``."""
+    ``from_zero``: the data are compared with a model run from t = 0: a record whose
+    clock starts before 0, or later than 10 % of its duration (a logger's clock), is
+    shifted to start at t = 0 (``Measured.t_shift``); one that starts shortly after 0
+    (a cropped start) keeps its times. The ``plot`` command reads any result CSV with
+    ``from_zero=False``. ``units`` / ``rename``: see the module docstring."""
     file = str(path)
     rows, lines = _rows(Path(path))
-    header, hline = rows[0], lines[0]
+    hline = lines[0]
+    header, written = _names_and_units(file, rows[0], hline, dict(rename or {}))
+    written.update(_checked_units(file, hline, header, units or {}))
     _check_header(file, header, hline)
     body = rows[1:]
     if len(body) < 2:
         raise DataError(f"{file}: need at least 2 data rows, found {len(body)}")
     values = _numbers(file, header, body, lines[1:])
     rowlines = np.array(lines[1:])
+    for k, name in enumerate(header):
+        if written.get(name):
+            try:
+                factor, offset = si_conversion(written[name])
+            except UnitError as exc:
+                raise DataError(f"{file}:{hline}: column '{name}': {exc} (write e.g. "
+                                "'x [mm]', 'pA [bar]', 'pA [barg]')") from None
+            values[:, k] = values[:, k] * factor + offset
     t = values[:, header.index("time")]
-    _check_time(file, t, rowlines, from_zero)
+    _check_time(file, t, rowlines)
+    shift = 0.0
+    if from_zero and (t[0] < 0 or t[0] > 0.1 * (t[-1] - t[0])):
+        shift = float(t[0])
     cols = {h: values[:, k].copy() for k, h in enumerate(header) if h != "time"}
     if not cols:
         raise DataError(f"{file}:{hline}: no measured signals besides 'time'")
-    return Measured(t.copy(), cols, file, rowlines)
+    return Measured(t - shift, cols, file, rowlines,
+                    {h: u for h, u in written.items() if u and h in cols}, shift)
+
+
+def si_conversion(unit_text: str) -> tuple[float, float]:
+    """(factor, offset): SI value = written value * factor + offset for a unit as
+    written in a header or ``--units`` ("mm", "bar", "bar(g)", "barg", "psig" ...);
+    a gauge pressure is relative to the standard atmosphere. UnitError if unknown."""
+    text = unit_text.strip()
+    gauge = _GAUGE.match(text)
+    if gauge and gauge.group(1):
+        try:
+            return to_si(f"1 {gauge.group(1)}", "Pa"), STANDARD_ATMOSPHERE
+        except UnitError:
+            pass            # not a pressure with a g: a unit of its own (kg ...)
+    return to_si(f"1 {text}", ANY), 0.0
+
+
+def _names_and_units(file, header, hline, rename) -> tuple[list[str], dict[str, str]]:
+    """Header cells split into names and units (``x [mm]``), names renamed."""
+    names, units = [], {}
+    for cell in header:
+        m = _UNIT_IN_HEADER.match(cell)
+        name, unit = (m.group(1).strip(), m.group(2).strip()) if m else (cell, "")
+        name = rename.pop(name, name)
+        names.append(name)
+        if unit:
+            units[name] = unit
+    if rename:
+        old = next(iter(rename))
+        raise DataError(f"{file}:{hline}: --map {old}={rename[old]}: the data have no column "
+                        f"'{old}'" + closest(old, [c for c in header]))
+    return names, units
+
+
+def _checked_units(file, hline, names, units) -> dict[str, str]:
+    """``units`` ({column: unit}) checked: known columns, known units."""
+    for name, unit in units.items():
+        if name not in names:
+            raise DataError(f"{file}:{hline}: --units {name}={unit}: the data have no column "
+                            f"'{name}'" + closest(name, names))
+    return dict(units)
 
 
 def _rows(path: Path) -> tuple[list[list[str]], list[int]]:
@@ -130,8 +200,8 @@ def _numbers(file: str, header: list[str], body: list[list[str]], lines: list[in
     return values
 
 
-def _check_time(file: str, t: np.ndarray, rowlines: np.ndarray, from_zero: bool) -> None:
-    """Time increases strictly and (``from_zero``) starts at or after 0."""
+def _check_time(file: str, t: np.ndarray, rowlines: np.ndarray) -> None:
+    """Time increases strictly."""
     bad = np.where(np.diff(t) <= 0)[0]
     if len(bad):
         i = bad[0] + 1
@@ -139,9 +209,6 @@ def _check_time(file: str, t: np.ndarray, rowlines: np.ndarray, from_zero: bool)
         raise DataError(f"{file}:{rowlines[i]}: time {how}: t = {t[i]:g} s after "
                         f"t = {t[i - 1]:g} s on line {rowlines[i - 1]} (time must increase "
                         "strictly)")
-    if from_zero and t[0] < 0:
-        raise DataError(f"{file}:{rowlines[0]}: time starts at {t[0]:g} s; the model starts "
-                        "at t = 0 (shift the time column)")
 
 
 def noise_sigma(y: np.ndarray, t: np.ndarray | None = None) -> float:

@@ -22,7 +22,12 @@ Given a netlist and measured data (:mod:`.data`), :func:`diagnose`
    ``max_effects``.
 5. **shows** (:meth:`Diagnosis.make_report`): before/after cost and RMSE per signal,
    fitted values with standard errors from the Jacobian of the final fit, the ranking
-   (:mod:`.report` writes JSON, markdown and figures).
+   (:mod:`.report` writes JSON, markdown and figures), and the verdict
+   (:mod:`.verdict`): explained (the residual is noise), partly explained or
+   unexplained, with the windows left unexplained and flagged effects.
+
+``progress(stage, done, total)`` (optional) is called after every fit, e.g. to drive a
+progress bar; ``stage`` is "round 1: screen", "round 1: refine", ...
 
 Baseline and final costs are computed on every sample, the fits on the fit grid.
 """
@@ -43,9 +48,11 @@ from . import effects as fx
 from .data import Measured
 from .effect import Placement
 from .experiment import (FIT_POINTS, Experiment, bic, evaluate, prepare,  # noqa: F401
-                         simulate_signals)
+                         simulate_signals, unit_warnings)
 from .fit import Chain, FitContext, FitOptions, FitResult, fit_chain, run_fits  # noqa: F401
 from .localise import localise, order_candidates, travel
+from .report import fmt_params
+from .verdict import assess, flags
 
 SIGNIFICANCE = 10.0     # BIC drop a candidate needs to be added
 MIN_GAIN = 0.10         # ... and at least this relative cost reduction
@@ -128,6 +135,7 @@ class Current:
     score: float
     added: list[tuple[Placement, dict]] = field(default_factory=list)
     stderr: dict = field(default_factory=dict)
+    steps: list[dict] = field(default_factory=list)   # per added effect: ms, at_bound
 
     @property
     def k(self) -> int:
@@ -155,7 +163,8 @@ class Diagnosis:
     def __init__(self, netlist, data: Measured, signals=None, drive=None, jobs=None,
                  max_effects: int = 2, fit_points: int = FIT_POINTS, log=None,
                  significance: float = SIGNIFICANCE, min_gain: float = MIN_GAIN,
-                 effects: list[str] | None = None, jit: bool | None = None):
+                 effects: list[str] | None = None, jit: bool | None = None,
+                 progress=None):
         self.exp, self.nominal = prepare(netlist, data, signals, drive, fit_points)
         for eid in effects or []:
             fx.get(eid)                  # known now that the netlist's imports are loaded
@@ -164,7 +173,10 @@ class Diagnosis:
         self.max_effects = max_effects
         self.significance, self.min_gain = significance, min_gain
         self.log = log or (lambda msg: None)
+        self.progress = progress or (lambda stage, done, total: None)
         self.effect_ids = effects
+        self.stop = "max effects"      # why the rounds ended (the verdict says it)
+        self.warnings: list[str] = []  # about the data's units (compare)
         self.screen_iters = 4     # stage-1 budget: runs per (parameter + 1)
         self.refine_count = 3     # at most this many candidates refined per round ...
         self.refine_margin = 30.0  # ... those within max(30, 5 % of the best's dBIC) of it
@@ -221,25 +233,33 @@ class Diagnosis:
         except SolverError as exc:
             raise SolverError(f"the nominal model cannot be simulated on the data's time "
                               f"base: {exc}") from None
-        sim = {s: np.asarray(res[s]) for s in exp.signals}
+        sim = exp.read(res)
         baseline = evaluate(exp, sim)
         fit_cost = evaluate(exp, {s: v[exp.fit_index] for s, v in sim.items()},
                             exp.fit_index)
         rmse = ", ".join(f"{s}: rmse {v:.3g}" for s, v in baseline["rmse"].items())
         self.log(f"baseline cost {baseline['cost']:.4g} ({rmse})")
+        if exp.data.t_shift:
+            self.log(f"the data's time starts at {exp.data.t_shift:g} s: shifted to t = 0")
+        self.warnings = unit_warnings(exp, sim)
+        for w in self.warnings:
+            self.log(f"warning: {w}")
         findings, features = localise(exp, res, sim, travel(self.nominal))
         return Comparison(res, sim, baseline, fit_cost, findings, features)
 
     def screen(self, cur: Current, features: dict, rnd: int) -> list[Candidate]:
         """Every candidate, a short fit (about 4 Gauss-Newton iterations, after one run
-        at each of the effect's ``scan`` starts); sorted by unscaled score."""
+        at each of the effect's ``scan`` starts) of its parameters and those of the
+        effects added before; sorted by unscaled score."""
         t0 = _time.perf_counter()
         cands = []
         for prior, (doc, pl) in enumerate(order_candidates(self.placements(cur.doc, cur.added),
                                                            features)):
             key = self.model_for(doc)
             items = [(p, dict(v)) for p, v in cur.added] + [(pl, pl.start(self.context.base(key)))]
-            chain = Chain(key, items, [(len(items) - 1, p) for p in pl.effect.params])
+            # every parameter free: the effects added before are refitted with the new one
+            chain = Chain(key, items, [(i, p) for i, (e, _) in enumerate(items)
+                                       for p in e.effect.params])
             cands.append(Candidate(pl, doc, chain, prior + 1))
         self.timing[f"compile_{rnd}"] = _time.perf_counter() - t0
         self.log(f"round {rnd}: fitting {len(cands)} candidates on {self.jobs} "
@@ -250,8 +270,11 @@ class Diagnosis:
             options.append(FitOptions(budget=self.screen_iters * (len(c.chain.free) + 1)
                                       + len(scan), ftol=1e-3, xtol=1e-3, stderr="last",
                                       starts=scan))
-        for c, r in zip(cands, run_fits([c.chain for c in cands], self.context, self.jobs,
-                                        options)):
+        stage = f"round {rnd}: screen"
+        self.progress(stage, 0, len(cands))
+        fits = run_fits([c.chain for c in cands], self.context, self.jobs, options,
+                        done=lambda n: self.progress(stage, n, len(cands)))
+        for c, r in zip(cands, fits):
             c.record(r, self.exp, self.n_fit, cur.score)
             c.runs, c.fit_time = r.runs, r.time
         cands.sort(key=_rank)
@@ -274,7 +297,9 @@ class Diagnosis:
 
     def refine(self, table: list[Candidate], cur: Current, rnd: int) -> None:
         """Fit the candidates worth it to convergence, from where the screen stopped
-        (and warm-started from the effects they nest); keeps a fit only if it is better."""
+        (and warm-started from the effects they nest), every parameter of the chain free
+        (those of the effects added before too: a candidate is judged with them
+        refitted); keeps a fit only if it is better."""
         top = self._to_refine(table)
         if not top:
             return
@@ -284,10 +309,15 @@ class Diagnosis:
             warm = [c.effect.warm_start(o.effect.id, o.params, c.params) for o in table
                     if o.effect.id in c.effect.nests and o.params
                     and o.placement.at == c.placement.at]
-            chains.append(c.fitted_chain)
-            options.append(FitOptions(budget=12 * (len(c.chain.free) + 1) + len(warm),
+            chain = c.fitted_chain
+            chains.append(chain)
+            options.append(FitOptions(budget=12 * (len(chain.free) + 1) + len(warm),
                                       ftol=1e-5, xtol=1e-5, stderr="exact", starts=warm))
-        for c, chain, r in zip(top, chains, run_fits(chains, self.context, self.jobs, options)):
+        stage = f"round {rnd}: refine"
+        self.progress(stage, 0, len(top))
+        fits = run_fits(chains, self.context, self.jobs, options,
+                        done=lambda n: self.progress(stage, n, len(top)))
+        for c, chain, r in zip(top, chains, fits):
             if r.ok and r.cost <= c.cost * (1 + 1e-9):
                 c.chain, c.fit = chain, "refined"
                 c.record(r, self.exp, self.n_fit, cur.score)
@@ -326,9 +356,10 @@ class Diagnosis:
         if not significant:
             return None
         r = best.result
+        step = {"at_bound": list(r.at_bound)}
         added = [(pl, dict(v)) for (pl, _), v in zip(best.chain.items, r.values)]
         stderr = {**cur.stderr, **r.stderr}
-        if len(added) > 1:
+        if len(added) > 1 and best.fit != "refined":     # a refined fit is a joint one
             t0 = _time.perf_counter()
             joint = Chain(best.chain.key, added, [(i, p) for i, (pl, _) in enumerate(added)
                                                   for p in pl.effect.params])
@@ -337,7 +368,8 @@ class Diagnosis:
             if jr.ok and jr.cost <= best.cost:
                 added = [(pl, dict(v)) for (pl, _), v in zip(added, jr.values)]
                 stderr, r = dict(jr.stderr), jr
-        new = Current(best.doc, best.chain.key, r.cost, r.ms, 0.0, added, stderr)
+        new = Current(best.doc, best.chain.key, r.cost, r.ms, 0.0, added, stderr,
+                      cur.steps + [{**step, "ms": dict(r.ms)}])
         new.score = bic(self.exp, r.ms, new.k, self.n_fit)
         return new
 
@@ -349,7 +381,7 @@ class Diagnosis:
         self.timing["compare"] = _time.perf_counter() - t0
         cur = Current(self.exp.doc, nominal_key, cmp.fit_cost["cost"], cmp.fit_cost["ms"],
                       bic(self.exp, cmp.fit_cost["ms"], 0, self.n_fit))
-        rounds = []
+        rounds, self.stop = [], "max effects"
         for rnd in range(1, max(self.max_effects, 0) + 1):
             tr = _time.perf_counter()
             table = self.screen(cur, cmp.features, rnd)
@@ -359,10 +391,12 @@ class Diagnosis:
             self.timing[f"round_{rnd}"] = _time.perf_counter() - tr
             new = self.accept(table, cur, phi, rnd)
             if new is None:
+                self.stop = "not significant"
                 break
             cur = new
             if cur.cost <= NOISE_FLOOR:
                 self.log("  residuals are at the noise level")
+                self.stop = "noise"
                 break
         report = self.make_report(cmp, rounds, cur)
         self.timing["total"] = _time.perf_counter() - t0
@@ -370,18 +404,48 @@ class Diagnosis:
         return report
 
     # the report ------------------------------------------------------------------------
-    def _final(self, cmp: Comparison, cur: Current) -> tuple[dict, dict]:
-        """Simulated signals of the final model on the full grid, and its overrides."""
+    def _final(self, cmp: Comparison, cur: Current) -> tuple[dict, dict, object]:
+        """Simulated signals of the final model on the full grid, its overrides and its
+        result."""
         if not cur.added:
-            return cmp.sim, {}
+            return cmp.sim, {}, cmp.result
         model = self.models[cur.key]
         over = Chain(cur.key, cur.added).overrides(dict(model.parameters))
         try:
             res = model.simulate(t_grid=self.exp.t_full, params=over)
-            return {s: np.asarray(res[s]) for s in self.exp.signals}, over
+            return self.exp.read(res), over, res
         except SolverError as exc:
             self.log(f"final model failed: {exc}")
-            return cmp.sim, over
+            return cmp.sim, over, cmp.result
+
+    def _caveats(self, added: list[dict]) -> list[str]:
+        """The caveats the candidate effects declare, with whether each was identified
+        (added, with its fitted values) or not."""
+        done = {(a["effect"], a["at"]): a for a in added}
+        notes = []
+        for _, pl in self.placements(self.exp.doc, []):
+            text = pl.effect.caveat(self.exp.doc, pl.at)
+            if not text:
+                continue
+            a = done.get((pl.effect.id, pl.at))
+            tail = (f"identified here: {fmt_params(a)}" if a else
+                    "not added (not significant in these data)")
+            notes.append(f"{pl.effect.id} at {pl.at}: {text}; {tail}")
+        return notes
+
+    def _assess(self, cmp: Comparison, cur: Current, final: dict, final_sim: dict,
+                res, added: list[dict]) -> dict:
+        """The verdict (:mod:`.verdict`): the final model's residual localised again."""
+        findings = (localise(self.exp, res, final_sim, travel(self.models[cur.key]))[0]
+                    if cur.added else cmp.findings)
+        flagged = flags(added, cur.steps, cmp.fit_cost["ms"])
+        out = assess(self.exp, cmp.baseline, final, final_sim, findings, added, flagged,
+                     self.stop)
+        out["notes"] = self._caveats(added)
+        self.log(out["message"])
+        for f in flagged:
+            self.log(f"  flagged: {f['text']}")
+        return out
 
     def _added(self, cur: Current) -> list[dict]:
         out = []
@@ -400,9 +464,10 @@ class Diagnosis:
                     cur: Current) -> dict:
         """The report dict; keeps the repaired document and the series for the figures."""
         exp = self.exp
-        final_sim, final_over = self._final(cmp, cur)
+        final_sim, final_over, final_res = self._final(cmp, cur)
         final = evaluate(exp, final_sim)
         base = cmp.baseline
+        added = self._added(cur)
         report = {
             "netlist": exp.netlist_file, "data": exp.data.file,
             "signals": exp.signals, "drive": exp.drive, "units": exp.units,
@@ -412,12 +477,17 @@ class Diagnosis:
             "findings": cmp.findings,
             "candidates": [c.to_dict() for c in rounds[0]] if rounds else [],
             "rounds": [[c.to_dict() for c in rnd] for rnd in rounds],
-            "added": self._added(cur),
+            "added": added,
             "final": {"cost": final["cost"], "rmse": final["rmse"], "ms": final["ms"]},
             "gap_ratio": final["cost"] / base["cost"] if base["cost"] > 0 else 1.0,
             "timing": {},
             "jobs": self.jobs,
         }
+        report["warnings"] = list(self.warnings)
+        report["time_shift"] = exp.data.t_shift
+        report["data_units"] = dict(exp.data.units)
+        report["assessment"] = self._assess(cmp, cur, final, final_sim, final_res, added)
+        report["verdict"] = report["assessment"]["verdict"]
         self.final_doc = (fx.write_values(cur.doc, final_over,
                                           fx.param_units(self.models[cur.key].netlist))
                           if cur.added else cur.doc)
@@ -427,7 +497,6 @@ class Diagnosis:
 
     def repaired_netlist(self, out_path=None) -> str:
         """YAML text of the netlist with the added effects (driven inputs restored)."""
-        from .report import fmt_params
         doc = copy.deepcopy(self.final_doc)
         for name, (player, target) in self.exp.drive_map.items():
             played = doc["outputs"][name]            # the player's output
@@ -439,7 +508,7 @@ class Diagnosis:
                   f"{self.exp.data.file}"]
         for a in self.report["added"]:
             header.append(f"added {a['effect']} at {a['at']}: {fmt_params(a)}")
-        header.append(f"gap ratio {self.report['gap_ratio']:.3g}")
+        header.append(self.report["assessment"]["message"])
         out_dir = Path(out_path).parent if out_path else None
         return fx.dump_netlist(fx.absolutize(doc, self.exp.base_dir, out_dir),
                                "\n".join(header))

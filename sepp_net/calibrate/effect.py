@@ -248,6 +248,11 @@ class Effect:
         """Other starting points: each ``scan`` value of a parameter, the rest at ``start``."""
         return [{**start, k: v} for k, p in self.params.items() for v in p.scan]
 
+    def caveat(self, doc: dict, at: str) -> str | None:
+        """What the verdict should say about this effect at ``at`` in ``doc`` whether or
+        not it is added (e.g. that the data cannot show it well); None: nothing."""
+        return None
+
     def warm_start(self, other: str, values: dict, current: dict) -> dict | None:
         """A start for this effect from the fitted ``values`` of a nested effect."""
         f = self.nests.get(other)

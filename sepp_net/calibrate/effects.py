@@ -80,7 +80,7 @@ def dump_netlist(doc: dict, header: str = "") -> str:
             text = value.strip()
             lines.append("description: >")
             lines.extend("  " + ln for ln in _wrap(text))
-        elif key in ("components", "parameters", "outputs", "ports") and isinstance(value, dict):
+        elif key in ("components", "parameters", "outputs", "ports", "measured") and isinstance(value, dict):
             lines.append(f"{key}:")
             width = max((len(str(k)) for k in value), default=0) + 1
             for k, v in value.items():

@@ -21,8 +21,10 @@ import numpy as np
 
 from ..simulate import compile as compile_model
 from . import effects as fx
-from .data import DataError, Measured, closest, noise_sigma, signal_scale
+from .data import (STANDARD_ATMOSPHERE, DataError, Measured, closest, noise_sigma,
+                   signal_scale)
 from .effect import play_signal, unique_name
+from .measure import readings
 
 FIT_POINTS = 1000       # samples per signal used by the fits
 
@@ -43,6 +45,13 @@ class Experiment:
     drive_map: dict = field(default_factory=dict)     # output -> (table, original target)
     units: dict = field(default_factory=dict)
     jit: bool = False                                 # fits run the models compiled to C
+    readings: dict = field(default_factory=dict)      # column -> measure.Reading
+
+    def read(self, res) -> dict[str, np.ndarray]:
+        """The compared signals in a simulation result: a sensor's reading for the
+        columns ``measured:`` declares (:mod:`.measure`), else the output itself."""
+        return {s: self.readings[s].of(res) if s in self.readings else np.asarray(res[s])
+                for s in self.signals}
 
     @property
     def t_full(self):
@@ -128,9 +137,10 @@ def _time_only(model, alias: str) -> bool:
     return not ca.depends_on(e, ca.vertcat(model.dae.x, model.dae.z))
 
 
-def _compared_signals(model, data: Measured, signals, drive) -> list[str]:
-    """The signals compared: ``signals`` checked, or every measured response."""
-    outputs = list(model.dae.aliases)
+def _compared_signals(model, data: Measured, signals, drive, measured=()) -> list[str]:
+    """The signals compared: ``signals`` checked, or every measured response (the
+    outputs and the sensor readings ``measured:`` declares)."""
+    outputs = list(dict.fromkeys([*model.dae.aliases, *measured]))
     if signals:
         for s in signals:
             if s not in data.columns:
@@ -155,7 +165,8 @@ def _compared_signals(model, data: Measured, signals, drive) -> list[str]:
                         + closest(unknown[0], outputs)
                         + f": columns must be named like the netlist's outputs "
                           f"({', '.join(outputs)}), or choose columns with --signals")
-    found = [c for c in data.columns if c not in drive and not _time_only(model, c)]
+    found = [c for c in data.columns if c not in drive
+             and (c in measured or not _time_only(model, c))]
     if not found:
         raise DataError(f"{data.file}: no measured response to compare (columns "
                         f"{', '.join(data.columns)} are inputs)")
@@ -181,14 +192,64 @@ def prepare(netlist: str | Path, data: Measured, signals: list[str] | None = Non
     net = fx.netlist_from_doc(doc, path.parent, path.stem) if drive else fx.load(path)
     net.file = str(path)
     model = compile_model(net)
-    signals = _compared_signals(model, data, signals, drive)
+    reads = readings(doc, str(path))
+    for r in reads.values():
+        if r.source not in model.dae.var_names and r.source not in model.dae.aliases:
+            raise DataError(f"{path}: measured: {r.column}: the model has no variable "
+                            f"'{r.source}'" + closest(r.source, model.dae.var_names))
+    signals = _compared_signals(model, data, signals, drive, reads)
     sigma = {s: max(noise_sigma(data.columns[s], data.time),
                     1e-4 * signal_scale(data.columns[s]), 1e-12) for s in signals}
-    units = {s: model.dae.var_units.get(model.dae.aliases.get(s, s), "1") for s in signals}
+    units = {s: reads[s].unit if s in reads else
+             model.dae.var_units.get(model.dae.aliases.get(s, s), "1") for s in signals}
     exp = Experiment(doc, path.parent, data, signals, drive, sigma,
                      _fit_index(len(data.time), fit_points), str(path), original, drive_map,
-                     units)
+                     units, readings={s: r for s, r in reads.items() if s in signals})
     return exp, model
+
+
+# -- sanity of the data's units -------------------------------------------------------------
+RANGE_FACTOR = 30.0     # a measured span this many times the model's (or 1/this): a warning
+
+
+def unit_warnings(exp: Experiment, sim: dict[str, np.ndarray]) -> list[str]:
+    """Warnings for signals whose measured range is far from the model's (a column in
+    mm read as m: "is x in mm?"), or whose level is off by one atmosphere (gauge
+    pressure read as absolute)."""
+    out = []
+    for s in exp.signals:
+        meas, model = exp.data.columns[s], np.asarray(sim[s])
+        u = exp.units.get(s, "1")
+        span_m, span_s = signal_scale(meas), signal_scale(model)
+        size_m = max(span_m, float(np.max(np.abs(meas))))
+        size_s = max(span_s, float(np.max(np.abs(model))))
+        ratio = size_m / size_s if size_s > 0 else 1.0
+        if ratio > RANGE_FACTOR or (size_m > 0 and ratio < 1 / RANGE_FACTOR):
+            guess = _guess_unit(s, u, ratio)
+            out.append(f"{s}: the measured values are {ratio:.3g} x the model's "
+                       f"({u}){guess}: declare the column's unit, '{s} [unit]' in the "
+                       f"header or --units {s}=UNIT")
+            continue
+        atm = STANDARD_ATMOSPHERE
+        if u == "Pa":
+            off = float(np.median(model - meas))
+            if abs(off - atm) < 0.2 * atm and span_s < 20 * atm:
+                out.append(f"{s}: the measured pressure is about 1 atm below the model's: "
+                           f"is {s} gauge? (the model's pressures are absolute: '{s} "
+                           f"[bar(g)]' / --units {s}=barg)")
+    return out
+
+
+_LIKELY = {"m": (("mm", 1e3), ("cm", 1e2)), "Pa": (("bar", 1e-5), ("kPa", 1e-3)),
+           "m/s": (("mm/s", 1e3),)}
+
+
+def _guess_unit(name: str, u: str, ratio: float) -> str:
+    """': is x in mm?' when ``ratio`` is about that unit's factor from SI."""
+    for unit, f in _LIKELY.get(u, ()):
+        if f / 3 < ratio < 3 * f:
+            return f": is {name} in {unit}?"
+    return ""
 
 
 # -- costs --------------------------------------------------------------------------------
@@ -217,4 +278,4 @@ def bic(exp: Experiment, ms: dict[str, float], k: int, n: int, phi: float = 1.0)
 def simulate_signals(model, exp: Experiment, overrides: dict, t_grid, jit=None) -> dict:
     res = model.simulate(t_grid=t_grid, params=overrides,
                          jit=exp.jit if jit is None else jit)
-    return {s: np.asarray(res[s]) for s in exp.signals}
+    return exp.read(res)

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import time as _time
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -291,21 +291,26 @@ def _fit_in_worker(task):
 
 
 def run_fits(chains: list[Chain], ctx: FitContext, jobs: int,
-             options: list[FitOptions] | None = None) -> list[FitResult]:
+             options: list[FitOptions] | None = None, done=None) -> list[FitResult]:
     """Fit chains, in ``jobs`` forked worker processes when there are several; the
-    longest fits (most parameters) are started first, then in the given order."""
+    longest fits (most parameters) are started first, then in the given order.
+    ``done(n)``: called after each fit with the number finished so far."""
     options = options or [FitOptions() for _ in chains]
     order = sorted(range(len(chains)), key=lambda i: (-len(chains[i].free), i))
     out: list[FitResult | None] = [None] * len(chains)
+    tick = done or (lambda n: None)
     if jobs <= 1 or len(chains) <= 1 or "fork" not in mp.get_all_start_methods():
-        for i in order:
+        for n, i in enumerate(order, 1):
             out[i] = fit_chain(chains[i], ctx, options[i])
+            tick(n)
         return out
     # fork: the initializer's argument (the compiled models) is inherited, not pickled
     with ProcessPoolExecutor(max_workers=min(jobs, len(chains)),
                              mp_context=mp.get_context("fork"), initializer=_start_worker,
                              initargs=(ctx,)) as pool:
-        tasks = [(i, chains[i], options[i]) for i in order]
-        for i, r in pool.map(_fit_in_worker, tasks, chunksize=1):
+        futures = [pool.submit(_fit_in_worker, (i, chains[i], options[i])) for i in order]
+        for n, fut in enumerate(as_completed(futures), 1):
+            i, r = fut.result()
             out[i] = r
+            tick(n)
     return out

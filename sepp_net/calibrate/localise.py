@@ -73,7 +73,7 @@ def regimes(exp, res, travel: float | None = None):
     t = exp.data.time
     pos = None
     for s in exp.signals:
-        if res.unit(s) == "m":
+        if exp.units.get(s, res.unit(s)) == "m":
             pos = s
             break
     if pos is None:
@@ -168,7 +168,7 @@ class _Signal:
     noise standard deviations), and what kind of quantity it is (by its unit)."""
 
     def __init__(self, exp, res, nominal_sim, name):
-        self.name, self.unit = name, res.unit(name)
+        self.name, self.unit = name, exp.units.get(name, res.unit(name))
         self.kind = {"m": "position", "Pa": "pressure", "m/s": "velocity"}.get(self.unit,
                                                                               "command")
         self.t = exp.data.time

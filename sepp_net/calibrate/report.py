@@ -97,20 +97,41 @@ def summary(report: dict) -> str:
         lines.append("added: nothing (no candidate explains the data significantly better)")
     fnl = report["final"]
     lines.append(f"repaired model: cost {fnl['cost']:.4g}  (RMSE " + ", ".join(
-        f"{s} {fmt_signal(fnl['rmse'][s], _unit_of(report, s))}" for s in sig)
-        + f"); gap ratio {report['gap_ratio']:.3g}")
+        f"{s} {fmt_signal(fnl['rmse'][s], _unit_of(report, s))}" for s in sig) + ")")
+    lines.append(verdict_text(report))
+    for f in report.get("assessment", {}).get("flags", []):
+        lines.append(f"  flagged: {f['text']}")
+    for note in report.get("assessment", {}).get("notes", []):
+        lines.append(f"  note: {note}")
+    for w in report.get("warnings", []):
+        lines.append(f"warning: {w}")
     tm = report.get("timing", {})
     lines.append(f"time {tm.get('total', 0):.1f} s on {report.get('jobs')} "
                  f"process{'es' if report.get('jobs', 1) > 1 else ''}")
     return "\n".join(lines)
 
 
+def verdict_text(report: dict) -> str:
+    """The verdict with its cost and gap ratio (a report of an older version: the gap
+    ratio, said to be alone)."""
+    a = report.get("assessment")
+    if a:
+        return a["message"]
+    return f"gap ratio {report['gap_ratio']:.3g} (no verdict in this report)"
+
+
 def to_markdown(report: dict, figure: str | None = None) -> str:
     sig = report["signals"]
     out = [f"# Diagnosis: {Path(report.get('netlist', '')).name} vs "
            f"{Path(report.get('data', '')).name}", ""]
-    out.append(f"{report.get('samples')} samples, signals {', '.join(sig)}; "
-               f"gap ratio (final / nominal cost) **{report['gap_ratio']:.3g}**.")
+    out.append(f"{report.get('samples')} samples, signals {', '.join(sig)}.")
+    out += ["", f"**{verdict_text(report)}**", ""]
+    for f in report.get("assessment", {}).get("flags", []):
+        out.append(f"* flagged: {f['text']}")
+    for note in report.get("assessment", {}).get("notes", []):
+        out.append(f"* note: {note}")
+    for w in report.get("warnings", []):
+        out.append(f"* warning: {w}")
     out.append("")
     if report["added"]:
         out.append("Added: " + "; ".join(f"**{a['effect']}** at `{a['at']}` ({fmt_params(a)})"
@@ -227,7 +248,9 @@ def plot_report(report, series, data, path) -> None:
     title = "diagnosis"
     if report["added"]:
         title += ": added " + ", ".join(a["effect"] for a in report["added"])
-    title += f"; gap ratio {report['gap_ratio']:.3g}"
+    a = report.get("assessment")
+    title += (f"; {a['verdict']}, cost {a['cost']:.3g}, gap ratio {report['gap_ratio']:.3g}"
+              if a else f"; gap ratio {report['gap_ratio']:.3g}")
     fig.suptitle(title)
     _save(fig, path)
 

@@ -2,7 +2,8 @@
 
 ``synthesize`` does what a user does by hand: ``sepp-net effects add`` (the same
 transform), simulate the result, add white sensor noise, write a CSV with only the
-measured columns. The diagnosis is then given the CSV alone.
+measured columns -- for a column the netlist's ``measured:`` block declares, the
+sensor's reading (:mod:`.measure`), as a test stand records it. The diagnosis is then given the CSV alone.
 """
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ import numpy as np
 
 from ..result import write_atomic
 from . import effects as fx
+from .measure import readings
 
 # realistic sensor noise (standard deviation) by SI unit: position 0.1 mm, pressure
 # 2 kPa, command / signals 5 mV, velocity 5 mm/s
@@ -41,11 +43,13 @@ def synthesize(netlist, out_csv, effect: str | None = None, values: dict | None 
     res = model.simulate(output_step=output_step, params=dict(decoy or {}))
     rng = np.random.default_rng(seed)
     sd = {**NOISE, **(noise or {})}
+    reads = readings(doc, str(src))
     cols = {}
     for s in signals:
-        y = np.asarray(res[s], float)
+        y = reads[s].of(res) if s in reads else np.asarray(res[s], float)
         if s not in noiseless:
-            y = y + rng.normal(0.0, sd.get(res.unit(s), 0.0), len(y))
+            u = reads[s].unit if s in reads else res.unit(s)
+            y = y + rng.normal(0.0, sd.get(u, 0.0), len(y))
         cols[s] = y
     lines = ["time," + ",".join(cols)]
     for i, t in enumerate(res.time):

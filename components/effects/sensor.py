@@ -1,0 +1,105 @@
+"""Effects of the sensors a netlist's ``measured:`` block names (sepp_net.calibrate.measure).
+
+They are placed at the sensor component of a reading (``measured: x: {sensor:
+transducer.y, ...}`` -> ``transducer``), so they change what the data column is compared
+with *and*, the controller being wired to the same output, what the loop sees:
+``sensor.gain`` scales a ``signal.Gain`` transducer's ``k``; ``sensor.lag`` and
+``sensor.dead_time`` insert a ``signal.FirstOrder`` / ``signal.TransportDelay`` in
+the line that drives the sensor's input ``u``. (A position offset is ``sensor.offset``
+at the ``mechanical.PositionSensor``, upstream of the transducer: it reaches the same
+reading.) A closed loop hides a feedback-sensor gain error from the reading alone: the
+loop drives the reading to the reference whatever the gain; it shows only through the
+physics (pressures, forces, the command) -- see docs/diagnosis.md.
+"""
+from __future__ import annotations
+
+import copy
+
+from sepp_net.calibrate import Effect, EffectParam, Placement, reroute, sensors, unique_name
+
+GAIN = "signal.Gain"
+BLOCKS = (GAIN, "signal.FirstOrder", "signal.TransportDelay", "signal.Sum")
+
+
+def _with_input(doc: dict) -> list[str]:
+    """The measured sensors whose input ``u`` is connected (a signal block)."""
+    conns = doc.get("connections") or []
+    return [s for s in sensors(doc) if any(f"{s}.u" in c for c in conns)]
+
+
+class SensorGain(Effect, id="sensor.gain", applies_to=GAIN, hints=("slow_slope",
+                                                                    "position_shift")):
+    """Gain error of a measuring transducer (a signal.Gain named in ``measured:``): it
+    converts with k (1 + error) where the data were converted with the nominal k. The
+    reading is scaled; in a closed loop the controller reads the same transducer, so the
+    piston goes to target / (1 + error) and only the pressures and forces show it."""
+    error = EffectParam("1", 0.02, -0.5, 0.5, "relative gain error", show="%", scale=0.02,
+                        start=0.0, scan=(0.05,))
+
+    def targets(self, doc):
+        comps = doc.get("components") or {}
+        return [s for s in sensors(doc) if (comps.get(s) or {}).get("type") == GAIN]
+
+    def bind(self, pl, v, base):
+        return {f"{pl.at}.k": base[f"{pl.at}.k"] * (1.0 + v["error"])}
+
+    def caveat(self, doc, at):
+        out = f"{at}.y"
+        if not any(out in c and len(c) > 1 for c in doc.get("connections") or []):
+            return None
+        return (f"the loop reads {at} too: a gain error of it does not show in the "
+                "reading (the loop drives the reading to the reference), only through "
+                "the physics (pressures, forces, the command)")
+
+
+class _SensorInsert(Effect):
+    """Base of effects that put a block into the line driving ``sensor.u``."""
+    structural = True
+    ROLE = ""
+
+    def targets(self, doc):
+        return _with_input(doc)
+
+    def block(self) -> dict:
+        raise TypeError(f"{type(self).__name__} must define block()")
+
+    def place(self, doc, at):
+        doc = copy.deepcopy(doc)
+        name = unique_name(doc, f"{at}_{self.ROLE}")
+        doc["components"][name] = self.block()
+        reroute(doc, f"{at}.u", f"{name}.u", self.id)
+        doc["connections"].append([f"{name}.y", f"{at}.u"])
+        return doc, Placement(self, at, {self.ROLE: name})
+
+
+class SensorLag(_SensorInsert, id="sensor.lag", applies_to=BLOCKS,
+                hints=("delay", "oscillation")):
+    """A slow measuring chain (filter, transducer bandwidth): a first-order lag tau
+    before the sensor (a signal.FirstOrder inserted before its input u). The reading
+    trails fast motion; in a closed loop the loop overshoots more."""
+    ROLE = "lag"
+    tau = EffectParam("s", 0.01, 1e-4, 0.5, "time constant of the sensor lag", show="ms",
+                      scale=0.01, scan=(0.003, 0.04))
+
+    def block(self):
+        return {"type": "signal.FirstOrder", "k": 1, "tau": self.params["tau"].default}
+
+    def bind(self, pl, v, base):
+        return {f"{pl.names['lag']}.tau": v["tau"]}
+
+
+class SensorDeadTime(_SensorInsert, id="sensor.dead_time", applies_to=BLOCKS,
+                     hints=("delay",)):
+    """Dead time of the measuring chain (bus or sampling delay): a transport delay T
+    before the sensor (a signal.TransportDelay, Pade order 2). The reading lags the
+    motion by T at every speed; a loop reading it becomes less damped."""
+    ROLE = "delay"
+    T = EffectParam("s", 0.005, 1e-4, 0.2, "dead time", show="ms", scale=0.005,
+                    scan=(0.002, 0.02))
+
+    def block(self):
+        return {"type": "signal.TransportDelay", "delay": self.params["T"].default,
+                "order": 2}
+
+    def bind(self, pl, v, base):
+        return {f"{pl.names['delay']}.delay": v["T"]}
