@@ -195,7 +195,8 @@ def test_a_user_library_entry_point_adds_effects(tmp_path, capsys):
                          text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     ids = [e["id"] for e in json.loads(out.stdout)]
-    assert "userlib.tank_volume" in ids and len(ids) == len(set(ids)) == 13
+    shipped = [e for e in fx.EFFECTS if e.split(".")[0] != "userlib"]
+    assert "userlib.tank_volume" in ids and len(ids) == len(set(ids)) == len(shipped) + 1
     csv = make_tank_data(tmp_path, capsys)
     rep = tmp_path / "r.json"
     out = subprocess.run(cli + ["diagnose", str(TANK), "--data", str(csv), "--json", str(rep),
