@@ -78,9 +78,10 @@ def read_csv(path: str | Path, from_zero: bool = True, units: dict | None = None
         if written.get(name):
             try:
                 factor, offset = si_conversion(written[name])
-            except UnitError as exc:
-                raise DataError(f"{file}:{hline}: column '{name}': {exc} (write e.g. "
-                                "'x [mm]', 'pA [bar]', 'pA [barg]')") from None
+            except UnitError:
+                raise DataError(f"{file}:{hline}: column '{name}': unknown unit "
+                                f"'{written[name]}' (write e.g. 'x [mm]', 'pA [bar]', "
+                                "'pA [barg]')") from None
             values[:, k] = values[:, k] * factor + offset
     t = values[:, header.index("time")]
     _check_time(file, t, rowlines)

@@ -1,0 +1,289 @@
+"""Diagnosis on a user's data (issue 12): measured columns are sensor readings, an honest
+verdict, physical effect parameters, the stand's effects, data in the user's units and
+names, progress.
+
+The data are made as in tests/test_calibrate.py: hidden changes in
+netlists/test_stand.yaml, simulate, sensor noise, only the measured columns; the
+measured x is what the transducer reported (the stand's ``measured:`` block).
+"""
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import sepp_net
+from sepp_net.calibrate import effects as fx
+from sepp_net.calibrate.data import Measured, read_csv, si_conversion
+from sepp_net.calibrate.diagnose import Diagnosis, prepare
+from sepp_net.calibrate.fit import Chain, FitContext, run_fits
+from sepp_net.calibrate.measure import readings
+from sepp_net.calibrate.synth import synthesize
+from sepp_net.calibrate.verdict import assess, flags, lag1, writable
+from sepp_net.cli import main
+
+ROOT = Path(__file__).parent.parent
+STAND = ROOT / "netlists" / "test_stand.yaml"
+ATM = 101325.0
+
+
+def run(capsys, *argv):
+    code = main([str(a) for a in argv])
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+@pytest.fixture(scope="module")
+def gain_spring_csv(tmp_path_factory):
+    """Transducer 26 instead of 25 V/m and a spring 3 x stiffer, hidden."""
+    csv = tmp_path_factory.mktemp("gs") / "measured.csv"
+    synthesize(STAND, csv, seed=3, decoy={"transducer.k": 26.0, "spring.k": 3000.0})
+    return csv
+
+
+# -- the measurement model ---------------------------------------------------------------
+def test_the_stand_measures_x_through_its_transducer():
+    """measured: x = transducer.y / (25 V/m); nominal transducer: x_read = cylinder.x
+    exactly (25 x / 25), and `sepp-net check` accepts the block."""
+    doc = fx.read_doc(STAND)
+    r = readings(doc, str(STAND))["x"]
+    assert (r.source, r.gain, r.unit, r.sensor) == ("transducer.y", 25.0, "m", "transducer")
+    res = sepp_net.compile(sepp_net.load(STAND)).simulate(t_end=2.0)
+    assert np.max(np.abs(r.of(res) - res["x"])) < 1e-15
+    assert main(["check", str(STAND)]) == 0
+
+
+def test_a_transducer_effect_changes_reading_and_loop(tmp_path):
+    """sensor.gain +4 % (k = 26): the loop settles where the reading equals the target,
+    so the piston stops at 80 mm / 1.04 = 76.9 mm while the reading shows 80 mm (26/25
+    of the true position)."""
+    csv = tmp_path / "m.csv"
+    synthesize(STAND, csv, "sensor.gain", {"error": 0.04}, signals=("x", "ref"),
+               noise={"m": 0.0})
+    data = read_csv(csv)
+    exp, model = prepare(STAND, data)
+    i = np.searchsorted(data.time, 3.4)
+    assert data["x"][i] == pytest.approx(0.08, abs=0.004)       # the reading
+    doc, _, _ = fx.apply_effect(fx.read_doc(STAND), STAND.parent, fx.get("sensor.gain"),
+                                None, {"error": 0.04})
+    res = sepp_net.compile(fx.netlist_from_doc(doc, STAND.parent)).simulate()
+    assert res["x"][i] * 26 / 25 == pytest.approx(data["x"][i], abs=1e-9)  # physical x
+
+
+@pytest.mark.parametrize("entry, words", [
+    ("x: {sensor: nosuch.y, unit: m}", ["measured: x", "nosuch.y"]),
+    ("x: {sensor: transducer.y, gain: 0, unit: m}", ["non-zero"]),
+    ("x: {sensor: transducer.y, unit: mm}", ["not an SI unit"]),
+    ("x: {sensor: transducer.y, scale: 2}", ["unknown key 'scale'"]),
+])
+def test_bad_measured_entries_exit_2(entry, words, tmp_path, capsys):
+    net = tmp_path / "stand.yaml"
+    text = STAND.read_text().replace("  x: {sensor: transducer.y, gain: 25 V/m, unit: m}",
+                                     "  " + entry)
+    net.write_text(text)
+    data = tmp_path / "d.csv"
+    data.write_text("time,x\n0,0\n0.01,0\n0.02,0\n")
+    code, _, err = run(capsys, "diagnose", net, "--data", data, "--quiet")
+    assert code == 2 and "Traceback" not in err, err
+    for w in words:
+        assert w in err, err
+
+
+# -- effects: physical parameters, the stand's effects -------------------------------------
+def test_stribeck_cannot_fall_below_coulomb():
+    """f_static = f_c + df with df in [0, ...]: the breakaway force is never below the
+    sliding one; Coulomb friction nests in it as df = 0."""
+    eff = fx.get("friction.stribeck")
+    assert eff.params["df"].min == 0.0 and eff.params["f_c"].min == 0.0
+    over = eff.bind(type("P", (), {"at": "cyl"})(), {"f_c": 80.0, "df": 30.0, "v_s": 0.02},
+                    {})
+    assert over == {"cyl.f_coulomb": 80.0, "cyl.f_static": 110.0, "cyl.v_stribeck": 0.02}
+    assert eff.warm_start("friction.coulomb", {"f_c": 120.0}, {"v_s": 0.01}) == {
+        "f_c": 120.0, "df": 0.0, "v_s": 0.01}
+
+
+def test_every_bound_is_physical():
+    """Conductances, areas, volumes, time constants, factors: never negative; areas,
+    time constants and scale factors strictly positive."""
+    for eid in fx.EFFECTS:
+        for name, p in fx.get(eid).params.items():
+            if p.unit in ("kg/(s*Pa)", "m^3", "W/(m^2*K)"):
+                assert p.min >= 0, (eid, name)
+            if p.unit in ("m^2", "s") or name.endswith("scale"):
+                assert p.min > 0, (eid, name)
+
+
+@pytest.mark.parametrize("effect, values, expect", [
+    ("spring.rate", {"scale": 3.0}, {"spring.k": 3000.0}),
+    ("load.force", {"dF": -250.0}, {"load.F": -2250.0}),
+    ("sensor.gain", {"error": 0.04}, {"transducer.k": 26.0}),
+    ("chamber.heat_transfer", {"h": 120.0}, {"cylinder.h": 120.0}),
+    ("valve.asymmetry", {"a": 0.1}, {"valve.area_PA": 7.7e-6, "valve.area_BT": 7.7e-6,
+                                      "valve.area_PB": 6.3e-6, "valve.area_AT": 6.3e-6}),
+    ("leakage.orifice", {"area": 0.05e-6}, {"cylinder_leak.area": 0.05e-6}),
+    ("sensor.lag", {"tau": 0.02}, {"transducer_lag.tau": 0.02}),
+    ("sensor.dead_time", {"T": 0.004}, {"transducer_delay.delay": 0.004}),
+])
+def test_stand_effects_set_what_they_say(effect, values, expect):
+    """Each new effect's override is its closed form (k x 3: 3000 N/m; F + dF; k (1 + e);
+    areas x (1 +- a) of 7 mm^2), and the netlist with it compiles and runs."""
+    doc, _, over = fx.apply_effect(fx.read_doc(STAND), STAND.parent, fx.get(effect), None,
+                                   values)
+    for k, v in expect.items():
+        assert over[k] == pytest.approx(v, rel=1e-12)
+    res = sepp_net.compile(fx.netlist_from_doc(doc, STAND.parent)).simulate(t_end=1.0)
+    assert np.all(np.isfinite(res["x"]))
+
+
+def test_an_orifice_leak_equalises_the_chambers_at_rest():
+    """leakage.orifice between A and B: at rest with the valve closed the chambers
+    approach each other (the pressure difference shrinks versus the tight cylinder)."""
+    doc, _, _ = fx.apply_effect(fx.read_doc(STAND), STAND.parent, fx.get("leakage.orifice"),
+                                None, {"area": 0.5e-6})
+    tight = sepp_net.compile(sepp_net.load(STAND)).simulate(t_end=3.4)
+    leaky = sepp_net.compile(fx.netlist_from_doc(doc, STAND.parent)).simulate(t_end=3.4)
+    assert abs(leaky["pA"][-1] - leaky["pB"][-1]) < abs(tight["pA"][-1] - tight["pB"][-1])
+
+
+# -- the verdict ---------------------------------------------------------------------------
+def test_lag1_closed_forms():
+    """White noise: rho_1 ~ N(0, 1/n); AR(1) e_i = phi e_(i-1) + w_i: rho_1 = phi; a
+    constant: 0."""
+    rng = np.random.default_rng(0)
+    w = rng.normal(size=20000)
+    assert abs(lag1(w)) < 4 / np.sqrt(len(w))
+    e = np.zeros_like(w)
+    for i in range(1, len(w)):
+        e[i] = 0.8 * e[i - 1] + w[i]
+    assert lag1(e) == pytest.approx(0.8, abs=0.02)
+    assert lag1(np.ones(10)) == 0.0
+
+
+class _Exp:
+    def __init__(self, meas):
+        self.signals = list(meas)
+        self.data = type("D", (), {"columns": meas})()
+
+
+def test_verdicts_and_flags():
+    """Noise-level white residual: explained; a smooth residual at cost 4 after halving
+    the cost: partly explained; nothing added: unexplained, with the windows named; a
+    signal worse than nominal and a value at a bound: flagged; not writable unless
+    explained and unflagged."""
+    rng = np.random.default_rng(1)
+    t = np.linspace(0, 10, 2000)
+    meas = {"x": np.sin(t) + rng.normal(0, 1e-2, len(t))}
+    exp = _Exp(meas)
+    window = [{"signal": "x", "t_start": 2.0, "t_end": 4.5, "regime": "moving"}]
+    ok = assess(exp, {"cost": 50.0}, {"cost": 1.02}, {"x": np.sin(t)}, [], [{"e": 1}], [],
+                "noise")
+    assert ok["verdict"] == "explained" and writable(ok) is None
+    smooth = {"x": np.sin(t) + 0.02 * np.sin(3 * t)}
+    part = assess(exp, {"cost": 50.0}, {"cost": 4.0}, smooth, window, [{"e": 1}], [],
+                  "not significant")
+    assert part["verdict"] == "partly explained" and part["lag1"]["x"] > 0.5
+    assert "x 2.00-4.50 s" in part["message"] and "gap ratio 0.08" in part["message"]
+    assert "no effect" in part["message"] and writable(part)
+    none = assess(exp, {"cost": 50.0}, {"cost": 50.0}, smooth, window, [], [],
+                  "not significant")
+    assert none["verdict"] == "unexplained" and none["unexplained"] == window
+    added = [{"effect": "a.b", "at": "c"}]
+    fl = flags(added, [{"ms": {"x": 2.0, "y": 0.5}, "at_bound": ["k"]}], {"x": 1.0, "y": 9.0})
+    assert [(f["kind"], f.get("signal", f.get("param"))) for f in fl] == [("at_bound", "k"),
+                                                                          ("worse", "x")]
+    flagged = assess(exp, {"cost": 50.0}, {"cost": 1.02}, {"x": np.sin(t)}, [], added, fl,
+                     "noise")
+    assert flagged["verdict"] == "explained" and "flagged" in writable(flagged)
+
+
+# -- data in the user's units and names ---------------------------------------------------
+def test_unit_conversions():
+    """mm -> 1e-3 m; bar -> 1e5 Pa; bar(g) / barg / psig: gauge, + 101325 Pa; kg stays
+    kg (a g that is not gauge)."""
+    assert si_conversion("mm") == (pytest.approx(1e-3), 0.0)
+    assert si_conversion("bar") == (pytest.approx(1e5), 0.0)
+    assert si_conversion("bar(g)") == (pytest.approx(1e5), ATM)
+    assert si_conversion("barg") == (pytest.approx(1e5), ATM)
+    assert si_conversion("psig") == (pytest.approx(6894.757, rel=1e-6), ATM)
+    assert si_conversion("kg") == (pytest.approx(1.0), 0.0)
+
+
+def test_header_units_map_and_time_shift(tmp_path):
+    """'x [mm]', 'pA [bar(g)]', --units pB=barg, --map Pos=x: SI on reading; a record
+    starting at t = 100 s is shifted to 0, one starting at 0.01 s (1 % of its 1 s) is
+    not."""
+    p = tmp_path / "d.csv"
+    p.write_text("time [s],Pos [mm],pA [bar(g)],pB\n100,10,1,2\n100.5,20,2,3\n101,30,3,4\n")
+    d = read_csv(p, units={"pB": "barg"}, rename={"Pos": "x"})
+    assert d.names == ["x", "pA", "pB"] and d.t_shift == 100.0
+    assert list(d.time) == [0.0, 0.5, 1.0]
+    assert d["x"] == pytest.approx([0.01, 0.02, 0.03])
+    assert d["pA"] == pytest.approx([1e5 + ATM, 2e5 + ATM, 3e5 + ATM])
+    assert d["pB"] == pytest.approx([2e5 + ATM, 3e5 + ATM, 4e5 + ATM])
+    assert d.units == {"x": "mm", "pA": "bar(g)", "pB": "barg"}
+    p.write_text("time,x\n0.01,0\n0.5,0\n1.0,0\n")
+    assert read_csv(p).time[0] == 0.01
+    assert read_csv(p, from_zero=False).t_shift == 0.0
+
+
+@pytest.mark.parametrize("text, extra, words", [
+    ("time,x [blorp]\n0,0\n0.01,0\n", [], ["column 'x'", "unknown unit"]),
+    ("time,x\n0,0\n0.01,0\n", ["--map", "Pos=x"], ["--map Pos=x", "no column 'Pos'"]),
+    ("time,x\n0,0\n0.01,0\n", ["--units", "y=mm"], ["--units y=mm", "no column 'y'"]),
+    ("time,x\n0,0\n0.01,0\n", ["--units", "x"], ["--units x", "NAME=VALUE"]),
+])
+def test_bad_units_exit_2(text, extra, words, tmp_path, capsys):
+    data = tmp_path / "d.csv"
+    data.write_text(text)
+    code, _, err = run(capsys, "diagnose", STAND, "--data", data, "--quiet", *extra)
+    assert code == 2 and "Traceback" not in err, err
+    for w in words:
+        assert w in err, err
+
+
+def test_data_in_mm_without_a_unit_warns(tmp_path):
+    """x written in mm but read as m: 1000 x the model's range: 'is x in mm?'; pA in
+    gauge read as absolute: 1 atm below the model: 'is pA gauge?'."""
+    csv = tmp_path / "m.csv"
+    synthesize(STAND, csv, seed=2, signals=("x", "pA"))
+    d = read_csv(csv)
+    d.columns["x"] = d.columns["x"] * 1e3
+    d.columns["pA"] = d.columns["pA"] - ATM
+    diag = Diagnosis(STAND, d, jobs=1, jit=False)
+    diag.compare()
+    text = " ".join(diag.warnings)
+    assert "is x in mm?" in text and "is pA gauge?" in text
+
+
+# -- progress -----------------------------------------------------------------------------
+def test_run_fits_reports_each_fit():
+    """done(n) is called once per fit with n = 1, 2, ... (serial and in workers)."""
+    t = np.arange(0, 1.0, 0.01)
+    exp, model = prepare(STAND, Measured(t, {"x": np.zeros_like(t)}))
+    ctx = FitContext(exp, {"n": model})
+    chains = [Chain("n", []) for _ in range(3)]
+    for jobs in (1, 2):
+        seen = []
+        out = run_fits(chains, ctx, jobs, done=seen.append)
+        assert seen == [1, 2, 3] and all(r.ok for r in out)
+
+
+def test_cli_progress_bar_verdict_and_refused_netlist(gain_spring_csv, tmp_path, capsys):
+    """With the spring and gain effects left out, the diagnosis is not 'explained': the
+    verdict and the unexplained windows are printed, the progress bar is on stderr, the
+    JSON and report are written and the repaired netlist is not (exit 2) unless --force."""
+    rep, fixed = tmp_path / "r.json", tmp_path / "fixed.yaml"
+    args = ["diagnose", STAND, "--data", gain_spring_csv, "--effects",
+            "friction.coulomb,valve.lag,load.mass", "--max-effects", "1", "--jobs", "2",
+            "--json", rep, "--write-netlist", fixed]
+    code, out, err = run(capsys, *args)
+    assert code == 2 and "not writing" in err and "--force" in err, err
+    assert "round 1: screen" in err and "3/3" in err, err       # the tqdm bar
+    assert not fixed.exists() and rep.is_file()
+    report = json.loads(rep.read_text())
+    a = report["assessment"]
+    assert report["verdict"] == a["verdict"] in ("unexplained", "partly explained")
+    assert a["unexplained"] and a["gap_ratio"] == pytest.approx(report["gap_ratio"])
+    assert "left unexplained" in out and "gap ratio" in out
+    code, out, err = run(capsys, *args, "--force")
+    assert code == 0 and fixed.is_file(), err
