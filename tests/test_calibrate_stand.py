@@ -287,3 +287,96 @@ def test_cli_progress_bar_verdict_and_refused_netlist(gain_spring_csv, tmp_path,
     assert "left unexplained" in out and "gap ratio" in out
     code, out, err = run(capsys, *args, "--force")
     assert code == 0 and fixed.is_file(), err
+
+
+# -- the cases of the issue (slow: full diagnoses) -----------------------------------------
+def diagnose_cli(capsys, tmp_path, csv, *extra):
+    rep = tmp_path / "r.json"
+    code, out, err = run(capsys, "diagnose", STAND, "--data", csv, "--json", rep, "--quiet",
+                         *extra)
+    return code, (json.loads(rep.read_text()) if rep.is_file() else None), out, err
+
+
+def added(report):
+    return {a["effect"]: a["params"] for a in report["added"]}
+
+
+@pytest.mark.slow
+def test_a_transducer_offset_is_named_sensor_offset(tmp_path, capsys):
+    """Offset 3 mm in the reading the loop also sees: sensor.offset, 3 mm, explained."""
+    csv = tmp_path / "m.csv"
+    synthesize(STAND, csv, "sensor.offset", {"offset": "3 mm"}, seed=11)
+    code, report, _, err = diagnose_cli(capsys, tmp_path, csv)
+    assert code == 0, err
+    assert list(added(report)) == ["sensor.offset"]
+    assert added(report)["sensor.offset"]["offset"] == pytest.approx(3e-3, rel=0.02)
+    assert report["verdict"] == "explained"
+
+
+@pytest.mark.slow
+def test_gain_and_stiffer_spring_named_and_refused_without_them(gain_spring_csv, tmp_path,
+                                                                capsys):
+    """26 instead of 25 V/m and k x 3: spring.rate (x 3) and sensor.gain (+4 % = 26/25),
+    explained, with the closed-loop caveat for the gain; with both effects left out the
+    same data are not explained, the windows are named, and --write-netlist refuses
+    without --force."""
+    code, report, out, err = diagnose_cli(capsys, tmp_path, gain_spring_csv)
+    assert code == 0, err
+    found = added(report)
+    assert set(found) == {"spring.rate", "sensor.gain"}, found
+    assert found["spring.rate"]["scale"] == pytest.approx(3.0, rel=0.02)
+    assert found["sensor.gain"]["error"] == pytest.approx(0.04, abs=0.004)
+    assert report["verdict"] == "explained"
+    assert any("sensor.gain" in n and "the loop reads" in n
+               for n in report["assessment"]["notes"])
+    others = ",".join(e for e in fx.EFFECTS if e not in ("spring.rate", "sensor.gain"))
+    fixed = tmp_path / "fixed.yaml"
+    code, report, out, err = diagnose_cli(capsys, tmp_path, gain_spring_csv, "--effects",
+                                          others, "--write-netlist", fixed)
+    assert code == 2 and "not writing" in err and not fixed.exists(), err
+    a = report["assessment"]
+    assert a["verdict"] in ("unexplained", "partly explained")
+    assert a["unexplained"] and "left unexplained" in a["message"]
+    assert "gap ratio" in out and "left unexplained" in out
+
+
+@pytest.mark.slow
+def test_coulomb_friction_with_a_leak_is_named_as_both(tmp_path, capsys):
+    """150 N Coulomb friction and K = 3e-10 kg/(s Pa) piston leak hidden together:
+    friction.coulomb + leakage.piston (not a Stribeck friction below its Coulomb level)."""
+    csv = tmp_path / "m.csv"
+    synthesize(STAND, csv, "friction.coulomb", {"f_c": 150.0},
+               decoy={"cylinder.K_leak": 3e-10}, seed=7)
+    code, report, _, err = diagnose_cli(capsys, tmp_path, csv)
+    assert code == 0, err
+    found = added(report)
+    assert set(found) == {"friction.coulomb", "leakage.piston"}, found
+    assert found["friction.coulomb"]["f_c"] == pytest.approx(150.0, rel=0.05)
+    assert found["leakage.piston"]["K"] == pytest.approx(3e-10, rel=0.05)
+    assert report["verdict"] == "explained" and not report["assessment"]["flags"]
+
+
+@pytest.mark.slow
+def test_data_in_mm_and_barg_with_other_names_diagnose_as_si(tmp_path, capsys):
+    """The same measurement written as Zeit [s] from 100 s, Pos_mm, pA [barg], pB [bar(g)]
+    (--map, --units for the column without a header unit): the same effect, the same
+    fitted value (to 0.5 %) and the same verdict as the SI file."""
+    si = tmp_path / "si.csv"
+    synthesize(STAND, si, "friction.coulomb", {"f_c": 120.0}, seed=12)
+    d = read_csv(si)
+    user = tmp_path / "user.csv"
+    rows = ["Zeit [s],Pos_mm,pA [barg],pB [bar(g)],u,ref"]
+    for i, t in enumerate(d.time):
+        rows.append(f"{t + 100:.6f},{d['x'][i] * 1e3:.7g},{(d['pA'][i] - ATM) / 1e5:.8g},"
+                    f"{(d['pB'][i] - ATM) / 1e5:.8g},{d['u'][i]:.9g},{d['ref'][i]:.9g}")
+    user.write_text("\n".join(rows) + "\n")
+    code, ref, _, err = diagnose_cli(capsys, tmp_path, si)
+    assert code == 0, err
+    code, mine, _, err = diagnose_cli(capsys, tmp_path, user, "--map", "Zeit=time,Pos_mm=x",
+                                      "--units", "x=mm")
+    assert code == 0, err
+    assert list(added(mine)) == list(added(ref)) == ["friction.coulomb"]
+    assert added(mine)["friction.coulomb"]["f_c"] == pytest.approx(
+        added(ref)["friction.coulomb"]["f_c"], rel=5e-3)
+    assert mine["verdict"] == ref["verdict"] == "explained"
+    assert mine["warnings"] == [] and mine["time_shift"] == 100.0
