@@ -9,14 +9,23 @@ and compare what it names with what was hidden.
     python benchmarks/diagnosis_matrix.py                # full matrix (77 cases, 10-30 min)
     python benchmarks/diagnosis_matrix.py --quick        # one value per effect (1-5 min)
     python benchmarks/diagnosis_matrix.py --effects valve.lag,load.mass --seeds 1
+    python benchmarks/diagnosis_matrix.py --unshaped     # truths the library did not shape
 
 Prints the confusion matrix (rows: hidden effect, columns: top-ranked candidate), the
 accuracy, how often gap_ratio <= 0.2, how often the fitted parameter is within 15 % of
 the hidden value, and the time per diagnosis; ``--out FILE.json`` keeps every case.
+
+``--unshaped`` (issue 12): truth models whose forms differ from the library's effect
+forms (an orifice leak of another cd, LuGre friction, a sensor with its own second-order
+lag, coloured noise, 1 kHz sampling, a slightly wrong nominal supply or mass) and
+causes outside the library (a periodic disturbance force, a saturating command, a
+payload on a spring), each with the effects that count as the right answer or
+"unexplained"; prints what was named and the verdict.
 """
 from __future__ import annotations
 
 import argparse
+import copy
 import json
 import os
 import sys
@@ -27,6 +36,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from sepp_net.calibrate import effects as fx          # noqa: E402
 from sepp_net.calibrate.data import read_csv          # noqa: E402
 from sepp_net.calibrate.diagnose import diagnose      # noqa: E402
 from sepp_net.calibrate.synth import synthesize       # noqa: E402
@@ -119,6 +129,163 @@ def print_matrix(results, effects):
         print(line + f"   {ok}/{len(rows)}")
 
 
+# -- truths the library did not shape ------------------------------------------------------
+def _add(doc, name, entry, *conns):
+    doc["components"][name] = entry
+    doc["connections"].extend([list(c) for c in conns])
+
+
+def _node(doc, ref):
+    return next(c for c in doc["connections"] if ref in c)
+
+
+def orifice_leak(doc):
+    """A piston leak through an orifice (cd 0.6, 0.05 mm^2): turbulent, not laminar."""
+    _add(doc, "gap", {"type": "pneumatic.Orifice", "area": 0.05e-6, "cd": 0.6})
+    _node(doc, "cylinder.A").append("gap.a")
+    _node(doc, "cylinder.B").append("gap.b")
+
+
+def lugre(doc):
+    """LuGre seal friction (bristles, f_c 120 N, f_s 160 N, v_s 10 mm/s) on the rod."""
+    _add(doc, "seal", {"type": "mechanical.LuGreFriction", "sigma0": 1e6, "sigma1": 2000,
+                       "sigma2": 0.0, "f_coulomb": 120.0, "f_static": 160.0,
+                       "v_stribeck": 0.01})
+    _node(doc, "cylinder.rod").append("seal.a")
+    _node(doc, "ground.flange").append("seal.b")
+
+
+def sensor_filter(doc):
+    """The transducer behind a 2nd-order filter (15 Hz, zeta 0.7), not a 1st-order lag."""
+    w = 2 * 3.141592653589793 * 15.0
+    _add(doc, "filt", {"type": "signal.TransferFunction", "num": [w * w],
+                       "den": [1.0, 2 * 0.7 * w, w * w]})
+    conn = _node(doc, "sensor.x")
+    conn[conn.index("transducer.u")] = "filt.u"
+    doc["connections"].append(["filt.y", "transducer.u"])
+
+
+def disturbance(doc):
+    """Outside the library: a periodic load force, 150 N at 1.5 Hz."""
+    _add(doc, "shake", {"type": "signal.Sine", "amplitude": 150.0, "freq": "1.5 Hz"})
+    _add(doc, "dist", {"type": "mechanical.Force", "F": 0.0}, ["shake.y", "dist.F_in"])
+    _node(doc, "cylinder.rod").append("dist.flange")
+
+
+def saturation(doc):
+    """Outside the library: the valve command limited to +-3 V (a drive amplifier)."""
+    _add(doc, "amp", {"type": "signal.Saturation", "y_min": -3.0, "y_max": 3.0})
+    conn = _node(doc, "valve.u")
+    conn[conn.index("valve.u")] = "amp.u"
+    doc["connections"].append(["amp.y", "valve.u"])
+
+
+def payload(doc):
+    """Outside the library: a 15 kg payload on a 6e4 N/m mount (about 10 Hz) on the rod."""
+    _add(doc, "pay", {"type": "mechanical.Mass", "m": 15.0},
+         ["pay.flange", "mount.b", "mount_d.b"])
+    _add(doc, "mount", {"type": "mechanical.Spring", "k": 6e4})
+    _add(doc, "mount_d", {"type": "mechanical.Damper", "d": 150.0})
+    _node(doc, "cylinder.rod").extend(["mount.a", "mount_d.a"])
+
+
+UNEXPLAINED = "unexplained"
+# name: (transform or None, library effect hidden (id, values) or None, decoy, options,
+#        the answers that count as right)
+UNSHAPED = {
+    "orifice leak": (orifice_leak, None, {}, {}, {"leakage.piston", "leakage.orifice"}),
+    "LuGre friction": (lugre, None, {}, {}, {"friction.coulomb", "friction.stribeck"}),
+    "sensor 2nd-order filter": (sensor_filter, None, {}, {},
+                                {"sensor.lag", "sensor.dead_time"}),
+    "offset + coloured noise": (None, ("sensor.offset", {"offset": 3e-3}), {},
+                                {"colour": 0.9}, {"sensor.offset"}),
+    "Coulomb, 1 kHz": (None, ("friction.coulomb", {"f_c": 150.0}), {},
+                       {"output_step": 1e-3}, {"friction.coulomb"}),
+    "valve lag, 100 Hz": (None, ("valve.lag", {"tau": 0.03}), {}, {"output_step": 1e-2},
+                          {"valve.lag"}),
+    "Coulomb, supply +5 %": (None, ("friction.coulomb", {"f_c": 150.0}),
+                             {"supply.p": 7.35e5}, {}, {"friction.coulomb"}),
+    "leak, mass -10 %": (None, ("leakage.piston", {"K": 3e-10}), {"mass.m": 22.5}, {},
+                         {"leakage.piston", "leakage.orifice"}),
+    "disturbance force": (disturbance, None, {}, {}, {UNEXPLAINED}),
+    "saturating command": (saturation, None, {}, {}, {UNEXPLAINED}),
+    "payload on a spring": (payload, None, {}, {}, {UNEXPLAINED}),
+}
+
+
+def make_unshaped(name, folder, seed):
+    """Measured data of the UNSHAPED case ``name``: its truth netlist written next to
+    the CSV (the diagnosis gets the CSV only)."""
+    transform, hidden, decoy, opts, _ = UNSHAPED[name]
+    doc = copy.deepcopy(fx.read_doc(STAND))
+    if transform:
+        transform(doc)
+    if hidden:
+        eff = fx.get(hidden[0])
+        doc, _, _ = fx.apply_effect(doc, STAND.parent, eff, None, hidden[1])
+    truth = Path(folder) / "truth.yaml"
+    truth.write_text(fx.dump_netlist(fx.absolutize(doc, STAND.parent)))
+    csv = Path(folder) / "measured.csv"
+    colour = opts.get("colour")
+    synthesize(truth, csv, seed=seed, decoy=decoy or None,
+               output_step=opts.get("output_step"),
+               noise={"m": 0.0, "Pa": 0.0, "V": 0.0, "1": 0.0} if colour else None)
+    if colour:
+        _colour_noise(csv, colour, seed)
+    return csv
+
+
+def _colour_noise(csv, rho, seed):
+    """AR(1) sensor noise e_i = rho e_(i-1) + w_i, scaled to the usual standard
+    deviations (0.1 mm, 2 kPa, 5 mV) on every column but time and ref."""
+    import numpy as np
+    from sepp_net.calibrate.synth import NOISE
+    data = read_csv(csv)
+    rng = np.random.default_rng(seed)
+    sd = {"x": NOISE["m"], "pA": NOISE["Pa"], "pB": NOISE["Pa"], "u": NOISE["V"]}
+    cols = {}
+    for name, y in data.columns.items():
+        if name in sd:
+            w = rng.normal(0, 1, len(y))
+            e = np.zeros_like(w)
+            for i in range(1, len(w)):
+                e[i] = rho * e[i - 1] + w[i]
+            y = y + sd[name] * e / np.std(e)
+        cols[name] = y
+    lines = ["time," + ",".join(cols)]
+    for i, t in enumerate(data.time):
+        lines.append(f"{t:.9g}," + ",".join(f"{cols[c][i]:.9g}" for c in cols))
+    csv.write_text("\n".join(lines) + "\n")
+
+
+def run_unshaped(jobs, seed=1):
+    print(f"{len(UNSHAPED)} diagnoses of truths the library did not shape, {jobs} processes "
+          f"(load average {os.getloadavg()[0]:.1f})", flush=True)
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, (_, _, _, _, right) in UNSHAPED.items():
+            csv = make_unshaped(name, tmp, seed)
+            t0 = time.perf_counter()
+            report, _ = diagnose(STAND, read_csv(csv), jobs=jobs)
+            wall = time.perf_counter() - t0
+            named = [a["effect"] for a in report["added"]]
+            verdict = report["verdict"]
+            if right == {UNEXPLAINED}:
+                ok = verdict != "explained"
+            else:
+                ok = bool(named) and named[0] in right
+            rows.append({"case": name, "added": named, "verdict": verdict, "ok": ok,
+                         "cost": report["final"]["cost"], "gap_ratio": report["gap_ratio"],
+                         "lag1": report["assessment"]["lag1"],
+                         "flags": [f["text"] for f in report["assessment"]["flags"]],
+                         "time": wall, "load": os.getloadavg()[0]})
+            print(f"{'ok  ' if ok else 'MISS'} {name:24s} -> {', '.join(named) or 'nothing'}; "
+                  f"{verdict}, cost {report['final']['cost']:.3g}, gap "
+                  f"{report['gap_ratio']:.3g}; {wall:.1f} s", flush=True)
+    print(f"right: {sum(r['ok'] for r in rows)}/{len(rows)}")
+    return rows
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="one value, one seed, no decoys")
@@ -127,7 +294,14 @@ def main(argv=None):
     ap.add_argument("--effects", help="comma-separated subset")
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 2)
     ap.add_argument("--out", help="write every case as JSON")
+    ap.add_argument("--unshaped", action="store_true",
+                    help="truths the library did not shape, and causes outside it")
     args = ap.parse_args(argv)
+    if args.unshaped:
+        rows = run_unshaped(args.jobs)
+        if args.out:
+            Path(args.out).write_text(json.dumps(rows, indent=1))
+        return
     effects = args.effects.split(",") if args.effects else list(CASES)
     todo = cases(effects, 1 if args.quick else args.seeds, 1 if args.quick else 0,
                  not (args.quick or args.no_decoys))
