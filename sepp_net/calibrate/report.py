@@ -99,12 +99,7 @@ def summary(report: dict) -> str:
     lines.append(f"repaired model: cost {fnl['cost']:.4g}  (RMSE " + ", ".join(
         f"{s} {fmt_signal(fnl['rmse'][s], _unit_of(report, s))}" for s in sig) + ")")
     lines.append(verdict_text(report))
-    for f in report.get("assessment", {}).get("flags", []):
-        lines.append(f"  flagged: {f['text']}")
-    for note in report.get("assessment", {}).get("notes", []):
-        lines.append(f"  note: {note}")
-    for w in report.get("warnings", []):
-        lines.append(f"warning: {w}")
+    lines += [f"  {line}" for line in remarks(report)]
     tm = report.get("timing", {})
     lines.append(f"time {tm.get('total', 0):.1f} s on {report.get('jobs')} "
                  f"process{'es' if report.get('jobs', 1) > 1 else ''}")
@@ -120,18 +115,21 @@ def verdict_text(report: dict) -> str:
     return f"gap ratio {report['gap_ratio']:.3g} (no verdict in this report)"
 
 
+def remarks(report: dict) -> list[str]:
+    """The flagged effects, the effects' notes and the data warnings, one line each."""
+    a = report.get("assessment", {})
+    return ([f"flagged: {f['text']}" for f in a.get("flags", [])]
+            + [f"note: {n}" for n in a.get("notes", [])]
+            + [f"warning: {w}" for w in report.get("warnings", [])])
+
+
 def to_markdown(report: dict, figure: str | None = None) -> str:
     sig = report["signals"]
     out = [f"# Diagnosis: {Path(report.get('netlist', '')).name} vs "
            f"{Path(report.get('data', '')).name}", ""]
     out.append(f"{report.get('samples')} samples, signals {', '.join(sig)}.")
     out += ["", f"**{verdict_text(report)}**", ""]
-    for f in report.get("assessment", {}).get("flags", []):
-        out.append(f"* flagged: {f['text']}")
-    for note in report.get("assessment", {}).get("notes", []):
-        out.append(f"* note: {note}")
-    for w in report.get("warnings", []):
-        out.append(f"* warning: {w}")
+    out += [f"* {line}" for line in remarks(report)]
     out.append("")
     if report["added"]:
         out.append("Added: " + "; ".join(f"**{a['effect']}** at `{a['at']}` ({fmt_params(a)})"
