@@ -168,7 +168,8 @@ class _Exp:
 def test_verdicts_and_flags():
     """Noise-level white residual: explained; a smooth residual at cost 4 after halving
     the cost: partly explained; nothing added: unexplained, with the windows named; a
-    signal worse than nominal and a value at a bound: flagged; not writable unless
+    signal worse than nominal and a value at a bound other than 0: flagged (a part of an
+    effect fitted at its bound 0 is absent, not suspicious); not writable unless
     explained and unflagged."""
     rng = np.random.default_rng(1)
     t = np.linspace(0, 10, 2000)
@@ -187,8 +188,9 @@ def test_verdicts_and_flags():
     none = assess(exp, {"cost": 50.0}, {"cost": 50.0}, smooth, window, [], [],
                   "not significant")
     assert none["verdict"] == "unexplained" and none["unexplained"] == window
-    added = [{"effect": "a.b", "at": "c"}]
-    fl = flags(added, [{"ms": {"x": 2.0, "y": 0.5}, "at_bound": ["k"]}], {"x": 1.0, "y": 9.0})
+    added = [{"effect": "a.b", "at": "c", "params": {"k": 5.0, "z": 0.0}}]
+    fl = flags(added, [{"ms": {"x": 2.0, "y": 0.5}, "at_bound": ["k", "z"]}],
+               {"x": 1.0, "y": 9.0})
     assert [(f["kind"], f.get("signal", f.get("param"))) for f in fl] == [("at_bound", "k"),
                                                                           ("worse", "x")]
     flagged = assess(exp, {"cost": 50.0}, {"cost": 1.02}, {"x": np.sin(t)}, [], added, fl,

@@ -14,7 +14,10 @@ After the last round, the final model's residual on every sample is judged:
 Whatever the verdict, the windows and signals the final model still misses (found by
 :func:`.localise.localise` on the final residual) are named, and an added effect is
 **flagged** when a fitted value sits at a bound of its range, or when the model with it
-fits a compared signal worse than the nominal model did. The gap ratio (final /
+fits a compared signal worse than the nominal model did (a bound of 0 of a parameter
+fitted at 0 is no flag: that part of the effect is absent, like dV_B = 0 of a dead
+volume at port A only; a Stribeck excess df = 0 simply loses to Coulomb friction by its
+extra parameters). The gap ratio (final /
 nominal cost) is reported with the verdict, never alone: a small ratio on a large cost
 is not an explanation.
 """
@@ -41,7 +44,10 @@ def flags(added: list[dict], steps: list[dict], nominal_ms: dict) -> list[dict]:
     {"ms": per-signal mean r^2 with effects 0..i (fit grid), "at_bound": [params]}."""
     out = []
     for a, st in zip(added, steps):
+        params = a.get("params", {})
         for p in st.get("at_bound", []):
+            if p in params and abs(params[p]) < 1e-300:
+                continue        # at 0: that part of the effect is absent (dV_B = 0)
             out.append({"effect": a["effect"], "at": a["at"], "kind": "at_bound",
                         "param": p, "text": f"{a['effect']} at {a['at']}: {p} sits at a "
                                             "bound of its range (the fit wants more)"})
