@@ -167,7 +167,8 @@ class _Exp:
 
 def test_verdicts_and_flags():
     """Noise-level white residual: explained; a smooth residual at cost 4 after halving
-    the cost: partly explained; nothing added: unexplained, with the windows named; a
+    the cost: partly explained; cost 286 left (> 100, 10 sigma RMS) even at gap 0.175:
+    unexplained; nothing added: unexplained, with the windows named; a
     signal worse than nominal and a value at a bound other than 0: flagged (a part of an
     effect fitted at its bound 0 is absent, not suspicious); not writable unless
     explained and unflagged."""
@@ -185,6 +186,9 @@ def test_verdicts_and_flags():
     assert part["verdict"] == "partly explained" and part["lag1"]["x"] > 0.5
     assert "x 2.00-4.50 s" in part["message"] and "gap ratio 0.08" in part["message"]
     assert "no effect" in part["message"] and writable(part)
+    issue = assess(exp, {"cost": 1634.0}, {"cost": 286.0}, smooth, window, [{"e": 1}], [],
+                   "max effects")           # the issue's example: gap 0.175, cost 286
+    assert issue["verdict"] == "unexplained" and "--max-effects" in issue["message"]
     none = assess(exp, {"cost": 50.0}, {"cost": 50.0}, smooth, window, [], [],
                   "not significant")
     assert none["verdict"] == "unexplained" and none["unexplained"] == window

@@ -7,7 +7,8 @@ After the last round, the final model's residual on every sample is judged:
   most ``WHITE_LAG1`` (white noise gives about 0; a model error, smooth over many
   samples, gives close to 1);
 * **partly explained**: effects were added and cut the cost to at most
-  ``PARTLY_GAP`` of the nominal's, but what is left is not noise;
+  ``PARTLY_GAP`` of the nominal's, and what is left is within ``PARTLY_COST`` (a
+  residual RMS of 10 noise standard deviations), but it is not noise;
 * **unexplained**: anything else: the library has no effect that explains the
   residual (or none the round budget reached).
 
@@ -27,7 +28,8 @@ import numpy as np
 
 NOISE_COST = 1.5        # a cost at the noise level
 WHITE_LAG1 = 0.3        # ... with residuals this white (lag-1 autocorrelation)
-PARTLY_GAP = 0.5        # added effects that halve the cost explain part of the gap
+PARTLY_GAP = 0.5        # added effects that halve the cost explain part of the gap ...
+PARTLY_COST = 100.0     # ... if what is left is within 10 noise sigma RMS
 WORSE = 1.05            # a signal's mean r^2 this much above the nominal's: worse
 
 
@@ -69,7 +71,7 @@ def assess(exp, baseline: dict, final: dict, final_sim: dict, findings: list,
     noise = final["cost"] <= NOISE_COST and all(abs(r) <= WHITE_LAG1 for r in white.values())
     if noise:
         verdict = "explained"
-    elif added and gap <= PARTLY_GAP:
+    elif added and gap <= PARTLY_GAP and final["cost"] <= PARTLY_COST:
         verdict = "partly explained"
     else:
         verdict = "unexplained"
