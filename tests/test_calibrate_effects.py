@@ -35,7 +35,11 @@ CORE = [ROOT / "sepp_net" / "calibrate"]
 # parameter (``t_start`` is a field of the JSON report: a finding's window)
 GENERIC = {"amplitude", "angle", "area", "diameter", "duration", "duty", "falling", "freq",
            "heat", "height", "interp", "kind", "leak", "length", "method", "offset", "order",
-           "period", "phase", "rising", "values", "width", "t_start", "zeta"}
+           "period", "phase", "rising", "values", "width", "t_start", "zeta",
+           # words of the trade the later signal blocks (CsvSource, TransportDelay,
+           # BandLimitedNoise ...) use as parameter names; the diagnosis uses them as words
+           "column", "delay", "file", "interpolation", "mode", "normal", "ratio", "scale",
+           "seed"}
 GAS_CONSTANT = re.compile(r"(?<![\w.])(28[67]\.\d*|8\.314\d*)(?![\d])")
 
 
