@@ -199,7 +199,8 @@ def test_a_user_library_entry_point_adds_effects(tmp_path, capsys):
                          text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     ids = [e["id"] for e in json.loads(out.stdout)]
-    shipped = [e for e in fx.EFFECTS if e.split(".")[0] != "userlib"]
+    shipped = [e for e, eff in fx.EFFECTS.items()
+               if type(eff).__module__.startswith("sepp_net.components.effects")]
     assert "userlib.tank_volume" in ids and len(ids) == len(set(ids)) == len(shipped) + 1
     csv = make_tank_data(tmp_path, capsys)
     rep = tmp_path / "r.json"
