@@ -40,7 +40,7 @@ class StribeckFriction(Effect, id="friction.stribeck", applies_to=CYLINDER,
     does). Stick-slip and a larger error on small steps than Coulomb friction alone."""
     f_c = EffectParam("N", 100.0, 0.0, 1500.0, "Coulomb (sliding) friction", scale=100.0)
     df = EffectParam("N", 50.0, 0.0, 1500.0, "breakaway excess f_s - f_c (>= 0)",
-                     scale=50.0, start=10.0)
+                     scale=50.0, start=10.0, scan=(20.0, 40.0, 80.0))
     v_s = EffectParam("m/s", 0.01, 1e-3, 0.2, "Stribeck velocity", show="mm/s", scale=0.01)
     # Coulomb friction is Stribeck friction with f_s = f_c (df = 0)
     nests = {"friction.coulomb": lambda v: {"f_c": v["f_c"], "df": 0.0}}
