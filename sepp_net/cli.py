@@ -174,7 +174,10 @@ def cmd_check(args):
 
 def cmd_components(args):
     from .component import REGISTRY, load_library, lookup
+    from .netlist import import_parts
     load_library()
+    for path in args.imports or []:
+        import_parts(path)
     if not args.type:
         for name in sorted(REGISTRY):
             doc = (REGISTRY[name].__doc__ or "").strip().splitlines()
@@ -231,6 +234,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("components", help="list component types, or describe one")
     p.add_argument("type", nargs="?")
+    p.add_argument("--import", dest="imports", action="append", metavar="FILE.py",
+                   help="first run a Python file of custom components (as a netlist's "
+                   "imports:); repeatable")
     p.set_defaults(func=cmd_components)
 
     for modname in _EXTENSIONS:

@@ -758,6 +758,17 @@ def _read_imports(net: Netlist, node, path: Path, problems):
             net.source_files.append(target)
 
 
+def import_parts(path: str | Path) -> None:
+    """Run a Python file of custom components, as a netlist's ``imports:`` entry would
+    (once per process); a missing file or one that raises is a NetlistError."""
+    if not Path(path).is_file():
+        raise NetlistError(f"imported file '{path}' not found", file=str(path),
+                           hint="the path is relative to the current folder")
+    problems = Problems()
+    _import_file(Path(path), str(path), None, problems)
+    problems.raise_if_any()
+
+
 def _import_file(path: Path, file, line, problems) -> bool:
     """Execute the Python file once per process; False (with a problem) if it fails."""
     if not path.is_file():
