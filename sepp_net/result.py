@@ -7,8 +7,17 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import unknown_name
+from .errors import UserError, unknown_name
 from .outputs import write_atomic  # noqa: F401 (re-exported: the one way files are written)
+
+
+def pandas():
+    """The pandas module, or a UserError saying how to install it (an optional extra)."""
+    try:
+        import pandas as pd
+    except ModuleNotFoundError:
+        raise UserError("to_dataframe() needs pandas: pip install 'sepp-net[pandas]'") from None
+    return pd
 
 
 class Result:
@@ -82,9 +91,12 @@ class Result:
         return text
 
     def to_dataframe(self, names: list[str] | None = None):
-        import pandas as pd  # optional
+        """A pandas DataFrame of ``names`` (default: the recorded ones), indexed by time
+        (``df.loc[0.5]``, ``df.plot()``); needs the ``pandas`` extra."""
+        pd = pandas()
         names = list(names or self.recorded)
-        return pd.DataFrame({"time": self.time, **{n: self[n] for n in names}})
+        return pd.DataFrame({n: self[n] for n in names},
+                            index=pd.Index(self.time, name="time"))
 
     @classmethod
     def from_csv(cls, path: str | Path) -> "Result":

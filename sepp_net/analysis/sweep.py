@@ -24,7 +24,7 @@ import numpy as np
 from ..errors import NetlistError, SolverError
 from ..names import internal_name
 from ..netlist import Expr
-from ..result import write_atomic
+from ..result import pandas, write_atomic
 from ..values import split_overrides
 from ._common import check_param, default_output, output_name, param_value
 from .metrics import METRIC_NAMES, step_metrics
@@ -67,8 +67,7 @@ class Table(list):
         return text
 
     def to_dataframe(self):
-        import pandas as pd  # optional
-        return pd.DataFrame(list(self), columns=self.columns)
+        return pandas().DataFrame(list(self), columns=self.columns)
 
     def __repr__(self):
         return f"<Table {len(self)} rows: {', '.join(self.columns)}>"
