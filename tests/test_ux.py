@@ -54,3 +54,50 @@ def test_components_import_missing_file_is_exit_2(capsys):
     assert cli.main(["components", "--import", "no_such_parts.py"]) == 2
     err = capsys.readouterr().err
     assert "no_such_parts.py" in err and "not found" in err and "Traceback" not in err
+
+
+SPRING = """
+name: spring
+parameters: {F0: 1 N}
+components:
+  wall:   {type: mechanical.Fixed}
+  spring: {type: mechanical.Spring, k: 100 N/m}
+  damper: {type: mechanical.Damper, d: 10 N*s/m}
+  mass:   {type: mechanical.Mass, m: 1 kg}
+  force:  {type: mechanical.Force, F: $F0}
+connections:
+  - [wall.flange, spring.a, damper.a]
+  - [spring.b, damper.b, mass.flange, force.flange]
+outputs: {x: mass.x}
+simulation: {t_end: 1 s, output_step: 10 ms}
+"""
+
+
+@pytest.fixture
+def spring(tmp_path):
+    path = tmp_path / "spring.yaml"
+    path.write_text(SPRING)
+    return str(path)
+
+
+def test_bode_y_names_the_variable_and_o_the_file(spring, tmp_path, capsys):
+    """`bode --y x -o FILE`: the variable is --y, the table -o; DC gain of x/F0 for a
+    spring k = 100 N/m is 1/k = 0.01 m/N = -40 dB."""
+    table = tmp_path / "bode.csv"
+    assert cli.main(["bode", spring, "--input", "F0", "--y", "x", "--f-min", "0.01",
+                     "--f-max", "0.1", "--points", "2", "-o", str(table)]) == 0
+    first = table.read_text().splitlines()[1].split(",")
+    assert float(first[1]) == pytest.approx(-40.0, abs=0.01)
+    assert "deprecated" not in capsys.readouterr().err
+
+
+def test_bode_old_output_flag_still_works_with_a_note(spring, capsys):
+    """The old `--output x` still selects the variable, and says to use --y."""
+    assert cli.main(["bode", spring, "--input", "F0", "--output", "x", "--points", "2"]) == 0
+    assert "use --y NAME" in capsys.readouterr().err
+
+
+def test_bode_without_y_is_exit_2(spring, capsys):
+    """No --y: one line saying so, exit 2."""
+    assert cli.main(["bode", spring, "--input", "F0"]) == 2
+    assert "needs --y NAME" in capsys.readouterr().err

@@ -6,7 +6,9 @@ figure with ``--plot``. Mistakes in the arguments exit with status 2, solver fai
 """
 from __future__ import annotations
 
+import argparse
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -212,11 +214,33 @@ def cmd_bode(args):
     wrote(args.output_file, args.plot)
 
 
+def _y_flags(p) -> None:
+    """``--y NAME``: the measured variable; ``--output NAME`` is its old spelling (``-o``
+    and ``--output`` are a file in every other command)."""
+    p.add_argument("--y", metavar="NAME", help="output alias or variable (required)")
+    p.add_argument("--output", metavar="NAME", help=argparse.SUPPRESS)
+
+
+def _the_y(args) -> str:
+    """The variable of --y (or the deprecated --output NAME, with a note on stderr)."""
+    if args.output is not None:
+        print("sepp-net: note: --output NAME is deprecated for the measured variable; "
+              "use --y NAME (-o FILE writes the table)", file=sys.stderr)
+        if args.y is not None and args.y != args.output:
+            raise _user_error(f"--y {args.y} and --output {args.output} disagree: give --y only")
+        args.y = args.output
+    if args.y is None:
+        raise _user_error(f"{args.command} needs --y NAME (an output alias or variable, "
+                          "e.g. --y x)")
+    return args.y
+
+
 def _check_io(model, args) -> None:
-    """--input is a parameter and --output an output of the model (else exit 2 naming
-    the flag)."""
+    """--input is a parameter and --y an output of the model (else exit 2 naming the
+    flag); afterwards ``args.output`` is that variable."""
+    args.output = _the_y(args)
     blame(f"--input {args.input}", check_param, model, args.input)
-    blame(f"--output {args.output}", output_name, model, args.output)
+    blame(f"--y {args.output}", output_name, model, args.output)
 
 
 def _save(args, result, title: str) -> None:
@@ -395,7 +419,7 @@ def register(sub) -> None:
     common(p)
     p.add_argument("--input", required=True, metavar="PARAM",
                    help="input parameter (e.g. ref.offset, u_ref)")
-    p.add_argument("--output", required=True, metavar="NAME", help="output alias or variable")
+    _y_flags(p)
     p.add_argument("--method", choices=("linear", "sweep"), default="linear")
     p.add_argument("--f-min", type=positive, default=0.01, help="[Hz] (default 0.01)")
     p.add_argument("--f-max", type=positive, default=10.0, help="[Hz] (default 10)")
@@ -419,7 +443,7 @@ def register(sub) -> None:
     p = sub.add_parser("static", help="static characteristic: slow triangle of an input")
     common(p)
     p.add_argument("--input", required=True, metavar="PARAM", help="input parameter")
-    p.add_argument("--output", required=True, metavar="NAME", help="output alias or variable")
+    _y_flags(p)
     p.add_argument("--range", required=True, metavar="A:B", help="input range (SI units)")
     p.add_argument("--period", type=positive, default=20.0, help="triangle period [s] (20)")
     p.add_argument("--cycles", type=count(1, MAX_CYCLES), default=1,
