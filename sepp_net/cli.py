@@ -7,6 +7,7 @@ No traceback unless ``--debug``.
 from __future__ import annotations
 
 import argparse
+import difflib
 import importlib
 import math
 import sys
@@ -133,6 +134,20 @@ def load_model(path, out: Outputs | None = None):
     return compile(net)
 
 
+def plot_names(res, text: str | None) -> list[str]:
+    """The ``--y A,B`` names, each checked against the result (unknown: exit 2 with the
+    nearest names)."""
+    if not text:
+        return []
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    for n in names:
+        if n not in res:
+            close = difflib.get_close_matches(n, res.names, n=3)
+            raise UserError(f"--y {n}: not a variable of the model"
+                            + (f" (did you mean {' or '.join(close)}?)" if close else ""))
+    return names
+
+
 def wrote(*paths) -> None:
     for p in paths:
         if p:
@@ -147,7 +162,8 @@ def cmd_simulate(args):
         out.claim(args.plot, "--plot", figure=True)
         model = load_model(args.netlist, out)
         params = checked_sets(model, args.set)
-        res = model.simulate(t_end=args.t_end, params=params, jit=args.jit)
+        res = model.simulate(t_end=args.t_end, output_step=args.output_step, params=params,
+                             jit=args.jit)
         m = res.meta
         print(f"{model.netlist.name}: simulated {m['t_end']:g} s in {m['wall_time']:.3f} s "
               f"wall, {m['steps']} steps, {len(res.time)} points")
@@ -157,7 +173,8 @@ def cmd_simulate(args):
         if args.output:
             res.to_csv(args.output)
         if args.plot:
-            plot_result(res, default_plot_names(res), args.plot, title=model.netlist.name)
+            names = plot_names(res, args.y) or default_plot_names(res)
+            plot_result(res, names, args.plot, title=model.netlist.name)
     wrote(args.output, args.plot)
 
 
@@ -223,7 +240,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--set", action="append", metavar="NAME=VALUE",
                    help="change a parameter (netlist-level or component.param; units allowed)")
     p.add_argument("--t-end", type=positive, help="simulated time [s]")
+    p.add_argument("--output-step", type=positive, help="output grid step [s] (default: "
+                   "the netlist's simulation: output_step)")
     p.add_argument("--plot", help="figure file (PNG, PDF, SVG)")
+    p.add_argument("--y", metavar="A,B,...", help="what --plot draws (default: the "
+                   "netlist's outputs, one panel per unit)")
     p.add_argument("--summary", action="store_true", help="air consumption and energy")
     p.add_argument("--jit", action="store_true", help="compile the model to C (needs gcc)")
     p.set_defaults(func=cmd_simulate)

@@ -36,9 +36,8 @@ def save(fig, path: str | Path) -> None:
 def plot_result(res: Result, names: list[str] | None = None, path: str | Path | None = None,
                 title: str = ""):
     """Plot ``names`` (default: the recorded variables) against time, grouped by unit."""
-    names = list(names or res.recorded)
     groups: dict[str, list[str]] = {}
-    for n in names:
+    for n in distinct(res, names or res.recorded):
         groups.setdefault(res.unit(n), []).append(n)
     fig = figure()
     axes = fig.subplots(len(groups), 1, sharex=True, squeeze=False)[:, 0]
@@ -55,6 +54,18 @@ def plot_result(res: Result, names: list[str] | None = None, path: str | Path | 
     if path is not None:
         save(fig, path)
     return fig
+
+
+def distinct(res: Result, names) -> list[str]:
+    """``names`` without a second name of the same variable (an alias and its target are
+    one curve, drawn under the first name given)."""
+    seen, out = set(), []
+    for n in names:
+        key = res.aliases.get(n, n)
+        if key not in seen:
+            seen.add(key)
+            out.append(n)
+    return out
 
 
 def default_plot_names(res: Result, max_panels: int = 4) -> list[str]:

@@ -101,3 +101,26 @@ def test_bode_without_y_is_exit_2(spring, capsys):
     """No --y: one line saying so, exit 2."""
     assert cli.main(["bode", spring, "--input", "F0"]) == 2
     assert "needs --y NAME" in capsys.readouterr().err
+
+
+def test_simulate_output_step_sets_the_grid(spring, tmp_path):
+    """`simulate --output-step 0.1` on t_end = 1 s writes 11 rows (0, 0.1, ..., 1)."""
+    out = tmp_path / "s.csv"
+    assert cli.main(["simulate", spring, "--output-step", "0.1", "-o", str(out)]) == 0
+    assert len(out.read_text().splitlines()) == 1 + 11
+
+
+def test_simulate_y_unknown_is_exit_2(spring, tmp_path, capsys):
+    """`simulate --plot F --y nope`: exit 2 naming --y, no figure written."""
+    fig = tmp_path / "f.png"
+    assert cli.main(["simulate", spring, "--plot", str(fig), "--y", "nope"]) == 2
+    assert "--y nope" in capsys.readouterr().err and not fig.exists()
+
+
+def test_result_plot_draws_alias_and_state_once(spring):
+    """Result.plot(names=[alias, its variable]) draws one curve, titled with the model."""
+    model = sepp_net.compile(sepp_net.load(spring))
+    fig = model.simulate().plot(names=["x", "mass.x"])
+    lines = [ln for ax in fig.axes for ln in ax.get_lines()]
+    assert len(lines) == 1 and lines[0].get_label() == "x"
+    assert fig.axes[0].get_title() == "spring"
