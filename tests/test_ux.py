@@ -124,3 +124,11 @@ def test_result_plot_draws_alias_and_state_once(spring):
     lines = [ln for ax in fig.axes for ln in ax.get_lines()]
     assert len(lines) == 1 and lines[0].get_label() == "x"
     assert fig.axes[0].get_title() == "spring"
+
+
+def test_check_explains_its_connection_sets(capsys):
+    """tank_charge has 2 connections and 4 connection sets: check says 2 are joined by
+    connections: and the other 2 are ports of their own (the tank's open ports)."""
+    assert cli.main(["check", "docs/examples/tank_charge.yaml"]) == 0
+    out = capsys.readouterr().out
+    assert "4 connection sets: 2 joined by connections:, 2 other" in out
