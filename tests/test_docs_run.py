@@ -3,14 +3,15 @@
 A page's fenced blocks are taken in order:
 
 * ```` ```sh ```` — each command (``\\`` continuations joined, ``#`` lines are the
-  documented output) runs in a temporary copy of the repository's ``netlists/`` and
-  ``docs/``: ``sepp-net ...`` in-process through ``sepp_net.cli.main`` (it must return
+  documented output) runs in a temporary copy of the repository's ``netlists/``,
+  ``docs/`` and ``benchmarks/``: ``sepp-net ...`` in-process through ``sepp_net.cli.main`` (it must return
   0), anything else (``python -c``, ``rm``) through ``bash -e``;
 * ```` ```python ```` — executed in one namespace per page (``exec``), so a later block
   may use what an earlier one made;
-* ```` ```yaml ```` — a netlist: written to a file in the copy's ``netlists/`` and
-  loaded and compiled; if the line before the block names a file (```docs/x.yaml`:``),
-  the block must equal that file;
+* ```` ```yaml ```` — a netlist, loaded and compiled: if the line before the block names
+  a file (```docs/x.yaml`:``) the repository ships, the block must equal it (as YAML);
+  a file it does not ship is one the page asks the reader to write, and is written;
+  otherwise the block is written to a file in the copy's ``netlists/``;
 * an untagged block, ``text`` or ``json`` is output or a diagram, never run, and must not
   hide a command (a line starting with ``sepp-net`` or ``python``).
 
@@ -136,7 +137,7 @@ class Figures:
 
 def run_page(page: str, tmp_path: Path, monkeypatch, slow: bool) -> tuple[int, list[str]]:
     """Run a page's blocks in a copy; return (blocks run, skipped reasons)."""
-    for sub in ("netlists", "docs"):
+    for sub in ("netlists", "docs", "benchmarks"):
         shutil.copytree(ROOT / sub, tmp_path / sub)
     monkeypatch.chdir(tmp_path)
     monkeypatch.setenv("MPLBACKEND", "Agg")
@@ -170,6 +171,9 @@ def run_page(page: str, tmp_path: Path, monkeypatch, slow: bool) -> tuple[int, l
             run_yaml(blk, tmp_path)
         else:
             raise AssertionError(f"{blk.where}: unknown block language '{blk.lang}'")
+    indented = [n for n, ln in enumerate((ROOT / page).read_text().splitlines(), 1)
+                if re.match(r"    (sepp-net|python3?) ", ln)]
+    assert not indented, f"{page}:{indented[0]}: an indented command: fence it as ```sh"
     bad = figures.check()
     assert not bad, "\n".join(bad)
     return ran, skipped
@@ -193,7 +197,10 @@ def run_command(blk: Block, cmd: str, cli) -> None:
 
 def run_yaml(blk: Block, tmp_path: Path) -> None:
     import sepp_net
-    if blk.names_file:
+    if blk.names_file and not (ROOT / blk.names_file).exists():
+        path = tmp_path / blk.names_file       # the page asks the reader to write it
+        path.write_text(blk.code + "\n", encoding="utf-8")
+    elif blk.names_file:
         import yaml
         on_disk = (ROOT / blk.names_file).read_text(encoding="utf-8")
         assert yaml.safe_load(blk.code) == yaml.safe_load(on_disk), (
