@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import difflib
 from dataclasses import dataclass, field
+from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
 
@@ -180,6 +181,28 @@ def assemble(net: Netlist, inst: Instantiated) -> Assembled:
     return out
 
 
+def _raised_at(exc: Exception) -> str:
+    """`` at FILE:LINE`` of the last Python line that raised (the component's code)."""
+    import traceback
+    frames = [f for f in traceback.extract_tb(exc.__traceback__)
+              if "casadi" not in Path(f.filename).parts]
+    return f" at {Path(frames[-1].filename).name}:{frames[-1].lineno}" if frames else ""
+
+
+def _casadi_text(exc: Exception) -> str:
+    """The message of an exception without CasADi's source-file prefix."""
+    return str(exc).split(": ", 1)[-1] if ".cpp:" in str(exc) else str(exc)
+
+
+def _code_hint(exc: Exception) -> str | None:
+    """What a failed equations() most likely did wrong."""
+    if "truth value" in str(exc):
+        return ("parameters and variables are CasADi symbols: a Python 'if', 'and', 'or', "
+                "min() or max() on them cannot be decided; use casadi.if_else(cond, a, b) or "
+                "sepp_net.smooth (docs/custom_components.md)")
+    return None
+
+
 def _port_graph(net, inst):
     graph = nx.Graph()
     graph.add_nodes_from(inst.nodes)
@@ -207,8 +230,9 @@ def _component_equations(net, inst, connected, out: Assembled) -> dict[str, Equa
             problems.items.extend(exc.problems)
             continue
         except Exception as exc:  # a component's own code failed: name it
-            problems.add(f"{spec.type}.equations() failed: {type(exc).__name__}: {exc}",
-                         *_loc(spec), spec.name)
+            problems.add(f"{spec.type}.equations() failed{_raised_at(exc)}: "
+                         f"{type(exc).__name__}: {_casadi_text(exc)}", *_loc(spec), spec.name,
+                         _code_hint(exc))
             continue
         out.instances[spec.name] = comp
         written[spec.name] = eqs

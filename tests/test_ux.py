@@ -132,3 +132,33 @@ def test_check_explains_its_connection_sets(capsys):
     assert cli.main(["check", "docs/examples/tank_charge.yaml"]) == 0
     out = capsys.readouterr().out
     assert "4 connection sets: 2 joined by connections:, 2 other" in out
+
+
+IF_PARTS = '''
+from sepp_net import Component, Param, Port
+
+
+class IfDamper(Component, type_name="custom.IfDamperUX"):
+    """A damper written with a Python if on a symbol (the mistake under test)."""
+    a = Port("translational")
+    d = Param("N*s/m", default=10.0)
+
+    def equations(self):
+        f = self.d * self.a.v
+        if self.a.v > 0:
+            f = 2 * f
+        self.eq(self.a.f, f)
+'''
+
+
+def test_python_if_on_a_symbol_names_the_line_and_the_fix(tmp_path, capsys):
+    """A Python `if` on a symbol: exit 2 at the component's netlist line, naming the line
+    of the user's code and casadi.if_else, without CasADi's source path."""
+    (tmp_path / "parts.py").write_text(IF_PARTS)
+    net = tmp_path / "net.yaml"
+    net.write_text("imports: [parts.py]\ncomponents:\n  m: {type: mechanical.Mass, m: 1 kg}\n"
+                   "  d: {type: custom.IfDamperUX}\nconnections:\n  - [m.flange, d.a]\n")
+    assert cli.main(["check", str(net)]) == 2
+    err = capsys.readouterr().err
+    assert "net.yaml:4: d:" in err and "at parts.py:12" in err
+    assert "casadi.if_else" in err and ".cpp" not in err
