@@ -366,10 +366,12 @@ def cmd_plot(args):
 
 def _plot_step(data, name: str, unit: str, args) -> None:
     """``plot --step-metrics``: the step response of ``name`` with T63, T90, Td, Ts."""
-    from .metrics import step_metrics
+    from .metrics import step_metrics, step_warnings
     from .plots import plot_step
     m = step_metrics(data.time, data[name], t_step=args.t_step)
     print(f"{name}: " + ", ".join(f"{k} {v:.4g}" for k, v in m.items() if k != "ss_error"))
+    for text in step_warnings(data.time, data[name], t_step=args.t_step):
+        print(f"  warning: {name}: {text}")
     plot_step(data.time, data[name], m, args.t_step, args.output, title=args.title or "",
               name=name, unit=unit)
 

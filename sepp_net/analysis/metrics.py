@@ -46,13 +46,18 @@ def _first_crossing(t, d, level):
 
 def step_metrics(t, y, t_step: float = 0.0, y_ref: float | None = None,
                  y0: float | None = None, *, settle: float = 0.02, delay: float = 0.05,
-                 t63: float = 0.632, t90: float = 0.90) -> dict[str, float]:
+                 t63: float = 0.632, t90: float = 0.90,
+                 relative_to: str = "final") -> dict[str, float]:
     """Step metrics of the response ``y(t)`` to a step at ``t_step``.
 
     ``y_ref`` is the commanded final value in the units of ``y`` (for ``ss_error``);
     ``y0`` overrides the value at the step. ``settle`` (0.02), ``delay`` (0.05), ``t63``
     and ``t90`` are the fractions of the change used for Ts, Td, T63 and T90. Returns a
     dict with the keys of :data:`METRIC_NAMES` (module docstring for the definitions).
+    ``relative_to="ref"`` measures the change, the bands and the overshoot against the
+    commanded ``y_ref`` instead of the last sample (``Δ = y_ref − y0``; a level never
+    reached is NaN): honest for a record that has not settled or settles off target.
+    :func:`step_warnings` says when the numbers should not be trusted.
 
     >>> t = np.linspace(0, 10, 10001); m = step_metrics(t, 1 - np.exp(-t))
     >>> round(m["T63"], 3), round(m["T90"], 3)
@@ -70,12 +75,17 @@ def step_metrics(t, y, t_step: float = 0.0, y_ref: float | None = None,
     if y0 is None:
         y0 = float(y[k0])
     final = float(y[-1])
+    if relative_to not in ("final", "ref"):
+        raise ValueError(f"relative_to must be 'final' or 'ref', not {relative_to!r}")
+    if relative_to == "ref" and y_ref is None:
+        raise ValueError("relative_to='ref' needs y_ref, the commanded final value")
+    target = final if relative_to == "final" else float(y_ref)
     out = dict.fromkeys(METRIC_NAMES, math.nan)
     out["final"] = final
     out["ss_error"] = math.nan if y_ref is None else float(y_ref) - final
-    change = final - y0
+    change = target - y0
     tt, yy = t[k0:], y[k0:]
-    scale = max(abs(final), abs(y0), 1e-300)
+    scale = max(abs(target), abs(y0), 1e-300)
     if not np.isfinite(change) or abs(change) <= 1e-12 * scale:
         out["overshoot"] = 0.0
         return out
@@ -85,8 +95,8 @@ def step_metrics(t, y, t_step: float = 0.0, y_ref: float | None = None,
     out["T63"] = _first_crossing(tt, d, t63 * mag) - t_step
     out["T90"] = _first_crossing(tt, d, t90 * mag) - t_step
     out["Td"] = _first_crossing(tt, d, delay * mag) - t_step
-    out["overshoot"] = max(0.0, float(np.max(sign * (yy - final)))) / mag * 100.0
-    err = np.abs(yy - final)
+    out["overshoot"] = max(0.0, float(np.max(sign * (yy - target)))) / mag * 100.0
+    err = np.abs(yy - target)
     band = settle * mag
     outside = np.nonzero(err > band)[0]
     if not len(outside):
@@ -98,5 +108,48 @@ def step_metrics(t, y, t_step: float = 0.0, y_ref: float | None = None,
             frac = (e0 - band) / (e0 - e1) if e0 != e1 else 1.0
             out["Ts"] = float(tt[k] + frac * (tt[k + 1] - tt[k])) - t_step
         else:
-            out["Ts"] = float(tt[k]) - t_step
+            out["Ts"] = math.nan if relative_to == "ref" else float(tt[k]) - t_step
+    return out
+
+
+def step_warnings(t, y, t_step: float = 0.0, y_ref: float | None = None, *,
+                  settle: float = 0.02, tail: float = 0.1) -> list[str]:
+    """Why the :func:`step_metrics` of ``y(t)`` may mislead, one sentence each (empty:
+    none found):
+
+    * **not a step response** — after ``t_step`` y spans more than three times its net
+      change (a sine, a square wave or a returning pulse: the overshoot of a change near
+      zero is meaningless);
+    * **not settled** — over the last ``tail`` (10 %) of the record after the step, y
+      moves by more than the ``settle`` band of the change (a limit cycle, a drift): the
+      bands are relative to a last sample that is not a steady value;
+    * **off target** — with ``y_ref``, the last sample misses it by more than the band.
+    """
+    t = np.asarray(t, dtype=float).ravel()
+    y = np.asarray(y, dtype=float).ravel()
+    after = t >= t_step
+    tt, yy = t[after], y[after]
+    if len(tt) < 2:
+        return ["no samples after the step: extend the record past t_step"]
+    before = np.nonzero(t <= t_step)[0]
+    y0 = float(y[before[-1]]) if len(before) else float(y[0])
+    change = float(yy[-1]) - y0
+    span = float(np.max(yy) - np.min(yy))
+    out = []
+    if span > 3 * abs(change):
+        out.append(f"not a step response: after t = {t_step:g} s y spans {span:.4g} but "
+                   f"changes by {change:.4g} in all (a periodic or returning input?); "
+                   "overshoot and times are relative to that net change")
+    last = tt >= tt[-1] - tail * (tt[-1] - tt[0])
+    moving = float(np.ptp(yy[last]))
+    if abs(change) > 0 and moving > settle * abs(change):
+        out.append(f"not settled: y moves by {moving:.4g} over the last "
+                   f"{tail * (tt[-1] - tt[0]):.4g} s ({100 * moving / abs(change):.3g} % of "
+                   "the change): the last sample is not a steady value; make the record "
+                   "longer, or measure against the reference (relative_to='ref')")
+    if y_ref is not None:
+        band = settle * abs(float(y_ref) - y0)
+        if abs(float(y_ref) - yy[-1]) > band:
+            out.append(f"off target: the last value {yy[-1]:.4g} misses the reference "
+                       f"{float(y_ref):.4g} by more than the {100 * settle:g} % band")
     return out
