@@ -171,7 +171,7 @@ def cmd_simulate(args):
             from .analysis.energy import air_consumption_report
             print(air_consumption_report(model, res))
         if args.output:
-            res.to_csv(args.output)
+            res.to_csv(args.output, units=args.units)
         if args.plot:
             names = plot_names(res, args.y) or default_plot_names(res)
             plot_result(res, names, args.plot, title=model.netlist.name)
@@ -225,7 +225,8 @@ def cmd_components(args):
     print("ports:")
     for k, p in d["ports"].items():
         extra = "" if p.get("required", True) else " (optional)"
-        print(f"  {k:14s} {p['domain']}{extra}  {p['doc']}")
+        unit = f" [{p['unit']}]" if "unit" in p else ""
+        print(f"  {k:14s} {p['domain']}{unit}{extra}  {p['doc']}")
     print("parameters:")
     for k, p in d["params"].items():
         bounds = ""
@@ -254,6 +255,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--set", action="append", metavar="NAME=VALUE",
                    help="change a parameter (netlist-level or component.param; units allowed)")
     p.add_argument("--t-end", type=positive, help="simulated time [s]")
+    p.add_argument("--units", action="store_true", help="CSV header 'name [unit]' "
+                   "(time [s],x [m],...) instead of the bare names")
     p.add_argument("--output-step", type=positive, help="output grid step [s] (default: "
                    "the netlist's simulation: output_step)")
     p.add_argument("--plot", help="figure file (PNG, PDF, SVG)")

@@ -37,7 +37,7 @@ from .dimensions import check_bindings, parameter_dims
 from .errors import NetlistError, Problems
 from .names import display_name
 from .netlist import Expr, Netlist
-from .units import ANY, si_unit_of
+from .units import ANY, si_unit_of, signal_units_agree
 from .values import Bindings, build_bindings, resolve_netlist_params
 
 
@@ -253,6 +253,18 @@ def _component_equations(net, inst, connected, out: Assembled) -> dict[str, Equa
     return written
 
 
+def _signal_units(names, decls, file, line, problems) -> None:
+    """Every signal port of a set holds the same quantity (docs/netlist_format.md, Signal
+    units): the output's unit agrees with each input's (``1`` and ``*`` agree with any)."""
+    outs = [(n, d) for n, d in zip(names, decls) if d.kind == "output"]
+    for n_out, d_out in outs[:1]:
+        for n, d in zip(names, decls):
+            if d.kind == "input" and not signal_units_agree(d_out.unit, d.unit):
+                problems.add(f"signal units do not match: {n_out} [{d_out.unit}] feeds {n} "
+                             f"[{d.unit}]", file, line, hint="convert between them with a "
+                             "signal.Gain (e.g. a transducer's V/m)")
+
+
 def _connection_set(members, net, inst, edge_loc, out: Assembled, problems) -> None:
     decls = [inst.nodes[m] for m in members]
     names = [f"{c}.{p}" for c, p in members]
@@ -265,6 +277,7 @@ def _connection_set(members, net, inst, edge_loc, out: Assembled, problems) -> N
                      hint="connect pneumatic to pneumatic, translational to translational")
         return
     if decls[0].domain.causal:
+        _signal_units(names, decls, file, line, problems)
         _signal_set(members, decls, names, inst.bound_of, net, out.residuals, out.owners,
                     problems, file, line)
         return

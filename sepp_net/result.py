@@ -3,12 +3,16 @@ from __future__ import annotations
 
 import csv
 import io
+import re
 from pathlib import Path
 
 import numpy as np
 
 from .errors import UserError, unknown_name
 from .outputs import write_atomic  # noqa: F401 (re-exported: the one way files are written)
+
+
+_HEADER_UNIT = re.compile(r"(.*?)(?: \[([^\]]*)\])?")    # "x [m]" -> x, m; "x" -> x
 
 
 def pandas():
@@ -87,13 +91,19 @@ class Result:
     def unit(self, name: str) -> str:
         return self.units.get(self.aliases.get(name, name), "1")
 
-    def to_csv(self, path: str | Path | None = None, names: list[str] | None = None) -> str:
-        """CSV with header ``time,`` + names (SI units); written atomically if ``path``."""
+    def to_csv(self, path: str | Path | None = None, names: list[str] | None = None, *,
+               units: bool = False) -> str:
+        """CSV with header ``time,`` + names (SI units); written atomically if ``path``.
+        ``units=True`` writes each header as ``name [unit]`` (``time [s],x [m],...``);
+        :meth:`from_csv` reads both forms."""
         names = list(names or self.recorded)
         self.load(names)
         cols = [self.time] + [self[n] for n in names]
+        header = ["time"] + names
+        if units:
+            header = ["time [s]"] + [f"{n} [{self.unit(n)}]" for n in names]
         buf = io.StringIO()
-        buf.write(",".join(["time"] + names) + "\n")
+        buf.write(",".join(header) + "\n")
         np.savetxt(buf, np.column_stack(cols), fmt="%.10g", delimiter=",")
         text = buf.getvalue()
         if path is not None:
@@ -114,8 +124,12 @@ class Result:
         with open(path, newline="") as fh:
             rows = list(csv.reader(fh))
         header, body = rows[0], np.array(rows[1:], dtype=float)
+        split = [_HEADER_UNIT.fullmatch(h.strip()) for h in header]
+        header = [m.group(1) for m in split]
+        units = {m.group(1): m.group(2) for m in split if m.group(2) and m.group(1) != "time"}
         data = {n: body[:, i] for i, n in enumerate(header) if n != "time"}
-        return cls(body[:, header.index("time")], data, {}, list(data), names=list(data))
+        return cls(body[:, header.index("time")], data, {}, list(data), units=units,
+                   names=list(data))
 
     def __repr__(self):
         return (f"<Result {len(self.time)} points, t = {self.time[0]:g}..{self.time[-1]:g} s, "

@@ -38,6 +38,15 @@ def unit(spec: str) -> pint.Unit:
         raise UnitError(f"unknown unit '{spec}'") from exc
 
 
+def signal_units_agree(a: str, b: str) -> bool:
+    """Whether a signal of unit ``a`` may feed a port of unit ``b``: the same dimension,
+    or either is ``"1"``/``"*"`` (a generic block's signal: a gain, a sum, a PID carries
+    whatever it is given)."""
+    if {a, b} & {"1", "*", "", "-"}:
+        return True
+    return unit(a).dimensionality == unit(b).dimensionality
+
+
 def to_si(value, expected: str = "1") -> float:
     """Convert ``value`` (number or string with unit) to an SI float of unit ``expected``.
 

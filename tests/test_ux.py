@@ -162,3 +162,65 @@ def test_python_if_on_a_symbol_names_the_line_and_the_fix(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "net.yaml:4: d:" in err and "at parts.py:12" in err
     assert "casadi.if_else" in err and ".cpp" not in err
+
+
+SENSOR_INTO_VALVE = """
+components:
+  supply: {type: pneumatic.PressureSource, p: 7 bar}
+  exhaust: {type: pneumatic.Atmosphere}
+  valve: {type: pneumatic.ProportionalValve43, area: 7 mm^2, cd: 0.72}
+  cyl: {type: pneumatic.Cylinder, bore: 50 mm, rod_diameter: 12 mm, stroke: 0.1 m}
+  mass: {type: mechanical.Mass, m: 5 kg}
+  sensor: {type: mechanical.PositionSensor}
+  gain: {type: signal.Gain, k: 25}
+connections:
+  - [supply.port, valve.P]
+  - [exhaust.port, valve.T]
+  - [valve.A, cyl.A]
+  - [valve.B, cyl.B]
+  - [cyl.rod, mass.flange, sensor.flange]
+  - [sensor.x, valve.u]
+"""
+
+
+def test_a_position_into_a_voltage_input_is_exit_2_at_its_line(tmp_path, capsys):
+    """sensor.x [m] wired to valve.u [V]: exit 2 at the connection's line (16)."""
+    net = tmp_path / "net.yaml"
+    net.write_text(SENSOR_INTO_VALVE)
+    assert cli.main(["check", str(net)]) == 2
+    err = capsys.readouterr().err
+    assert "net.yaml:16: signal units do not match: sensor.x [m] feeds valve.u [V]" in err
+
+
+def test_a_generic_block_between_them_is_accepted(tmp_path):
+    """Through a signal.Gain (unit 1 in and out) the same wiring compiles: 1 agrees with
+    any unit."""
+    net = tmp_path / "net.yaml"
+    net.write_text(SENSOR_INTO_VALVE.replace("[sensor.x, valve.u]",
+                                             "[sensor.x, gain.u]\n  - [gain.y, valve.u]"))
+    assert cli.main(["check", str(net)]) == 0
+
+
+def test_signal_units_agree_rule():
+    """Same dimension agrees (V and mV), 1 and * agree with anything, m and V do not."""
+    from sepp_net.units import signal_units_agree
+    assert signal_units_agree("V", "mV") and signal_units_agree("1", "m")
+    assert signal_units_agree("*", "Pa") and not signal_units_agree("m", "V")
+
+
+def test_components_shows_signal_units(capsys):
+    """`components pneumatic.ProportionalValve43` lists u as `signal input [V]`."""
+    assert cli.main(["components", "pneumatic.ProportionalValve43"]) == 0
+    assert "signal input [V]" in capsys.readouterr().out
+
+
+def test_csv_units_header_round_trips(tmp_path):
+    """to_csv(units=True) writes `time [s],x [m]`; from_csv reads names and units back."""
+    res = Result(np.array([0.0, 1.0]), {"x": np.array([0.0, 2.0])}, {}, ["x"],
+                 units={"x": "m"}, names=["x"])
+    path = tmp_path / "r.csv"
+    res.to_csv(path, units=True)
+    assert path.read_text().splitlines()[0] == "time [s],x [m]"
+    back = Result.from_csv(path)
+    assert back.names == ["x"] and back.unit("x") == "m" and back["x"][1] == 2.0
+    assert res.to_csv().splitlines()[0] == "time,x"
