@@ -22,7 +22,6 @@ an expression of every named variable, so any of them can be recorded.
 """
 from __future__ import annotations
 
-import difflib
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import SimpleNamespace
@@ -34,7 +33,7 @@ import numpy as np
 
 from .component import REQUIRED, Component, Equations, PortVars
 from .dimensions import check_bindings, parameter_dims
-from .errors import NetlistError, Problems
+from .errors import NetlistError, Problems, nearest
 from .names import display_name
 from .netlist import Expr, Netlist
 from .units import ANY, si_unit_of, signal_units_agree
@@ -373,7 +372,7 @@ def build_dae(net: Netlist, inst: Instantiated, system: Assembled, causal: Causa
     var_names = [s.name for s in states] + [u.name for u in unknowns]
     var_units = {s.name: s.unit for s in states}
     var_units.update({u.name: u.unit for u in unknowns})
-    aliases = _outputs(net, set(var_names))
+    aliases = _outputs(net, set(var_names), _variable_docs(system.instances))
     bindings = build_bindings(net, [s.name for s in inst.params])
     dae = DAE(t=inst.t, x=_vec([s.sym for s in states]), z=_vec(z_syms),
               p=_vec([s.sym for s in inst.params]), ode=ode_v, alg=alg_v, states=states,
@@ -414,7 +413,13 @@ def _start_values(net, states, params) -> list:
     return x0
 
 
-def _outputs(net, known: set[str]) -> dict[str, str]:
+def _variable_docs(instances: dict[str, Component]) -> dict[str, str]:
+    """``component.variable``: doc of every documented state and variable (for hints)."""
+    return {f"{name}.{k}": d.doc for name, comp in instances.items()
+            for k, d in type(comp).declarations.items() if d.kind in ("state", "var") and d.doc}
+
+
+def _outputs(net, known: set[str], docs: dict[str, str]) -> dict[str, str]:
     """Output aliases resolved to variable names; every output and record name checked."""
     problems = Problems()
     aliases = {}
@@ -424,17 +429,17 @@ def _outputs(net, known: set[str]) -> dict[str, str]:
             seen.add(target)
             target = net.outputs[target][0]
         if target not in known:
-            close = difflib.get_close_matches(target, known, n=1)
+            close = nearest(target, known, docs)
             problems.add(f"output '{alias}' refers to unknown variable '{target}'", loc.file,
-                         loc.line, hint=f"did you mean '{close[0]}'?" if close else
+                         loc.line, hint=f"did you mean '{close}'?" if close else
                          "use component.variable or component.port.variable")
         aliases[alias] = target
     for k, name in enumerate(net.record or []):
         if name not in known and name not in net.outputs:
-            close = difflib.get_close_matches(name, known, n=1)
+            close = nearest(name, known, docs)
             line = net.record_lines[k] if k < len(net.record_lines) else None
             problems.add(f"record names unknown variable '{name}'", net.file, line,
-                         hint=f"did you mean '{close[0]}'?" if close else
+                         hint=f"did you mean '{close}'?" if close else
                          "use component.variable or component.port.variable")
     problems.raise_if_any()
     return aliases

@@ -70,6 +70,21 @@ class Problems:
             raise NetlistError(self.items)
 
 
+def nearest(name: str, known, docs: dict[str, str] | None = None) -> str | None:
+    """The known name a mistyped ``name`` most likely meant: a variable of the same
+    component whose doc contains the mistyped word (``cyl.position`` -> ``cyl.x``, "rod
+    position"), else the closest spelling."""
+    import difflib
+    import re
+    comp, _, leaf = name.rpartition(".")
+    words = set(re.findall(r"[a-z]+", leaf.lower())) - {"of", "the", "a"}
+    for other, doc in (docs or {}).items():
+        if other.rpartition(".")[0] == comp and words & set(re.findall(r"[a-z]+", doc.lower())):
+            return other
+    close = difflib.get_close_matches(name, list(known), n=1)
+    return close[0] if close else None
+
+
 def unknown_name(name: str, known, what: str) -> KeyError:
     """A KeyError for a variable missing from ``what``, with the closest known names."""
     import difflib

@@ -224,3 +224,14 @@ def test_csv_units_header_round_trips(tmp_path):
     back = Result.from_csv(path)
     assert back.names == ["x"] and back.unit("x") == "m" and back["x"][1] == 2.0
     assert res.to_csv().splitlines()[0] == "time,x"
+
+
+def test_a_misnamed_output_suggests_the_variable_the_word_describes(tmp_path, capsys):
+    """`x: cyl.position` suggests cyl.x (documented "rod position"), not the closest
+    spelling cyl.F_friction."""
+    text = open("netlists/single_acting_cylinder.yaml").read().replace("x: cyl.x",
+                                                                        "x: cyl.position")
+    net = tmp_path / "net.yaml"
+    net.write_text(text)
+    assert cli.main(["check", str(net)]) == 2
+    assert "did you mean 'cyl.x'?" in capsys.readouterr().err
