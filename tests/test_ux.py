@@ -235,3 +235,23 @@ def test_a_misnamed_output_suggests_the_variable_the_word_describes(tmp_path, ca
     net.write_text(text)
     assert cli.main(["check", str(net)]) == 2
     assert "did you mean 'cyl.x'?" in capsys.readouterr().err
+
+
+def test_sweep_figure_labels_every_column_and_plots_quantities():
+    """Five metrics on a 3 x 2 grid: Ts (the lowest panel of the right column) keeps its x
+    tick labels; the legend has the unit of the other parameter; quantity strings
+    ('20 l/min') are plotted at their SI value (20/60000 m^3/s)."""
+    from sepp_net.analysis.plots import plot_sweep
+    from sepp_net.analysis.sweep import Table
+    rows = [{"qn": q, "h": h, "T63": 0.1 * k, "T90": 0.2, "Td": 0.01, "Ts": 0.3,
+             "overshoot": 0.0} for k, (q, h) in enumerate(
+                 [("20 l/min", 0.0), ("30 l/min", 0.0), ("20 l/min", 50.0),
+                  ("30 l/min", 50.0)])]
+    table = Table(rows, columns=["qn", "h", "T63", "T90", "Td", "Ts", "overshoot"])
+    fig = plot_sweep(table, ["qn", "h"], units={"qn": "m^3/s", "h": "W/(m^2*K)"})
+    ts = next(ax for ax in fig.axes if ax.get_ylabel() == "Ts [s]")
+    assert ts.xaxis.get_tick_params()["labelbottom"] and ts.get_xlabel().startswith("qn")
+    labels = fig.axes[0].get_legend_handles_labels()[1]
+    assert labels == ["h = 0 W/(m^2*K)", "h = 50 W/(m^2*K)"]
+    x = fig.axes[0].get_lines()[0].get_xdata()
+    assert x[0] == pytest.approx(20 / 60000, rel=1e-9)

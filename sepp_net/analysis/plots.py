@@ -6,7 +6,7 @@ import re
 import numpy as np
 
 from ..plot import figure, save  # noqa: F401 (figure re-exported)
-from ..units import display_unit
+from ..units import display_unit, to_si
 
 
 def display(unit: str) -> tuple[float, str]:
@@ -70,6 +70,14 @@ def plot_static(sr, path=None, title: str = ""):
     return _save(fig, path)
 
 
+def _value_label(name: str, value, units: dict) -> str:
+    """``u_ref = 10 V`` for a legend: a number with its display unit, a string as given."""
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        f, label = display(units.get(name, "1"))
+        return f"{name} = {value * f:g}" + ("" if label in ("-", "1", "") else f" {label}")
+    return f"{name} = {value}"
+
+
 def plot_sweep(table, varied: list[str], path=None, title: str = "", units=None):
     """Each metric (T63, T90, Ts, overshoot ... whatever numeric columns there are)
     against the first varied parameter, one line per value of the others."""
@@ -93,7 +101,7 @@ def plot_sweep(table, varied: list[str], path=None, title: str = "", units=None)
             xs = np.array([_num(r.get(x_name)) for r in rows]) * fx
             ys = np.array([_num(r.get(col)) for r in rows])
             order = np.argsort(xs)
-            label = ", ".join(f"{o} = {v}" for o, v in zip(others, key)) or None
+            label = ", ".join(_value_label(o, v, units) for o, v in zip(others, key)) or None
             ax.plot(xs[order], ys[order], "o-", ms=3, label=label)
         unit = "%" if col == "overshoot" else ("s" if col in ("T63", "T90", "Td", "Ts") else "")
         ax.set_ylabel(f"{col} [{unit}]" if unit else col)
@@ -102,6 +110,7 @@ def plot_sweep(table, varied: list[str], path=None, title: str = "", units=None)
         ax.set_visible(False)
     for ax in axes[max(0, len(metric_cols) - ncols):len(metric_cols)]:
         ax.set_xlabel(f"{x_name} [{lx}]" if lx != "-" else x_name)
+        ax.tick_params(labelbottom=True)   # the lowest panel of a column, above a hidden one
     if others and len(groups) > 1:
         axes[0].legend(loc="best", fontsize="small")
     if title:
@@ -168,8 +177,13 @@ def plot_poles(eigenvalues, path=None, title: str = ""):
 
 
 def _num(v):
+    """A number, or the SI value of a quantity string ('30 l/min'), else NaN."""
     try:
         return float(v)
+    except (TypeError, ValueError):
+        pass
+    try:
+        return to_si(v, "*")
     except (TypeError, ValueError):
         return np.nan
 
