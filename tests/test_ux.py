@@ -88,19 +88,19 @@ def test_bode_y_names_the_variable_and_o_the_file(spring, tmp_path, capsys):
                      "--f-max", "0.1", "--points", "2", "-o", str(table)]) == 0
     first = table.read_text().splitlines()[1].split(",")
     assert float(first[1]) == pytest.approx(-40.0, abs=0.01)
-    assert "deprecated" not in capsys.readouterr().err
+    assert "deprecated" not in capsys.readouterr().out
 
 
 def test_bode_old_output_flag_still_works_with_a_note(spring, capsys):
     """The old `--output x` still selects the variable, and says to use --y."""
     assert cli.main(["bode", spring, "--input", "F0", "--output", "x", "--points", "2"]) == 0
-    assert "use --y NAME" in capsys.readouterr().err
+    assert "use --y NAME" in capsys.readouterr().out
 
 
 def test_bode_without_y_is_exit_2(spring, capsys):
     """No --y: one line saying so, exit 2."""
     assert cli.main(["bode", spring, "--input", "F0"]) == 2
-    assert "needs --y NAME" in capsys.readouterr().err
+    assert "required: --y" in capsys.readouterr().err
 
 
 def test_simulate_output_step_sets_the_grid(spring, tmp_path):

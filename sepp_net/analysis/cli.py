@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -222,25 +221,27 @@ def _y_flags(p) -> None:
 
 
 def _the_y(args) -> str:
-    """The variable of --y (or the deprecated --output NAME, with a note on stderr)."""
+    """The variable of --y (or the deprecated --output NAME, with a note, on stdout as the
+    other notes)."""
     if args.output is not None:
-        print("sepp-net: note: --output NAME is deprecated for the measured variable; "
-              "use --y NAME (-o FILE writes the table)", file=sys.stderr)
+        print("note: --output NAME is deprecated for the measured variable; use --y NAME "
+              "(-o FILE writes the table)")
         if args.y is not None and args.y != args.output:
             raise _user_error(f"--y {args.y} and --output {args.output} disagree: give --y only")
-        args.y = args.output
+        return args.output
     if args.y is None:
-        raise _user_error(f"{args.command} needs --y NAME (an output alias or variable, "
-                          "e.g. --y x)")
+        raise _user_error("the following arguments are required: --y (the output alias or "
+                          "variable to measure, e.g. --y x; formerly --output)")
     return args.y
 
 
 def _check_io(model, args) -> None:
     """--input is a parameter and --y an output of the model (else exit 2 naming the
     flag); afterwards ``args.output`` is that variable."""
+    flag = "--output" if args.output is not None else "--y"
     args.output = _the_y(args)
     blame(f"--input {args.input}", check_param, model, args.input)
-    blame(f"--y {args.output}", output_name, model, args.output)
+    blame(f"{flag} {args.output}", output_name, model, args.output)
 
 
 def _save(args, result, title: str) -> None:
