@@ -140,6 +140,17 @@ def si_unit_of(dims) -> str:
     return f"{q.units:~}" or "1"
 
 
+def named_unit_of(dims) -> str:
+    """The SI unit of a dimensionality by its name where it has one (V, Pa, N, ...), else
+    as :func:`si_unit_of` writes it."""
+    for name in _NAMED:
+        if unit(name).dimensionality == dims:
+            return name
+    return si_unit_of(dims)
+
+
+_NAMED = ("1", "m", "s", "kg", "K", "V", "A", "Pa", "N", "J", "W", "Hz", "m/s", "kg/s",
+          "m^3/s", "N*m", "m^2", "m^3")
 _BASE = {"[length]": "m", "[mass]": "kg", "[time]": "s", "[current]": "A",
          "[temperature]": "K", "[substance]": "mol", "[luminosity]": "cd"}
 

@@ -255,3 +255,13 @@ def test_sweep_figure_labels_every_column_and_plots_quantities():
     assert labels == ["h = 0 W/(m^2*K)", "h = 50 W/(m^2*K)"]
     x = fig.axes[0].get_lines()[0].get_xdata()
     assert x[0] == pytest.approx(20 / 60000, rel=1e-9)
+
+
+def test_bode_figure_from_python_names_the_model_and_the_gain(spring):
+    """BodeResult.plot() from Python: the title names the model, the gain axis the ratio
+    and its unit (x in m over F0 in N: dB re 1 m/N)."""
+    from sepp_net.analysis import bode_linear
+    model = sepp_net.compile(sepp_net.load(spring))
+    fig = bode_linear(model, "F0", "x", [0.1, 1.0]).plot()
+    assert fig.axes[0].get_title() == "spring: x / F0"
+    assert fig.axes[0].get_ylabel() == "|x/F0| [dB re 1 m/N]"

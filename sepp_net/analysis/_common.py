@@ -61,6 +61,11 @@ def unit_of(model: Model, name: str) -> str:
     target = model.dae.aliases.get(name, name)
     if target in model.dae.var_units:
         return model.dae.var_units[target]
+    if name in model.netlist.parameters:      # a netlist parameter: its declared dimension
+        from ..dimensions import parameter_dims
+        from ..units import named_unit_of
+        dims = parameter_dims(model.netlist).get(name)
+        return named_unit_of(dims.dims) if dims is not None and dims.dims else "1"
     if "." in name:
         cname, pname = name.rsplit(".", 1)
         spec = model.netlist.components.get(cname)

@@ -165,7 +165,7 @@ def bode_linear(model: Model, input: str, output: str, f_Hz, params: dict | None
     return BodeResult(f, G, input, output, "linear",
                       (unit_of(model, input), unit_of(model, output)),
                       {"eigenvalues": lin.eigenvalues, "op_method": lin.op.method,
-                       "dc_gain": lin.dc_gain()})
+                       "dc_gain": lin.dc_gain(), "model": model.netlist.name})
 
 
 class _SinePoint:
@@ -323,7 +323,7 @@ def bode_sweep(model: Model, input: str, output: str, f_Hz, params: dict | None 
                       (unit_of(model, input), unit_of(model, output)),
                       {"amplitude": amp_used, "source": comp, "errors": errors,
                        "t_settle": np.array(t_settle), "backend": info["backend"],
-                       "wall_time": info["wall_time"]})
+                       "wall_time": info["wall_time"], "model": model.netlist.name})
 
 
 def frequency_response(model: Model, input: str, output: str, *, method: str = "linear",

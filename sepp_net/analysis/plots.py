@@ -41,13 +41,15 @@ def plot_bode(results, path=None, title: str = ""):
     r0 = results[0]
     uo, ui = r0.units[1], r0.units[0]
     ratio = uo if ui in ("1", "") else f"{uo}/{ui}"
-    ax_g.set_ylabel(f"gain [dB re 1 {ratio}]" if ratio not in ("1", "") else "gain [dB]")
+    gain = f"|{r0.output}/{r0.input}|"
+    ax_g.set_ylabel(f"{gain} [dB re 1 {ratio}]" if ratio not in ("1", "") else f"{gain} [dB]")
     ax_p.set_ylabel("phase [deg]")
     ax_p.set_xlabel("frequency [Hz]")
     for ax in (ax_g, ax_p):
         ax.grid(True, which="both", alpha=0.3)
     ax_g.legend(loc="best", fontsize="small")
-    ax_g.set_title(title or f"{r0.output} / {r0.input}")
+    model = r0.meta.get("model")
+    ax_g.set_title(title or (f"{model}: " if model else "") + f"{r0.output} / {r0.input}")
     return _save(fig, path)
 
 
