@@ -265,3 +265,20 @@ def test_bode_figure_from_python_names_the_model_and_the_gain(spring):
     fig = bode_linear(model, "F0", "x", [0.1, 1.0]).plot()
     assert fig.axes[0].get_title() == "spring: x / F0"
     assert fig.axes[0].get_ylabel() == "|x/F0| [dB re 1 m/N]"
+
+
+def test_plot_of_a_csv_draws_an_alias_and_its_state_once(tmp_path, monkeypatch):
+    """README's tank: the CSV holds p, T (aliases) and tank.p, tank.T (the same states);
+    `sepp-net plot` without --y draws two curves, not four."""
+    import matplotlib.figure
+    csv = tmp_path / "tank.csv"
+    assert cli.main(["simulate", "docs/examples/tank_charge.yaml", "-o", str(csv)]) == 0
+    header = csv.read_text().splitlines()[0].split(",")
+    assert {"p", "tank.p"} <= set(header)
+    saved = []
+    real = matplotlib.figure.Figure.savefig
+    monkeypatch.setattr(matplotlib.figure.Figure, "savefig",
+                        lambda fig, *a, **k: (saved.append(fig), real(fig, *a, **k)))
+    assert cli.main(["plot", str(csv), "-o", str(tmp_path / "f.png")]) == 0
+    labels = [ln.get_label() for ax in saved[0].axes for ln in ax.get_lines()]
+    assert "tank.p" not in labels and "p" in labels

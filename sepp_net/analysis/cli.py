@@ -320,6 +320,16 @@ def cmd_static(args):
 
 
 # -- plot -----------------------------------------------------------------------------
+def _distinct(data) -> list[str]:
+    """The columns of a result CSV, without a later column equal to an earlier one (an
+    output alias and the state it names are written twice: one curve)."""
+    out = []
+    for n in data.names:
+        if not any(np.array_equal(data[n], data[m]) for m in out):
+            out.append(n)
+    return out
+
+
 def cmd_plot(args):
     from ..calibrate.data import read_csv
     from ..plot import figure, save
@@ -329,7 +339,7 @@ def cmd_plot(args):
         out.claim(args.output, "-o", figure=True)
         out.protect(path, "result CSV")
         data = read_csv(path, from_zero=False)     # NaN, backwards time, twice a column
-        names = [n.strip() for n in args.y.split(",")] if args.y else data.names[:6]
+        names = [n.strip() for n in args.y.split(",")] if args.y else _distinct(data)[:6]
         for n in names:
             if n not in data.columns:
                 import difflib
