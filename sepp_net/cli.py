@@ -7,6 +7,7 @@ No traceback unless ``--debug``.
 from __future__ import annotations
 
 import argparse
+import difflib
 import importlib
 import math
 import sys
@@ -133,6 +134,20 @@ def load_model(path, out: Outputs | None = None):
     return compile(net)
 
 
+def plot_names(res, text: str | None) -> list[str]:
+    """The ``--y A,B`` names, each checked against the result (unknown: exit 2 with the
+    nearest names)."""
+    if not text:
+        return []
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    for n in names:
+        if n not in res:
+            close = difflib.get_close_matches(n, res.names, n=3)
+            raise UserError(f"--y {n}: not a variable of the model"
+                            + (f" (did you mean {' or '.join(close)}?)" if close else ""))
+    return names
+
+
 def wrote(*paths) -> None:
     for p in paths:
         if p:
@@ -147,7 +162,8 @@ def cmd_simulate(args):
         out.claim(args.plot, "--plot", figure=True)
         model = load_model(args.netlist, out)
         params = checked_sets(model, args.set)
-        res = model.simulate(t_end=args.t_end, params=params, jit=args.jit)
+        res = model.simulate(t_end=args.t_end, output_step=args.output_step, params=params,
+                             jit=args.jit)
         m = res.meta
         print(f"{model.netlist.name}: simulated {m['t_end']:g} s in {m['wall_time']:.3f} s "
               f"wall, {m['steps']} steps, {len(res.time)} points")
@@ -155,9 +171,10 @@ def cmd_simulate(args):
             from .analysis.energy import air_consumption_report
             print(air_consumption_report(model, res))
         if args.output:
-            res.to_csv(args.output)
+            res.to_csv(args.output, units=args.units)
         if args.plot:
-            plot_result(res, default_plot_names(res), args.plot, title=model.netlist.name)
+            names = plot_names(res, args.y) or default_plot_names(res)
+            plot_result(res, names, args.plot, title=model.netlist.name)
     wrote(args.output, args.plot)
 
 
@@ -167,14 +184,31 @@ def cmd_check(args):
     c = model.dae.counts
     print(f"{args.netlist}: ok: " + ", ".join(f"{v} {k}" for k, v in c.items())
           + f", {len(model.param_names)} parameters")
+    joined = joined_sets(model.netlist)
+    print(f"  {c['connection sets']} connection sets: {joined} joined by connections:, "
+          f"{c['connection sets'] - joined} other (a port left open, or joined inside a "
+          "composite, is a set of its own)")
     for imp in model.netlist.imports:    # imports run code: say which (docs/reliability.md)
         outside = " (outside the netlist's folder)" if imp.outside else ""
         print(f"{imp.loc.file}:{imp.loc.line}: runs code from {imp.path}{outside}")
 
 
+def joined_sets(net) -> int:
+    """How many connection sets the netlist's ``connections:`` make (entries sharing a
+    port are one set)."""
+    import networkx as nx
+    graph = nx.Graph()
+    for conn in net.connections:
+        nx.add_path(graph, conn.ends)
+    return nx.number_connected_components(graph)
+
+
 def cmd_components(args):
     from .component import REGISTRY, load_library, lookup
+    from .netlist import import_parts
     load_library()
+    for path in args.imports or []:
+        import_parts(path)
     if not args.type:
         for name in sorted(REGISTRY):
             doc = (REGISTRY[name].__doc__ or "").strip().splitlines()
@@ -191,7 +225,8 @@ def cmd_components(args):
     print("ports:")
     for k, p in d["ports"].items():
         extra = "" if p.get("required", True) else " (optional)"
-        print(f"  {k:14s} {p['domain']}{extra}  {p['doc']}")
+        unit = f" [{p['unit']}]" if "unit" in p else ""
+        print(f"  {k:14s} {p['domain']}{unit}{extra}  {p['doc']}")
     print("parameters:")
     for k, p in d["params"].items():
         bounds = ""
@@ -220,7 +255,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--set", action="append", metavar="NAME=VALUE",
                    help="change a parameter (netlist-level or component.param; units allowed)")
     p.add_argument("--t-end", type=positive, help="simulated time [s]")
+    p.add_argument("--units", action="store_true", help="CSV header 'name [unit]' "
+                   "(time [s],x [m],...) instead of the bare names")
+    p.add_argument("--output-step", type=positive, help="output grid step [s] (default: "
+                   "the netlist's simulation: output_step)")
     p.add_argument("--plot", help="figure file (PNG, PDF, SVG)")
+    p.add_argument("--y", metavar="A,B,...", help="what --plot draws (default: the "
+                   "netlist's outputs, one panel per unit)")
     p.add_argument("--summary", action="store_true", help="air consumption and energy")
     p.add_argument("--jit", action="store_true", help="compile the model to C (needs gcc)")
     p.set_defaults(func=cmd_simulate)
@@ -231,6 +272,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("components", help="list component types, or describe one")
     p.add_argument("type", nargs="?")
+    p.add_argument("--import", dest="imports", action="append", metavar="FILE.py",
+                   help="first run a Python file of custom components (as a netlist's "
+                   "imports:); repeatable")
     p.set_defaults(func=cmd_components)
 
     for modname in _EXTENSIONS:

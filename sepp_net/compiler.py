@@ -22,8 +22,8 @@ an expression of every named variable, so any of them can be recorded.
 """
 from __future__ import annotations
 
-import difflib
 from dataclasses import dataclass, field
+from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
 
@@ -32,12 +32,12 @@ import numpy as np
 
 from .component import REQUIRED, Component, Equations, PortVars, storage_hint
 from .dimensions import check_bindings, parameter_dims
-from .errors import NetlistError, Problems
+from .errors import NetlistError, Problems, nearest
 from .graphs import condensation, connected_sets, strongly_connected, topological_order
 from .matching import min_weight_full_matching
 from .names import display_name
 from .netlist import Expr, Netlist
-from .units import ANY, si_unit_of
+from .units import ANY, si_unit_of, signal_units_agree
 from .values import Bindings, build_bindings, resolve_netlist_params
 
 
@@ -181,6 +181,28 @@ def assemble(net: Netlist, inst: Instantiated) -> Assembled:
     return out
 
 
+def _raised_at(exc: Exception) -> str:
+    """`` at FILE:LINE`` of the last Python line that raised (the component's code)."""
+    import traceback
+    frames = [f for f in traceback.extract_tb(exc.__traceback__)
+              if "casadi" not in Path(f.filename).parts]
+    return f" at {Path(frames[-1].filename).name}:{frames[-1].lineno}" if frames else ""
+
+
+def _casadi_text(exc: Exception) -> str:
+    """The message of an exception without CasADi's source-file prefix."""
+    return str(exc).split(": ", 1)[-1] if ".cpp:" in str(exc) else str(exc)
+
+
+def _code_hint(exc: Exception) -> str | None:
+    """What a failed equations() most likely did wrong."""
+    if "truth value" in str(exc):
+        return ("parameters and variables are CasADi symbols: a Python 'if', 'and', 'or', "
+                "min() or max() on them cannot be decided; use casadi.if_else(cond, a, b) or "
+                "sepp_net.smooth (docs/custom_components.md)")
+    return None
+
+
 def _port_edges(net):
     """The connections as port pairs (a star from each connection's first end)."""
     edges = []
@@ -208,8 +230,9 @@ def _component_equations(net, inst, connected, out: Assembled) -> dict[str, Equa
             problems.items.extend(exc.problems)
             continue
         except Exception as exc:  # a component's own code failed: name it
-            problems.add(f"{spec.type}.equations() failed: {type(exc).__name__}: {exc}",
-                         *_loc(spec), spec.name)
+            problems.add(f"{spec.type}.equations() failed{_raised_at(exc)}: "
+                         f"{type(exc).__name__}: {_casadi_text(exc)}", *_loc(spec), spec.name,
+                         _code_hint(exc))
             continue
         out.instances[spec.name] = comp
         written[spec.name] = eqs
@@ -230,6 +253,18 @@ def _component_equations(net, inst, connected, out: Assembled) -> dict[str, Equa
     return written
 
 
+def _signal_units(names, decls, file, line, problems) -> None:
+    """Every signal port of a set holds the same quantity (docs/netlist_format.md, Signal
+    units): the output's unit agrees with each input's (``1`` and ``*`` agree with any)."""
+    outs = [(n, d) for n, d in zip(names, decls) if d.kind == "output"]
+    for n_out, d_out in outs[:1]:
+        for n, d in zip(names, decls):
+            if d.kind == "input" and not signal_units_agree(d_out.unit, d.unit):
+                problems.add(f"signal units do not match: {n_out} [{d_out.unit}] feeds {n} "
+                             f"[{d.unit}]", file, line, hint="convert between them with a "
+                             "signal.Gain (e.g. a transducer's V/m)")
+
+
 def _connection_set(members, net, inst, edge_loc, out: Assembled, problems) -> None:
     decls = [inst.nodes[m] for m in members]
     names = [f"{c}.{p}" for c, p in members]
@@ -242,6 +277,7 @@ def _connection_set(members, net, inst, edge_loc, out: Assembled, problems) -> N
                      hint="connect pneumatic to pneumatic, translational to translational")
         return
     if decls[0].domain.causal:
+        _signal_units(names, decls, file, line, problems)
         _signal_set(members, decls, names, inst.bound_of, net, out.residuals, out.owners,
                     problems, file, line)
         return
@@ -337,7 +373,7 @@ def build_dae(net: Netlist, inst: Instantiated, system: Assembled, causal: Causa
     var_names = [s.name for s in states] + [u.name for u in unknowns]
     var_units = {s.name: s.unit for s in states}
     var_units.update({u.name: u.unit for u in unknowns})
-    aliases = _outputs(net, set(var_names))
+    aliases = _outputs(net, set(var_names), _variable_docs(system.instances))
     bindings = build_bindings(net, [s.name for s in inst.params])
     dae = DAE(t=inst.t, x=_vec([s.sym for s in states]), z=_vec(z_syms),
               p=_vec([s.sym for s in inst.params]), ode=ode_v, alg=alg_v, states=states,
@@ -378,7 +414,13 @@ def _start_values(net, states, params) -> list:
     return x0
 
 
-def _outputs(net, known: set[str]) -> dict[str, str]:
+def _variable_docs(instances: dict[str, Component]) -> dict[str, str]:
+    """``component.variable``: doc of every documented state and variable (for hints)."""
+    return {f"{name}.{k}": d.doc for name, comp in instances.items()
+            for k, d in type(comp).declarations.items() if d.kind in ("state", "var") and d.doc}
+
+
+def _outputs(net, known: set[str], docs: dict[str, str]) -> dict[str, str]:
     """Output aliases resolved to variable names; every output and record name checked."""
     problems = Problems()
     aliases = {}
@@ -388,17 +430,17 @@ def _outputs(net, known: set[str]) -> dict[str, str]:
             seen.add(target)
             target = net.outputs[target][0]
         if target not in known:
-            close = difflib.get_close_matches(target, known, n=1)
+            close = nearest(target, known, docs)
             problems.add(f"output '{alias}' refers to unknown variable '{target}'", loc.file,
-                         loc.line, hint=f"did you mean '{close[0]}'?" if close else
+                         loc.line, hint=f"did you mean '{close}'?" if close else
                          "use component.variable or component.port.variable")
         aliases[alias] = target
     for k, name in enumerate(net.record or []):
         if name not in known and name not in net.outputs:
-            close = difflib.get_close_matches(name, known, n=1)
+            close = nearest(name, known, docs)
             line = net.record_lines[k] if k < len(net.record_lines) else None
             problems.add(f"record names unknown variable '{name}'", net.file, line,
-                         hint=f"did you mean '{close[0]}'?" if close else
+                         hint=f"did you mean '{close}'?" if close else
                          "use component.variable or component.port.variable")
     problems.raise_if_any()
     return aliases

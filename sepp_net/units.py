@@ -56,6 +56,15 @@ def unit(spec: str) -> pint.Unit:
         raise UnitError(f"unknown unit '{spec}'") from exc
 
 
+def signal_units_agree(a: str, b: str) -> bool:
+    """Whether a signal of unit ``a`` may feed a port of unit ``b``: the same dimension,
+    or either is ``"1"``/``"*"`` (a generic block's signal: a gain, a sum, a PID carries
+    whatever it is given)."""
+    if {a, b} & {"1", "*", "", "-"}:
+        return True
+    return unit(a).dimensionality == unit(b).dimensionality
+
+
 def to_si(value, expected: str = "1") -> float:
     """Convert ``value`` (number or string with unit) to an SI float of unit ``expected``.
 
@@ -149,6 +158,17 @@ def si_unit_of(dims) -> str:
     return f"{q.units:~}" or "1"
 
 
+def named_unit_of(dims) -> str:
+    """The SI unit of a dimensionality by its name where it has one (V, Pa, N, ...), else
+    as :func:`si_unit_of` writes it."""
+    for name in _NAMED:
+        if unit(name).dimensionality == dims:
+            return name
+    return si_unit_of(dims)
+
+
+_NAMED = ("1", "m", "s", "kg", "K", "V", "A", "Pa", "N", "J", "W", "Hz", "m/s", "kg/s",
+          "m^3/s", "N*m", "m^2", "m^3")
 _BASE = {"[length]": "m", "[mass]": "kg", "[time]": "s", "[current]": "A",
          "[temperature]": "K", "[substance]": "mol", "[luminosity]": "cd"}
 

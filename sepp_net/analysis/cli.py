@@ -6,6 +6,7 @@ figure with ``--plot``. Mistakes in the arguments exit with status 2, solver fai
 """
 from __future__ import annotations
 
+import argparse
 import math
 from pathlib import Path
 
@@ -212,11 +213,35 @@ def cmd_bode(args):
     wrote(args.output_file, args.plot)
 
 
+def _y_flags(p) -> None:
+    """``--y NAME``: the measured variable; ``--output NAME`` is its old spelling (``-o``
+    and ``--output`` are a file in every other command)."""
+    p.add_argument("--y", metavar="NAME", help="output alias or variable (required)")
+    p.add_argument("--output", metavar="NAME", help=argparse.SUPPRESS)
+
+
+def _the_y(args) -> str:
+    """The variable of --y (or the deprecated --output NAME, with a note, on stdout as the
+    other notes)."""
+    if args.output is not None:
+        print("note: --output NAME is deprecated for the measured variable; use --y NAME "
+              "(-o FILE writes the table)")
+        if args.y is not None and args.y != args.output:
+            raise _user_error(f"--y {args.y} and --output {args.output} disagree: give --y only")
+        return args.output
+    if args.y is None:
+        raise _user_error("the following arguments are required: --y (the output alias or "
+                          "variable to measure, e.g. --y x; formerly --output)")
+    return args.y
+
+
 def _check_io(model, args) -> None:
-    """--input is a parameter and --output an output of the model (else exit 2 naming
-    the flag)."""
+    """--input is a parameter and --y an output of the model (else exit 2 naming the
+    flag); afterwards ``args.output`` is that variable."""
+    flag = "--output" if args.output is not None else "--y"
+    args.output = _the_y(args)
     blame(f"--input {args.input}", check_param, model, args.input)
-    blame(f"--output {args.output}", output_name, model, args.output)
+    blame(f"{flag} {args.output}", output_name, model, args.output)
 
 
 def _save(args, result, title: str) -> None:
@@ -295,6 +320,16 @@ def cmd_static(args):
 
 
 # -- plot -----------------------------------------------------------------------------
+def _distinct(data) -> list[str]:
+    """The columns of a result CSV, without a later column equal to an earlier one (an
+    output alias and the state it names are written twice: one curve)."""
+    out = []
+    for n in data.names:
+        if not any(np.array_equal(data[n], data[m]) for m in out):
+            out.append(n)
+    return out
+
+
 def cmd_plot(args):
     from ..calibrate.data import read_csv
     from ..plot import figure, save
@@ -304,7 +339,7 @@ def cmd_plot(args):
         out.claim(args.output, "-o", figure=True)
         out.protect(path, "result CSV")
         data = read_csv(path, from_zero=False)     # NaN, backwards time, twice a column
-        names = [n.strip() for n in args.y.split(",")] if args.y else data.names[:6]
+        names = [n.strip() for n in args.y.split(",")] if args.y else _distinct(data)[:6]
         for n in names:
             if n not in data.columns:
                 import difflib
@@ -342,10 +377,12 @@ def cmd_plot(args):
 
 def _plot_step(data, name: str, unit: str, args) -> None:
     """``plot --step-metrics``: the step response of ``name`` with T63, T90, Td, Ts."""
-    from .metrics import step_metrics
+    from .metrics import step_metrics, step_warnings
     from .plots import plot_step
     m = step_metrics(data.time, data[name], t_step=args.t_step)
     print(f"{name}: " + ", ".join(f"{k} {v:.4g}" for k, v in m.items() if k != "ss_error"))
+    for text in step_warnings(data.time, data[name], t_step=args.t_step):
+        print(f"  warning: {name}: {text}")
     plot_step(data.time, data[name], m, args.t_step, args.output, title=args.title or "",
               name=name, unit=unit)
 
@@ -395,7 +432,7 @@ def register(sub) -> None:
     common(p)
     p.add_argument("--input", required=True, metavar="PARAM",
                    help="input parameter (e.g. ref.offset, u_ref)")
-    p.add_argument("--output", required=True, metavar="NAME", help="output alias or variable")
+    _y_flags(p)
     p.add_argument("--method", choices=("linear", "sweep"), default="linear")
     p.add_argument("--f-min", type=positive, default=0.01, help="[Hz] (default 0.01)")
     p.add_argument("--f-max", type=positive, default=10.0, help="[Hz] (default 10)")
@@ -419,7 +456,7 @@ def register(sub) -> None:
     p = sub.add_parser("static", help="static characteristic: slow triangle of an input")
     common(p)
     p.add_argument("--input", required=True, metavar="PARAM", help="input parameter")
-    p.add_argument("--output", required=True, metavar="NAME", help="output alias or variable")
+    _y_flags(p)
     p.add_argument("--range", required=True, metavar="A:B", help="input range (SI units)")
     p.add_argument("--period", type=positive, default=20.0, help="triangle period [s] (20)")
     p.add_argument("--cycles", type=count(1, MAX_CYCLES), default=1,

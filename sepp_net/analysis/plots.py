@@ -6,7 +6,7 @@ import re
 import numpy as np
 
 from ..plot import figure, save  # noqa: F401 (figure re-exported)
-from ..units import display_unit
+from ..units import display_unit, to_si
 
 
 def display(unit: str) -> tuple[float, str]:
@@ -41,13 +41,15 @@ def plot_bode(results, path=None, title: str = ""):
     r0 = results[0]
     uo, ui = r0.units[1], r0.units[0]
     ratio = uo if ui in ("1", "") else f"{uo}/{ui}"
-    ax_g.set_ylabel(f"gain [dB re 1 {ratio}]" if ratio not in ("1", "") else "gain [dB]")
+    gain = f"|{r0.output}/{r0.input}|"
+    ax_g.set_ylabel(f"{gain} [dB re 1 {ratio}]" if ratio not in ("1", "") else f"{gain} [dB]")
     ax_p.set_ylabel("phase [deg]")
     ax_p.set_xlabel("frequency [Hz]")
     for ax in (ax_g, ax_p):
         ax.grid(True, which="both", alpha=0.3)
     ax_g.legend(loc="best", fontsize="small")
-    ax_g.set_title(title or f"{r0.output} / {r0.input}")
+    model = r0.meta.get("model")
+    ax_g.set_title(title or (f"{model}: " if model else "") + f"{r0.output} / {r0.input}")
     return _save(fig, path)
 
 
@@ -68,6 +70,14 @@ def plot_static(sr, path=None, title: str = ""):
     ax.set_title(title or f"static characteristic, period {sr.meta.get('period', 0):g} s"
                  + (f", hysteresis {h * fy:.3g} {ly}" if np.isfinite(h) else ""))
     return _save(fig, path)
+
+
+def _value_label(name: str, value, units: dict) -> str:
+    """``u_ref = 10 V`` for a legend: a number with its display unit, a string as given."""
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        f, label = display(units.get(name, "1"))
+        return f"{name} = {value * f:g}" + ("" if label in ("-", "1", "") else f" {label}")
+    return f"{name} = {value}"
 
 
 def plot_sweep(table, varied: list[str], path=None, title: str = "", units=None):
@@ -93,7 +103,7 @@ def plot_sweep(table, varied: list[str], path=None, title: str = "", units=None)
             xs = np.array([_num(r.get(x_name)) for r in rows]) * fx
             ys = np.array([_num(r.get(col)) for r in rows])
             order = np.argsort(xs)
-            label = ", ".join(f"{o} = {v}" for o, v in zip(others, key)) or None
+            label = ", ".join(_value_label(o, v, units) for o, v in zip(others, key)) or None
             ax.plot(xs[order], ys[order], "o-", ms=3, label=label)
         unit = "%" if col == "overshoot" else ("s" if col in ("T63", "T90", "Td", "Ts") else "")
         ax.set_ylabel(f"{col} [{unit}]" if unit else col)
@@ -102,6 +112,7 @@ def plot_sweep(table, varied: list[str], path=None, title: str = "", units=None)
         ax.set_visible(False)
     for ax in axes[max(0, len(metric_cols) - ncols):len(metric_cols)]:
         ax.set_xlabel(f"{x_name} [{lx}]" if lx != "-" else x_name)
+        ax.tick_params(labelbottom=True)   # the lowest panel of a column, above a hidden one
     if others and len(groups) > 1:
         axes[0].legend(loc="best", fontsize="small")
     if title:
@@ -168,8 +179,13 @@ def plot_poles(eigenvalues, path=None, title: str = ""):
 
 
 def _num(v):
+    """A number, or the SI value of a quantity string ('30 l/min'), else NaN."""
     try:
         return float(v)
+    except (TypeError, ValueError):
+        pass
+    try:
+        return to_si(v, "*")
     except (TypeError, ValueError):
         return np.nan
 
