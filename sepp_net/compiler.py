@@ -262,7 +262,7 @@ def _signal_units(names, decls, file, line, problems) -> None:
             if d.kind == "input" and not signal_units_agree(d_out.unit, d.unit):
                 problems.add(f"signal units do not match: {n_out} [{d_out.unit}] feeds {n} "
                              f"[{d.unit}]", file, line, hint="convert between them with a "
-                             "signal.Gain (e.g. a transducer's V/m)")
+                             "gain block (e.g. a transducer's V/m)")
 
 
 def _connection_set(members, net, inst, edge_loc, out: Assembled, problems) -> None:
