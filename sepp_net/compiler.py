@@ -31,7 +31,7 @@ import casadi as ca
 import networkx as nx
 import numpy as np
 
-from .component import REQUIRED, Component, Equations, PortVars
+from .component import REQUIRED, Component, Equations, Every, PortVars, When
 from .dimensions import check_bindings, parameter_dims
 from .errors import NetlistError, Problems
 from .names import display_name
@@ -76,6 +76,12 @@ class DAE:
     netlist_params: list[Symbol] = field(default_factory=list)   # names as users write
     p_of_q: Any = None
     bindings: Bindings | None = None
+    # discrete events (docs/design_notes.md): the discrete states are the last entries of
+    # p (after ``params``), constant between events; ``events`` their When/Every clauses
+    # with every expression a function of t, x, z, p; d0 their start values (of p)
+    discretes: list[Symbol] = field(default_factory=list)
+    events: list = field(default_factory=list)
+    d0: Any = None
 
 
 def _loc(spec):
@@ -92,9 +98,10 @@ class Instantiated:
     unknowns: list[Symbol]
     nodes: dict[tuple[str, str], Any]          # (component, port) -> declaration
     bound_of: dict[str, dict]                  # component -> declaration name -> value
+    discretes: list[Symbol] = field(default_factory=list)
 
 
-_SYMBOL_KINDS = ("param", "state", "var", "port", "input", "output")
+_SYMBOL_KINDS = ("param", "state", "var", "port", "input", "output", "discrete")
 
 
 def instantiate(net: Netlist) -> Instantiated:
@@ -144,6 +151,8 @@ def _symbols(out: Instantiated, owner: str, full: str, d):
         out.params.append(Symbol(s, full, unit=d.unit, owner=owner))
     elif d.kind == "state":
         out.states.append(Symbol(s, full, d.nominal, d.start, d.unit, owner))
+    elif d.kind == "discrete":
+        out.discretes.append(Symbol(s, full, 1.0, d.start, d.unit, owner))
     elif d.kind == "var":
         out.unknowns.append(Symbol(s, full, d.nominal, d.start, d.unit, owner))
     else:                                      # a signal input or output
@@ -162,6 +171,7 @@ class Assembled:
     ode: list                                  # der() of each state, in order of states
     instances: dict[str, Component]
     n_sets: int
+    events: list = field(default_factory=list)   # (component, When | Every)
 
 
 def assemble(net: Netlist, inst: Instantiated) -> Assembled:
@@ -212,6 +222,7 @@ def _component_equations(net, inst, connected, out: Assembled) -> dict[str, Equa
             continue
         out.instances[spec.name] = comp
         written[spec.name] = eqs
+        out.events.extend((spec.name, e) for e in eqs.events)
         for r in eqs.residuals:
             out.residuals.append(ca.SX(r))
             out.owners.append(spec.name)
@@ -328,15 +339,16 @@ def build_dae(net: Netlist, inst: Instantiated, system: Assembled, causal: Causa
     z_syms = [unknowns[j].sym for j, _ in causal.tears]
     alg = [system.residuals[i] for _, i in causal.tears]
     ex = [_vec(system.ode), _vec(alg), _vec([u.sym for u in unknowns])]
+    ex += _event_expressions(system.events)          # nothing without events
     if solved_vars:
         _, ex = ca.substitute_inplace(solved_vars, solved_defs, ex, False)
     ex = ca.cse(ex)          # merge equal subexpressions built separately by the components
-    ode_v, alg_v, var_v = ex
+    ode_v, alg_v, var_v = ex[:3]
     x0 = _start_values(net, states, inst.params)
     var_names = [s.name for s in states] + [u.name for u in unknowns]
     var_units = {s.name: s.unit for s in states}
     var_units.update({u.name: u.unit for u in unknowns})
-    aliases = _outputs(net, set(var_names))
+    aliases = _outputs(net, set(var_names) | {d.name for d in inst.discretes})
     bindings = build_bindings(net, [s.name for s in inst.params])
     dae = DAE(t=inst.t, x=_vec([s.sym for s in states]), z=_vec(z_syms),
               p=_vec([s.sym for s in inst.params]), ode=ode_v, alg=alg_v, states=states,
@@ -347,11 +359,54 @@ def build_dae(net: Netlist, inst: Instantiated, system: Assembled, causal: Causa
               instances=system.instances, aliases=aliases, q=bindings.q,
               netlist_params=_netlist_symbols(net, bindings), p_of_q=bindings.p_of_q,
               bindings=bindings)
+    if inst.discretes or system.events:
+        _add_discretes(dae, net, inst, system.events, ex[3:])
     dae.counts = {"components": len(net.components), "connection sets": system.n_sets,
                   "states": len(states), "algebraic variables": len(causal.tears),
                   "equations": len(system.residuals) + len(states),
                   "eliminated variables": len(causal.explicit)}
     return dae
+
+
+def _event_expressions(events) -> list:
+    """Every expression of the event clauses, one vector per clause (substituted with
+    the DAE): When -> [condition, values...], Every -> [period, start, values...]."""
+    out = []
+    for _, e in events:
+        head = [e.condition] if isinstance(e, When) else [e.period, e.start]
+        out.append(_vec([ca.SX(v) for v in head + [v for _, v in e.updates]]))
+    return out
+
+
+def _add_discretes(dae: DAE, net, inst: Instantiated, events, exprs) -> None:
+    """The discrete states become the last entries of p (the compiled functions keep their
+    shape), named variables that can be recorded; the clauses get their substituted
+    expressions and the indices of the discrete states they set."""
+    problems = Problems()
+    index = {str(d.sym): k for k, d in enumerate(inst.discretes)}
+    clauses = []
+    for (owner, e), vec in zip(events, exprs):
+        targets = [index.get(str(s)) for s, _ in e.updates]
+        if None in targets:
+            problems.add(f"an event of '{owner}' sets something that is not a Discrete of "
+                         "it", *_loc(net.components[owner]), owner,
+                         "declare it with Discrete(...) and update only discrete states")
+            continue
+        head = 1 if isinstance(e, When) else 2
+        values = [vec[head + k] for k in range(len(targets))]
+        if isinstance(e, When):
+            clauses.append((owner, When(vec[0], list(zip(targets, values)), e.direction,
+                                        e.name)))
+        else:
+            clauses.append((owner, Every(vec[0], vec[1], list(zip(targets, values)), e.name)))
+    dae.d0 = _vec(_start_values(net, inst.discretes, inst.params))
+    problems.raise_if_any()
+    d = [s.sym for s in inst.discretes]
+    dae.discretes, dae.events = list(inst.discretes), clauses
+    dae.p = ca.vertcat(dae.p, *d)
+    dae.var_names = dae.var_names + [s.name for s in inst.discretes]
+    dae.var_exprs = ca.vertcat(dae.var_exprs, *d)
+    dae.var_units.update({s.name: s.unit for s in inst.discretes})
 
 
 def _vec(items):

@@ -64,6 +64,9 @@ Declarations (class attributes, in order):
 * :class:`State` -- a differential variable with unit, start (a number or a Param name)
   and nominal value (used to scale tolerances).
 * :class:`Var` -- an algebraic variable (recorded, solved by the compiler).
+* :class:`Discrete` -- a discrete state (Modelica's ``discrete``): constant between events,
+  a parameter of the continuous DAE, changed only by :meth:`Component.when` and
+  :meth:`Component.every` (docs/design_notes.md, "Discrete events").
 * :class:`Part` -- a sub-component, flattened as ``<component>.<part>``; the class
   attribute ``connections`` joins parts' ports and the component's own ports (an own
   port joined to parts is theirs: it has no variables of its own). In ``equations()``
@@ -73,6 +76,9 @@ In :meth:`Component.equations` attribute access gives CasADi SX symbols: ``self.
 ``self.a.p``, ``self.x``; ``self.time`` is time. Write ``self.der(state, expr)`` for
 ``der(state) = expr`` and ``self.eq(lhs, rhs)`` for ``0 = lhs - rhs``;
 ``self.drop(state, value)`` turns a state into a plain variable in a structural mode.
+``self.when(condition, {discrete: value}, direction)`` updates discrete states when
+``condition`` crosses zero (``up``, ``down`` or ``both``); ``self.every(period, {...})``
+at the times start, start + period, ...
 
 The compiler's side of the contract: ``Component(name, bound, time, connected)``, then
 :meth:`Component.build` returns the :class:`Equations` written; :meth:`with_values` makes
@@ -211,6 +217,36 @@ class Var(Declaration):
         self.start = nominal if start is None else start
 
 
+class Discrete(Declaration):
+    """A discrete state: piecewise constant, changed only at events (Modelica ``when``).
+    ``start`` is a number or the name of a Param."""
+    kind = "discrete"
+
+    def __init__(self, unit: str = "1", start: float | str = 0.0, doc: str = ""):
+        self.unit, self.start, self.doc, self.nominal = unit, start, doc, 1.0
+
+
+@dataclass
+class When:
+    """``when condition crosses zero (direction): discrete states := values``."""
+    condition: Any
+    updates: list            # (discrete symbol, new value expression), applied at once
+    direction: str           # "up", "down" or "both"
+    name: str
+
+
+@dataclass
+class Every:
+    """``at t = start + k period (k = 0, 1, ...): discrete states := values``."""
+    period: Any
+    start: Any
+    updates: list
+    name: str
+
+
+DIRECTIONS = ("up", "down", "both")
+
+
 @dataclass
 class PortVars:
     """The symbols of one acausal port: ``port.p``, ``port.m_flow`` ..."""
@@ -231,6 +267,7 @@ class Equations:
     residuals: list = field(default_factory=list)      # 0 = r
     derivatives: list = field(default_factory=list)    # (state, expr): der(state) = expr
     dropped: list = field(default_factory=list)        # (state, value): state = value
+    events: list = field(default_factory=list)         # When / Every clauses
 
 
 REGISTRY: dict[str, type["Component"]] = {}
@@ -297,6 +334,24 @@ class Component:
         """The algebraic equation ``lhs = rhs`` (residual ``lhs - rhs``)."""
         self._written.residuals.append(lhs - rhs)
 
+    def when(self, condition, updates: dict, direction: str = "up",
+             name: str | None = None) -> None:
+        """When ``condition`` crosses zero -- upward (``up``: from <= 0 to > 0), downward
+        (``down``: from > 0 to <= 0) or ``both`` -- set each discrete state of ``updates``
+        to its value, computed from the values just before the event (Modelica ``when``;
+        ``pre()`` is implicit)."""
+        if direction not in DIRECTIONS:
+            raise ValueError(f"when() direction '{direction}' is not one of "
+                             f"{', '.join(DIRECTIONS)}")
+        k = sum(isinstance(e, When) for e in self._written.events)
+        self._written.events.append(When(condition, list(updates.items()), direction,
+                                         name or f"when{k + 1}"))
+
+    def every(self, period, updates: dict, start=0.0, name: str = "sample") -> None:
+        """At the times ``start + k period`` (k = 0, 1, ...; Modelica ``sample(start,
+        period)``) set each discrete state of ``updates`` to its value."""
+        self._written.events.append(Every(period, start, list(updates.items()), name))
+
     def connected(self, port: str) -> bool:
         """Whether ``port`` is connected in the netlist (known at compile time)."""
         return port in self._connected
@@ -335,9 +390,10 @@ class Component:
                 out["params"][k] = {"unit": d.unit, "default": unit_default(d), "min": d.min,
                                     "max": d.max, "doc": d.doc, "structural": d.structural,
                                     "choices": d.choices}
-            elif d.kind == "state":
+            elif d.kind in ("state", "discrete"):
+                doc = d.doc if d.kind == "state" else f"discrete, changes at events: {d.doc}"
                 out["states"][k] = {"unit": d.unit, "start": d.start, "nominal": d.nominal,
-                                    "doc": d.doc}
+                                    "doc": doc}
             elif d.kind == "var":
                 out["outputs"][k] = {"unit": d.unit, "doc": d.doc}
             elif d.kind == "part":

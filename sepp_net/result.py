@@ -5,10 +5,20 @@ import csv
 import io
 from pathlib import Path
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from .errors import unknown_name
 from .outputs import write_atomic  # noqa: F401 (re-exported: the one way files are written)
+
+
+@dataclass(frozen=True)
+class Event:
+    """One discrete event of a run: when, which component, which of its clauses."""
+    time: float
+    component: str
+    name: str
 
 
 class Result:
@@ -30,6 +40,7 @@ class Result:
         self.recorded = list(recorded)
         self.units = dict(units or {})
         self.meta = dict(meta or {})
+        self.events: list[Event] = []  # discrete events of the run, in order of time
 
     @property
     def names(self) -> list[str]:
@@ -69,13 +80,19 @@ class Result:
         return self.units.get(self.aliases.get(name, name), "1")
 
     def to_csv(self, path: str | Path | None = None, names: list[str] | None = None) -> str:
-        """CSV with header ``time,`` + names (SI units); written atomically if ``path``."""
+        """CSV with header ``time,`` + names (SI units); written atomically if ``path``.
+        A run with discrete events ends with a commented footer, one line per event:
+        ``# event,TIME,COMPONENT,NAME`` (read back by :meth:`from_csv`)."""
         names = list(names or self.recorded)
         self.load(names)
         cols = [self.time] + [self[n] for n in names]
         buf = io.StringIO()
         buf.write(",".join(["time"] + names) + "\n")
         np.savetxt(buf, np.column_stack(cols), fmt="%.10g", delimiter=",")
+        if self.events:
+            buf.write("# events: time [s], component, event\n")
+            buf.writelines(f"# event,{e.time:.12g},{e.component},{e.name}\n"
+                           for e in self.events)
         text = buf.getvalue()
         if path is not None:
             write_atomic(path, text)
@@ -91,9 +108,14 @@ class Result:
         """Read a CSV written by :meth:`to_csv` (or measured data of that shape)."""
         with open(path, newline="") as fh:
             rows = list(csv.reader(fh))
+        notes = [r for r in rows if r and r[0].startswith("#")]
+        rows = [r for r in rows if not (r and r[0].startswith("#"))]
         header, body = rows[0], np.array(rows[1:], dtype=float)
         data = {n: body[:, i] for i, n in enumerate(header) if n != "time"}
-        return cls(body[:, header.index("time")], data, {}, list(data), names=list(data))
+        res = cls(body[:, header.index("time")], data, {}, list(data), names=list(data))
+        res.events = [Event(float(r[1]), r[2], r[3]) for r in notes
+                      if r[0] == "# event" and len(r) == 4]
+        return res
 
     def __repr__(self):
         return (f"<Result {len(self.time)} points, t = {self.time[0]:g}..{self.time[-1]:g} s, "

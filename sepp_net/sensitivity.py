@@ -32,6 +32,10 @@ def output_sensitivity(model, outputs: list[str], wrt: list[str], params: dict |
                        rtol: float, atol: float, **sim) -> Sensitivity:
     """d(outputs)/d(wrt) along a run of ``model`` (``sim``: ``t_end``, ``output_step``
     or ``t_grid`` as for :meth:`Model.simulate`). Use :meth:`Model.output_sensitivity`."""
+    if model.events is not None:
+        raise NetlistError("output sensitivities through discrete events are not supported "
+                           "(the model has discrete states)", file=model.netlist.file,
+                           hint="finite differences of two runs (sepp_net.analysis.sweep)")
     names = [model.dae.aliases.get(n, n) for n in outputs]
     unknown = [o for o, n in zip(outputs, names) if n not in model.dae.var_names]
     if unknown:

@@ -66,6 +66,10 @@ class Model:
         self.nominal = np.array([s.nominal for s in dae.states] + [1.0] * (not dae.states)
                                 + [s.nominal for s in dae.algebraics], dtype=float)
         self._integrators: dict[Any, ca.Function] = {}
+        self.events = None        # the event functions, for a model with discrete states
+        if dae.discretes or dae.events:
+            from .events import EventRunner
+            self.events = EventRunner(dae, x, net.file)
         self._breakpoint_sources = [(n, i) for n, i in dae.instances.items()
                                     if type(i).breakpoints is not Component.breakpoints]
         self._var_index = {n: k for k, n in enumerate(dae.var_names)}
@@ -74,6 +78,8 @@ class Model:
         where = {str(s.sym): ("x", i) for i, s in enumerate(dae.states)}
         where.update({str(s.sym): ("z", i) for i, s in enumerate(dae.algebraics)})
         where.update({str(s.sym): ("p", i) for i, s in enumerate(dae.params)})
+        where.update({str(s.sym): ("p", len(dae.params) + i)
+                      for i, s in enumerate(dae.discretes)})
         self._direct = []
         for k in range(dae.var_exprs.numel()):
             e = dae.var_exprs[k]
@@ -99,8 +105,10 @@ class Model:
         return self.dae.bindings.resolve(net_over, comp_over)
 
     def param_vector(self, params: dict | None = None) -> np.ndarray:
-        """The numeric vector ``p`` for ``params`` (names as in :attr:`parameters`)."""
-        return self._values(params)[1]
+        """The numeric vector ``p`` for ``params`` (names as in :attr:`parameters`); a
+        model with discrete states has their start values appended."""
+        p = self._values(params)[1]
+        return p if self.events is None else self.events.extend(p)
 
     def parameter_sensitivity(self, name: str, params: dict | None = None):
         """(value, dp/dvalue): the SI value of parameter ``name`` (a netlist parameter or
@@ -222,6 +230,9 @@ class Model:
         cuts = [t0] + [b for b in self.breakpoints(pvec, t_end) if b > t0] + [t_end]
         if t_end <= t0:                         # only the initial point was asked for
             cuts = [t0]
+        if self.events is not None:
+            return self._simulate_events(grid, cuts, x, z, self.events.extend(pvec),
+                                         (rtol, atol, max_step, jit), start, t_end)
         first = int(grid[0] <= 1e-12)
         X, Z, T = [x[:, None][:, :first]], [z[:, None][:, :first]], [t0] if first else []
         steps = 0
@@ -245,6 +256,39 @@ class Model:
                             {"wall_time": _time.perf_counter() - start, "steps": steps,
                              "t_end": t_end, "segments": len(cuts) - 1, "rtol": rtol,
                              "params": dict(zip(self.param_names, pvec.tolist()))})
+
+    def _simulate_events(self, grid, cuts, x, z, pvec, opts, start, t_end) -> Result:
+        """The run of a model with discrete events (sepp_net/events.py): the recorded
+        points carry the parameter vector of their instant (the discrete states)."""
+        steps = [0]
+
+        def integrate(ta, times, x, z, p):
+            F = self._integrator(ta, np.asarray(times, float), *opts)
+            try:
+                xf, zf, stats = _call_integrator(F, x, z, p, len(times))
+            except RuntimeError as exc:
+                found = re.findall(r"IDA_[A-Z_]+", str(exc))
+                flag = " with " + found[-1] if found else ""
+                raise SolverError(f"the integrator (IDAS) failed{flag} after t = {ta:g} s",
+                                  time=ta,
+                                  hint="tighter rtol, a smaller max_step, or check the "
+                                       "parameters") from None
+            steps[0] += int(stats.get("nsteps", 0))
+            return xf, zf
+
+        def consistent(t, x, p, guess):
+            return self.consistent_z(t, x, p, guess=guess)
+
+        (T, X, Z, P), events = self.events.run(grid, cuts, x, z, pvec, integrate, consistent)
+        cols = [np.column_stack(a) if a else np.zeros((n, 0))
+                for a, n in ((X, self.nx), (Z, self.nz), (P, len(pvec)))]
+        res = self._result(np.array(T), *cols[:2], cols[2],
+                           {"wall_time": _time.perf_counter() - start, "steps": steps[0],
+                            "t_end": t_end, "segments": len(cuts) - 1, "rtol": opts[0],
+                            "events": len(events),
+                            "params": dict(zip(self.param_names, pvec.tolist()))})
+        res.events = events
+        return res
 
     def _settings(self, given: dict, with_grid: bool) -> dict[str, float]:
         """The run's settings: arguments, else the netlist's, else DEFAULTS; each finite and
@@ -330,6 +374,8 @@ class Model:
                 out[name] = X[src[1]].copy()
             elif src[0] == "z":
                 out[name] = Z[src[1]].copy()
+            elif np.ndim(pvec) == 2:       # a run with events: p at each point
+                out[name] = np.asarray(pvec[src[1]], float).copy()
             else:
                 out[name] = np.full(len(T), pvec[src[1]])
         if idx and len(T):

@@ -97,6 +97,10 @@ def write_fmu(model, path: str | Path) -> Path:
     if net_file and os.path.exists(net_file) and path.exists() and \
             os.path.samefile(net_file, path):
         raise UserError(f"{path}: the FMU would overwrite the netlist")
+    if model.events is not None:
+        raise UserError(f"{model.netlist.file or model.netlist.name}: events not yet supported "
+                        "by the exporter (the model has discrete states: "
+                        f"{', '.join(d.name for d in model.dae.discretes[:3])})")
     compiler = find_compiler()
     if compiler is None:
         raise UserError("cannot export an FMU: no C compiler found (install gcc or clang, "

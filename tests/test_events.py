@@ -1,0 +1,251 @@
+"""Discrete events in the core (when / every) and the event-driven signal blocks."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import sepp_net
+from sepp_net import Component, Discrete, Input, Netlist, NetlistError, Output, Result
+from sepp_net.errors import UserError
+
+TIGHT = {"rtol": 1e-9, "atol": 1e-11}
+
+
+class Crossings(Component, type_name="test.Crossings"):
+    """Counts the crossings of u through zero: upward, downward and both."""
+    u = Input("1")
+    n_up = Discrete("1")
+    n_down = Discrete("1")
+    n_both = Discrete("1")
+    y = Output("1")
+
+    def equations(self):
+        self.eq(self.y, self.n_up)
+        self.when(self.u, {self.n_up: self.n_up + 1}, "up", name="up")
+        self.when(self.u, {self.n_down: self.n_down + 1}, "down", name="down")
+        self.when(self.u, {self.n_both: self.n_both + 1}, "both", name="both")
+
+
+def _relay_integrator(h=0.1, slope=1.0):
+    net = Netlist("relay_integrator")
+    net.add("relay", "signal.Relay", u_on=h, u_off=-h, y_on=1.0, y_off=-1.0)
+    net.add("integ", "signal.LimIntegrator", k=-slope, y_min=-10, y_max=10)
+    net.connect("relay.y", "integ.u")
+    net.connect("integ.y", "relay.u")
+    return sepp_net.compile(net)
+
+
+def _periods(res, component, name):
+    times = np.array([e.time for e in res.events if e.component == component and
+                      e.name == name])
+    return np.diff(times)
+
+
+def test_relay_integrator_triangle_wave_period():
+    """An integrator of slope 1 fed back through a relay ±1 with thresholds ±h is a
+    triangle wave between ±h: period 4 h / slope = 0.4 s (within 2 %: measured 1e-7)."""
+    res = _relay_integrator(0.1).simulate(t_end=3.0, output_step=0.01, **TIGHT)
+    periods = _periods(res, "relay", "on")
+    assert len(periods) >= 6
+    assert np.allclose(periods, 0.4, rtol=0.02)
+    assert np.allclose(periods, 0.4, rtol=1e-6)
+    y = res["integ.y"]
+    assert y.max() == pytest.approx(0.1, abs=1e-6) and y.min() == pytest.approx(-0.1, abs=1e-6)
+
+
+def test_relay_first_order_plant_period():
+    """Relay ±1 (thresholds ±h) on a first-order lag K/(tau s + 1) with negative
+    feedback: each half period the output runs from ∓h to ±h towards ±K, so
+    T = 2 tau ln((K + h)/(K - h)); K = 1, tau = 0.2 s, h = 0.3: T = 0.2483 s."""
+    net = Netlist("relay_lag")
+    net.add("relay", "signal.Relay", u_on=0.3, u_off=-0.3, y_on=1.0, y_off=-1.0)
+    net.add("plant", "signal.FirstOrder", k=1.0, tau=0.2)
+    net.add("neg", "signal.Gain", k=-1.0)
+    net.connect("relay.y", "plant.u")
+    net.connect("plant.y", "neg.u")
+    net.connect("neg.y", "relay.u")
+    res = sepp_net.compile(net).simulate(t_end=3.0, output_step=0.005, **TIGHT)
+    expected = 2 * 0.2 * math.log(1.3 / 0.7)
+    periods = _periods(res, "relay", "off")[1:]       # the first half-wave starts at 0
+    assert len(periods) >= 8
+    assert np.allclose(periods, expected, rtol=0.02)
+    assert np.allclose(periods, expected, rtol=1e-5)
+
+
+def test_relay_threshold_is_a_parameter_of_the_run():
+    """The relay's thresholds stay symbolic: a params= override on the same Model
+    changes the period 4 h / slope from 0.4 s to 0.8 s without recompiling."""
+    model = _relay_integrator(0.1)
+    res = model.simulate(t_end=4.0, output_step=0.01, params={"relay.u_on": 0.2,
+                                                               "relay.u_off": -0.2}, **TIGHT)
+    assert np.allclose(_periods(res, "relay", "on"), 0.8, rtol=1e-6)
+    again = model.simulate(t_end=4.0, output_step=0.01, **TIGHT)
+    assert np.allclose(_periods(again, "relay", "on"), 0.4, rtol=1e-6)
+
+
+def test_sampled_p_controller_matches_zoh_discretisation():
+    """Sampled P (kp = 2, Ts = 0.05 s) on K/(tau s + 1), K = 1.5, tau = 0.3 s, setpoint 1:
+    with a = exp(-Ts/tau), b = K (1 - a), u[k] = kp (r - x[k]) and x[k+1] = a x[k] + b u[k]
+    (exact ZOH discretisation) -- the plant output at the sample times to 1e-7."""
+    kp, Ts, K, tau, r = 2.0, 0.05, 1.5, 0.3, 1.0
+    net = Netlist("sampled_p")
+    net.add("r", "signal.Constant", k=r)
+    net.add("err", "signal.Sum", k1=1.0, k2=-1.0)
+    net.add("ctrl", "signal.SampledPI", kp=kp, Ts=Ts)
+    net.add("plant", "signal.FirstOrder", k=K, tau=tau)
+    net.connect("r.y", "err.u1")
+    net.connect("plant.y", "err.u2")
+    net.connect("err.y", "ctrl.u")
+    net.connect("ctrl.y", "plant.u")
+    res = sepp_net.compile(net).simulate(t_end=1.0, output_step=Ts, **TIGHT)
+    a = math.exp(-Ts / tau)
+    b = K * (1 - a)
+    x, expected = 0.0, []
+    for _ in range(len(res.time)):
+        expected.append(x)
+        x = a * x + b * kp * (r - x)
+    assert np.allclose(res["plant.y"], expected, atol=1e-7)
+    assert np.allclose(res["ctrl.y"][:-1], kp * (r - np.array(expected[:-1])), atol=1e-7)
+    assert sum(e.name == "sample" for e in res.events) == len(res.time)   # t = 0 .. 1 s
+
+
+def test_sampled_pi_integrates_the_error():
+    """Sampled PI (kp = 0, ki = 10 1/s, Ts = 0.1 s) on a constant error 1: I[k] = k·ki·Ts·e
+    after the k-th sample counted from 1 (forward rectangle), y = I."""
+    net = Netlist("sampled_i")
+    net.add("e", "signal.Constant", k=1.0)
+    net.add("ctrl", "signal.SampledPI", kp=0.0, ki=10.0, Ts=0.1, y_max=3.5)
+    net.connect("e.y", "ctrl.u")
+    res = sepp_net.compile(net).simulate(t_end=0.6, output_step=0.1)
+    assert np.allclose(res["ctrl.y"], [1.0, 2.0, 3.0, 3.5, 3.5, 3.5, 3.5])
+    assert res["ctrl.I"][-1] == pytest.approx(3.0)     # no windup while clamped
+
+
+def test_event_direction_up_down_both():
+    """u = sin(2 pi t) - 1/2 crosses upward at t = 1/12 + k and downward at 5/12 + k:
+    over 2 s two of each, four in both directions, each located to 1e-7 s."""
+    net = Netlist("directions")
+    net.add("src", "signal.Sine", amplitude=1.0, freq=1.0, offset=-0.5)
+    net.add("c", "test.Crossings")
+    net.connect("src.y", "c.u")
+    res = sepp_net.compile(net).simulate(t_end=2.0, output_step=0.01, **TIGHT)
+    by = {k: [e.time for e in res.events if e.name == k] for k in ("up", "down", "both")}
+    assert np.allclose(by["up"], [1 / 12, 13 / 12], atol=1e-7)
+    assert np.allclose(by["down"], [5 / 12, 17 / 12], atol=1e-7)
+    assert np.allclose(by["both"], sorted(by["up"] + by["down"]), atol=1e-7)
+    assert res["c.n_both"][-1] == 4 and res["c.n_up"][-1] == 2 and res["c.n_down"][-1] == 2
+
+
+def test_events_in_result_and_csv(tmp_path):
+    """The events are listed in the Result (time, component, event) and in a commented
+    footer of the CSV, which Result.from_csv reads back."""
+    res = _relay_integrator(0.1).simulate(t_end=1.0, output_step=0.01, **TIGHT)
+    assert [e.name for e in res.events][:3] == ["on", "off", "on"]
+    assert res.events[0].component == "relay" and res.events[0].time == pytest.approx(0.1)
+    assert res.meta["events"] == len(res.events)
+    path = tmp_path / "run.csv"
+    res.to_csv(path, names=["relay.y", "integ.y"])
+    assert len(res.time) == 101
+    text = path.read_text()
+    assert "# events: time [s], component, event" in text
+    assert f"# event,{res.events[0].time:.12g},relay,{res.events[0].name}" in text
+    back = Result.from_csv(path)
+    assert back.events == [type(e)(float(f"{e.time:.12g}"), e.component, e.name)
+                           for e in res.events]
+    assert np.allclose(back["relay.y"], res["relay.y"])
+
+
+def test_limit_switch_on_a_moving_mass():
+    """A free mass at 0.2 m/s from x = 0 passes a switch at 0.05 m at t = 0.25 s (on),
+    a 'below' switch at 0.01 m (actuated at start) releases at x = 0.01 + 0.002 m,
+    t = 0.06 s."""
+    net = Netlist("limit_switch")
+    net.add("mass", "mechanical.Mass", m=1.0, v0=0.2)
+    net.add("pos", "mechanical.PositionSensor")
+    net.add("end", "signal.LimitSwitch", position=0.05, hysteresis=0.001)
+    net.add("home", "signal.LimitSwitch", position=0.01, hysteresis=0.002,
+            actuated="below", y0=1.0)
+    net.connect("mass.flange", "pos.flange")
+    net.connect("pos.x", "end.x", "home.x")
+    res = sepp_net.compile(net).simulate(t_end=0.4, output_step=0.01, **TIGHT)
+    ev = {(e.component, e.name): e.time for e in res.events}
+    assert ev == pytest.approx({("end", "on"): 0.25, ("home", "off"): 0.06}, abs=1e-8)
+    assert res["end.y"][res.time < 0.249].max() == 0 and res["end.y"][-1] == 1
+    assert res["home.y"][0] == 1 and res["home.y"][-1] == 0
+
+
+def test_latch_counter_and_cascade():
+    """u = sin(2 pi t) - 1/2 rises through 0 at t = 1/12 and 13/12: a Counter reaches 2
+    at 13/12 s, which switches a relay (on at 1.5) and, in the same instant (event
+    iteration), sets a latch; a latch set and reset at once is reset (reset dominant)."""
+    net = Netlist("latch")
+    net.add("src", "signal.Sine", amplitude=1.0, freq=1.0, offset=-0.5)
+    net.add("count", "signal.Counter", threshold=0.0)
+    net.add("two", "signal.Relay", u_on=1.5, u_off=-10.0)
+    net.add("latch", "signal.Latch")
+    net.add("both", "signal.Latch", q0=1.0)
+    net.connect("src.y", "count.u")
+    net.connect("count.y", "two.u")
+    net.connect("two.y", "latch.set", "both.set", "both.reset")
+    res = sepp_net.compile(net).simulate(t_end=1.5, output_step=0.01, **TIGHT)
+    assert res["count.y"][-1] == 2
+    t_set = [e.time for e in res.events if e.component == "latch"]
+    assert t_set == pytest.approx([13 / 12], abs=1e-7)
+    assert res["latch.q"][-1] == 1 and res["latch.qn"][-1] == 0
+    assert res["both.q"][-1] == 0
+
+
+def test_zero_order_hold_of_a_ramp():
+    """A ramp u = t sampled every Ts = 0.1 s from t0 = 0 is held as floor(t/Ts)·Ts."""
+    net = Netlist("zoh")
+    net.add("ramp", "signal.Ramp", height=1.0, duration=1.0)
+    net.add("zoh", "signal.ZeroOrderHold", Ts=0.1)
+    net.connect("ramp.y", "zoh.u")
+    res = sepp_net.compile(net).simulate(t_end=1.0, output_step=0.025)
+    expected = np.floor(res.time / 0.1 + 1e-9) * 0.1
+    assert np.allclose(res["zoh.y"], expected, atol=1e-9)
+
+
+def test_bad_event_declarations_fail_cleanly():
+    """A when() with an unknown direction and an update of a non-discrete state are
+    NetlistErrors naming the component."""
+    class BadDirection(Component, type_name="test.BadDirection"):
+        u = Input("1")
+        s = Discrete("1")
+
+        def equations(self):
+            self.when(self.u, {self.s: 1.0}, "sideways")
+
+    class NotDiscrete(Component, type_name="test.NotDiscrete"):
+        u = Input("1")
+        s = Discrete("1")
+
+        def equations(self):
+            self.when(self.u, {self.u: 1.0})
+
+    for kind, words in (("test.BadDirection", "sideways"), ("test.NotDiscrete", "Discrete")):
+        net = Netlist("bad")
+        net.add("c", kind)
+        net.add("k", "signal.Constant")
+        net.connect("k.y", "c.u")
+        with pytest.raises(NetlistError, match=words):
+            sepp_net.compile(net)
+
+
+def test_sample_period_must_be_positive():
+    """A sample period of 0 is refused by the parameter bounds of the ZOH."""
+    net = Netlist("zoh")
+    net.add("k", "signal.Constant")
+    net.add("zoh", "signal.ZeroOrderHold", Ts=0.1)
+    net.connect("k.y", "zoh.u")
+    model = sepp_net.compile(net)
+    with pytest.raises(NetlistError, match="Ts"):
+        model.simulate(t_end=1.0, params={"zoh.Ts": 0.0})
+
+
+def test_fmu_export_refuses_events(tmp_path):
+    """The FMU exporter refuses a model with events (a user error, exit 2)."""
+    with pytest.raises(UserError, match="events not yet supported by the exporter"):
+        _relay_integrator().export_fmu(tmp_path / "m.fmu")
