@@ -24,8 +24,8 @@ components:
   mass:    {type: mechanical.Mass, m: 2 kg, x0: 1 mm}
   friction: {type: mechanical.Friction, f_coulomb: 10 N, v_eps: 1 mm/s}
   sensor:  {type: mechanical.PositionSensor}
-  s_end:   {type: signal.LimitSwitch, position: 98 mm, hysteresis: 1 mm}
-  s_home:  {type: signal.LimitSwitch, position: 2 mm, hysteresis: 1 mm, actuated: below,
+  s_end:   {type: signal.LimitSwitch, x_switch: 98 mm, hysteresis: 1 mm}
+  s_home:  {type: signal.LimitSwitch, x_switch: 2 mm, hysteresis: 1 mm, actuated: below,
             y0: 1}
   latch:   {type: signal.Latch}
 connections:

@@ -25,8 +25,8 @@ components:
   mass_a:  {type: mechanical.Mass, m: 2 kg, x0: 1 mm}
   fric_a:  {type: mechanical.Friction, f_coulomb: 10 N, v_eps: 1 mm/s}
   pos_a:   {type: mechanical.PositionSensor}
-  a0:      {type: signal.LimitSwitch, position: 2 mm, hysteresis: 1 mm, actuated: below, y0: 1}
-  a1:      {type: signal.LimitSwitch, position: 98 mm, hysteresis: 1 mm}
+  a0:      {type: signal.LimitSwitch, x_switch: 2 mm, hysteresis: 1 mm, actuated: below, y0: 1}
+  a1:      {type: signal.LimitSwitch, x_switch: 98 mm, hysteresis: 1 mm}
   # cylinder B
   valve_b: {type: pneumatic.Valve52, qn: 300 l/min, qn_ex: 300 l/min, tau: 5 ms}
   fc_b1:   {type: pneumatic.FlowControl, qn: 300 l/min, qn_thr: $qn_thr, throttle: $throttle}
@@ -36,8 +36,8 @@ components:
   mass_b:  {type: mechanical.Mass, m: 2 kg, x0: 1 mm}
   fric_b:  {type: mechanical.Friction, f_coulomb: 10 N, v_eps: 1 mm/s}
   pos_b:   {type: mechanical.PositionSensor}
-  b0:      {type: signal.LimitSwitch, position: 2 mm, hysteresis: 1 mm, actuated: below, y0: 1}
-  b1:      {type: signal.LimitSwitch, position: 98 mm, hysteresis: 1 mm}
+  b0:      {type: signal.LimitSwitch, x_switch: 2 mm, hysteresis: 1 mm, actuated: below, y0: 1}
+  b1:      {type: signal.LimitSwitch, x_switch: 98 mm, hysteresis: 1 mm}
   # control
   latch_a: {type: signal.Latch}
   latch_b: {type: signal.Latch}

@@ -164,8 +164,8 @@ def test_limit_switch_on_a_moving_mass():
     net = Netlist("limit_switch")
     net.add("mass", "mechanical.Mass", m=1.0, v0=0.2)
     net.add("pos", "mechanical.PositionSensor")
-    net.add("end", "signal.LimitSwitch", position=0.05, hysteresis=0.001)
-    net.add("home", "signal.LimitSwitch", position=0.01, hysteresis=0.002,
+    net.add("end", "signal.LimitSwitch", x_switch=0.05, hysteresis=0.001)
+    net.add("home", "signal.LimitSwitch", x_switch=0.01, hysteresis=0.002,
             actuated="below", y0=1.0)
     net.connect("mass.flange", "pos.flange")
     net.connect("pos.x", "end.x", "home.x")

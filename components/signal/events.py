@@ -43,17 +43,17 @@ class Relay(Component, type_name="signal.Relay"):
 class LimitSwitch(Component, type_name="signal.LimitSwitch"):
     """Limit switch on a position signal: y = 1 while actuated, 0 when not.
 
-    ``actuated = above``: on when x rises through ``position``, off when x falls through
-    ``position - hysteresis``; ``below`` (a switch at the retracted end): on when x falls
-    through ``position``, off when x rises through ``position + hysteresis``. ``y0`` is
+    ``actuated = above``: on when x rises through ``x_switch``, off when x falls through
+    ``x_switch - hysteresis``; ``below`` (a switch at the retracted end): on when x falls
+    through ``x_switch``, off when x rises through ``x_switch + hysteresis``. ``y0`` is
     the start state (1 if the cam is on the switch at t = 0). Feed x from a
     mechanical.PositionSensor. Source: a roller-lever limit switch with its
     differential travel (e.g. Festo SRBS data sheets); Modelica.Blocks.Logical.Hysteresis.
-    Reference test: a mass at constant speed v from x0 switches at t = (position - x0)/v
+    Reference test: a mass at constant speed v from x0 switches at t = (x_switch - x0)/v
     (tests/test_events.py).
     """
     x = Input("m", doc="position")
-    position = Param("m", default=0.0, doc="switching point")
+    x_switch = Param("m", default=0.0, doc="switching point")
     hysteresis = Param("m", default=1e-4, min=0, doc="differential travel (release point "
                                                      "is this far back)")
     actuated = Param("1", default="above", structural=True, choices=("above", "below"),
@@ -65,12 +65,12 @@ class LimitSwitch(Component, type_name="signal.LimitSwitch"):
     def equations(self):
         self.eq(self.y, self.s)
         if self.actuated == "above":
-            self.when(self.x - self.position, {self.s: 1.0}, "up", name="on")
-            self.when(self.x - (self.position - self.hysteresis), {self.s: 0.0}, "down",
+            self.when(self.x - self.x_switch, {self.s: 1.0}, "up", name="on")
+            self.when(self.x - (self.x_switch - self.hysteresis), {self.s: 0.0}, "down",
                       name="off")
         else:
-            self.when(self.x - self.position, {self.s: 1.0}, "down", name="on")
-            self.when(self.x - (self.position + self.hysteresis), {self.s: 0.0}, "up",
+            self.when(self.x - self.x_switch, {self.s: 1.0}, "down", name="on")
+            self.when(self.x - (self.x_switch + self.hysteresis), {self.s: 0.0}, "up",
                       name="off")
 
 
