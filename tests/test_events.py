@@ -249,3 +249,19 @@ def test_fmu_export_refuses_events(tmp_path):
     """The FMU exporter refuses a model with events (a user error, exit 2)."""
     with pytest.raises(UserError, match="events not yet supported by the exporter"):
         _relay_integrator().export_fmu(tmp_path / "m.fmu")
+
+
+def test_events_with_the_jit(tmp_path, monkeypatch):
+    """jit=True compiles the DAE (the discrete states are ordinary parameters to it) and
+    gives the same events as the interpreted run (the triangle wave, period 0.4 s);
+    without a C compiler the run falls back to the interpreted functions."""
+    from sepp_net import jit
+    monkeypatch.setenv("SEPP_NET_CACHE", str(tmp_path / "cache"))
+    jit.forget_loaded()
+    model = _relay_integrator(0.1)
+    plain = model.simulate(t_end=1.0, output_step=0.01, **TIGHT)
+    fast = model.simulate(t_end=1.0, output_step=0.01, jit=True, **TIGHT)
+    jit.forget_loaded()
+    assert [e.name for e in fast.events] == [e.name for e in plain.events]
+    assert np.allclose([e.time for e in fast.events], [e.time for e in plain.events],
+                       atol=1e-9)
