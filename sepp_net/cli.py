@@ -150,7 +150,8 @@ def cmd_simulate(args):
         res = model.simulate(t_end=args.t_end, params=params, jit=args.jit)
         m = res.meta
         print(f"{model.netlist.name}: simulated {m['t_end']:g} s in {m['wall_time']:.3f} s "
-              f"wall, {m['steps']} steps, {len(res.time)} points")
+              f"wall, {m['steps']} steps, {len(res.time)} points"
+              + (f", {len(res.events)} events (in the CSV footer)" if res.events else ""))
         if args.summary:
             from .analysis.energy import air_consumption_report
             print(air_consumption_report(model, res))
