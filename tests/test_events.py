@@ -265,3 +265,10 @@ def test_events_with_the_jit(tmp_path, monkeypatch):
     assert [e.name for e in fast.events] == [e.name for e in plain.events]
     assert np.allclose([e.time for e in fast.events], [e.time for e in plain.events],
                        atol=1e-9)
+
+
+def test_output_sensitivities_refuse_events():
+    """IDAS forward sensitivities do not jump at events: a model with discrete states
+    says so instead of returning wrong derivatives."""
+    with pytest.raises(NetlistError, match="discrete events are not supported"):
+        _relay_integrator().output_sensitivity(["integ.y"], ["relay.u_on"], t_end=0.1)
