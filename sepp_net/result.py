@@ -6,6 +6,8 @@ import io
 import re
 from pathlib import Path
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from .errors import UserError, unknown_name
@@ -22,6 +24,14 @@ def pandas():
     except ModuleNotFoundError:
         raise UserError("to_dataframe() needs pandas: pip install 'sepp-net[pandas]'") from None
     return pd
+
+
+@dataclass(frozen=True)
+class Event:
+    """One discrete event of a run: when, which component, which of its clauses."""
+    time: float
+    component: str
+    name: str
 
 
 class Result:
@@ -43,6 +53,7 @@ class Result:
         self.recorded = list(recorded)
         self.units = dict(units or {})
         self.meta = dict(meta or {})
+        self.events: list[Event] = []  # discrete events of the run, in order of time
 
     @property
     def names(self) -> list[str]:
@@ -95,7 +106,8 @@ class Result:
                units: bool = False) -> str:
         """CSV with header ``time,`` + names (SI units); written atomically if ``path``.
         ``units=True`` writes each header as ``name [unit]`` (``time [s],x [m],...``);
-        :meth:`from_csv` reads both forms."""
+        :meth:`from_csv` reads both forms. A run with discrete events ends with a commented
+        footer, one line per event: ``# event,TIME,COMPONENT,NAME``."""
         names = list(names or self.recorded)
         self.load(names)
         cols = [self.time] + [self[n] for n in names]
@@ -105,6 +117,10 @@ class Result:
         buf = io.StringIO()
         buf.write(",".join(header) + "\n")
         np.savetxt(buf, np.column_stack(cols), fmt="%.10g", delimiter=",")
+        if self.events:
+            buf.write("# events: time [s], component, event\n")
+            buf.writelines(f"# event,{e.time:.12g},{e.component},{e.name}\n"
+                           for e in self.events)
         text = buf.getvalue()
         if path is not None:
             write_atomic(path, text)
@@ -123,13 +139,18 @@ class Result:
         """Read a CSV written by :meth:`to_csv` (or measured data of that shape)."""
         with open(path, newline="") as fh:
             rows = list(csv.reader(fh))
+        notes = [r for r in rows if r and r[0].startswith("#")]
+        rows = [r for r in rows if not (r and r[0].startswith("#"))]
         header, body = rows[0], np.array(rows[1:], dtype=float)
         split = [_HEADER_UNIT.fullmatch(h.strip()) for h in header]
         header = [m.group(1) for m in split]
         units = {m.group(1): m.group(2) for m in split if m.group(2) and m.group(1) != "time"}
         data = {n: body[:, i] for i, n in enumerate(header) if n != "time"}
-        return cls(body[:, header.index("time")], data, {}, list(data), units=units,
-                   names=list(data))
+        res = cls(body[:, header.index("time")], data, {}, list(data), units=units,
+                  names=list(data))
+        res.events = [Event(float(r[1]), r[2], r[3]) for r in notes
+                      if r[0] == "# event" and len(r) == 4]
+        return res
 
     def __repr__(self):
         return (f"<Result {len(self.time)} points, t = {self.time[0]:g}..{self.time[-1]:g} s, "
