@@ -72,6 +72,10 @@ CORE_WORDS = {
               lambda: _keyword(sepp_net.analysis.frequency_response, "f_max")),
     "p_set": ("input of the values.Bindings function (q_value, q_set, p_value, p_set)",
               lambda: "p_set" in inspect.getsource(sepp_net.values.Bindings)),
+    "hysteresis": ("method of the static characteristic, StaticResult.hysteresis() "
+                   "(thesis Fig. 5.4), before signal.Relay had a parameter of that name",
+                   lambda: callable(getattr(sepp_net.analysis.static.StaticResult,
+                                            "hysteresis", None))),
     "Table": ("the sweep's result table, sepp_net.analysis.Table",
               lambda: inspect.isclass(sepp_net.analysis.Table)),
 }

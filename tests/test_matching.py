@@ -62,14 +62,22 @@ def test_no_perfect_matching():
 
 
 def test_same_matching_as_scipy_on_every_shipped_netlist(monkeypatch):
-    """The compiler's matching equals scipy's, equation by equation, for each netlist."""
-    seen = []
+    """The compiler's matching is a minimum-weight full matching like scipy's, for each
+    netlist: the same total weight everywhere, and the same assignment, equation by
+    equation, wherever the optimum is unique (the thesis netlists; the event circuits
+    have ties between equal-weight assignments, and either is a valid causalisation)."""
+    seen = {}
 
     def both(edges, n_eq, n_var):
         ours = min_weight_full_matching(*edges, n_eq, n_var)
-        seen.append(ours == scipy_matching(*edges, n_eq))
+        theirs = scipy_matching(*edges, n_eq)
+        seen[current] = (ours == theirs, total(ours, *edges), total(theirs, *edges))
         return ours
     monkeypatch.setattr(compiler, "_full_matching", both)
     for path in NETLISTS:
+        current = path.name
         sepp_net.compile(sepp_net.load(path))
-    assert len(seen) >= len(NETLISTS) and all(seen)
+    assert len(seen) == len(NETLISTS)
+    assert all(ours == theirs for _, ours, theirs in seen.values()), seen
+    ties = {"reciprocating_cylinder.yaml", "sequence_two_cylinders.yaml"}
+    assert all(same for name, (same, _, _) in seen.items() if name not in ties), seen
