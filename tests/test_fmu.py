@@ -308,8 +308,14 @@ def test_docs_fmpy_script_runs(tmp_path):
                                    rel=1e-4)
 
 
+# the event circuits are refused by the exporter (tests/test_event_circuits.py checks it)
+EVENT_NETLISTS = {"reciprocating_cylinder.yaml", "sequence_two_cylinders.yaml"}
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("netlist", sorted(NETLISTS.glob("*.yaml")), ids=lambda p: p.stem)
+@pytest.mark.parametrize("netlist", sorted(p for p in NETLISTS.glob("*.yaml")
+                                           if p.name not in EVENT_NETLISTS),
+                         ids=lambda p: p.stem)
 def test_every_shipped_netlist_exports_validates_and_matches(netlist, tmp_path):
     """Every shipped netlist (subsystems, square waves, tables, the butterfly valve):
     validate_fmu() == [] and the first 2 s in FMPy within 1e-4 of sepp-net's outputs."""
