@@ -266,10 +266,10 @@ def test_imports_inside_the_folder_are_listed(tmp_path, capsys):
 def test_imports_outside_the_folder_run_and_check_says_so(tmp_path, capsys, how):
     """The rule: relative to the netlist's folder; absolute and '..' paths are allowed
     (shared parts files) and 'sepp-net check' lists them as code run from outside."""
-    parts = _write_parts(tmp_path / "shared" / "parts.py")
+    parts = _write_parts(tmp_path / "common_parts" / "parts.py")
     net_dir = tmp_path / "project"
     net_dir.mkdir()
-    ref = str(parts) if how == "absolute" else "../shared/parts.py"
+    ref = str(parts) if how == "absolute" else "../common_parts/parts.py"
     code, out, err, _ = run(net_dir, capsys, f"imports: ['{ref}']\n" + TANK, "check")
     assert code == 0, err
     assert f"runs code from {parts.resolve()} (outside the netlist's folder)" in out
