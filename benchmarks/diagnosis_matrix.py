@@ -222,7 +222,7 @@ def make_unshaped(name, folder, seed):
         transform(doc)
     if hidden:
         eff = fx.get(hidden[0])
-        doc, _, _ = fx.apply_effect(doc, STAND.parent, eff, None, hidden[1])
+        doc, _, _ = fx.apply_effect(doc, eff, base_dir=STAND.parent, values=hidden[1])
     truth = Path(folder) / "truth.yaml"
     truth.write_text(fx.dump_netlist(fx.absolutize(doc, STAND.parent)))
     csv = Path(folder) / "measured.csv"

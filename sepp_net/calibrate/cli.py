@@ -105,7 +105,8 @@ def _effects_add(args, tx: Outputs) -> str:
     doc = fx.read_doc(src)                 # first: its imports may declare the effect
     effect = fx.get(args.effect)
     values = fx.parse_values(effect, parse_set(args.set))
-    new_doc, pl, over = fx.apply_effect(doc, src.parent, effect, args.at, values)
+    new_doc, pl, over = fx.apply_effect(doc, effect, base_dir=src.parent, at=args.at,
+                                        values=values)
     out = Path(args.output)
     from .report import fmt_param
     full = {**effect.defaults(), **values}

@@ -167,13 +167,18 @@ def parse_values(effect: Effect, items: dict[str, object]) -> dict[str, float]:
     return out
 
 
-def apply_effect(doc: dict, base_dir: str | Path, effect: Effect, at: str | None,
-                 values: dict[str, float]) -> tuple[dict, Placement, dict[str, float]]:
-    """Insert ``effect`` into a netlist document with ``values`` (defaults for the rest).
+def apply_effect(doc: dict, effect: Effect | str, *, base_dir: str | Path,
+                 at: str | None = None, values: dict[str, float] | None = None
+                 ) -> tuple[dict, Placement, dict[str, float]]:
+    """Insert ``effect`` (an :class:`Effect` or its id) into a netlist document with
+    ``values`` (SI; defaults for the rest), at component ``at`` (None: where the effect
+    finds its place); ``base_dir`` is the folder the document's files are relative to.
 
     Returns the new document (values written into its components), the placement and
     the component overrides.
     """
+    effect = get(effect) if isinstance(effect, str) else effect
+    values = values or {}
     at = effect.resolve_at(doc, at)
     net = netlist_from_doc(doc, base_dir, "base")
     base = base_values(net)

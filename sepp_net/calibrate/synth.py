@@ -36,8 +36,8 @@ def synthesize(netlist, out_csv, effect: str | None = None, values: dict | None 
     over = {}
     if effect:
         eff = fx.get(effect)
-        doc, pl, over = fx.apply_effect(doc, src.parent, eff, at, fx.parse_values(
-            eff, values or {}))
+        doc, pl, over = fx.apply_effect(doc, eff, base_dir=src.parent, at=at,
+                                         values=fx.parse_values(eff, values or {}))
     net = fx.netlist_from_doc(doc, src.parent, "hidden")
     model = compile_model(net)
     res = model.simulate(output_step=output_step, params=dict(decoy or {}))
