@@ -25,6 +25,7 @@ from .errors import NetlistError, SolverError
 from .netlist import SIM_DEFAULTS, Netlist
 from .result import Result
 from .names import internal_name
+from .units import named_unit_of
 from .values import split_overrides
 
 DEFAULTS = SIM_DEFAULTS          # the settings a netlist leaves out (owned by netlist.py)
@@ -430,6 +431,20 @@ class Model:
     @property
     def names(self) -> list[str]:
         return list(self.dae.aliases) + list(self.dae.var_names)
+
+    def unit(self, name: str) -> str:
+        """The SI unit of a variable, an output alias or a parameter (``"1"`` for a pure
+        number or a value written without a unit): ``model.unit("pA") == "Pa"``."""
+        var = self.dae.aliases.get(name, name)
+        if var in self.dae.var_units:
+            return self.dae.var_units[var]
+        decl = self.netlist.parameters.get(name)
+        if decl is not None:
+            return named_unit_of(decl.dim) if decl.dim is not None else "1"
+        comp, _, pname = name.rpartition(".")
+        inst = self.dae.instances.get(comp)
+        spec = getattr(type(inst), "declarations", {}).get(pname) if inst is not None else None
+        return getattr(spec, "unit", "1") if spec is not None else "1"
 
     def __repr__(self):
         c = self.dae.counts
