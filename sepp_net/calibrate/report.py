@@ -122,6 +122,16 @@ def remarks(report: dict) -> list[str]:
             + [f"warning: {w}" for w in report.get("warnings", [])])
 
 
+def _windows_table(heading: str, findings: list[dict]) -> list[str]:
+    """A markdown section of localised windows, numbered as in the figures."""
+    out = ["", f"## {heading}", "", "| # | signal | window [s] | regime | pattern |",
+           "|---|---|---|---|---|"]
+    for i, f in enumerate(findings, 1):
+        out.append(f"| {i} | {f['signal']} | {f['t_start']:.2f}–{f['t_end']:.2f} | "
+                   f"{f['regime']} | {f['pattern']} |")
+    return out
+
+
 def to_markdown(report: dict, figure: str | None = None) -> str:
     sig = report["signals"]
     out = [f"# Diagnosis: {Path(report.get('netlist', '')).name} vs "
@@ -146,11 +156,10 @@ def to_markdown(report: dict, figure: str | None = None) -> str:
                    f"{report['baseline']['ms'][s]:.4g} | {report['final']['ms'][s]:.4g} |")
     out.append(f"| **cost** | | | | **{report['baseline']['cost']:.4g}** | "
                f"**{report['final']['cost']:.4g}** |")
-    out += ["", "## Findings", "", "| signal | window [s] | regime | pattern |",
-            "|---|---|---|---|"]
-    for f in report["findings"]:
-        out.append(f"| {f['signal']} | {f['t_start']:.2f}–{f['t_end']:.2f} | {f['regime']} | "
-                   f"{f['pattern']} |")
+    out += _windows_table("Findings", report["findings"])
+    left = windows(report, "unexplained")
+    if left:
+        out += _windows_table("Still unexplained after repair", left)
     out += ["", "## Candidates (round 1, best first)", "",
             "| # | effect | at | fitted parameters (± 1 s.e.) | cost | ΔBIC | fit |",
             "|---|---|---|---|---|---|---|"]
@@ -175,6 +184,250 @@ def to_markdown(report: dict, figure: str | None = None) -> str:
 
 
 # -- figures ------------------------------------------------------------------------------
+# One style for every diagnosis figure: the measured data thin and black, drawn last (on
+# top); the nominal model a thin red line; the repaired model a wide pale blue line under
+# the data (where it matches them it shows as a halo around the black line); the windows
+# where the nominal model and the data disagree shaded orange, those still unexplained
+# after repair hatched red; every axis and legend entry in display units.
+MEASURED = {"color": "k", "lw": 0.6, "zorder": 4}
+NOMINAL = {"color": "tab:red", "lw": 1.1, "zorder": 2}
+REPAIRED = {"color": "tab:blue", "lw": 2.8, "alpha": 0.45, "zorder": 3}
+WINDOWS = {"findings": ({"facecolor": (1.0, 0.5, 0.05, 0.17), "lw": 0.8, "zorder": 0,
+                         "edgecolor": (1.0, 0.5, 0.05, 0.6)},
+                        "disagrees (nominal model)", "tab:brown", 0.97, "top"),
+           "unexplained": ({"facecolor": "none", "edgecolor": "tab:red", "hatch": "///",
+                            "alpha": 0.45, "lw": 0, "zorder": 1},
+                           "still unexplained (repaired)", "tab:red", 0.03, "bottom")}
+ADDED, OTHER = "tab:green", "0.7"
+
+
+def model_name(report) -> str:
+    """The model's name: the netlist file's stem (``test_stand``)."""
+    return Path(report.get("netlist") or "model").stem
+
+
+def verdict_head(report) -> str:
+    """The verdict in one short line (the windows left unexplained are in the figure)."""
+    a = report.get("assessment")
+    if not a:
+        return f"gap ratio {report['gap_ratio']:.3g} (no verdict in this report)"
+    return (f"verdict: {a['verdict']} (cost {a['cost']:.3g}, 1 = the noise; gap ratio "
+            f"{a['gap_ratio']:.3g})")
+
+
+def figure_title(report, what: str) -> str:
+    """``test_stand vs measured.csv: WHAT`` over the verdict and the effects added."""
+    added = ", ".join(a["effect"] for a in report["added"]) or "nothing"
+    return (f"{model_name(report)} vs {Path(report.get('data') or 'data').name}: {what}\n"
+            f"{verdict_head(report)}; added: {added}")
+
+
+def _shown(unit) -> tuple[float, str]:
+    """(factor, label) of a signal's display unit, ``1`` for a pure number."""
+    f, label = display_unit(unit)
+    return f, label or "1"
+
+
+def _short(finding) -> str:
+    """A window's label: the pattern's name (``delay``, ``slower slopes``) or the mean
+    difference (``below by 6.53 mm``)."""
+    head = finding["pattern"].split(";")[0]
+    if ":" in head:
+        return head.split(":")[0]
+    m = finding.get("mean_difference") or 0.0
+    return f"{'above' if m > 0 else 'below'} by {fmt_signal(abs(m), finding.get('unit', '1'))}"
+
+
+def windows(report, kind: str) -> list[dict]:
+    """The windows of ``kind``: ``findings`` (the nominal model against the data) or
+    ``unexplained`` (the final model's, when the verdict is not *explained*)."""
+    if kind == "findings":
+        return report.get("findings") or []
+    return (report.get("assessment") or {}).get("unexplained") or []
+
+
+def shade_windows(ax, report, signal: str, span: float) -> None:
+    """Shade ``signal``'s windows on ``ax`` (time axis), each labelled with its number in
+    its list and, when wide enough (``span``: the record's duration), a short pattern."""
+    for kind, (style, legend, color, y, va) in WINDOWS.items():
+        first = True
+        for i, f in enumerate(windows(report, kind), 1):
+            if f["signal"] != signal:
+                continue
+            ax.axvspan(f["t_start"], f["t_end"], gid=kind, **style,
+                       label=legend if first else "_nolegend_")
+            first = False
+            text = f"{i}: {_short(f)}"
+            if not _fits(ax, text, (f["t_end"] - f["t_start"]) / span):
+                text = str(i)
+            ax.text(0.5 * (f["t_start"] + f["t_end"]), y, text, color=color, fontsize=7,
+                    ha="center", va=va, clip_on=True, transform=ax.get_xaxis_transform())
+
+
+def _fits(ax, text: str, fraction: float, points: float = 7.0) -> bool:
+    """Whether ``text`` (``points`` high) fits in ``fraction`` of the axes' width (a
+    character is about 0.6 of its height wide)."""
+    width_in = ax.figure.get_figwidth() * ax.get_position().width * 0.9
+    return len(text) * 0.6 * points / 72 <= fraction * width_in
+
+
+def _legend(ax) -> None:
+    """The axes' legend outside it, on the right (the data stay uncovered)."""
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small",
+              borderaxespad=0.0)
+
+
+def column_legend(axes) -> None:
+    """One legend under the lowest of ``axes`` for the curves and windows of all of them,
+    without the unit (each axis says its own): the combined figure's narrow columns."""
+    entries: dict[str, object] = {}
+    for ax in axes:
+        for h, label in zip(*ax.get_legend_handles_labels()):
+            entries.setdefault(label.split(" [")[0], h)
+    axes[-1].legend(list(entries.values()), list(entries), loc="upper center", ncols=3,
+                    bbox_to_anchor=(0.5, -0.3), fontsize="small")
+
+
+def plot_signals(ax_list, report, series, data, residual_axes=None, legend=True) -> None:
+    """One axes per compared signal: measured (on top), nominal and repaired model in
+    display units, the windows shaded; ``residual_axes``: the residuals too
+    (:func:`plot_residuals`); ``legend``: a legend beside each axes."""
+    t = series["time"]
+    for s, ax in zip(report["signals"], ax_list):
+        f, unit = _shown(_unit_of(report, s))
+        ax.plot(t, series["nominal"][s] * f, label=f"nominal model [{unit}]", **NOMINAL)
+        if report["added"]:
+            ax.plot(t, series["final"][s] * f, label=f"repaired model [{unit}]", **REPAIRED)
+        ax.plot(t, data.columns[s] * f, label=f"measured [{unit}]", **MEASURED)
+        shade_windows(ax, report, s, t[-1] - t[0])
+        ax.set_ylabel(f"{s} [{unit}]")
+        ax.grid(True, alpha=0.3)
+        if legend:
+            _legend(ax)
+    if residual_axes is not None:
+        plot_residuals(residual_axes, report, series, data, legend)
+
+
+def plot_residuals(ax_list, report, series, data, legend=True) -> None:
+    """One axes per signal: (measured - model) / sigma of the nominal and the repaired
+    model, in noise standard deviations (grey: +-3 sigma), the windows shaded."""
+    t = series["time"]
+    for s, ax in zip(report["signals"], ax_list):
+        sig = report["sigma"][s]
+        ax.axhspan(-3, 3, color="0.88", zorder=0, label="±3 σ (noise)")
+        ax.plot(t, (data.columns[s] - series["nominal"][s]) / sig, color=NOMINAL["color"],
+                lw=0.7, zorder=2, label="nominal model [σ]")
+        if report["added"]:
+            ax.plot(t, (data.columns[s] - series["final"][s]) / sig, color=REPAIRED["color"],
+                    lw=0.7, zorder=3, label="repaired model [σ]")
+        shade_windows(ax, report, s, t[-1] - t[0])
+        ax.set_ylabel(f"{s} residual [σ]\nσ = {fmt_signal(sig, _unit_of(report, s))}")
+        ax.grid(True, alpha=0.3)
+        if legend:
+            _legend(ax)
+
+
+def rounds(report) -> list[list[dict]]:
+    """The candidates of every round (a report without ``rounds``: round 1 only)."""
+    return report.get("rounds") or [report["candidates"]]
+
+
+def added_in(report, k: int) -> dict | None:
+    """The candidate entry added in round ``k`` (1-based): the round's best when the
+    ``k``-th added effect is that effect at that place; None if the round added nothing."""
+    table, added = rounds(report)[k - 1], report["added"]
+    if k <= len(added) and table and (table[0]["effect"], table[0]["at"]) == (
+            added[k - 1]["effect"], added[k - 1]["at"]):
+        return table[0]
+    return None
+
+
+def _entering_cost(report, k: int) -> float | None:
+    """The cost of the model round ``k`` started from: the nominal model's, then the
+    cost of the candidate the previous round added."""
+    return report["baseline"]["cost"] if k == 1 else (added_in(report, k - 1) or {}).get("cost")
+
+
+def _cost_limits(report, n: int, room: float) -> tuple[float, float, float]:
+    """One log cost axis for every round: (low end, the highest cost, high end): from
+    below the best cost and the noise level to the highest cost, then ``room`` (a
+    fraction of the axis) for text."""
+    costs = [c["cost"] for rnd in rounds(report) for c in rnd[:n] if c["cost"] is not None]
+    costs += [report["baseline"]["cost"], 1.0]
+    lo, hi = max(min(costs), 1e-3) / 2, max(costs) * 1.3
+    return lo, hi, hi * (hi / lo) ** (room / (1 - room))
+
+
+def _text_room(ax, lines: list[str], ticks: list[str], points: float = 8.3) -> float:
+    """The fraction of ``ax``'s width that ``lines`` need, the tick labels ``ticks`` on
+    its left taken off the width (0.25 to 0.5)."""
+    char = 0.55 * points / 72
+    width = (ax.figure.get_figwidth() * ax.get_position().width
+             - char * max(map(len, ticks), default=0))
+    need = (char * max(map(len, lines), default=0) + 0.15) / max(width, 0.5)
+    return min(max(need, 0.25), 0.5)
+
+
+def _added_text(report, k: int) -> list[str]:
+    """The lines printed beside round ``k``'s added effect: its cost and fitted values."""
+    c = added_in(report, k)
+    if c is None:
+        return []
+    stderr = c.get("stderr") or {}
+    return [f"added, cost {c['cost']:.3g}:"] + [
+        fmt_param(c["effect"], p, v, stderr.get(p)) for p, v in c["params"].items()]
+
+
+def _cost_axis(ax, report, n: int, ticks: list[str]) -> None:
+    """The log cost axis shared by every round, room for the fitted values on its right
+    (no tick labels there)."""
+    from matplotlib.ticker import FuncFormatter
+    every = [ln for j in range(1, len(rounds(report)) + 1) for ln in _added_text(report, j)]
+    lo, top, hi = _cost_limits(report, n, _text_room(ax, every, ticks))
+    ax.set_xscale("log")
+    ax.set_xlim(lo, hi)
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}" if v <= top else ""))
+    ax.set_xlabel("cost after fitting [1 = the noise level]")
+    ax.grid(True, axis="x", alpha=0.3)
+
+
+def plot_round(ax, report, k: int, n: int = 10) -> None:
+    """Round ``k``'s best ``n`` candidates: a bar from the cost of the model the round
+    started from (dashed line) to each candidate's cost after fitting in that round (1 =
+    the noise, log scale); the effect the round added green, with its fitted values."""
+    cands = [c for c in rounds(report)[k - 1] if c["cost"] is not None][:n]
+    chosen, before = added_in(report, k), _entering_cost(report, k)
+    start = (before or max(c["cost"] for c in cands)) if cands else 1.0
+    y = np.arange(len(cands))
+    bars = ax.barh(y, [start - c["cost"] for c in cands], left=[c["cost"] for c in cands],
+                   color=[ADDED if c is chosen else OTHER for c in cands], height=0.7)
+    ax.plot([c["cost"] for c in cands], y, "|", color="k", ms=9, label="cost after fitting")
+    ticks = [f"{c['effect']} @ {c['at']}" for c in cands]
+    ax.set_yticks(y, ticks, fontsize="small")
+    ax.invert_yaxis()
+    _cost_axis(ax, report, n, ticks)
+    ax.axvline(1.0, color="k", lw=1.0, label="noise level (cost = 1)")
+    if before:
+        ax.axvline(before, color=NOMINAL["color"], lw=1.0, ls="--",
+                   label=f"model before round {k}: cost {before:.3g}")
+    if chosen:                                   # the round's best: the first bar
+        bars[0].set_gid("added")
+        ax.annotate("\n".join(_added_text(report, k)), (start, y[0]), xytext=(5, 0),
+                    textcoords="offset points", va="top", fontsize="small",
+                    color="darkgreen", gid="added")
+    done = [a["effect"] for a in report["added"][:k - 1]]
+    ax.set_title(f"round {k}: " + ("the nominal model" if k == 1 else "with " + ", ".join(done))
+                 + " + one candidate" + ("" if chosen else " (nothing significant added)"),
+                 fontsize="medium")
+    ax.legend(loc="lower right", fontsize="x-small")
+
+
+def plot_ranking(ax_list, report, n: int = 10) -> None:
+    """:func:`plot_round` for every round, one axes each (a single axes: round 1)."""
+    for k, ax in enumerate(np.atleast_1d(ax_list)[:len(rounds(report))], 1):
+        plot_round(ax, report, k, n)
+
+
 def _fig(w=11, h=8):
     import matplotlib
     matplotlib.use("Agg", force=False)
@@ -187,95 +440,49 @@ def _save(fig, path):
     save(fig, path)
 
 
-def plot_signals(ax_list, report, series, data, residual_axes=None):
-    t = series["time"]
-    for s, ax in zip(report["signals"], ax_list):
-        u = _unit_of(report, s)
-        f, label = display_unit(u)
-        ax.plot(t, data.columns[s] * f, color="0.6", lw=0.8, label="measured")
-        ax.plot(t, series["nominal"][s] * f, color="tab:red", lw=1.0, label="nominal")
-        if report["added"]:
-            ax.plot(t, series["final"][s] * f, color="tab:blue", lw=1.0, ls="--",
-                    label="repaired")
-        ax.set_ylabel(f"{s} [{label}]" if label not in ("1", "") else s)
-        ax.grid(True, alpha=0.3)
-    ax_list[0].legend(loc="best", fontsize="small")
-    if residual_axes is not None:
-        for s, ax in zip(report["signals"], residual_axes):
-            sig = report["sigma"][s]
-            ax.plot(t, (data.columns[s] - series["nominal"][s]) / sig, color="tab:red", lw=0.7,
-                    label="nominal")
-            if report["added"]:
-                ax.plot(t, (data.columns[s] - series["final"][s]) / sig, color="tab:blue",
-                        lw=0.7, label="repaired")
-            ax.axhspan(-3, 3, color="0.85", zorder=0)
-            ax.set_ylabel(f"{s} residual [σ]")
-            ax.grid(True, alpha=0.3)
-        residual_axes[0].legend(loc="best", fontsize="small")
-
-
-def plot_ranking(ax, report, n=12):
-    cands = [c for c in report["candidates"] if c["cost"] is not None][:n]
-    base = report["baseline"]["cost"]
-    names = [f"{c['effect']} @ {c['at']}" for c in cands][::-1]
-    vals = [max(c["cost"] / base, 1e-6) for c in cands][::-1]
-    added = {(a["effect"], a["at"]) for a in report["added"]}
-    colors = ["tab:green" if (c["effect"], c["at"]) in added else "tab:gray"
-              for c in cands][::-1]
-    ax.barh(names, vals, color=colors)
-    ax.set_xscale("log")
-    ax.axvline(1.0, color="k", lw=0.8)
-    ax.set_xlabel("cost after fitting / nominal cost (log)")
-    ax.set_title("candidates (green: added)")
-    ax.tick_params(axis="y", labelsize="small")
-    ax.grid(True, axis="x", alpha=0.3)
+def _time_axes(fig, spec, n, sharex=None):
+    """``n`` axes stacked in ``spec`` on one time axis (labelled on the lowest only)."""
+    axes = []
+    for i in range(n):
+        axes.append(fig.add_subplot(spec[i], sharex=sharex or (axes[0] if axes else None)))
+        axes[-1].tick_params(labelbottom=i == n - 1)
+    axes[-1].set_xlabel("time [s]")
+    return axes
 
 
 def plot_report(report, series, data, path) -> None:
-    """One figure: measured vs nominal vs repaired, residuals before/after, ranking."""
-    nsig = len(report["signals"])
-    fig = _fig(14, max(6, 2.2 * nsig))
-    gs = fig.add_gridspec(nsig, 3, width_ratios=[2.2, 2.2, 1.6])
-    ax_s = [fig.add_subplot(gs[i, 0]) for i in range(nsig)]
-    ax_r = [fig.add_subplot(gs[i, 1], sharex=ax_s[0]) for i in range(nsig)]
-    plot_signals(ax_s, report, series, data, ax_r)
-    ax_s[-1].set_xlabel("time [s]")
-    ax_r[-1].set_xlabel("time [s]")
-    plot_ranking(fig.add_subplot(gs[:, 2]), report)
-    title = "diagnosis"
-    if report["added"]:
-        title += ": added " + ", ".join(a["effect"] for a in report["added"])
-    a = report.get("assessment")
-    title += (f"; {a['verdict']}, cost {a['cost']:.3g}, gap ratio {report['gap_ratio']:.3g}"
-              if a else f"; gap ratio {report['gap_ratio']:.3g}")
-    fig.suptitle(title)
+    """One figure: measured vs nominal vs repaired, residuals, the ranking of each round."""
+    nsig, nrounds = len(report["signals"]), max(len(rounds(report)), 1)
+    fig = _fig(18, max(7.5, 2.3 * nsig + 1.0))
+    gs = fig.add_gridspec(1, 3, width_ratios=[2.3, 2.3, 2.0])
+    ax_s = _time_axes(fig, gs[0].subgridspec(nsig, 1), nsig)
+    ax_r = _time_axes(fig, gs[1].subgridspec(nsig, 1), nsig, sharex=ax_s[0])
+    plot_signals(ax_s, report, series, data, ax_r, legend=False)
+    column_legend(ax_s)
+    column_legend(ax_r)
+    spec = gs[2].subgridspec(nrounds, 1)
+    plot_ranking([fig.add_subplot(spec[k]) for k in range(nrounds)], report)
+    fig.suptitle(figure_title(report, "diagnosis"))
     _save(fig, path)
 
 
 def plot_parts(report, series, data, prefix) -> list[str]:
-    """Three separate figures (for docs): signals, residuals, ranking."""
-    nsig = len(report["signals"])
+    """Three separate figures (for docs): PREFIX_signals.png, _residuals.png,
+    _ranking.png."""
+    nsig, nrounds = len(report["signals"]), max(len(rounds(report)), 1)
+    parts = {"signals": (plot_signals, "measured, nominal and repaired signals"),
+             "residuals": (plot_residuals, "residuals in noise standard deviations")}
     paths = []
-    fig = _fig(10, 2.0 * nsig + 1)
-    axes = fig.subplots(nsig, 1, sharex=True, squeeze=False)[:, 0]
-    plot_signals(list(axes), report, series, data)
-    axes[-1].set_xlabel("time [s]")
-    _save(fig, f"{prefix}_signals.png")
-    paths.append(f"{prefix}_signals.png")
-    fig = _fig(10, 2.0 * nsig + 1)
-    axes = fig.subplots(nsig, 1, sharex=True, squeeze=False)[:, 0]
-    dummy = [_NullAx() for _ in range(nsig)]
-    plot_signals(dummy, report, series, data, list(axes))
-    axes[-1].set_xlabel("time [s]")
-    _save(fig, f"{prefix}_residuals.png")
-    paths.append(f"{prefix}_residuals.png")
-    fig = _fig(8, 5)
-    plot_ranking(fig.add_subplot(1, 1, 1), report)
-    _save(fig, f"{prefix}_ranking.png")
+    for name, (draw, what) in parts.items():
+        fig = _fig(12, 2.0 * nsig + 1.4)
+        axes = _time_axes(fig, fig.add_gridspec(nsig, 1), nsig)
+        draw(axes, report, series, data)
+        fig.suptitle(figure_title(report, what))
+        paths.append(f"{prefix}_{name}.png")
+        _save(fig, paths[-1])
+    fig = _fig(10, 1.2 + 3.4 * nrounds)
+    plot_ranking(list(fig.subplots(nrounds, 1, squeeze=False)[:, 0]), report)
+    fig.suptitle(figure_title(report, "ranking of the candidate effects"))
     paths.append(f"{prefix}_ranking.png")
+    _save(fig, paths[-1])
     return paths
-
-
-class _NullAx:
-    def __getattr__(self, name):
-        return lambda *a, **k: None

@@ -1,0 +1,250 @@
+"""The diagnosis figures and reports (sepp_net/calibrate/report.py, issue 14 "Figures").
+
+A diagnosis report is built by hand (its JSON shape is docs/diagnosis.md's): a model
+``tiny_stand`` whose measured position x is 5 mm above the nominal model between 2 and
+4 s; two rounds, round 1 adds ``valve.dead_band`` (overlap 4 %), round 2 adds
+``load.force`` (dF = -150 N), which was a round-1 candidate too. The figures are drawn
+with the real plotting functions and inspected through matplotlib's artists.
+"""
+import re
+
+import numpy as np
+import pytest
+
+from sepp_net.calibrate import report as rp
+from sepp_net.calibrate.data import Measured
+
+UNIT = re.compile(r"\[[^\]]+\]")
+
+
+def finding(signal, t0, t1, pattern, mean, unit):
+    return {"signal": signal, "t_start": t0, "t_end": t1, "regime": "moving",
+            "pattern": pattern, "mean_difference": mean, "unit": unit, "rms_sigma": 50.0,
+            "share": 0.5}
+
+
+def candidate(effect, at, params, cost, stderr=None):
+    return {"effect": effect, "at": at, "params": params, "stderr": stderr or {},
+            "cost": cost, "delta_score": None if cost is None else -100.0,
+            "status": "ok" if cost is not None else "failed", "fit": "refined", "runs": 5}
+
+
+def make_case(added=2, unexplained=True):
+    """(report, series, data) of the hand-made diagnosis; ``added`` rounds added an
+    effect."""
+    t = np.linspace(0.0, 10.0, 501)
+    x_nom = 0.1 * np.sin(t)
+    x_meas = x_nom + np.where((t >= 2) & (t <= 4), 0.005, 0.0)
+    p_nom = 5e5 + 1e5 * np.cos(t)
+    data = Measured(t, {"x": x_meas, "pA": p_nom + 3e3})
+    series = {"time": t, "nominal": {"x": x_nom, "pA": p_nom},
+              "final": {"x": x_meas + 1e-5, "pA": p_nom + 2.5e3}}
+    r1 = [candidate("valve.dead_band", "valve", {"overlap": 0.04}, 8.0, {"overlap": 6e-5}),
+          candidate("load.force", "load", {"dF": -120.0}, 300.0, {"dF": 5.0}),
+          candidate("friction.coulomb", "cylinder", {"f_c": 10.0}, None)]
+    r2 = [candidate("load.force", "load", {"dF": -150.0}, 0.95, {"dF": 2.0}),
+          candidate("friction.coulomb", "cylinder", {"f_c": 10.0}, 5.0)]
+    rnds = [r1, r2][:max(added, 1)]
+    chosen = [(r1[0], 0.0401), (r2[0], -151.0)][:added]
+    findings = [finding("x", 2.0, 4.0, "delay: the measurement lags the model by 70 ms",
+                        0.005, "m"),
+                finding("pA", 6.0, 6.2, "measured above the model by 0.03 bar on average",
+                        3e3, "Pa")]
+    left = [finding("pA", 6.0, 6.2, "measured above the model by 0.025 bar on average",
+                    2.5e3, "Pa")] if unexplained else []
+    verdict = "partly explained" if unexplained else "explained"
+    report = {
+        "netlist": "netlists/tiny_stand.yaml", "data": "measured.csv",
+        "signals": ["x", "pA"], "units": {"x": "m", "pA": "Pa"},
+        "sigma": {"x": 1e-4, "pA": 2e3}, "samples": len(t), "fit_samples": 200,
+        "baseline": {"cost": 937.0, "rmse": {"x": 4e-3, "pA": 3e3},
+                     "ms": {"x": 0.5, "pA": 0.5}},
+        "findings": findings, "candidates": r1, "rounds": rnds,
+        "added": [{"effect": c["effect"], "at": c["at"],
+                   "params": {p: v for p in c["params"]}, "stderr": c["stderr"],
+                   "overrides": {}} for c, v in chosen],
+        "final": {"cost": 3.1, "rmse": {"x": 1e-4, "pA": 2.5e3}, "ms": {"x": 1.0, "pA": 1.0}},
+        "gap_ratio": 3.1 / 937.0,
+        "assessment": {"verdict": verdict, "cost": 3.1, "gap_ratio": 3.1 / 937.0,
+                       "unexplained": left, "flags": [], "notes": [],
+                       "message": f"verdict: {verdict} (cost 3.1, 1 = the noise; ...)"},
+        "timing": {"total": 1.0}, "jobs": 1}
+    if not added:
+        report["added"], report["final"] = [], report["baseline"]
+        series["final"] = series["nominal"]
+    return report, series, data
+
+
+def draw(case, folder):
+    """{figure name: Figure} of plot_parts and plot_report for ``case``, the files
+    written in ``folder`` too."""
+    saved, save = {}, rp._save
+
+    def keep(fig, path):
+        saved[str(path).rsplit("_", 1)[-1].removesuffix(".png")] = fig
+        save(fig, path)
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(rp, "_save", keep)
+        paths = rp.plot_parts(*case, str(folder / "d"))
+        rp.plot_report(*case, str(folder / "d_report.png"))
+    assert all((folder / p).stat().st_size > 10000 for p in paths)
+    return saved
+
+
+@pytest.fixture(scope="module")
+def figs(tmp_path_factory):
+    """The figures of the two-round case with a window left unexplained."""
+    return draw(make_case(), tmp_path_factory.mktemp("figures"))
+
+
+def curves(ax):
+    return [ln for ln in ax.get_lines() if not ln.get_label().startswith("_")]
+
+
+def test_every_figure_names_the_model_and_the_verdict(figs):
+    """Title = 'tiny_stand vs measured.csv: WHAT' over 'verdict: ... (cost 3.1 ...)'."""
+    assert set(figs) == {"signals", "residuals", "ranking", "report"}
+    for name, fig in figs.items():
+        title = fig.get_suptitle()
+        assert title.startswith("tiny_stand vs measured.csv: "), (name, title)
+        assert "verdict: partly explained (cost 3.1" in title, (name, title)
+        assert "added: valve.dead_band, load.force" in title, (name, title)
+
+
+def test_every_axis_has_a_unit(figs):
+    """Signal axes in display units (x [mm], pA [bar]), residuals in [σ] with the σ
+    in display units (σ = 0.1 mm, 0.02 bar), time [s], cost [1 = the noise level]."""
+    sig = figs["signals"].axes
+    assert [ax.get_ylabel() for ax in sig] == ["x [mm]", "pA [bar]"]
+    res = figs["residuals"].axes
+    assert [ax.get_ylabel() for ax in res] == ["x residual [σ]\nσ = 0.1 mm",
+                                               "pA residual [σ]\nσ = 0.02 bar"]
+    for fig in figs.values():
+        for ax in fig.axes:
+            if ax.get_yticklabels() and ax.get_yticklabels()[0].get_text().count("@"):
+                assert ax.get_xlabel() == "cost after fitting [1 = the noise level]"
+                continue                                  # a ranking: effect names
+            assert UNIT.search(ax.get_ylabel()), (ax.get_ylabel())
+            assert ax.get_xlabel() in ("", "time [s]")
+        lowest = [ax for ax in fig.axes if ax.get_xlabel()]
+        assert lowest, "no axis says time or cost"
+
+
+def test_legends_carry_the_unit_of_their_axes(figs):
+    """Each curve of the separate figures is labelled with its unit: measured [mm],
+    nominal model [bar], repaired model [σ] ..."""
+    for name, units, n in (("signals", ["mm", "bar"], 3), ("residuals", ["σ", "σ"], 2)):
+        for ax, unit in zip(figs[name].axes, units):
+            labels = [ln.get_label() for ln in curves(ax)]
+            assert len(labels) == n, labels
+            assert all(lab.endswith(f"[{unit}]") for lab in labels), labels
+            legend = [t.get_text() for t in ax.get_legend().get_texts()]
+            assert set(labels) <= set(legend)
+
+
+def test_no_axes_draws_a_curve_twice(figs, tmp_path):
+    """No two lines of one axes have the same label or the same data."""
+    for every in (figs, draw(make_case(added=0), tmp_path)):
+        for name, fig in every.items():
+            for ax in fig.axes:
+                lines = ax.get_lines()
+                labels = [ln.get_label() for ln in curves(ax)]
+                assert len(labels) == len(set(labels)), (name, labels)
+                for i, a in enumerate(lines):
+                    for b in lines[i + 1:]:
+                        same = (len(a.get_xdata()) == len(b.get_xdata())
+                                and np.array_equal(a.get_xdata(), b.get_xdata())
+                                and np.array_equal(a.get_ydata(), b.get_ydata()))
+                        assert not same, (name, a.get_label(), b.get_label())
+
+
+def test_the_measured_curve_is_drawn_on_top(figs):
+    """The measured line's z-order is above the repaired and the nominal model's: the data
+    stay visible where a model matches them."""
+    fig = figs["signals"]
+    for ax in fig.axes:
+        z = {ln.get_label().split(" [")[0]: ln.get_zorder() for ln in curves(ax)}
+        assert z["measured"] > z["repaired model"] > z["nominal model"], z
+
+
+def test_nothing_added_draws_no_repaired_curve(tmp_path):
+    """With nothing added the repaired model is the nominal one: not drawn again."""
+    figs = draw(make_case(added=0), tmp_path)
+    for ax in figs["signals"].axes:
+        assert [ln.get_label().split(" [")[0] for ln in curves(ax)] == [
+            "nominal model", "measured"]
+    ranking = figs["ranking"].axes[0]
+    assert "nothing significant added" in ranking.get_title()
+    assert not [p for p in ranking.patches if p.get_gid() == "added"]
+
+
+def spans(ax, kind):
+    return [p for p in ax.patches if p.get_gid() == kind]
+
+
+def test_the_windows_are_shaded_where_the_report_has_them(figs):
+    """x: one window 2-4 s where the nominal model disagrees, labelled '1: delay'; pA:
+    the 6.0-6.2 s window, number 2, and the same window still unexplained (hatched),
+    number 1 of the unexplained list."""
+    for name in ("signals", "residuals", "report"):
+        axes = [ax for ax in figs[name].axes if not ax.get_title()][:4]
+        x, pa = axes[:2]
+        (win,) = spans(x, "findings")
+        x0, x1 = win.get_x(), win.get_x() + win.get_width()
+        assert (x0, x1) == pytest.approx((2.0, 4.0))
+        assert not spans(x, "unexplained")
+        assert len(spans(pa, "findings")) == 1 and len(spans(pa, "unexplained")) == 1
+        assert spans(pa, "unexplained")[0].get_hatch() == "///"
+    texts = [t.get_text() for t in figs["signals"].axes[0].texts]
+    assert texts == ["1: delay"]
+    texts = [t.get_text() for t in figs["signals"].axes[1].texts]
+    assert texts == ["2", "1"]                      # 0.2 s of 10 s: too narrow for words
+    legend = [t.get_text() for t in figs["signals"].axes[1].get_legend().get_texts()]
+    assert {"disagrees (nominal model)", "still unexplained (repaired)"} <= set(legend)
+
+
+def test_an_explained_verdict_shades_no_unexplained_window(tmp_path):
+    figs = draw(make_case(unexplained=False), tmp_path)
+    assert not any(spans(ax, "unexplained") for ax in figs["signals"].axes)
+    assert sum(len(spans(ax, "findings")) for ax in figs["signals"].axes) == 2
+
+
+def ranking_texts(ax):
+    return "\n".join(t.get_text() for t in ax.texts)
+
+
+def test_the_ranking_marks_each_effect_in_the_round_that_added_it(figs):
+    """Round 1 marks valve.dead_band (not load.force, a round-1 candidate too) and
+    prints overlap = 4 ± 0.006 %; round 2 marks load.force with dF = -150 ± 2 N; each
+    bar runs from the cost the round started from (937, then 8) to the candidate's."""
+    fig = figs["ranking"]
+    r1, r2 = fig.axes
+    assert r1.get_title().startswith("round 1: the nominal model")
+    assert r2.get_title().startswith("round 2: with valve.dead_band")
+    for ax, effect, text, before in ((r1, "valve.dead_band @ valve",
+                                      "overlap = 4 ± 0.006 %", 937.0),
+                                     (r2, "load.force @ load", "dF = -150 ± 2 N", 8.0)):
+        names = [t.get_text() for t in ax.get_yticklabels()]
+        bars = [p for p in ax.patches if p.get_height() == pytest.approx(0.7)]
+        assert len(bars) == len(names)
+        marked = [n for n, b in zip(names, bars) if b.get_gid() == "added"]
+        assert marked == [effect]
+        assert text in ranking_texts(ax)
+        assert bars[0].get_x() + bars[0].get_width() == pytest.approx(before)
+        legend = [t.get_text() for t in ax.get_legend().get_texts()]
+        assert "noise level (cost = 1)" in legend
+        assert any(lab.startswith(f"model before round") and f"cost {before:.3g}" in lab
+                   for lab in legend)
+        lo, hi = ax.get_xlim()
+        assert lo < 1.0 < before < hi
+    assert "dF" not in ranking_texts(r1)            # load.force is not marked in round 1
+    assert "friction.coulomb @ cylinder" not in [t.get_text() for t in r1.get_yticklabels()]
+
+
+def test_the_markdown_report_lists_the_windows_left_unexplained():
+    report, _, _ = make_case()
+    md = rp.to_markdown(report)
+    assert "## Still unexplained after repair" in md
+    assert "| 1 | pA | 6.00–6.20 | moving | measured above the model by 0.025 bar" in md
+    explained, _, _ = make_case(unexplained=False)
+    assert "Still unexplained" not in rp.to_markdown(explained)
