@@ -7,6 +7,7 @@ A diagnosis report is built by hand (its JSON shape is docs/diagnosis.md's): a m
 with the real plotting functions and inspected through matplotlib's artists.
 """
 import re
+import shutil
 
 import numpy as np
 import pytest
@@ -111,23 +112,41 @@ def test_every_figure_names_the_model_and_the_verdict(figs):
         assert "added: valve.dead_band, load.force" in title, (name, title)
 
 
+def is_ranking(ax) -> bool:
+    return any("@" in t.get_text() for t in ax.get_yticklabels())
+
+
+def check_figure(name, fig, model):
+    """What every diagnosis figure must be: the model's name in the title, a unit on
+    every axis (a ranking's y axis names effects), no curve drawn twice (same label or
+    same data in one axes)."""
+    assert fig.get_suptitle().startswith(f"{model} vs "), (name, fig.get_suptitle())
+    for ax in fig.axes:
+        if is_ranking(ax):
+            assert ax.get_xlabel() == "cost after fitting [1 = the noise level]", name
+        else:
+            assert UNIT.search(ax.get_ylabel()), (name, ax.get_ylabel())
+            assert ax.get_xlabel() in ("", "time [s]"), (name, ax.get_xlabel())
+        labels = [ln.get_label() for ln in curves(ax)]
+        assert len(labels) == len(set(labels)), (name, labels)
+        lines = ax.get_lines()
+        for i, a in enumerate(lines):
+            for b in lines[i + 1:]:
+                same = (len(a.get_xdata()) == len(b.get_xdata())
+                        and np.array_equal(a.get_xdata(), b.get_xdata())
+                        and np.array_equal(a.get_ydata(), b.get_ydata()))
+                assert not same, (name, a.get_label(), b.get_label())
+    assert any(ax.get_xlabel() for ax in fig.axes), f"{name}: no axis says time or cost"
+
+
 def test_every_axis_has_a_unit(figs):
     """Signal axes in display units (x [mm], pA [bar]), residuals in [σ] with the σ
     in display units (σ = 0.1 mm, 0.02 bar), time [s], cost [1 = the noise level]."""
-    sig = figs["signals"].axes
-    assert [ax.get_ylabel() for ax in sig] == ["x [mm]", "pA [bar]"]
-    res = figs["residuals"].axes
-    assert [ax.get_ylabel() for ax in res] == ["x residual [σ]\nσ = 0.1 mm",
-                                               "pA residual [σ]\nσ = 0.02 bar"]
-    for fig in figs.values():
-        for ax in fig.axes:
-            if ax.get_yticklabels() and ax.get_yticklabels()[0].get_text().count("@"):
-                assert ax.get_xlabel() == "cost after fitting [1 = the noise level]"
-                continue                                  # a ranking: effect names
-            assert UNIT.search(ax.get_ylabel()), (ax.get_ylabel())
-            assert ax.get_xlabel() in ("", "time [s]")
-        lowest = [ax for ax in fig.axes if ax.get_xlabel()]
-        assert lowest, "no axis says time or cost"
+    assert [ax.get_ylabel() for ax in figs["signals"].axes] == ["x [mm]", "pA [bar]"]
+    assert [ax.get_ylabel() for ax in figs["residuals"].axes] == [
+        "x residual [σ]\nσ = 0.1 mm", "pA residual [σ]\nσ = 0.02 bar"]
+    for name, fig in figs.items():
+        check_figure(name, fig, "tiny_stand")
 
 
 def test_legends_carry_the_unit_of_their_axes(figs):
@@ -143,19 +162,11 @@ def test_legends_carry_the_unit_of_their_axes(figs):
 
 
 def test_no_axes_draws_a_curve_twice(figs, tmp_path):
-    """No two lines of one axes have the same label or the same data."""
+    """No two lines of one axes have the same label or the same data: with effects
+    added, and with nothing added (the repaired model is then the nominal one)."""
     for every in (figs, draw(make_case(added=0), tmp_path)):
         for name, fig in every.items():
-            for ax in fig.axes:
-                lines = ax.get_lines()
-                labels = [ln.get_label() for ln in curves(ax)]
-                assert len(labels) == len(set(labels)), (name, labels)
-                for i, a in enumerate(lines):
-                    for b in lines[i + 1:]:
-                        same = (len(a.get_xdata()) == len(b.get_xdata())
-                                and np.array_equal(a.get_xdata(), b.get_xdata())
-                                and np.array_equal(a.get_ydata(), b.get_ydata()))
-                        assert not same, (name, a.get_label(), b.get_label())
+            check_figure(name, fig, "tiny_stand")
 
 
 def test_the_measured_curve_is_drawn_on_top(figs):
@@ -248,3 +259,31 @@ def test_the_markdown_report_lists_the_windows_left_unexplained():
     assert "| 1 | pA | 6.00–6.20 | moving | measured above the model by 0.025 bar" in md
     explained, _, _ = make_case(unexplained=False)
     assert "Still unexplained" not in rp.to_markdown(explained)
+
+
+@pytest.mark.slow
+def test_the_documented_figures_are_made_by_the_documented_commands(tmp_path):
+    """docs/diagnosis.md's "A case end to end" block, run as written in a copy of the
+    repository, makes docs/figures/diagnosis_{signals,residuals,ranking,report}.png, and
+    each passes check_figure (its test_stand diagnosis: about 10-30 s)."""
+    from test_docs_run import ROOT, blocks, commands, run_command
+
+    from sepp_net import cli
+    for sub in ("netlists", "docs"):
+        shutil.copytree(ROOT / sub, tmp_path / sub)
+    (blk,) = [b for b in blocks("docs/diagnosis.md")
+              if "--figures docs/figures/diagnosis" in b.code]
+    saved, save = {}, rp._save
+
+    def keep(fig, path):
+        saved[str(path)] = fig
+        save(fig, path)
+    with pytest.MonkeyPatch.context() as mp:
+        mp.chdir(tmp_path)
+        mp.setattr(rp, "_save", keep)
+        for cmd in commands(blk.code):
+            run_command(blk, cmd, cli)
+    assert sorted(saved) == [f"docs/figures/diagnosis_{k}.png"
+                             for k in ("ranking", "report", "residuals", "signals")]
+    for name, fig in saved.items():
+        check_figure(name, fig, "test_stand")
