@@ -287,3 +287,14 @@ def test_the_documented_figures_are_made_by_the_documented_commands(tmp_path):
                              for k in ("ranking", "report", "residuals", "signals")]
     for name, fig in saved.items():
         check_figure(name, fig, "test_stand")
+
+
+def test_the_summary_numbers_the_windows_as_the_figures_do(figs):
+    """The summary's "where it disagrees" list and the figures' window labels use the
+    same numbers: 1 = the x window 2-4 s ('1: delay' on the x axes)."""
+    report, _, _ = make_case()
+    lines = rp.summary(report).splitlines()
+    i = lines.index("where it disagrees (numbered as in the figures):")
+    assert lines[i + 1].startswith("   1. x      2.00-  4.00 s  moving: delay")
+    assert lines[i + 2].startswith("   2. pA     6.00-  6.20 s")
+    assert [t.get_text() for t in figs["signals"].axes[0].texts] == ["1: delay"]

@@ -78,10 +78,10 @@ def summary(report: dict) -> str:
     lines.append(f"nominal model: cost {b['cost']:.4g}  (RMSE " + ", ".join(
         f"{s} {fmt_signal(b['rmse'][s], _unit_of(report, s))}" for s in sig) + ")")
     if report["findings"]:
-        lines.append("where it disagrees:")
-        for f in report["findings"][:8]:
-            lines.append(f"  {f['signal']:4s} {f['t_start']:6.2f}-{f['t_end']:6.2f} s  "
-                         f"{f['regime']}: {f['pattern']}")
+        lines.append("where it disagrees (numbered as in the figures):")
+        for i, f in enumerate(report["findings"][:8], 1):
+            lines.append(f"  {i:2d}. {f['signal']:4s} {f['t_start']:6.2f}-{f['t_end']:6.2f} s"
+                         f"  {f['regime']}: {f['pattern']}")
     lines.append("candidates, best first (cost ~1 = within the noise; dBIC < -10: "
                  "significant):")
     for i, c in enumerate(report["candidates"], 1):
