@@ -263,16 +263,17 @@ def test_the_markdown_report_lists_the_windows_left_unexplained():
 
 @pytest.mark.slow
 def test_the_documented_figures_are_made_by_the_documented_commands(tmp_path):
-    """docs/diagnosis.md's "A case end to end" block, run as written in a copy of the
-    repository, makes docs/figures/diagnosis_{signals,residuals,ranking,report}.png, and
-    each passes check_figure (its test_stand diagnosis: about 10-30 s)."""
+    """docs/diagnosis.md's two blocks that make figures ("A case end to end": explained;
+    the stiffer spring: partly explained), run as written in a copy of the repository,
+    make docs/figures/diagnosis_*.png, each passing check_figure, the second with
+    hatched windows (two test_stand diagnoses: about 20-60 s)."""
     from test_docs_run import ROOT, blocks, commands, run_command
 
     from sepp_net import cli
     for sub in ("netlists", "docs"):
         shutil.copytree(ROOT / sub, tmp_path / sub)
-    (blk,) = [b for b in blocks("docs/diagnosis.md")
-              if "--figures docs/figures/diagnosis" in b.code]
+    made = [b for b in blocks("docs/diagnosis.md") if "--figures docs/figures/" in b.code]
+    assert len(made) == 2        # the explained case and the partly explained one
     saved, save = {}, rp._save
 
     def keep(fig, path):
@@ -281,12 +282,21 @@ def test_the_documented_figures_are_made_by_the_documented_commands(tmp_path):
     with pytest.MonkeyPatch.context() as mp:
         mp.chdir(tmp_path)
         mp.setattr(rp, "_save", keep)
-        for cmd in commands(blk.code):
-            run_command(blk, cmd, cli)
-    assert sorted(saved) == [f"docs/figures/diagnosis_{k}.png"
-                             for k in ("ranking", "report", "residuals", "signals")]
+        for blk in made:
+            for cmd in commands(blk.code):
+                run_command(blk, cmd, cli)
+    assert sorted(saved) == [f"docs/figures/diagnosis_{k}.png" for k in (
+        "partly_ranking", "partly_residuals", "partly_signals", "ranking", "report",
+        "residuals", "signals")]
     for name, fig in saved.items():
         check_figure(name, fig, "test_stand")
+    hatched = [p for ax in saved["docs/figures/diagnosis_partly_signals.png"].axes
+               for p in ax.patches if p.get_gid() == "unexplained"]
+    assert hatched, "the partly explained case shows no window left unexplained"
+    for name in ("ranking", "partly_ranking"):
+        first, second = saved[f"docs/figures/diagnosis_{name}.png"].axes
+        assert first.get_title().startswith("round 1") and second.get_title().startswith(
+            "round 2") and "nothing significant" not in second.get_title()
 
 
 def test_the_summary_numbers_the_windows_as_the_figures_do(figs):
