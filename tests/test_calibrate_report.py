@@ -113,7 +113,8 @@ def test_every_figure_names_the_model_and_the_verdict(figs):
 
 
 def is_ranking(ax) -> bool:
-    return any("@" in t.get_text() for t in ax.get_yticklabels())
+    """A round's ranking panel (its y axis names effects, it has no unit)."""
+    return ax.get_title().startswith("round ")
 
 
 def check_figure(name, fig, model):
@@ -308,3 +309,16 @@ def test_the_summary_numbers_the_windows_as_the_figures_do(figs):
     assert lines[i + 1].startswith("   1. x      2.00-  4.00 s  moving: delay")
     assert lines[i + 2].startswith("   2. pA     6.00-  6.20 s")
     assert [t.get_text() for t in figs["signals"].axes[0].texts] == ["1: delay"]
+
+
+def test_a_diagnosis_without_candidates_still_draws_every_figure(tmp_path):
+    """--max-effects 0 (no round, no candidate): the signals and residuals as usual, the
+    ranking panel says that no candidate was fitted."""
+    report, series, data = make_case(added=0)
+    report["rounds"], report["candidates"] = [], []
+    figs = draw((report, series, data), tmp_path)
+    (ranking,) = figs["ranking"].axes
+    assert ranking.get_title().endswith("+ one candidate: no candidate fitted")
+    assert not ranking.get_yticklabels()
+    for name, fig in figs.items():
+        check_figure(name, fig, "tiny_stand")

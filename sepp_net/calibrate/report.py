@@ -416,9 +416,10 @@ def plot_round(ax, report, k: int, n: int = 10) -> None:
                     textcoords="offset points", va="top", fontsize="small",
                     color="darkgreen", gid="added")
     done = [a["effect"] for a in report["added"][:k - 1]]
+    outcome = ("" if chosen else " (nothing significant added)") if cands else (
+        ": no candidate fitted")
     ax.set_title(f"round {k}: " + ("the nominal model" if k == 1 else "with " + ", ".join(done))
-                 + " + one candidate" + ("" if chosen else " (nothing significant added)"),
-                 fontsize="medium")
+                 + " + one candidate" + outcome, fontsize="medium")
     ax.legend(loc="lower right", fontsize="x-small")
 
 
