@@ -16,7 +16,7 @@
 from .energy import AirReport, air_consumption, air_consumption_report
 from .frequency import (BodeResult, bode_linear, bode_sweep, find_sine_source,
                         frequency_response, log_frequencies)
-from .linearize import LinearModel, linearize
+from .linear import LinearModel, linearize
 from .metrics import METRIC_NAMES, step_metrics, step_warnings
 from .parallel import run_tasks
 from .static import StaticResult, static_characteristic

@@ -274,7 +274,7 @@ def cmd_steady(args):
 
 def _steady_report(model, params, t):
     """Solve and print the steady state and its eigenvalues: (op, names shown, ev)."""
-    from .linearize import linearize
+    from .linear import linearize
     from .steady import steady_state
     op = steady_state(model, params, t=t)
     print(f"{model.netlist.name}: steady state at t = {op.t:g} s ({op.method}); largest "

@@ -34,7 +34,7 @@ from ..result import write_atomic
 from ..simulate import Model
 from ._common import (InjectedModel, SineWave, output_name, param_value,
                       sensitivity, unit_of)
-from .linearize import linearize
+from .linear import linearize
 from .parallel import run_tasks
 from .steady import steady_state
 
