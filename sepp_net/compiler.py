@@ -30,6 +30,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from .balance import BALANCE_HINT, imbalances
 from .component import REQUIRED, Component, Equations, Every, PortVars, When, storage_hint
 from .dimensions import check_bindings, parameter_dims
 from .errors import NetlistError, Problems, nearest
@@ -173,6 +174,7 @@ class Assembled:
     instances: dict[str, Component]
     n_sets: int
     events: list = field(default_factory=list)   # (component, When | Every)
+    sets: list = field(default_factory=list)     # each connection set's (component, port)s
 
 
 def assemble(net: Netlist, inst: Instantiated) -> Assembled:
@@ -185,7 +187,8 @@ def assemble(net: Netlist, inst: Instantiated) -> Assembled:
     problems = Problems()
     for members in connected_sets(inst.nodes, edges):
         out.n_sets += 1
-        _connection_set(sorted(members), net, inst, edge_loc, out, problems)
+        out.sets.append(sorted(members))
+        _connection_set(out.sets[-1], net, inst, edge_loc, out, problems)
     problems.raise_if_any()
     out.ode = _derivatives(net, out.states, written)
     return out
@@ -352,7 +355,7 @@ class Causalized:
 
 def causalize(net: Netlist, system: Assembled) -> Causalized:
     problems = Problems()
-    order, tears = _causalize(system.residuals, system.owners, system.unknowns, net, problems)
+    order, tears = _causalize(system, net, problems)
     problems.raise_if_any()
     return Causalized(order, tears)
 
@@ -551,15 +554,16 @@ def _structural_defaults(net: Netlist) -> dict[str, float]:
         return {}
 
 
-def _causalize(residuals, owners, unknowns, net, problems):
+def _causalize(system: Assembled, net, problems):
     """Match, order and tear. Returns (explicit [(var index, expr)], tears [(var, eq)])."""
+    residuals, unknowns = system.residuals, system.unknowns
     n_eq, n_var = len(residuals), len(unknowns)
     if n_eq == n_var == 0:
         return [], []
     deps, explicit_coef, edges = _incidence(residuals, unknowns)
     var_of = _full_matching(edges, n_eq, n_var) if n_eq == n_var else None
     if var_of is None:
-        _report_singular(edges, residuals, owners, unknowns, net, problems)
+        _report_singular(edges, system, net, problems)
         return [], []
     return _blocks_and_tears(residuals, unknowns, deps, explicit_coef, var_of)
 
@@ -601,9 +605,19 @@ def _full_matching(edges, n_eq, n_var) -> dict[int, int] | None:
     return min_weight_full_matching(rows, cols, weights, n_eq, n_var)
 
 
-def _report_singular(edges, residuals, owners, unknowns, net, problems) -> None:
-    """No full matching: a maximum one says which variables and equations are left over."""
+def _report_singular(edges, system: Assembled, net, problems) -> None:
+    """No full matching. A component whose equations its connections cannot balance is
+    the culprit (sepp_net/balance.py); else a maximum matching says which variables and
+    equations are left over."""
+    residuals, owners, unknowns = system.residuals, system.owners, system.unknowns
     n_eq, n_var = len(residuals), len(unknowns)
+    whole = f"the system is structurally singular ({n_eq} equations, {n_var} unknowns)"
+    culprits = imbalances(net, residuals, owners, unknowns, system.sets)
+    for imb in culprits:
+        problems.add(f"{whole}: {imb.message()}", *_loc(net.components[imb.name]),
+                     imb.name, hint=BALANCE_HINT)
+    if culprits:
+        return
     import networkx as nx      # only to explain a failed compile
     rows, cols, _ = edges
     graph = nx.Graph()
@@ -624,8 +638,7 @@ def _report_singular(edges, residuals, owners, unknowns, net, problems) -> None:
     owner = unknowns[bad_var[0]].owner if bad_var else owners[bad_eq[0]].split()[-1]
     owner = owner.rsplit(".", 1)[0] if owner not in net.components else owner
     spec = net.components.get(owner)
-    problems.add(f"the system is structurally singular ({n_eq} equations, {n_var} "
-                 f"unknowns): " + "; ".join(detail), spec.loc.file if spec else net.file,
+    problems.add(f"{whole}: " + "; ".join(detail), spec.loc.file if spec else net.file,
                  spec.loc.line if spec else None, owner if spec else None,
                  hint="check for a missing connection, a port that should be connected, "
                       "or two components that both fix the same quantity")

@@ -34,8 +34,16 @@ from __future__ import annotations
 
 import importlib
 import types
+from pathlib import Path
 
+import pytest
+
+import sepp_net
 import sepp_net.analysis
+from sepp_net import cli
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLES = ROOT / "docs" / "examples"
 
 
 def test_the_linearisation_module_is_not_hidden():
@@ -48,3 +56,189 @@ def test_the_linearisation_module_is_not_hidden():
     assert not isinstance(sepp_net.analysis.linearize, types.ModuleType)
     assert module.linearize is sepp_net.analysis.linearize
     assert module.LinearModel is sepp_net.analysis.LinearModel
+
+
+# -- "a custom component that is missing an equation is blamed on ground.flange.f" -------
+LEAK = '''
+from sepp_net import Component, Param, Port, Var
+from sepp_net.components.pneumatic.flow import upwind_enthalpy
+
+
+class Leak(Component, type_name="custom.RoughLeak{kind}"):
+    """LaminarLeak of docs/examples/leaky_parts.py, {what}."""
+    a = Port("pneumatic")
+    b = Port("pneumatic")
+    K = Param("kg/(s*Pa)", default=1e-9, min=0)
+    m_flow = Var("kg/s", nominal=1e-4)
+
+    def equations(self):
+        m = self.K * (self.a.p - self.b.p)
+        H = upwind_enthalpy(m, self.a.T, self.b.T)
+        self.eq(self.m_flow, m)
+        self.eq(self.a.m_flow, m)
+        self.eq(self.b.m_flow, -m)
+        self.eq(self.a.H_flow, H)
+{last}'''
+LEAKS = {"Short": "                              # b.H_flow forgotten\n",
+         "Long": "        self.eq(self.b.H_flow, -H)\n        self.eq(self.a.T, self.b.T)\n"}
+SPRINGS = '''
+from sepp_net import Component, Param, Port
+
+
+class Spring(Component, type_name="custom.RoughSpring{kind}"):
+    """A linear spring, {what}."""
+    a = Port("translational")
+    b = Port("translational")
+    k = Param("N/m", default=100.0)
+
+    def equations(self):
+        self.eq(self.a.f, self.k * (self.a.x - self.b.x))
+{last}'''
+SPRING_ENDS = {"Short": "",
+               "Long": "        self.eq(self.b.f, -self.a.f)\n        self.eq(self.a.v, self.b.v)\n"}
+SPRING_NET = """imports: [parts.py]
+components:
+  ground: {{type: mechanical.Fixed}}
+  spring: {{type: custom.RoughSpring{kind}}}
+  mass:   {{type: mechanical.Mass, m: 1 kg}}
+connections:
+  - [ground.flange, spring.b]
+  - [spring.a, mass.flange]
+"""
+
+
+def check_error(tmp_path, capsys, parts: str, netlist: str) -> list[str]:
+    """`sepp-net check` of a netlist importing ``parts``: exit 2, the stderr lines."""
+    (tmp_path / "parts.py").write_text(parts)
+    net = tmp_path / "net.yaml"
+    net.write_text(netlist)
+    assert cli.main(["check", str(net)]) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    return err.strip().splitlines()
+
+
+def leak_netlist(kind: str) -> str:
+    text = Path(EXAMPLES / "leaky_tank.yaml").read_text()
+    return text.replace("leaky_parts.py", "parts.py").replace(
+        "custom.LaminarLeak", f"custom.RoughLeak{kind}")
+
+
+def test_a_custom_component_short_of_an_equation_is_blamed(tmp_path, capsys):
+    """A custom leak between two storages (tank, atmosphere) that forgets b.H_flow: its
+    ports get p, T from their nodes, so of its 2 x 4 port variables + m_flow = 9 unknowns
+    the connections give 4 and equations() must write 5; it writes 4. The one line of the
+    error is at the leak's netlist line (8), names its class's line (parts.py:6), and the
+    variable nothing sets; no library component is named as the place."""
+    parts = LEAK.format(kind="Short", what="forgetting b.H_flow", last=LEAKS["Short"])
+    lines = check_error(tmp_path, capsys, parts, leak_netlist("Short"))
+    assert len(lines) == 1, lines
+    assert lines[0].startswith(f"{tmp_path / 'net.yaml'}:8: leak: ")
+    assert "structurally singular" in lines[0]
+    assert "(custom.RoughLeakShort, parts.py:6) has 4 equations for 9 unknowns" in lines[0]
+    assert "it needs 5 (1 equation missing)" in lines[0]
+    assert "nothing determines leak.b.H_flow" in lines[0]
+
+
+def test_a_custom_component_with_an_equation_too_many_is_blamed(tmp_path, capsys):
+    """The same leak with b.H_flow and also a.T = b.T: 6 equations where 5 are needed;
+    the spare one is named (both temperatures are set by the nodes)."""
+    parts = LEAK.format(kind="Long", what="with an equation too many", last=LEAKS["Long"])
+    lines = check_error(tmp_path, capsys, parts, leak_netlist("Long"))
+    assert len(lines) == 1, lines
+    assert lines[0].startswith(f"{tmp_path / 'net.yaml'}:8: leak: ")
+    assert "has 6 equations for 9 unknowns" in lines[0]
+    assert "it needs 5 (1 equation too many)" in lines[0]
+    assert "0 = (leak.a.T-leak.b.T)" in lines[0]
+
+
+@pytest.mark.parametrize("kind, count, words", [
+    ("Short", "has 1 equation for 6 unknowns", ["1 equation missing",
+                                                "nothing determines spring.b.f"]),
+    ("Long", "has 3 equations for 6 unknowns", ["1 equation too many",
+                                                "0 = (spring.a.v-spring.b.v)"])])
+def test_the_ground_is_not_blamed_for_a_custom_spring(tmp_path, capsys, kind, count, words):
+    """The issue's case: mass - custom spring - ground (mechanical.Fixed). Both ends of
+    the spring are in nodes with a storage (mass, ground) that set x and v, so of its
+    2 x 3 port variables the connections give 4 and it must write 2 (its two forces).
+    Forgetting b.f, or adding a.v = b.v, is reported at the spring's line (4), not at
+    the ground's (3)."""
+    parts = SPRINGS.format(kind=kind, what=kind.lower(), last=SPRING_ENDS[kind])
+    lines = check_error(tmp_path, capsys, parts, SPRING_NET.format(kind=kind))
+    assert len(lines) == 1, lines
+    assert lines[0].startswith(f"{tmp_path / 'net.yaml'}:4: spring: ")
+    assert count in lines[0] and "parts.py:5" in lines[0]
+    for w in words:
+        assert w in lines[0]
+
+
+def test_a_missing_connection_is_still_a_missing_connection(tmp_path, capsys):
+    """Two forces on one node and no mass: every component's count is right, so the
+    message stays the leftover variables and the hint a missing connection (nothing to
+    blame on a component)."""
+    net = tmp_path / "net.yaml"
+    net.write_text("components:\n  push: {type: mechanical.Force, F: 10 N}\n"
+                   "  pull: {type: mechanical.Force, F: -10 N}\n"
+                   "connections:\n  - [push.flange, pull.flange]\n")
+    assert cli.main(["check", str(net)]) == 2
+    err = capsys.readouterr().err
+    assert "variables no equation determines" in err and "missing connection" in err
+    assert "equation missing" not in err
+
+
+SHIPPED = sorted([*ROOT.glob("netlists/*.yaml"), *EXAMPLES.glob("*.yaml")])
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.name)
+def test_no_shipped_component_is_out_of_balance(path):
+    """On every shipped netlist (which compiles) the per-component count blames nobody:
+    the rule agrees with every library component as the netlists use it."""
+    from sepp_net.balance import imbalances
+    from sepp_net.compiler import assemble, instantiate
+    net = sepp_net.load(path)
+    system = assemble(net, instantiate(net))
+    assert imbalances(net, system.residuals, system.owners, system.unknowns,
+                      system.sets) == []
+
+
+NEEDS = {"mechanical.EndStop": {"x_max": 0.1}, "signal.DeadZone": {"u_min": -1.0, "u_max": 1.0},
+         "signal.Lookup1D": {"x": [0.0, 1.0], "values": [0.0, 1.0]},
+         "signal.Lookup2D": {"x1": [0.0, 1.0], "x2": [0.0, 1.0],
+                             "values": [[0.0, 1.0], [1.0, 2.0]]},
+         "signal.Table": {"t": [0.0, 1.0], "values": [0.0, 1.0]},
+         "signal.TransferFunction": {"num": [1.0], "den": [1.0, 1.0]}}
+
+
+def library_types():
+    from sepp_net.component import REGISTRY, load_library
+    load_library()
+    return sorted(t for t, c in REGISTRY.items()
+                  if c.__module__.startswith("sepp_net.components"))
+
+
+@pytest.mark.parametrize("type_name", library_types())
+def test_every_library_component_counts_within_its_ports(type_name, tmp_path):
+    """Each library type alone, every port connected: its equations E lie between
+    U − Σ(most its ports' nodes give) and U − Σ(fewest), U its unknowns: a storage port
+    is given its through variables, another port its across or (x, v and one f) as few
+    as its through ones, a signal input 1. So no context with a storage on the right
+    side can blame it."""
+    from sepp_net.component import REGISTRY
+    from sepp_net.compiler import instantiate
+    cls = REGISTRY[type_name]
+    net = sepp_net.Netlist("one")
+    (tmp_path / "cmd.csv").write_text("time,u\n0,0\n1,1\n")
+    needs = {**NEEDS, "signal.CsvSource": {"file": str(tmp_path / "cmd.csv")}}
+    net.add("c", type_name, **needs.get(type_name, {}))
+    inst = instantiate(net)
+    ports = {k for k, d in cls.declarations.items() if d.kind in ("port", "input", "output")}
+    eqs = cls("c", inst.bound_of["c"], inst.t, ports).build()
+    unknowns = sum(u.owner == "c" for u in inst.unknowns) + len(eqs.dropped)
+    lo = hi = 0
+    for d in cls.declarations.values():
+        if d.kind == "input":
+            lo, hi = lo + 1, hi + 1
+        elif d.kind == "port":
+            a, b = len(d.domain.across), len(d.domain.through)
+            lo, hi = (lo + b, hi + b) if d.storage else (lo + min(a, b), hi + max(a, b))
+    assert unknowns - hi <= len(eqs.residuals) + len(eqs.dropped) <= unknowns - lo
