@@ -334,7 +334,7 @@ class Component:
         """The algebraic equation ``lhs = rhs`` (residual ``lhs - rhs``)."""
         self._written.residuals.append(lhs - rhs)
 
-    def when(self, condition, updates: dict, direction: str = "up",
+    def when(self, condition, updates: dict, direction: str = "up", *,
              name: str | None = None) -> None:
         """When ``condition`` crosses zero -- upward (``up``: from <= 0 to > 0), downward
         (``down``: from > 0 to <= 0) or ``both`` -- set each discrete state of ``updates``
@@ -347,7 +347,7 @@ class Component:
         self._written.events.append(When(condition, list(updates.items()), direction,
                                          name or f"when{k + 1}"))
 
-    def every(self, period, updates: dict, start=0.0, name: str = "sample") -> None:
+    def every(self, period, updates: dict, *, start=0.0, name: str = "sample") -> None:
         """At the times ``start + k period`` (k = 0, 1, ...; Modelica ``sample(start,
         period)``) set each discrete state of ``updates`` to its value."""
         self._written.events.append(Every(period, start, list(updates.items()), name))

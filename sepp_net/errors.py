@@ -71,18 +71,39 @@ class Problems:
 
 
 def nearest(name: str, known, docs: dict[str, str] | None = None) -> str | None:
-    """The known name a mistyped ``name`` most likely meant: a variable of the same
-    component whose doc contains the mistyped word (``cyl.position`` -> ``cyl.x``, "rod
-    position"), else the closest spelling."""
+    """The known name a mistyped ``name`` most likely meant: of the same component's
+    names, the one whose own name or doc has most of the mistyped words, whole or as a
+    prefix (``cyl.position`` -> ``cyl.x``, "rod position"; ``cyl.rod_velocity`` ->
+    ``cyl.v``, "rod velocity", not ``cyl.x``), the closer spelling among equals; else
+    the closest spelling of all."""
     import difflib
-    import re
     comp, _, leaf = name.rpartition(".")
-    words = set(re.findall(r"[a-z]+", leaf.lower())) - {"of", "the", "a"}
-    for other, doc in (docs or {}).items():
-        if other.rpartition(".")[0] == comp and words & set(re.findall(r"[a-z]+", doc.lower())):
-            return other
+    typed = _words(leaf)
+    best, best_key = None, (0, 0.0)
+    for other in known:
+        o_comp, _, o_leaf = other.rpartition(".")
+        if o_comp != comp or other == name:
+            continue
+        said = _words(o_leaf) | _words((docs or {}).get(other, ""))
+        hits = sum(any(w == d or (len(w) >= 3 and d.startswith(w)) for d in said)
+                   for w in typed)
+        hits += len(leaf) >= 2 and o_leaf.lower().startswith(leaf.lower())
+        key = (hits, difflib.SequenceMatcher(None, leaf, o_leaf).ratio())
+        if hits and key > best_key:
+            best, best_key = other, key
+    if best is not None:
+        return best
     close = difflib.get_close_matches(name, list(known), n=1)
     return close[0] if close else None
+
+
+_NOT_WORDS = {"the", "and", "for", "from", "into", "with", "its", "per"}
+
+
+def _words(text: str) -> set[str]:
+    """The words of a name or a doc (lower case, three letters or more)."""
+    import re
+    return {w for w in re.findall(r"[a-z]+", text.lower()) if len(w) >= 3} - _NOT_WORDS
 
 
 def unknown_name(name: str, known, what: str) -> KeyError:

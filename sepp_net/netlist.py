@@ -282,7 +282,7 @@ class Netlist:
         self.imports: list[Import] = []   # Python files the netlist and its subsystems ran
 
     # -- building by hand ------------------------------------------------------------------
-    def add(self, name: str, type: str, _loc: Loc | None = None, **values) -> ComponentSpec:
+    def add(self, name: str, type: str, *, _loc: Loc | None = None, **values) -> ComponentSpec:
         """Add a component; values are numbers (SI), quantity strings or ``$expr``."""
         problems = Problems()
         loc = _loc or Loc(self.file)
@@ -298,7 +298,7 @@ class Netlist:
         problems.raise_if_any()
         self.connections.append(Connection(ends, loc))
 
-    def parameter(self, name: str, value, doc: str = "", min=None, max=None) -> None:
+    def parameter(self, name: str, value, *, doc: str = "", min=None, max=None) -> None:
         """A netlist parameter: a number (SI), a quantity string or ``$expr``; optional
         bounds (numbers or quantities of the same dimension)."""
         raw = {"value": value, "doc": doc, "min": min, "max": max}
@@ -510,7 +510,7 @@ def _read(path: Path) -> str:
                            file=str(path)) from None
 
 
-def load(path: str | Path, _stack: tuple = ()) -> Netlist:
+def load(path: str | Path, *, _stack: tuple = ()) -> Netlist:
     """Read and validate a YAML netlist; raises :class:`NetlistError` listing every mistake."""
     path = Path(path)
     net = _load_text(_read(path), path, str(path), _stack)
@@ -815,7 +815,7 @@ def _add_subsystem(net: Netlist, name, raw: dict[str, Node], loc, path: Path, st
         problems.add(f"subsystem '{sub_path.name}' includes itself", loc.file, fnode.line, name)
         return
     try:
-        sub = load(sub_path, stack + (path.resolve(),))
+        sub = load(sub_path, _stack=stack + (path.resolve(),))
     except NetlistError as exc:
         problems.items.extend(exc.problems)
         problems.add(f"subsystem file '{fnode.value}' has errors (listed above)", loc.file,

@@ -87,7 +87,7 @@ def _trajectories(model, T, pvec, dp, rtol, atol):
     dx0 = model.x0_function.factory("dx0", ["i0"], ["jac:o0:i0"])
 
     def z_and_sz(t, x, sx, guess):
-        z = model.consistent_z(t, x, pvec, guess)
+        z = model.consistent_z(t, x, pvec, guess=guess)
         if not model.nz:
             return z, np.zeros((0, dp.shape[1]))
         gx, gz, gp = (np.array(a) for a in g(t, x, z, pvec))

@@ -31,7 +31,7 @@ from .values import split_overrides
 DEFAULTS = SIM_DEFAULTS          # the settings a netlist leaves out (owned by netlist.py)
 
 
-def compile(net: Netlist, frozen=None) -> "Model":  # noqa: A001 - the public name of the API
+def compile(net: Netlist, *, frozen=None) -> "Model":  # noqa: A001 - the public name of the API
     """Compile a netlist once into a :class:`Model`. ``frozen`` (True, or parameter names)
     folds parameters a run never changes into the equations (sepp_net/freeze.py)."""
     return Model(net, compile_netlist(net), frozen=frozen)
@@ -181,7 +181,7 @@ class Model:
     def initial_state(self, pvec: np.ndarray) -> np.ndarray:
         return np.array(self.x0_function(pvec)).ravel()
 
-    def consistent_z(self, t: float, x: np.ndarray, pvec: np.ndarray,
+    def consistent_z(self, t: float, x: np.ndarray, pvec: np.ndarray, *,
                      guess: np.ndarray | None = None) -> np.ndarray:
         """Solve ``0 = alg(t, x, z, p)`` for z from ``guess`` (Newton, then line search)."""
         if not self.nz:

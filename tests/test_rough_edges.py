@@ -45,6 +45,30 @@ from sepp_net import cli
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "docs" / "examples"
 
+SPRING = """
+name: spring
+parameters: {F0: 1 N}
+components:
+  wall:   {type: mechanical.Fixed}
+  spring: {type: mechanical.Spring, k: 100 N/m}
+  damper: {type: mechanical.Damper, d: 10 N*s/m}
+  mass:   {type: mechanical.Mass, m: 1 kg}
+  force:  {type: mechanical.Force, F: $F0}
+connections:
+  - [wall.flange, spring.a, damper.a]
+  - [spring.b, damper.b, mass.flange, force.flange]
+outputs: {x: mass.x}
+simulation: {t_end: 1 s, output_step: 10 ms}
+"""
+
+
+@pytest.fixture
+def spring_net(tmp_path):
+    """A mass on a spring k = 100 N/m and a damper, pushed by F0 (test_ux's circuit)."""
+    path = tmp_path / "spring.yaml"
+    path.write_text(SPRING)
+    return str(path)
+
 
 def test_the_linearisation_module_is_not_hidden():
     """"the function `sepp_net.analysis.linearize` hides the module of the same name": the
@@ -242,3 +266,206 @@ def test_every_library_component_counts_within_its_ports(type_name, tmp_path):
             a, b = len(d.domain.across), len(d.domain.through)
             lo, hi = (lo + b, hi + b) if d.storage else (lo + min(a, b), hi + max(a, b))
     assert unknowns - hi <= len(eqs.residuals) + len(eqs.dropped) <= unknowns - lo
+
+
+# -- "effects.apply_effect(doc, "netlists", eff, None, {...}) takes bare positional
+#    arguments": every public function's options are keyword-only --------------------
+POSITIONAL = {   # option: why it may be given by position (the rest must be keywords)
+    "params": "a run's parameters: the argument after the data in every analysis and "
+              "Model method (steady_state(model, params))",
+    "Model.simulate.t_end": "model.simulate(1.0): the run's length, the documented form",
+    "Model.simulate.output_step": "with t_end, the run's grid",
+    "path": "where a writer writes (to_csv(path), plot(path))",
+    "names": "which columns a writer writes or draws, after the path",
+    "input": "the channel of a linear model, G[output, input]",
+    "output": "the channel of a linear model, G[output, input]",
+    "Component.eq.rhs": "eq(lhs, rhs): the equation's two sides",
+    "Component.when.direction": "when(condition, updates, 'up'), the documented form",
+    "BodeResult.cutoff.drop": "the one option of a one-number query",
+    "StaticResult.hysteresis.points": "the one option of a one-number query",
+    "load_document.name": "(doc, base_dir, name): the document, its folder, its name",
+    "netlist_from_doc.name": "as load_document",
+    "absolutize.out_dir": "(doc, base_dir, out_dir): from where to where",
+    "dump_netlist.header": "the one option of a writer",
+    "synthesize.effect": "synthesize(netlist, csv, effect, values), as `effects add`",
+    "synthesize.values": "the effect's values, with the effect",
+    "BodeResult.plot.title": "owned by the figures work (the analyses' plot methods)",
+    "BodeResult.plot.others": "owned by the figures work (the analyses' plot methods)",
+    "StaticResult.plot.title": "owned by the figures work (the analyses' plot methods)",
+    "AirReport.plot.title": "owned by the figures work (the analyses' plot methods)",
+}
+
+
+def public_callables():
+    """(qualified name, callable) of the documented Python API: sepp_net, analysis,
+    calibrate (and its effects, data, synth, diagnose modules) and the methods of their
+    classes."""
+    import inspect
+
+    import sepp_net.calibrate
+    from sepp_net.calibrate import data, diagnose, effects, synth
+    out = []
+    for mod in (sepp_net, sepp_net.analysis, sepp_net.calibrate, effects):
+        names = getattr(mod, "__all__", None) or [n for n in vars(mod) if not n.startswith("_")]
+        for n in names:
+            obj = getattr(mod, n)
+            if inspect.isfunction(obj) and obj.__module__.startswith("sepp_net"):
+                out.append((n, obj))
+            elif inspect.isclass(obj) and obj.__module__.startswith("sepp_net"):
+                out += [(f"{n}.{m}", f) for m, f in vars(obj).items()
+                        if inspect.isfunction(f) and not m.startswith("_")]
+    out += [("read_csv", data.read_csv), ("synthesize", synth.synthesize),
+            ("diagnose", diagnose.diagnose)]
+    return out
+
+
+def test_public_options_are_keyword_only():
+    """Every option (a parameter with a default) of a public function or method is
+    keyword-only, unless POSITIONAL says why its position is its meaning: so
+    step_metrics(t, y, 0.1, 0.4) or sweep(model, grid, None, "x") is a TypeError, not
+    a silent guess."""
+    import inspect
+    loose = []
+    for qual, f in public_callables():
+        for p in inspect.signature(f).parameters.values():
+            if p.kind is not p.POSITIONAL_OR_KEYWORD or p.default is p.empty:
+                continue
+            short = qual.rsplit(".", 1)[-1]
+            if not {p.name, f"{qual}.{p.name}", f"{short}.{p.name}"} & set(POSITIONAL):
+                loose.append(f"{qual}({p.name}=...)")
+    assert loose == [], loose
+
+
+def test_the_listed_positional_options_exist():
+    """POSITIONAL names only options that exist, so it cannot hide a rename."""
+    import inspect
+    seen = set()
+    for qual, f in public_callables():
+        short = qual.rsplit(".", 1)[-1]
+        for p in inspect.signature(f).parameters.values():
+            seen |= {p.name, f"{qual}.{p.name}", f"{short}.{p.name}"}
+    assert set(POSITIONAL) <= seen, set(POSITIONAL) - seen
+
+
+def test_step_metrics_and_sweep_refuse_positional_options():
+    """The two the issue names: a bare t_step and a bare output are TypeErrors."""
+    import numpy as np
+    from sepp_net.analysis import step_metrics, step_warnings, sweep
+    t = np.linspace(0.0, 1.0, 11)
+    with pytest.raises(TypeError):
+        step_metrics(t, t, 0.5)
+    with pytest.raises(TypeError):
+        step_warnings(t, t, 0.5)
+    with pytest.raises(TypeError):
+        sweep(None, {"k": [1.0]}, None, "x")
+
+
+# -- "cyl.position suggests cyl.F_friction rather than cyl.x" -----------------------------
+@pytest.mark.parametrize("typed, meant", [
+    ("cyl.position", "cyl.x"),             # "rod position"
+    ("cyl.spring_force", "cyl.F_spring"),  # "spring force on the rod": 2 words, not 1
+    ("cyl.chamber_pressure", "cyl.p"),     # "chamber pressure", not "pressure force"
+    ("cyl.F_spr", "cyl.F_spring"),         # a prefix of the name
+    ("cyl.temperature", "cyl.T")])
+def test_nearest_prefers_what_the_word_describes(tmp_path, capsys, typed, meant):
+    """An output naming a missing variable of single_acting_cylinder's cylinder: the
+    suggestion is the variable of that component whose name or doc has most of the typed
+    words (whole, or the typed word as a prefix), not the first doc sharing one word
+    ("force" is in every force's doc) nor the closest spelling."""
+    text = (ROOT / "netlists" / "single_acting_cylinder.yaml").read_text()
+    net = tmp_path / "net.yaml"
+    net.write_text(text.replace("x: cyl.x", f"x: {typed}"))
+    assert cli.main(["check", str(net)]) == 2
+    assert f"did you mean '{meant}'?" in capsys.readouterr().err
+
+
+def test_nearest_falls_back_to_the_spelling():
+    """No shared word and no prefix: the closest spelling (tank.pp -> tank.p)."""
+    from sepp_net.errors import nearest
+    assert nearest("tank.pp", ["tank.p", "tank.T", "supply.p"],
+                   {"tank.p": "gas pressure", "tank.T": "gas temperature"}) == "tank.p"
+    assert nearest("zzz.q", ["tank.p"]) is None
+
+
+# -- "sweep --output x writes a file named xx while bode --output x means a variable" ------
+def subcommands(parser, prefix=""):
+    import argparse
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for name, sub in action.choices.items():
+                yield f"{prefix}{name}", sub
+                yield from subcommands(sub, f"{prefix}{name} ")
+
+
+def test_output_means_a_file_in_every_command():
+    """In every subcommand, -o and a shown --output are a file (a FILE.ext metavar or a
+    help naming the file); the variable an analysis measures is --y. Only bode and static
+    keep a hidden --output, read as a variable when --y is absent (the old spelling)."""
+    import argparse
+    hidden = []
+    for name, sub in subcommands(cli.build_parser()):
+        for a in sub._actions:
+            flags = set(a.option_strings) & {"-o", "--output"}
+            if not flags:
+                continue
+            if a.help == argparse.SUPPRESS:
+                hidden.append(name)
+                continue
+            text = f"{a.metavar or ''} {a.help or ''}".lower()
+            assert "." in (a.metavar or "") or "file" in text or "yaml" in text, (name, a)
+    assert sorted(hidden) == ["bode", "static"]
+
+
+def test_bode_and_static_output_with_y_is_the_table(spring_net, tmp_path, capsys):
+    """`bode --y x --output FILE` writes the table FILE, as -o does (and as --output does
+    in sweep and simulate); DC gain of x/F0 for k = 100 N/m is 1/k: -40 dB. `static
+    --y x --output FILE` likewise writes its table: x = F0/k at each F0 of a slow ramp
+    (0..2 N over 100 s, so the damper's lag d/k = 0.1 s costs 0.02 N/s x 0.1 s / k
+    = 2e-5 m)."""
+    bode = tmp_path / "bode.csv"
+    assert cli.main(["bode", spring_net, "--input", "F0", "--y", "x", "--f-min", "0.01",
+                     "--f-max", "0.1", "--points", "2", "--output", str(bode)]) == 0
+    first = bode.read_text().splitlines()[1].split(",")
+    assert float(first[1]) == pytest.approx(-40.0, abs=0.01)
+    assert "deprecated" not in capsys.readouterr().out
+    static = tmp_path / "static.csv"
+    assert cli.main(["static", spring_net, "--input", "F0", "--y", "x", "--range", "0:2",
+                     "--period", "200", "--output", str(static)]) == 0
+    rows = [r.split(",") for r in static.read_text().splitlines()[1:]]
+    assert static.read_text().startswith("time,F0,x,")
+    assert len(rows) > 100 and all(float(r[2]) == pytest.approx(float(r[1]) / 100, abs=5e-5)
+                                   for r in rows)
+
+
+def test_o_and_output_naming_two_files_is_exit_2(spring_net, tmp_path, capsys):
+    """-o A and --output B with --y: both are the table, so one line and exit 2."""
+    assert cli.main(["bode", spring_net, "--input", "F0", "--y", "x", "-o",
+                     str(tmp_path / "a.csv"), "--output", str(tmp_path / "b.csv")]) == 2
+    assert "give one" in capsys.readouterr().err
+
+
+# -- "no simulate --y to choose what is plotted" ------------------------------------------
+def test_simulate_y_chooses_the_plotted_curves(spring_net, tmp_path, monkeypatch):
+    """`simulate --plot F --y mass.v`: the figure draws mass.v and nothing else."""
+    import matplotlib.figure
+    saved = []
+    real = matplotlib.figure.Figure.savefig
+    monkeypatch.setattr(matplotlib.figure.Figure, "savefig",
+                        lambda fig, *a, **k: (saved.append(fig), real(fig, *a, **k)))
+    fig = tmp_path / "f.png"
+    assert cli.main(["simulate", spring_net, "--plot", str(fig), "--y", "mass.v"]) == 0
+    labels = [ln.get_label() for ax in saved[-1].axes for ln in ax.get_lines()
+              if not ln.get_label().startswith("_")]
+    assert labels == ["mass.v"] and fig.exists()
+
+
+# -- "to_dataframe() ... (pandas is in no extra)" -----------------------------------------
+def test_pandas_is_in_its_own_extra_and_the_test_extra():
+    """pyproject.toml: `pip install sepp-net[pandas]` brings pandas, and so does `[test]`
+    (the docs-execution test runs to_dataframe())."""
+    import re
+    import tomllib
+    extras = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"][
+        "optional-dependencies"]
+    named = {k: {re.split(r"[<>=\[ ]", r)[0] for r in v} for k, v in extras.items()}
+    assert "pandas" in named["pandas"] and "pandas" in named["test"]

@@ -182,6 +182,7 @@ def cmd_bode(args):
     from .frequency import bode_linear, bode_sweep, log_frequencies
     if args.f_min >= args.f_max:
         raise _user_error(f"--f-min {args.f_min:g} must be below --f-max {args.f_max:g}")
+    _table_flag(args)
     with _outputs(args, table="output_file") as out:
         model = load_model(args.netlist, out)
         f = log_frequencies(args.f_min, args.f_max, args.points)
@@ -213,11 +214,24 @@ def cmd_bode(args):
     wrote(args.output_file, args.plot)
 
 
-def _y_flags(p) -> None:
-    """``--y NAME``: the measured variable; ``--output NAME`` is its old spelling (``-o``
-    and ``--output`` are a file in every other command)."""
+def _y_flags(p, table: str) -> None:
+    """``--y NAME``: the measured variable; ``-o``/``--output FILE`` the table, as in every
+    command. A lone ``--output NAME`` (no ``--y``) is the old spelling of ``--y``."""
     p.add_argument("--y", metavar="NAME", help="output alias or variable (required)")
-    p.add_argument("--output", metavar="NAME", help=argparse.SUPPRESS)
+    p.add_argument("-o", dest="output_file", metavar=table,
+                   help="write the table (also --output FILE)")
+    p.add_argument("--output", metavar="FILE", help=argparse.SUPPRESS)
+
+
+def _table_flag(args) -> None:
+    """With ``--y`` given, ``--output`` is the table file (as ``-o``); without, it is the
+    deprecated variable name, kept for old scripts."""
+    if args.output is None or args.y is None:
+        return
+    if args.output_file is not None and args.output_file != args.output:
+        raise _user_error(f"-o {args.output_file} and --output {args.output} are both the "
+                          "table file: give one")
+    args.output_file, args.output = args.output, None
 
 
 def _the_y(args) -> str:
@@ -226,8 +240,6 @@ def _the_y(args) -> str:
     if args.output is not None:
         print("note: --output NAME is deprecated for the measured variable; use --y NAME "
               "(-o FILE writes the table)")
-        if args.y is not None and args.y != args.output:
-            raise _user_error(f"--y {args.y} and --output {args.output} disagree: give --y only")
         return args.output
     if args.y is None:
         raise _user_error("the following arguments are required: --y (the output alias or "
@@ -305,6 +317,7 @@ def _steady_report(model, params, t):
 def cmd_static(args):
     from .static import static_characteristic
     lo, hi = parse_range(args.range)
+    _table_flag(args)
     with _outputs(args, table="output_file") as out:
         model = load_model(args.netlist, out)
         _check_io(model, args)
@@ -432,14 +445,13 @@ def register(sub) -> None:
     common(p)
     p.add_argument("--input", required=True, metavar="PARAM",
                    help="input parameter (e.g. ref.offset, u_ref)")
-    _y_flags(p)
+    _y_flags(p, "BODE.csv")
     p.add_argument("--method", choices=("linear", "sweep"), default="linear")
     p.add_argument("--f-min", type=positive, default=0.01, help="[Hz] (default 0.01)")
     p.add_argument("--f-max", type=positive, default=10.0, help="[Hz] (default 10)")
     p.add_argument("--points", type=count(1, MAX_FREQUENCIES), default=30,
                    help=f"log-spaced frequencies (30; at most {MAX_FREQUENCIES})")
     p.add_argument("--amplitude", type=positive, help="sine amplitude in input units (sweep)")
-    p.add_argument("-o", dest="output_file", metavar="BODE.csv", help="write the table")
     backends(p)
     p.set_defaults(func=_import_guard(cmd_bode))
 
@@ -456,12 +468,11 @@ def register(sub) -> None:
     p = sub.add_parser("static", help="static characteristic: slow triangle of an input")
     common(p)
     p.add_argument("--input", required=True, metavar="PARAM", help="input parameter")
-    _y_flags(p)
+    _y_flags(p, "STATIC.csv")
     p.add_argument("--range", required=True, metavar="A:B", help="input range (SI units)")
     p.add_argument("--period", type=positive, default=20.0, help="triangle period [s] (20)")
     p.add_argument("--cycles", type=count(1, MAX_CYCLES), default=1,
                    help=f"periods to run (1; at most {MAX_CYCLES})")
-    p.add_argument("-o", dest="output_file", metavar="STATIC.csv", help="write the table")
     p.set_defaults(func=_import_guard(cmd_static))
 
     p = sub.add_parser("plot", help="plot a result CSV against time")

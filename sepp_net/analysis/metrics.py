@@ -44,8 +44,8 @@ def _first_crossing(t, d, level):
     return float(t0 + (level - d0) * (t1 - t0) / (d1 - d0))
 
 
-def step_metrics(t, y, t_step: float = 0.0, y_ref: float | None = None,
-                 y0: float | None = None, *, settle: float = 0.02, delay: float = 0.05,
+def step_metrics(t, y, *, t_step: float = 0.0, y_ref: float | None = None,
+                 y0: float | None = None, settle: float = 0.02, delay: float = 0.05,
                  t63: float = 0.632, t90: float = 0.90,
                  relative_to: str = "final") -> dict[str, float]:
     """Step metrics of the response ``y(t)`` to a step at ``t_step``.
@@ -112,7 +112,7 @@ def step_metrics(t, y, t_step: float = 0.0, y_ref: float | None = None,
     return out
 
 
-def step_warnings(t, y, t_step: float = 0.0, y_ref: float | None = None, *,
+def step_warnings(t, y, *, t_step: float = 0.0, y_ref: float | None = None,
                   settle: float = 0.02, tail: float = 0.1) -> list[str]:
     """Why the :func:`step_metrics` of ``y(t)`` may mislead, one sentence each (empty:
     none found):

@@ -236,7 +236,7 @@ def default_t_step(model) -> Any:
     return 0.0
 
 
-def sweep(model, grid, metrics=None, output: str | None = None, *, jobs: int = 1,
+def sweep(model, grid, *, metrics=None, output: str | None = None, jobs: int = 1,
           backend: str | None = None, params: dict | None = None, t_end: float | None = None,
           output_step: float | None = None, rtol: float | None = None,
           atol: float | None = None, t_step=None, y_ref=None, progress: bool | None = None,

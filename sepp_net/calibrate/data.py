@@ -54,7 +54,7 @@ class Measured:
         return len(self.time)
 
 
-def read_csv(path: str | Path, from_zero: bool = True, units: dict | None = None,
+def read_csv(path: str | Path, *, from_zero: bool = True, units: dict | None = None,
              rename: dict | None = None) -> Measured:
     """Read and validate measured data; raises :class:`DataError` saying where.
 

@@ -20,7 +20,7 @@ from .measure import readings
 NOISE = {"m": 1e-4, "Pa": 2e3, "1": 5e-3, "V": 5e-3, "m/s": 5e-3}
 
 
-def synthesize(netlist, out_csv, effect: str | None = None, values: dict | None = None,
+def synthesize(netlist, out_csv, effect: str | None = None, values: dict | None = None, *,
                at: str | None = None, signals=("x", "pA", "pB", "u", "ref"), seed: int = 0,
                noise: dict | None = None, decoy: dict | None = None,
                output_step: float | None = None, noiseless=("ref",)) -> dict:
