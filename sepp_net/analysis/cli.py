@@ -134,7 +134,8 @@ def cmd_sweep(args):
         progress = False if args.no_progress else None
         table = sweep(model, grid, output=args.metric, jobs=args.jobs, backend=args.backend,
                       params=params, t_end=args.t_end,
-                      t_step=args.t_step, y_ref=args.ref, progress=progress,
+                      t_step=args.t_step, y_ref=args.ref, relative_to=args.relative_to,
+                      progress=progress,
                       scheduler=args.scheduler)
         info = table.meta
         print(f"{model.netlist.name}: {len(table)} runs in {info['wall_time']:.2f} s "
@@ -162,7 +163,10 @@ def _check_grid(model, grid: dict, params: dict, items: list[str]) -> None:
 
 
 def _print_table(table, limit: int = 30):
-    cols = [c for c in table.columns if c != "error"]
+    """The rows, a failed run's error after it, and each doubt of the step metrics
+    (``warning``) once in full, marked on the rows it concerns."""
+    cols = [c for c in table.columns if c not in ("error", "warning")]
+    doubts: dict[str, str] = {}
     print("  " + " ".join(f"{c:>10s}" for c in cols))
     for row in table[:limit]:
         cells = []
@@ -172,9 +176,16 @@ def _print_table(table, limit: int = 30):
         line = "  " + " ".join(cells)
         if row.get("error"):
             line += f"  error: {row['error'][:100]}"
+        if row.get("warning"):
+            reasons = [w.split(":", 1) for w in row["warning"].split(" | ")]
+            for reason, text in reasons:
+                doubts.setdefault(reason, f"{reason}:{text}")
+            line += "  warning: " + ", ".join(r for r, _ in reasons)
         print(line)
     if len(table) > limit:
         print(f"  ... {len(table) - limit} more rows")
+    for text in doubts.values():
+        print(f"  warning: {text}")
 
 
 # -- bode -----------------------------------------------------------------------------
@@ -431,6 +442,9 @@ def register(sub) -> None:
                    "'$expr' of netlist parameters (e.g. '$u_ref/25') or a variable name")
     p.add_argument("--t-step", metavar="T", help="time of the step: a number, '$expr' or "
                    "parameter name (default: $t_step, or the step source's t_step, or 0)")
+    p.add_argument("--relative-to", choices=("final", "ref"), default="final",
+                   help="bands and overshoot against the reached final value (default, as "
+                   "MATLAB's stepinfo) or the reference --ref (the commanded value)")
     p.add_argument("--t-end", type=positive, help="simulated time per run [s]")
     p.add_argument("--scheduler", metavar="ADDRESS", help="dask scheduler (default: a "
                    "LocalCluster of --jobs workers)")

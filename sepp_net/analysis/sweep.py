@@ -9,6 +9,9 @@ The grid is the Cartesian product of the value lists (first name slowest), or an
 list of parameter dicts. Every run uses the same compiled model (see
 :mod:`sepp_net.analysis.parallel` for how workers get it), and a run that fails becomes a
 row whose metrics are NaN and whose ``error`` says why, instead of aborting the sweep.
+A run whose step metrics should not be trusted (:func:`~.metrics.step_warnings`: not a
+step response, not settled, off target) keeps its numbers and gets a ``warning`` saying
+why (not a column: ``sepp-net sweep`` prints it after the table).
 """
 from __future__ import annotations
 
@@ -28,20 +31,22 @@ from ..netlist import Expr
 from ..result import pandas, write_atomic
 from ..values import split_overrides
 from ._common import check_param, default_output, output_name, param_value
-from .metrics import METRIC_NAMES, step_metrics
+from .metrics import METRIC_NAMES, step_metrics, step_warnings
 from .parallel import run_tasks
 
 
 class Table(list):
     """Rows (dicts) of a sweep: the varied parameters, then the metrics, then ``error``
-    for runs that failed. ``columns`` is the column order; ``meta`` the run information
+    for runs that failed. A row whose step metrics may mislead also has a ``warning``
+    (not one of ``columns``, so the table's and the CSV's shape stay those of the metrics;
+    ``sepp-net sweep`` prints it). ``columns`` is the column order; ``meta`` the run information
     (backend, wall time, worker processes and their compile counts)."""
 
     def __init__(self, rows=(), columns=None, meta=None):
         super().__init__(rows)
         cols = list(columns or [])
         for row in self:
-            cols.extend(k for k in row if k not in cols)
+            cols.extend(k for k in row if k not in cols and k != "warning")
         self.columns = cols
         self.meta = dict(meta or {})
 
@@ -158,12 +163,17 @@ class StepMetric:
     ``t_step`` and ``y_ref`` are numbers, ``$expressions`` of netlist parameters
     (``"$u_ref / 25"``), parameter names, or (``y_ref`` only) variable names whose final
     value is the reference. They are evaluated per run, with that run's parameters.
+    ``relative_to`` is :func:`step_metrics`'s (``"ref"``: against ``y_ref``). A run
+    :func:`step_warnings` doubts gets a ``warning`` entry, its reasons joined by " | ".
     """
 
     names = METRIC_NAMES
 
-    def __init__(self, output: str, t_step=0.0, y_ref=None):
+    def __init__(self, output: str, t_step=0.0, y_ref=None, relative_to: str = "final"):
+        if relative_to == "ref" and y_ref is None:
+            raise ValueError("relative_to='ref' needs y_ref, the commanded final value")
         self.output, self.t_step, self.y_ref = output, t_step, y_ref
+        self.relative_to = relative_to
 
     @property
     def needs(self) -> list[str]:
@@ -177,8 +187,12 @@ class StepMetric:
         params = params or {}
         t_step = resolve_spec(model, self.t_step, params, res) if model else self.t_step
         y_ref = resolve_spec(model, self.y_ref, params, res) if model else self.y_ref
-        return step_metrics(res.time, res[self.output], t_step=float(t_step or 0.0),
-                            y_ref=y_ref)
+        t, y, t_step = res.time, res[self.output], float(t_step or 0.0)
+        out = step_metrics(t, y, t_step=t_step, y_ref=y_ref, relative_to=self.relative_to)
+        doubts = step_warnings(t, y, t_step=t_step, y_ref=y_ref)
+        if doubts:
+            out["warning"] = " | ".join(doubts)
+        return out
 
 
 class SweepTask:
@@ -239,8 +253,9 @@ def default_t_step(model) -> Any:
 def sweep(model, grid, *, metrics=None, output: str | None = None, jobs: int = 1,
           backend: str | None = None, params: dict | None = None, t_end: float | None = None,
           output_step: float | None = None, rtol: float | None = None,
-          atol: float | None = None, t_step=None, y_ref=None, progress: bool | None = None,
-          transport: str = "auto", scheduler: str | None = None) -> Table:
+          atol: float | None = None, t_step=None, y_ref=None, relative_to: str = "final",
+          progress: bool | None = None, transport: str = "auto",
+          scheduler: str | None = None) -> Table:
     """Run every parameter combination of ``grid`` on one compiled ``model``.
 
     ``grid``: ``{"kp": [2, 5, 8], "u_ref": [0.1, 1, 10]}`` (all combinations) or a list
@@ -248,8 +263,9 @@ def sweep(model, grid, *, metrics=None, output: str | None = None, jobs: int = 1
     fixed overrides for every run.
 
     ``metrics``: ``None`` (step metrics of ``output``: T63, T90, Td, Ts, overshoot,
-    final, ss_error, with ``t_step`` and ``y_ref`` as in :class:`StepMetric`; ``t_step``
-    defaults to :func:`default_t_step`), or a callable ``f(result) -> dict``, or a list of
+    final, ss_error, with ``t_step``, ``y_ref`` and ``relative_to`` as in
+    :class:`StepMetric`, and a ``warning`` where :func:`step_warnings` doubts them;
+    ``t_step`` defaults to :func:`default_t_step`), or a callable ``f(result) -> dict``, or a list of
     them. ``output`` defaults to the netlist's first output alias.
 
     ``jobs``/``backend``: ``"serial"`` (default for jobs = 1), ``"processes"`` (default
@@ -277,7 +293,7 @@ def sweep(model, grid, *, metrics=None, output: str | None = None, jobs: int = 1
         check_spec(model, t_step, "t_step")
         check_spec(model, y_ref, "y_ref")
         mlist: list = [StepMetric(out, default_t_step(model) if t_step is None else t_step,
-                                  y_ref)]
+                                  y_ref, relative_to)]
         mnames = list(METRIC_NAMES)
     else:
         mlist = list(metrics) if isinstance(metrics, (list, tuple)) else [metrics]

@@ -19,5 +19,6 @@ def register(sub) -> None:
                        description="Write an FMI 2.0 FMU (Model Exchange and Co-Simulation) "
                        "compiled from the model's CasADi C code (needs a C compiler).")
     p.add_argument("netlist")
-    p.add_argument("--fmu", required=True, metavar="MODEL.fmu", help="the FMU file to write")
+    p.add_argument("-o", "--output", "--fmu", dest="fmu", required=True, metavar="MODEL.fmu",
+                   help="the FMU file to write (-o/--output as in every command; --fmu)")
     p.set_defaults(func=cmd_export)
