@@ -14,16 +14,19 @@ no ``simulate --output-step``                          test_ux::test_simulate_ou
                                                        test_pandas_is_in_its_own_extra_and_the_test_extra (here)
 ``sweep --output x`` a file, ``bode --output x`` a     test_ux::test_bode_y_names_the_variable_and_o_the_file,
 variable                                               test_ux::test_bode_old_output_flag_still_works_with_a_note,
-                                                       test_output_means_a_file_in_every_command (here)
+                                                       test_output_means_a_file_in_every_command,
+                                                       test_static_output_with_y_is_the_table (here)
 ``apply_effect(doc, "netlists", eff, None, {...})``    test_ux::test_apply_effect_takes_its_options_by_keyword,
 bare positional arguments                              test_public_options_are_keyword_only (here)
 ``sepp_net.analysis.linearize`` hides the module       test_the_linearisation_module_is_not_hidden (here)
 ``check`` reports "4 connection sets" for 2            test_ux::test_check_explains_its_connection_sets
 ``components --import parts.py``                       test_ux::test_components_import_lists_a_custom_type,
                                                        test_ux::test_components_import_missing_file_is_exit_2
-a missing equation blamed on ``ground.flange.f``       test_a_custom_component_short_of_an_equation_is_blamed (here)
-                                                       and the other structural tests here
-a Python ``if`` on a symbol gives the raw RuntimeError test_ux::test_python_if_on_a_symbol_names_the_line_and_the_fix
+a missing equation blamed on ``ground.flange.f``       test_a_custom_component_short_of_an_equation_is_blamed,
+                                                       test_the_ground_is_not_blamed_for_a_custom_spring,
+                                                       test_no_shipped_component_is_out_of_balance,
+                                                       test_every_library_component_counts_within_its_ports (here)
+a Python ``if`` on a symbol: CasADi's RuntimeError    test_ux::test_python_if_on_a_symbol_names_the_line_and_the_fix
 ``cyl.position`` suggests ``cyl.F_friction``           test_ux::test_a_misnamed_output_suggests_the_variable_the_word_describes,
                                                        test_nearest_prefers_what_the_word_describes (here)
 =====================================================  =======================================
@@ -41,33 +44,11 @@ import pytest
 import sepp_net
 import sepp_net.analysis
 from sepp_net import cli
+from test_ux import spring  # noqa: F401  (the fixture: a mass on a spring, k = 100 N/m)
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "docs" / "examples"
 
-SPRING = """
-name: spring
-parameters: {F0: 1 N}
-components:
-  wall:   {type: mechanical.Fixed}
-  spring: {type: mechanical.Spring, k: 100 N/m}
-  damper: {type: mechanical.Damper, d: 10 N*s/m}
-  mass:   {type: mechanical.Mass, m: 1 kg}
-  force:  {type: mechanical.Force, F: $F0}
-connections:
-  - [wall.flange, spring.a, damper.a]
-  - [spring.b, damper.b, mass.flange, force.flange]
-outputs: {x: mass.x}
-simulation: {t_end: 1 s, output_step: 10 ms}
-"""
-
-
-@pytest.fixture
-def spring_net(tmp_path):
-    """A mass on a spring k = 100 N/m and a damper, pushed by F0 (test_ux's circuit)."""
-    path = tmp_path / "spring.yaml"
-    path.write_text(SPRING)
-    return str(path)
 
 
 def test_the_linearisation_module_is_not_hidden():
@@ -148,32 +129,27 @@ def leak_netlist(kind: str) -> str:
         "custom.LaminarLeak", f"custom.RoughLeak{kind}")
 
 
-def test_a_custom_component_short_of_an_equation_is_blamed(tmp_path, capsys):
-    """A custom leak between two storages (tank, atmosphere) that forgets b.H_flow: its
-    ports get p, T from their nodes, so of its 2 x 4 port variables + m_flow = 9 unknowns
-    the connections give 4 and equations() must write 5; it writes 4. The one line of the
-    error is at the leak's netlist line (8), names its class's line (parts.py:6), and the
-    variable nothing sets; no library component is named as the place."""
-    parts = LEAK.format(kind="Short", what="forgetting b.H_flow", last=LEAKS["Short"])
-    lines = check_error(tmp_path, capsys, parts, leak_netlist("Short"))
+@pytest.mark.parametrize("kind, count, words", [
+    ("Short", "has 4 equations for 9 unknowns", ["it needs 5 (1 equation missing)",
+                                                 "nothing determines leak.b.H_flow"]),
+    ("Long", "has 6 equations for 9 unknowns", ["it needs 5 (1 equation too many)",
+                                                "0 = (leak.a.T-leak.b.T)"])])
+def test_a_custom_component_short_of_an_equation_is_blamed(tmp_path, capsys, kind, count,
+                                                           words):
+    """A custom leak between two storages (tank, atmosphere): its ports get p, T from
+    their nodes, so of its 2 x 4 port variables + m_flow = 9 unknowns the connections give
+    4 and equations() must write 5. Forgetting b.H_flow (4), or adding a.T = b.T (6), is
+    one line at the leak's netlist line (8), naming its class's line (parts.py:6) and
+    the variable nothing sets or the spare equation; no library component is the place."""
+    what = {"Short": "forgetting b.H_flow", "Long": "with an equation too many"}[kind]
+    parts = LEAK.format(kind=kind, what=what, last=LEAKS[kind])
+    lines = check_error(tmp_path, capsys, parts, leak_netlist(kind))
     assert len(lines) == 1, lines
     assert lines[0].startswith(f"{tmp_path / 'net.yaml'}:8: leak: ")
     assert "structurally singular" in lines[0]
-    assert "(custom.RoughLeakShort, parts.py:6) has 4 equations for 9 unknowns" in lines[0]
-    assert "it needs 5 (1 equation missing)" in lines[0]
-    assert "nothing determines leak.b.H_flow" in lines[0]
-
-
-def test_a_custom_component_with_an_equation_too_many_is_blamed(tmp_path, capsys):
-    """The same leak with b.H_flow and also a.T = b.T: 6 equations where 5 are needed;
-    the spare one is named (both temperatures are set by the nodes)."""
-    parts = LEAK.format(kind="Long", what="with an equation too many", last=LEAKS["Long"])
-    lines = check_error(tmp_path, capsys, parts, leak_netlist("Long"))
-    assert len(lines) == 1, lines
-    assert lines[0].startswith(f"{tmp_path / 'net.yaml'}:8: leak: ")
-    assert "has 6 equations for 9 unknowns" in lines[0]
-    assert "it needs 5 (1 equation too many)" in lines[0]
-    assert "0 = (leak.a.T-leak.b.T)" in lines[0]
+    assert f"(custom.RoughLeak{kind}, parts.py:6) {count}" in lines[0]
+    for w in words:
+        assert w in lines[0]
 
 
 @pytest.mark.parametrize("kind, count, words", [
@@ -416,20 +392,13 @@ def test_output_means_a_file_in_every_command():
     assert sorted(hidden) == ["bode", "static"]
 
 
-def test_bode_and_static_output_with_y_is_the_table(spring_net, tmp_path, capsys):
-    """`bode --y x --output FILE` writes the table FILE, as -o does (and as --output does
-    in sweep and simulate); DC gain of x/F0 for k = 100 N/m is 1/k: -40 dB. `static
-    --y x --output FILE` likewise writes its table: x = F0/k at each F0 of a slow ramp
-    (0..2 N over 100 s, so the damper's lag d/k = 0.1 s costs 0.02 N/s x 0.1 s / k
-    = 2e-5 m)."""
-    bode = tmp_path / "bode.csv"
-    assert cli.main(["bode", spring_net, "--input", "F0", "--y", "x", "--f-min", "0.01",
-                     "--f-max", "0.1", "--points", "2", "--output", str(bode)]) == 0
-    first = bode.read_text().splitlines()[1].split(",")
-    assert float(first[1]) == pytest.approx(-40.0, abs=0.01)
-    assert "deprecated" not in capsys.readouterr().out
+def test_static_output_with_y_is_the_table(spring, tmp_path):
+    """`static --y x --output FILE` writes its table FILE, as -o does (and as --output
+    does in sweep and simulate; bode: test_ux::test_bode_y_names_the_variable_and_o_the_file):
+    x = F0/k at each F0 of a slow ramp (0..2 N over 100 s, so the damper's lag
+    d/k = 0.1 s costs 0.02 N/s x 0.1 s / k = 2e-5 m)."""
     static = tmp_path / "static.csv"
-    assert cli.main(["static", spring_net, "--input", "F0", "--y", "x", "--range", "0:2",
+    assert cli.main(["static", spring, "--input", "F0", "--y", "x", "--range", "0:2",
                      "--period", "200", "--output", str(static)]) == 0
     rows = [r.split(",") for r in static.read_text().splitlines()[1:]]
     assert static.read_text().startswith("time,F0,x,")
@@ -437,15 +406,15 @@ def test_bode_and_static_output_with_y_is_the_table(spring_net, tmp_path, capsys
                                    for r in rows)
 
 
-def test_o_and_output_naming_two_files_is_exit_2(spring_net, tmp_path, capsys):
+def test_o_and_output_naming_two_files_is_exit_2(spring, tmp_path, capsys):
     """-o A and --output B with --y: both are the table, so one line and exit 2."""
-    assert cli.main(["bode", spring_net, "--input", "F0", "--y", "x", "-o",
+    assert cli.main(["bode", spring, "--input", "F0", "--y", "x", "-o",
                      str(tmp_path / "a.csv"), "--output", str(tmp_path / "b.csv")]) == 2
     assert "give one" in capsys.readouterr().err
 
 
 # -- "no simulate --y to choose what is plotted" ------------------------------------------
-def test_simulate_y_chooses_the_plotted_curves(spring_net, tmp_path, monkeypatch):
+def test_simulate_y_chooses_the_plotted_curves(spring, tmp_path, monkeypatch):
     """`simulate --plot F --y mass.v`: the figure draws mass.v and nothing else."""
     import matplotlib.figure
     saved = []
@@ -453,7 +422,7 @@ def test_simulate_y_chooses_the_plotted_curves(spring_net, tmp_path, monkeypatch
     monkeypatch.setattr(matplotlib.figure.Figure, "savefig",
                         lambda fig, *a, **k: (saved.append(fig), real(fig, *a, **k)))
     fig = tmp_path / "f.png"
-    assert cli.main(["simulate", spring_net, "--plot", str(fig), "--y", "mass.v"]) == 0
+    assert cli.main(["simulate", spring, "--plot", str(fig), "--y", "mass.v"]) == 0
     labels = [ln.get_label() for ax in saved[-1].axes for ln in ax.get_lines()
               if not ln.get_label().startswith("_")]
     assert labels == ["mass.v"] and fig.exists()

@@ -80,12 +80,14 @@ def spring(tmp_path):
     return str(path)
 
 
-def test_bode_y_names_the_variable_and_o_the_file(spring, tmp_path, capsys):
-    """`bode --y x -o FILE`: the variable is --y, the table -o; DC gain of x/F0 for a
-    spring k = 100 N/m is 1/k = 0.01 m/N = -40 dB."""
+@pytest.mark.parametrize("flag", ["-o", "--output"])
+def test_bode_y_names_the_variable_and_o_the_file(spring, tmp_path, capsys, flag):
+    """`bode --y x -o FILE` (or `--output FILE`, as in every command): the variable is
+    --y, the table -o; DC gain of x/F0 for a spring k = 100 N/m is 1/k = 0.01 m/N
+    = -40 dB."""
     table = tmp_path / "bode.csv"
     assert cli.main(["bode", spring, "--input", "F0", "--y", "x", "--f-min", "0.01",
-                     "--f-max", "0.1", "--points", "2", "-o", str(table)]) == 0
+                     "--f-max", "0.1", "--points", "2", flag, str(table)]) == 0
     first = table.read_text().splitlines()[1].split(",")
     assert float(first[1]) == pytest.approx(-40.0, abs=0.01)
     assert "deprecated" not in capsys.readouterr().out
