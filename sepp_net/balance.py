@@ -1,6 +1,6 @@
 """Which component is short of equations, or has too many: the per-component count a
 Modelica tool makes ("component X has N equations for M unknowns") when a system is
-structurally singular (docs/design_notes.md, Messages that point at the culprit).
+structurally singular (docs/design_notes.md §API and messages).
 
 A component's unknowns are its ``Var``\\ s, its signal inputs and outputs, the variables of
 its ports and its dropped states (a state has its ``der()``, not a residual). Its
