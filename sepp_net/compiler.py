@@ -30,7 +30,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from .balance import BALANCE_HINT, imbalances
+from .balance import BALANCE_HINT, defined_at, imbalances
 from .component import REQUIRED, Component, Equations, Every, PortVars, When, storage_hint
 from .dimensions import check_bindings, parameter_dims
 from .errors import NetlistError, Problems, nearest
@@ -191,7 +191,33 @@ def assemble(net: Netlist, inst: Instantiated) -> Assembled:
         _connection_set(out.sets[-1], net, inst, edge_loc, out, problems)
     problems.raise_if_any()
     out.ode = _derivatives(net, out.states, written)
+    _no_nan_constants(net, out)
     return out
+
+
+def _no_nan_constants(net, out: Assembled) -> None:
+    """A math-module function or float() of a CasADi symbol returns NaN without an error
+    (math.sqrt(p) is nan), and the NaN then sits in the equations as a constant: name the
+    component that wrote it, before a solver fails far from it."""
+    def holds_nan(exprs) -> bool:
+        v = ca.vertcat(*exprs)
+        f = ca.Function("scan", [ca.vertcat(*ca.symvar(v))], [v])
+        return any(f.instruction_id(k) == ca.OP_CONST and np.isnan(f.instruction_constant(k))
+                   for k in range(f.n_instructions()))
+    if not holds_nan(out.residuals + out.ode):
+        return
+    problems = Problems()
+    for spec in net.components.values():
+        mine = [r for r, o in zip(out.residuals, out.owners) if o == spec.name]
+        mine += [d for d, st in zip(out.ode, out.states) if st.owner == spec.name]
+        if mine and holds_nan(mine):
+            bad = next(r for r in mine if holds_nan([r]))
+            problems.add(f"an equation of '{spec.name}' ({spec.type}{defined_at(spec.cls)}) "
+                         f"holds NaN: 0 = {str(bad)[:120]}", *_loc(spec), spec.name,
+                         "a math-module function (math.sqrt, math.exp, ...) or float() of a "
+                         "CasADi symbol gives NaN without an error; use casadi.sqrt, "
+                         "casadi.exp, ... or sepp_net.smooth (docs/custom_components.md)")
+    problems.raise_if_any()
 
 
 def _raised_at(exc: Exception) -> str:

@@ -29,6 +29,7 @@ a missing equation blamed on ``ground.flange.f``       test_a_custom_component_s
 a Python ``if`` on a symbol: CasADi's RuntimeError    test_ux::test_python_if_on_a_symbol_names_the_line_and_the_fix
 ``cyl.position`` suggests ``cyl.F_friction``           test_ux::test_a_misnamed_output_suggests_the_variable_the_word_describes,
                                                        test_nearest_prefers_what_the_word_describes (here)
+(its neighbour) ``math.sqrt`` of a symbol: silent NaN  test_math_sqrt_of_a_symbol_is_named_at_the_component (here)
 =====================================================  =======================================
 
 Deliver 4 (honest metrics) is tests/test_metrics_honest.py.
@@ -36,9 +37,11 @@ Deliver 4 (honest metrics) is tests/test_metrics_honest.py.
 from __future__ import annotations
 
 import importlib
+import math
 import types
 from pathlib import Path
 
+import casadi as ca
 import pytest
 
 import sepp_net
@@ -222,7 +225,7 @@ def test_every_library_component_counts_within_its_ports(type_name, tmp_path):
     U − Σ(most its ports' nodes give) and U − Σ(fewest), U its unknowns: a storage port
     is given its through variables, another port its across or (x, v and one f) as few
     as its through ones, a signal input 1. So no context with a storage on the right
-    side can blame it."""
+    side can blame it. And none of its equations holds a NaN constant."""
     from sepp_net.component import REGISTRY
     from sepp_net.compiler import instantiate
     cls = REGISTRY[type_name]
@@ -242,6 +245,11 @@ def test_every_library_component_counts_within_its_ports(type_name, tmp_path):
             a, b = len(d.domain.across), len(d.domain.through)
             lo, hi = (lo + b, hi + b) if d.storage else (lo + min(a, b), hi + max(a, b))
     assert unknowns - hi <= len(eqs.residuals) + len(eqs.dropped) <= unknowns - lo
+    exprs = ca.vertcat(*eqs.residuals, *[d for _, d in eqs.derivatives])   # and no NaN
+    scan = ca.Function("scan", [ca.vertcat(*ca.symvar(exprs))], [exprs])
+    assert not any(scan.instruction_id(k) == ca.OP_CONST
+                   and math.isnan(scan.instruction_constant(k))
+                   for k in range(scan.n_instructions()))
 
 
 # -- "effects.apply_effect(doc, "netlists", eff, None, {...}) takes bare positional
@@ -438,3 +446,19 @@ def test_pandas_is_in_its_own_extra_and_the_test_extra():
         "optional-dependencies"]
     named = {k: {re.split(r"[<>=\[ ]", r)[0] for r in v} for k, v in extras.items()}
     assert "pandas" in named["pandas"] and "pandas" in named["test"]
+
+
+# -- a neighbour of "a Python if on a symbol": math.sqrt of a symbol is a silent NaN -------
+def test_math_sqrt_of_a_symbol_is_named_at_the_component(tmp_path, capsys):
+    """math.sqrt(p_a - p_b) of CasADi symbols returns nan without an error; the leak's
+    equation then holds the constant NaN and IDAS failed at t = 0 blaming the tank. Now
+    check stops at the leak's line (8) with the class's line and the CasADi function to
+    use; no solver runs."""
+    parts = (EXAMPLES / "leaky_parts.py").read_text().replace(
+        "m = self.K * (self.a.p - self.b.p)", "m = self.K * math.sqrt(self.a.p - self.b.p)")
+    parts = parts.replace("custom.LaminarLeak", "custom.RoughLeakSqrt")   # a type of its own
+    lines = check_error(tmp_path, capsys, "import math\n" + parts, leak_netlist("Sqrt"))
+    assert len(lines) == 1, lines
+    assert lines[0].startswith(f"{tmp_path / 'net.yaml'}:8: leak: an equation of 'leak' "
+                               "(custom.RoughLeakSqrt, parts.py:11) holds NaN")
+    assert "casadi.sqrt" in lines[0]
