@@ -134,7 +134,8 @@ def cmd_sweep(args):
         progress = False if args.no_progress else None
         table = sweep(model, grid, output=args.metric, jobs=args.jobs, backend=args.backend,
                       params=params, t_end=args.t_end,
-                      t_step=args.t_step, y_ref=args.ref, progress=progress,
+                      t_step=args.t_step, y_ref=args.ref, relative_to=args.relative_to,
+                      progress=progress,
                       scheduler=args.scheduler)
         info = table.meta
         print(f"{model.netlist.name}: {len(table)} runs in {info['wall_time']:.2f} s "
@@ -162,7 +163,10 @@ def _check_grid(model, grid: dict, params: dict, items: list[str]) -> None:
 
 
 def _print_table(table, limit: int = 30):
-    cols = [c for c in table.columns if c != "error"]
+    """The rows, a failed run's error after it, and each doubt of the step metrics
+    (``warning``) once in full, marked on the rows it concerns."""
+    cols = [c for c in table.columns if c not in ("error", "warning")]
+    doubts: dict[str, str] = {}
     print("  " + " ".join(f"{c:>10s}" for c in cols))
     for row in table[:limit]:
         cells = []
@@ -172,9 +176,16 @@ def _print_table(table, limit: int = 30):
         line = "  " + " ".join(cells)
         if row.get("error"):
             line += f"  error: {row['error'][:100]}"
+        if row.get("warning"):
+            reasons = [w.split(":", 1) for w in row["warning"].split(" | ")]
+            for reason, text in reasons:
+                doubts.setdefault(reason, f"{reason}:{text}")
+            line += "  warning: " + ", ".join(r for r, _ in reasons)
         print(line)
     if len(table) > limit:
         print(f"  ... {len(table) - limit} more rows")
+    for text in doubts.values():
+        print(f"  warning: {text}")
 
 
 # -- bode -----------------------------------------------------------------------------
@@ -182,6 +193,7 @@ def cmd_bode(args):
     from .frequency import bode_linear, bode_sweep, log_frequencies
     if args.f_min >= args.f_max:
         raise _user_error(f"--f-min {args.f_min:g} must be below --f-max {args.f_max:g}")
+    _table_flag(args)
     with _outputs(args, table="output_file") as out:
         model = load_model(args.netlist, out)
         f = log_frequencies(args.f_min, args.f_max, args.points)
@@ -213,11 +225,24 @@ def cmd_bode(args):
     wrote(args.output_file, args.plot)
 
 
-def _y_flags(p) -> None:
-    """``--y NAME``: the measured variable; ``--output NAME`` is its old spelling (``-o``
-    and ``--output`` are a file in every other command)."""
+def _y_flags(p, table: str) -> None:
+    """``--y NAME``: the measured variable; ``-o``/``--output FILE`` the table, as in every
+    command. A lone ``--output NAME`` (no ``--y``) is the old spelling of ``--y``."""
     p.add_argument("--y", metavar="NAME", help="output alias or variable (required)")
-    p.add_argument("--output", metavar="NAME", help=argparse.SUPPRESS)
+    p.add_argument("-o", dest="output_file", metavar=table,
+                   help="write the table (also --output FILE)")
+    p.add_argument("--output", metavar="FILE", help=argparse.SUPPRESS)
+
+
+def _table_flag(args) -> None:
+    """With ``--y`` given, ``--output`` is the table file (as ``-o``); without, it is the
+    deprecated variable name, kept for old scripts."""
+    if args.output is None or args.y is None:
+        return
+    if args.output_file is not None and args.output_file != args.output:
+        raise _user_error(f"-o {args.output_file} and --output {args.output} are both the "
+                          "table file: give one")
+    args.output_file, args.output = args.output, None
 
 
 def _the_y(args) -> str:
@@ -226,8 +251,6 @@ def _the_y(args) -> str:
     if args.output is not None:
         print("note: --output NAME is deprecated for the measured variable; use --y NAME "
               "(-o FILE writes the table)")
-        if args.y is not None and args.y != args.output:
-            raise _user_error(f"--y {args.y} and --output {args.output} disagree: give --y only")
         return args.output
     if args.y is None:
         raise _user_error("the following arguments are required: --y (the output alias or "
@@ -274,7 +297,7 @@ def cmd_steady(args):
 
 def _steady_report(model, params, t):
     """Solve and print the steady state and its eigenvalues: (op, names shown, ev)."""
-    from .linearize import linearize
+    from .linear import linearize
     from .steady import steady_state
     op = steady_state(model, params, t=t)
     print(f"{model.netlist.name}: steady state at t = {op.t:g} s ({op.method}); largest "
@@ -305,6 +328,7 @@ def _steady_report(model, params, t):
 def cmd_static(args):
     from .static import static_characteristic
     lo, hi = parse_range(args.range)
+    _table_flag(args)
     with _outputs(args, table="output_file") as out:
         model = load_model(args.netlist, out)
         _check_io(model, args)
@@ -418,6 +442,9 @@ def register(sub) -> None:
                    "'$expr' of netlist parameters (e.g. '$u_ref/25') or a variable name")
     p.add_argument("--t-step", metavar="T", help="time of the step: a number, '$expr' or "
                    "parameter name (default: $t_step, or the step source's t_step, or 0)")
+    p.add_argument("--relative-to", choices=("final", "ref"), default="final",
+                   help="bands and overshoot against the reached final value (default, as "
+                   "MATLAB's stepinfo) or the reference --ref (the commanded value)")
     p.add_argument("--t-end", type=positive, help="simulated time per run [s]")
     p.add_argument("--scheduler", metavar="ADDRESS", help="dask scheduler (default: a "
                    "LocalCluster of --jobs workers)")
@@ -432,14 +459,13 @@ def register(sub) -> None:
     common(p)
     p.add_argument("--input", required=True, metavar="PARAM",
                    help="input parameter (e.g. ref.offset, u_ref)")
-    _y_flags(p)
+    _y_flags(p, "BODE.csv")
     p.add_argument("--method", choices=("linear", "sweep"), default="linear")
     p.add_argument("--f-min", type=positive, default=0.01, help="[Hz] (default 0.01)")
     p.add_argument("--f-max", type=positive, default=10.0, help="[Hz] (default 10)")
     p.add_argument("--points", type=count(1, MAX_FREQUENCIES), default=30,
                    help=f"log-spaced frequencies (30; at most {MAX_FREQUENCIES})")
     p.add_argument("--amplitude", type=positive, help="sine amplitude in input units (sweep)")
-    p.add_argument("-o", dest="output_file", metavar="BODE.csv", help="write the table")
     backends(p)
     p.set_defaults(func=_import_guard(cmd_bode))
 
@@ -456,12 +482,11 @@ def register(sub) -> None:
     p = sub.add_parser("static", help="static characteristic: slow triangle of an input")
     common(p)
     p.add_argument("--input", required=True, metavar="PARAM", help="input parameter")
-    _y_flags(p)
+    _y_flags(p, "STATIC.csv")
     p.add_argument("--range", required=True, metavar="A:B", help="input range (SI units)")
     p.add_argument("--period", type=positive, default=20.0, help="triangle period [s] (20)")
     p.add_argument("--cycles", type=count(1, MAX_CYCLES), default=1,
                    help=f"periods to run (1; at most {MAX_CYCLES})")
-    p.add_argument("-o", dest="output_file", metavar="STATIC.csv", help="write the table")
     p.set_defaults(func=_import_guard(cmd_static))
 
     p = sub.add_parser("plot", help="plot a result CSV against time")
