@@ -42,4 +42,9 @@ outputs:
   pB: cylinder.B.p
   u: ctrl.y
   ref: ref.y
+  x_V: transducer.y      # the measured position as the controller reads it (25 V/m)
+plot:                  # simulate --plot: reference and measured position in V on one axis
+  - [ref, x_V]
+  - [pA, pB]
+  - [u]
 simulation: {t_end: 10 s, output_step: 1 ms, rtol: 1e-6}

@@ -48,4 +48,8 @@ outputs:
   ref: ref.y
   x_V: transducer.y
   F_rod: cylinder.F_pressure
+plot:                  # simulate --plot: reference and measured position in V on one axis
+  - [ref, x_V]
+  - [pA, pB]
+  - [u]
 simulation: {t_end: 40 s, output_step: 10 ms, rtol: 1e-6}

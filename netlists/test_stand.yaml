@@ -51,6 +51,11 @@ outputs:
   pB: cylinder.B.p
   u: ctrl.y
   ref: ref.y
+  x_V: transducer.y      # the measured position as the controller reads it (25 V/m)
+plot:                  # simulate --plot: reference and measured position in V on one axis
+  - [ref, x_V]
+  - [pA, pB]
+  - [u]
 measured:
   # the measured x is what the position transducer reported (the controller reads the
   # same transducer), converted with its nominal 25 V/m

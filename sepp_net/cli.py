@@ -156,7 +156,6 @@ def wrote(*paths) -> None:
 
 # -- commands ---------------------------------------------------------------------------
 def cmd_simulate(args):
-    from .plot import default_plot_names, plot_result
     with Outputs() as out:
         out.claim(args.output, "-o")
         out.claim(args.plot, "--plot", figure=True)
@@ -174,8 +173,7 @@ def cmd_simulate(args):
         if args.output:
             res.to_csv(args.output, units=args.units)
         if args.plot:
-            names = plot_names(res, args.y) or default_plot_names(res)
-            plot_result(res, names, args.plot, title=model.netlist.name)
+            res.plot(args.plot, names=plot_names(res, args.y) or None)
     wrote(args.output, args.plot)
 
 
@@ -261,8 +259,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--output-step", type=positive, help="output grid step [s] (default: "
                    "the netlist's simulation: output_step)")
     p.add_argument("--plot", help="figure file (PNG, PDF, SVG)")
-    p.add_argument("--y", metavar="A,B,...", help="what --plot draws (default: the "
-                   "netlist's outputs, one panel per unit)")
+    p.add_argument("--y", metavar="A,B,...", help="what --plot draws, one panel per "
+                   "unit (default: the netlist's plot: panels, else its outputs by unit)")
     p.add_argument("--summary", action="store_true", help="air consumption and energy")
     p.add_argument("--jit", action="store_true", help="compile the model to C (needs gcc)")
     p.set_defaults(func=cmd_simulate)

@@ -13,6 +13,7 @@ Format (see docs/netlist_format.md)::
     connections:
       - [supply.port, valve.P]          # two or more ports joined in one node
     outputs: {x: cylinder.x}            # short names, recorded first
+    plot: [[x_V, ref], [pA, pB]]        # optional: the panels of ``simulate --plot``
     record: [cylinder.A.p]              # optional: what the CSV holds besides outputs
     simulation: {t_end: 10 s, output_step: 1 ms, rtol: 1e-6}
 
@@ -272,6 +273,7 @@ class Netlist:
         self.outputs: dict[str, tuple[str, Loc]] = {}
         self.inputs: dict[str, tuple[str, Loc]] = {}     # alias -> 'component.param'
         self.record: list[str] | None = None
+        self.plot: list[list[str]] = []        # panels of output aliases (``plot:``)
         self.record_lines: list[int | None] = []
         self.simulation: dict[str, float] = {}
         self.ports: dict[str, tuple[str, str]] = {}      # exposed ports of a subsystem
@@ -492,7 +494,7 @@ def _component_value(decl: Param, raw):
 
 # -- loading ------------------------------------------------------------------------------
 _TOP_KEYS = ("name", "description", "imports", "parameters", "components", "connections",
-             "outputs", "inputs", "record", "simulation", "ports",
+             "outputs", "inputs", "record", "simulation", "ports", "plot",
              "measured")        # read by the diagnosis: sepp_net/calibrate/measure.py
 _SIM_KEYS = {"t_end": "s", "output_step": "s", "rtol": "1", "atol": "1", "max_step": "s"}
 # the values of the settings a netlist leaves out (docs/netlist_format.md, simulation)
@@ -607,6 +609,7 @@ def _load_text(text: str, path: Path, file: str, _stack: tuple) -> Netlist:
                 net.connections.append(Connection(ends, loc))
 
     _read_outputs(net, top.get("outputs"), problems)
+    _read_plot(net, top.get("plot"), problems)
     _read_inputs(net, top.get("inputs"), problems)
     _read_record(net, top.get("record"), problems)
     _read_ports(net, top.get("ports"), problems)
@@ -682,6 +685,37 @@ def _read_outputs(net: Netlist, node, problems):
             own[alias] = (target, Loc(net.file, item.line))
     # the netlist's own outputs first, then those of its subsystems
     net.outputs = {**own, **{k: v for k, v in net.outputs.items() if k not in own}}
+
+
+def _read_plot(net: Netlist, node, problems):
+    """``plot:`` -- the panels of ``simulate --plot`` and ``Result.plot()``: a list of
+    panels, each a list of output aliases (a single alias is a panel of one curve)."""
+    panels = _section(node, list, "'plot' must be a list of panels, each a list of output "
+                      "aliases", net.file, problems, "plot: [[x_V, ref], [pA, pB], [u]]")
+    seen: dict[str, str] = {}            # variable -> the alias that draws it
+    for panel in panels or []:
+        items = panel.value if isinstance(panel.value, list) else [panel]
+        names = [_text(n, "a 'plot' entry", net.file, problems) for n in items]
+        if not items:
+            problems.add("a 'plot' panel is empty", net.file, panel.line,
+                         hint="list the output aliases it shows, e.g. [pA, pB]")
+        for item, name in zip(items, names):
+            if name is None:
+                continue
+            if name not in net.outputs:
+                close = difflib.get_close_matches(name, list(net.outputs), n=1)
+                problems.add(f"plot: '{name}' is not an output alias", net.file, item.line,
+                             hint=f"did you mean '{close[0]}'?" if close else
+                             "name an alias of 'outputs:' (add one: x_V: transducer.y)")
+                continue
+            target = net.outputs[name][0]
+            if target in seen:
+                problems.add(f"plot: '{name}' is drawn twice ({target}, as "
+                             f"'{seen[target]}' already)", net.file, item.line,
+                             hint="show each output once")
+                continue
+            seen[target] = name
+        net.plot.append([n for n in names if n is not None])
 
 
 def _read_record(net: Netlist, node, problems):

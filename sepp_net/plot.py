@@ -1,4 +1,16 @@
-"""matplotlib figures of results: one panel per physical quantity, labelled with units."""
+"""The one style of every sepp-net figure, after the thesis figures (docs/analyses.md).
+
+* every axis says its quantity and unit, ``x [mm]``, ``time [s]``; a pure number is
+  ``[-]``; values are shown in the display unit of their SI unit (Pa as bar, m as mm);
+* every legend entry names its curve with its unit, ``pA [bar]``;
+* each variable is drawn once (an output alias and the variable it names are one curve);
+* the title starts with the model's name, ``closed_loop: ...``;
+* quantities of one unit share a panel, so a reference and the response it commands
+  (``ref`` and ``x_V`` in V) are read on one axis; a netlist says which panels it wants
+  with ``plot:`` (docs/netlist_format.md).
+
+Units come from :meth:`Result.unit` and :meth:`Model.unit` only.
+"""
 from __future__ import annotations
 
 import io
@@ -14,13 +26,16 @@ from .units import display_unit
 if TYPE_CHECKING:                      # annotations only: result imports the analyses
     from .result import Result
 
+SIZE = (8, 6)          # inches: a page-wide figure, readable at 120 dpi
+DPI = 120
 
-def figure():
-    """A new matplotlib Figure without a display (Agg backend)."""
+
+def figure(size=SIZE):
+    """A new matplotlib Figure without a display (Agg backend), constrained layout."""
     import matplotlib
     matplotlib.use("Agg", force=False)
     from matplotlib.figure import Figure
-    return Figure(figsize=(8, 6), layout="constrained")
+    return Figure(figsize=size, layout="constrained")
 
 
 def save(fig, path: str | Path) -> None:
@@ -29,34 +44,105 @@ def save(fig, path: str | Path) -> None:
     check_figure(path, "figure")
     buf = io.BytesIO()
     try:
-        fig.savefig(buf, format=figure_format(path), dpi=120)
+        fig.savefig(buf, format=figure_format(path), dpi=DPI)
     except (ValueError, RuntimeError, OSError) as exc:
         first = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
         raise UserError(f"figure {path}: matplotlib cannot draw it: {first}") from None
     write_atomic(path, buf.getvalue())
 
 
-def plot_result(res: Result, names: list[str] | None = None, path: str | Path | None = None,
-                title: str = ""):
-    """Plot ``names`` (default: the recorded variables) against time, grouped by unit."""
-    groups: dict[str, list[str]] = {}
-    for n in distinct(res, names or res.recorded):
-        groups.setdefault(res.unit(n), []).append(n)
-    fig = figure()
-    axes = fig.subplots(len(groups), 1, sharex=True, squeeze=False)[:, 0]
-    for ax, (unit, members) in zip(axes, groups.items()):
-        factor, label = display_unit(unit)
-        for n in members:
-            ax.plot(res.time, np.asarray(res[n]) * factor, label=n)
-        ax.set_ylabel(label)
-        ax.grid(True, alpha=0.3)
-        ax.legend(loc="best", fontsize="small")
-    axes[-1].set_xlabel("time [s]")
-    if title:
-        axes[0].set_title(title)
+def saved(fig, path):
+    """``fig``, saved first when ``path`` is given (the end of every plot function)."""
     if path is not None:
         save(fig, path)
     return fig
+
+
+# -- labels ------------------------------------------------------------------------------
+def display(unit: str) -> tuple[float, str]:
+    """(factor, label) to show a quantity of SI ``unit``: bar for Pa, mm for m ... (from
+    :func:`sepp_net.units.display_unit`); a pure number is labelled ``-``."""
+    factor, label = display_unit(unit)
+    return factor, label or "-"
+
+
+def labelled(name: str, unit: str) -> str:
+    """``name [display unit]``: ``labelled("pA", "Pa") == "pA [bar]"``."""
+    return f"{name} [{display(unit)[1]}]"
+
+
+def titled(model: str | None, what: str = "") -> str:
+    """A figure title: the model's name, then what the figure shows."""
+    return ": ".join(t for t in (model, what) if t)
+
+
+def finish(ax, xlabel: str | None = None, ylabel: str | None = None) -> None:
+    """The common look of an axes: labels, a light grid, a legend when a curve is named."""
+    if xlabel is not None:
+        ax.set_xlabel(xlabel)
+    if ylabel is not None:
+        ax.set_ylabel(ylabel)
+    ax.grid(True, which="both", alpha=0.3)
+    if any(not h.get_label().startswith("_") for h in ax.get_legend_handles_labels()[0]):
+        ax.legend(loc="best", fontsize="small")
+
+
+# -- results against time ----------------------------------------------------------------
+def plot_result(res: Result, names: list[str] | None = None, path: str | Path | None = None,
+                title: str = "", panels: list[list[str]] | None = None):
+    """Variables against time, one panel per list of ``panels`` (default: ``names``, else
+    :func:`default_panels`, grouped by unit). A panel's curves share its axis; a second
+    unit in one panel gets its own axis on the right."""
+    if panels is None:
+        panels = by_unit(res, names) if names else default_panels(res)
+    fig = figure()
+    axes = fig.subplots(len(panels), 1, sharex=True, squeeze=False)[:, 0]
+    for ax, members in zip(axes, panels):
+        draw_panel(ax, res, members)
+    axes[-1].set_xlabel("time [s]")
+    axes[0].set_title(title)
+    return saved(fig, path)
+
+
+def draw_panel(ax, res: Result, members: list[str]) -> None:
+    """The curves ``members`` against time on ``ax``, grouped by unit: the first unit on
+    ``ax``, a second on a twin axis on the right (a UserError for a third)."""
+    groups: dict[str, list[str]] = {}
+    for n in members:
+        groups.setdefault(res.unit(n), []).append(n)
+    if len(groups) > 2:
+        raise UserError(f"plot panel {', '.join(members)}: {len(groups)} units ("
+                        f"{', '.join(display(u)[1] for u in groups)}); a panel shows one "
+                        "or two: put the others in a panel of their own")
+    handles = []
+    for k, (unit, names) in enumerate(groups.items()):
+        axis = ax if k == 0 else ax.twinx()
+        factor, _ = display(unit)
+        style = "-" if k == 0 else "--"
+        for n in names:
+            color = f"C{len(handles)}"
+            handles += axis.plot(res.time, np.asarray(res[n]) * factor, style, color=color,
+                                 label=labelled(n, unit))
+        axis.set_ylabel(labelled(", ".join(names), unit))
+    ax.grid(True, alpha=0.3)
+    ax.legend(handles=handles, loc="best", fontsize="small")
+
+
+def by_unit(res: Result, names) -> list[list[str]]:
+    """``names`` (each variable once) in panels of one unit each, in order of appearance."""
+    groups: dict[str, list[str]] = {}
+    for n in distinct(res, names):
+        groups.setdefault(res.unit(n), []).append(n)
+    return list(groups.values())
+
+
+def default_panels(res: Result) -> list[list[str]]:
+    """What ``simulate --plot`` draws: the netlist's ``plot:`` panels when it has them,
+    else :func:`default_plot_names` grouped by unit."""
+    declared = getattr(getattr(res.model, "netlist", None), "plot", None)
+    if declared:
+        return [list(p) for p in declared]
+    return by_unit(res, default_plot_names(res))
 
 
 def distinct(res: Result, names) -> list[str]:
@@ -75,7 +161,7 @@ def default_plot_names(res: Result, max_panels: int = 4) -> list[str]:
     """What the netlist declares: its ``outputs:`` aliases in their declared order, grouped
     by unit (one panel per quantity), keeping the first ``max_panels`` quantities; without
     aliases, the first recorded variables (states, or the ``record`` list) the same way."""
-    names = list(res.aliases) or list(res.recorded)
+    names = distinct(res, list(res.aliases) or list(res.recorded))
     units: list[str] = []
     chosen = []
     for n in names:

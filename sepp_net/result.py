@@ -91,13 +91,14 @@ class Result:
 
     def plot(self, path: str | Path | None = None, names: list[str] | None = None, *,
              title: str | None = None):
-        """The figure ``simulate --plot`` draws: ``names`` (default: the netlist's output
-        aliases, one panel per unit) against time, titled with the model's name; saved to
-        ``path`` when given. Returns the matplotlib Figure."""
-        from .plot import default_plot_names, plot_result
+        """The figure ``simulate --plot`` draws: ``names`` against time, one panel per unit
+        (default: the netlist's ``plot:`` panels, else its output aliases by unit), titled
+        with the model's name; saved to ``path`` when given. Returns the matplotlib
+        Figure (style: :mod:`sepp_net.plot`)."""
+        from .plot import plot_result
         if title is None:
             title = self.model.netlist.name if self.model is not None else ""
-        return plot_result(self, list(names or default_plot_names(self)), path, title=title)
+        return plot_result(self, list(names) if names else None, path, title=title)
 
     def unit(self, name: str) -> str:
         return self.units.get(self.aliases.get(name, name), "1")

@@ -118,11 +118,12 @@ def test_simulate_y_unknown_is_exit_2(spring, tmp_path, capsys):
 
 
 def test_result_plot_draws_alias_and_state_once(spring):
-    """Result.plot(names=[alias, its variable]) draws one curve, titled with the model."""
+    """Result.plot(names=[alias, its variable]) draws one curve under the alias (with its
+    unit, as every legend entry), titled with the model."""
     model = sepp_net.compile(sepp_net.load(spring))
     fig = model.simulate().plot(names=["x", "mass.x"])
     lines = [ln for ax in fig.axes for ln in ax.get_lines()]
-    assert len(lines) == 1 and lines[0].get_label() == "x"
+    assert len(lines) == 1 and lines[0].get_label() == "x [mm]"
     assert fig.axes[0].get_title() == "spring"
 
 
@@ -281,7 +282,7 @@ def test_plot_of_a_csv_draws_an_alias_and_its_state_once(tmp_path, monkeypatch):
                         lambda fig, *a, **k: (saved.append(fig), real(fig, *a, **k)))
     assert cli.main(["plot", str(csv), "-o", str(tmp_path / "f.png")]) == 0
     labels = [ln.get_label() for ax in saved[0].axes for ln in ax.get_lines()]
-    assert "tank.p" not in labels and "p" in labels
+    assert "tank.p [bar]" not in labels and "p [bar]" in labels
 
 
 def test_apply_effect_takes_its_options_by_keyword():

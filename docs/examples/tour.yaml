@@ -19,6 +19,7 @@ connections:
 outputs:                               # short, stable names, recorded first
   x: axis.x
   pA: axis.cylinder.A.p
+plot: [[x], [pA]]                      # optional: the panels of simulate --plot
 record: [axis.valve.s, leak.m_flow]    # optional: what the CSV holds after the outputs
 inputs: {u_ext: cmd.k}                 # optional: FMU inputs (docs/fmu.md)
 simulation: {t_end: 1 s, output_step: 1 ms, rtol: 1e-6, atol: 1e-6, max_step: 0}

@@ -56,22 +56,28 @@ def param_value(model: Model, name: str, params: dict | None) -> float:
     return float(model.parameter_values(params)[name])
 
 
-def unit_of(model: Model, name: str) -> str:
-    """The unit of a variable, output alias, or component parameter ('1' if unknown)."""
-    target = model.dae.aliases.get(name, name)
-    if target in model.dae.var_units:
-        return model.dae.var_units[target]
-    if name in model.netlist.parameters:      # a netlist parameter: its declared dimension
-        from ..dimensions import parameter_dims
-        from ..units import named_unit_of
-        dims = parameter_dims(model.netlist).get(name)
-        return named_unit_of(dims.dims) if dims is not None and dims.dims else "1"
-    if "." in name:
-        cname, pname = name.rsplit(".", 1)
-        spec = model.netlist.components.get(cname)
-        if spec is not None and pname in spec.cls.declarations:
-            return getattr(spec.cls.declarations[pname], "unit", "1")
-    return "1"
+def commanded(model: Model, ideal, input: str, values, params: dict | None = None
+              ) -> np.ndarray:
+    """The ideal response: the output the input commands at each of ``values`` (SI), from
+    ``ideal``: a ``$expression`` of netlist parameters that uses the input
+    (``"$u_ref / 25"``: 25 V/m transducer), or a callable ``f(value) -> output``."""
+    from ..netlist import Expr
+    from .sweep import check_spec, resolve_spec
+    values = np.asarray(values, dtype=float)
+    if callable(ideal):
+        return np.array([float(ideal(v)) for v in values])
+    text = str(ideal).strip()
+    check_spec(model, text, "ideal")
+    if "$" not in text or input not in Expr(text).refs:
+        raise NetlistError(f"ideal '{ideal}' does not use the input '{input}'",
+                           file=model.netlist.file,
+                           hint=f"the output the input commands, e.g. '${input} / 25'"
+                           if input in model.netlist.parameters else
+                           "the input is a component parameter: give the ideal as a "
+                           "Python function")
+    params = dict(params or {})
+    return np.array([float(resolve_spec(model, text, {**params, input: float(v)}))
+                     for v in values])
 
 
 def sensitivity(model: Model, name: str, params: dict | None) -> tuple[float, np.ndarray]:

@@ -119,7 +119,7 @@ def _outputs(args, table_flag: str = "-o", table: str = "output") -> Outputs:
 
 # -- sweep ----------------------------------------------------------------------------
 def cmd_sweep(args):
-    from ._common import default_output, unit_of
+    from ._common import default_output
     from .plots import plot_sweep
     from .sweep import sweep
     grid = parse_vary(args.vary)
@@ -146,7 +146,7 @@ def cmd_sweep(args):
         if args.plot:
             plot_sweep(table, list(grid), args.plot, title=f"{model.netlist.name}: step "
                        f"metrics of {args.metric or default_output(model)}",
-                       units={k: unit_of(model, k) for k in grid})
+                       units={k: model.unit(k) for k in grid})
     wrote(args.output, args.plot)
 
 
@@ -187,14 +187,15 @@ def cmd_bode(args):
         f = log_frequencies(args.f_min, args.f_max, args.points)
         params = checked_sets(model, args.set)
         _check_io(model, args)
+        ideal = _ideal(model, args)
         if args.method == "linear":
             if args.amplitude is not None:
                 print("note: --amplitude is ignored by the linear method")
-            res = bode_linear(model, args.input, args.output, f, params)
+            res = bode_linear(model, args.input, args.output, f, params, ideal=ideal)
         else:
             res = bode_sweep(model, args.input, args.output, f, params,
                              amplitude=args.amplitude, jobs=args.jobs, backend=args.backend,
-                             progress=False if args.no_progress else None)
+                             progress=False if args.no_progress else None, ideal=ideal)
         fc = res.cutoff()
         extra = ""
         if res.method == "sweep":
@@ -209,7 +210,7 @@ def cmd_bode(args):
         if res.meta.get("errors"):
             for fk, err in res.meta["errors"].items():
                 print(f"  failed at {fk:.4g} Hz: {err[:120]}")
-        _save(args, res, f"{model.netlist.name}: {args.output} / {args.input}")
+        _save(args, res)
     wrote(args.output_file, args.plot)
 
 
@@ -244,12 +245,22 @@ def _check_io(model, args) -> None:
     blame(f"{flag} {args.output}", output_name, model, args.output)
 
 
-def _save(args, result, title: str) -> None:
-    """``-o`` CSV and ``--plot`` figure of an analysis result (in the open transaction)."""
+def _ideal(model, args):
+    """The ``--ideal`` expression, checked (exit 2 naming the flag), or None."""
+    if args.ideal is None:
+        return None
+    from ._common import commanded
+    blame(f"--ideal {args.ideal}", commanded, model, args.ideal, args.input, [])
+    return args.ideal
+
+
+def _save(args, result) -> None:
+    """``-o`` CSV and ``--plot`` figure of an analysis result (in the open transaction);
+    the figure's title is its own (the model's name, what it shows)."""
     if args.output_file:
         result.to_csv(args.output_file)
     if args.plot:
-        result.plot(args.plot, title=title)
+        result.plot(args.plot)
 
 
 # -- steady ---------------------------------------------------------------------------
@@ -308,14 +319,15 @@ def cmd_static(args):
     with _outputs(args, table="output_file") as out:
         model = load_model(args.netlist, out)
         _check_io(model, args)
+        params = checked_sets(model, args.set)
         sr = static_characteristic(model, args.input, args.output, lo, hi, period=args.period,
-                                   cycles=args.cycles, params=checked_sets(model, args.set))
+                                   cycles=args.cycles, params=params, ideal=_ideal(model, args))
         h = sr.hysteresis()
         print(f"{model.netlist.name}: static characteristic {args.output} vs {args.input} "
               f"over {lo:g}..{hi:g}, period {args.period:g} s: output "
               f"{np.min(sr.y):.5g}..{np.max(sr.y):.5g}, hysteresis "
               + (f"{h:.4g}" if math.isfinite(h) else "n/a"))
-        _save(args, sr, f"{model.netlist.name}: {args.output} vs {args.input}")
+        _save(args, sr)
     wrote(args.output_file, args.plot)
 
 
@@ -331,9 +343,11 @@ def _distinct(data) -> list[str]:
 
 
 def cmd_plot(args):
+    """``sepp-net plot``: columns of a result CSV against time, in the style of
+    ``simulate --plot`` (units from --netlist, else the header, else the names)."""
     from ..calibrate.data import read_csv
-    from ..plot import figure, save
-    from .plots import display, guess_unit
+    from ..plot import plot_result, titled
+    from ..result import Result
     path = Path(args.result)
     with Outputs() as out:
         out.claim(args.output, "-o", figure=True)
@@ -347,47 +361,64 @@ def cmd_plot(args):
                 raise _user_error(f"{path}: no column '{n}'"
                                   + (f" (did you mean {', '.join(close)}?)" if close else
                                      f" (columns: {', '.join(data.names)})"))
-        units = {}
-        if args.netlist:
-            from ._common import unit_of
-            model = load_model(args.netlist, out)
-            units = {n: unit_of(model, n) for n in names}
-        for n in names:
-            units[n] = units.get(n) or guess_unit(n, data[n])
+        model = load_model(args.netlist, out) if args.netlist else None
+        res = Result(data.time, data.columns, {}, names, names=data.names,
+                     units={n: _column_unit(model, data, n) for n in data.names})
+        title = args.title or titled(model.netlist.name if model else path.name)
         if args.step_metrics:
-            _plot_step(data, names[0], units[names[0]], args)
+            _plot_step(res, names[0], args, title)
         else:
-            fig = figure()
-            groups: dict[str, list[str]] = {}
-            for n in names:
-                groups.setdefault(units[n], []).append(n)
-            axes = fig.subplots(len(groups), 1, sharex=True, squeeze=False)[:, 0]
-            for ax, (unit, members) in zip(axes, groups.items()):
-                factor, label = display(unit)
-                for n in members:
-                    ax.plot(data.time, np.asarray(data[n]) * factor, label=n)
-                ax.set_ylabel(f"{', '.join(members)} [{label}]")
-                ax.grid(True, alpha=0.3)
-                ax.legend(loc="best", fontsize="small")
-            axes[-1].set_xlabel("time [s]")
-            axes[0].set_title(args.title or path.name)
-            save(fig, args.output)
+            plot_result(res, names, args.output, title=title)
     wrote(args.output)
 
 
-def _plot_step(data, name: str, unit: str, args) -> None:
+def _column_unit(model, data, name: str) -> str:
+    """The SI unit of a CSV column: the netlist's (``--netlist``), else the SI unit of
+    the one its header gives (``x [mm]`` is read as m), else one guessed from its name."""
+    from .plots import guess_unit
+    if model is not None and model.unit(name) != "1":
+        return model.unit(name)
+    written = data.units.get(name)
+    if written:
+        return _si_unit(written)
+    return guess_unit(name, data[name]) if model is None else "1"
+
+
+def _si_unit(written: str) -> str:
+    """The SI unit a column written in ``written`` is read into (read_csv converts the
+    values): the unit itself when SI (``1/s``), else that of its dimension (mm -> m, a
+    gauge pressure -> Pa)."""
+    from ..calibrate.data import si_conversion
+    from ..units import UnitError, named_unit_of, unit
+    if si_conversion(written) == (1.0, 0.0):
+        return written
+    try:
+        return named_unit_of(unit(written).dimensionality)
+    except UnitError:
+        return "Pa"                  # bar(g), psig: si_conversion read a gauge pressure
+
+
+def _plot_step(res, name: str, args, title: str) -> None:
     """``plot --step-metrics``: the step response of ``name`` with T63, T90, Td, Ts."""
     from .metrics import step_metrics, step_warnings
     from .plots import plot_step
-    m = step_metrics(data.time, data[name], t_step=args.t_step)
+    m = step_metrics(res.time, res[name], t_step=args.t_step)
     print(f"{name}: " + ", ".join(f"{k} {v:.4g}" for k, v in m.items() if k != "ss_error"))
-    for text in step_warnings(data.time, data[name], t_step=args.t_step):
+    for text in step_warnings(res.time, res[name], t_step=args.t_step):
         print(f"  warning: {name}: {text}")
-    plot_step(data.time, data[name], m, args.t_step, args.output, title=args.title or "",
-              name=name, unit=unit)
+    plot_step(res.time, res[name], m, args.t_step, args.output,
+              title=args.title or f"{title}: step response of {name}", name=name,
+              unit=res.unit(name))
 
 
 # -- registration ----------------------------------------------------------------------
+def _ideal_flag(p) -> None:
+    p.add_argument("--ideal", metavar="'$EXPR'", help="the output the input commands, an "
+                   "expression of netlist parameters using the input (e.g. '$u_ref / 25' "
+                   "for a 25 V/m transducer): static draws it as the ideal line, bode "
+                   "normalises the gain to it")
+
+
 def register(sub) -> None:
     """Add the analysis subcommands to the ``sepp-net`` parser."""
     def common(p, plot=True):
@@ -440,6 +471,7 @@ def register(sub) -> None:
                    help=f"log-spaced frequencies (30; at most {MAX_FREQUENCIES})")
     p.add_argument("--amplitude", type=positive, help="sine amplitude in input units (sweep)")
     p.add_argument("-o", dest="output_file", metavar="BODE.csv", help="write the table")
+    _ideal_flag(p)
     backends(p)
     p.set_defaults(func=_import_guard(cmd_bode))
 
@@ -462,6 +494,7 @@ def register(sub) -> None:
     p.add_argument("--cycles", type=count(1, MAX_CYCLES), default=1,
                    help=f"periods to run (1; at most {MAX_CYCLES})")
     p.add_argument("-o", dest="output_file", metavar="STATIC.csv", help="write the table")
+    _ideal_flag(p)
     p.set_defaults(func=_import_guard(cmd_static))
 
     p = sub.add_parser("plot", help="plot a result CSV against time")

@@ -79,10 +79,11 @@ class AirReport:
     work_J: dict[str, float] = field(default_factory=dict)
     heat_J: dict[str, float] = field(default_factory=dict)     # name -> ∫ Q̇ dt into it
     series: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
+    model: str = ""                     # the model's name (figure titles)
 
     def plot(self, path=None, title: str = ""):
         """Cumulative mass drawn per source, exhausted per sink, and stored, in grams."""
-        from ..plot import figure, save
+        from ..plot import figure, finish, saved, titled
         fig = figure()
         ax = fig.subplots()
         t = self.series.get("time", np.zeros(0))
@@ -93,18 +94,13 @@ class AirReport:
             words = {"drawn": "drawn from", "exhausted": "exhausted through",
                      "stored": "stored in"}
             ax.plot(t, np.asarray(y) * 1e3, ls="-" if kind == "drawn" else "--",
-                    label=f"{words.get(kind, kind)} {name}")
-        ax.set_xlabel("time [s]")
-        ax.set_ylabel("mass of air [g]")
+                    label=f"{words.get(kind, kind)} {name} [g]")
         ax2 = ax.secondary_yaxis("right", functions=(lambda g: g / RHO_N,
                                                      lambda nl: nl * RHO_N))
         ax2.set_ylabel("normal litres [NL]")
-        ax.grid(True, alpha=0.3)
-        ax.legend(loc="best", fontsize="small")
-        ax.set_title(title or "air consumption")
-        if path is not None:
-            save(fig, path)
-        return fig
+        finish(ax, "time [s]", "mass of air [g]")
+        ax.set_title(title or titled(self.model, "air consumption"))
+        return saved(fig, path)
 
     @property
     def stored_change_kg(self) -> float:
@@ -207,7 +203,8 @@ def air_consumption(model, res) -> AirReport:
     imports result, which calls this), summed from the components' accounting
     declarations (module docstring)."""
     t = np.asarray(res.time, dtype=float)
-    rep = AirReport(float(t[0]) if len(t) else 0.0, float(t[-1]) if len(t) else 0.0)
+    rep = AirReport(float(t[0]) if len(t) else 0.0, float(t[-1]) if len(t) else 0.0,
+                    model=model.netlist.name)
     rep.series["time"] = t
     comps = model.netlist.components
     supplies = [s for spec in comps.values() for s in accounts(spec.cls)

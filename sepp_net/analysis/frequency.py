@@ -32,8 +32,8 @@ from ..errors import NetlistError, SolverError
 from ..excitation import Harmonic, declared
 from ..result import write_atomic
 from ..simulate import Model
-from ._common import (InjectedModel, SineWave, output_name, param_value,
-                      sensitivity, unit_of)
+from ._common import (InjectedModel, SineWave, commanded, output_name, param_value,
+                      sensitivity)
 from .linearize import linearize
 from .parallel import run_tasks
 from .steady import steady_state
@@ -158,10 +158,21 @@ def _first_output(model, comp):
     return f"{comp}.{outs[0]}"
 
 
+def ideal_gain(model: Model, ideal, input: str, params: dict | None = None) -> float:
+    """d(ideal output)/d(input) at the input's value: the gain the input commands
+    (``"$ref_offset / 25"`` -> 0.04 m/V), by a central difference (exact for a line)."""
+    u0 = param_value(model, input, params)
+    du = 1e-3 * max(abs(u0), 1.0)
+    lo, hi = commanded(model, ideal, input, [u0 - du, u0 + du], params)
+    return float((hi - lo) / (2 * du))
+
+
 def bode_linear(model: Model, input: str, output: str, f_Hz, params: dict | None = None,
-                *, t: float | None = None, op=None) -> BodeResult:
+                *, t: float | None = None, op=None, ideal=None) -> BodeResult:
     """Small-signal frequency response from the linearisation (module docstring). A sine
-    source driven by ``input`` is set to amplitude 0 for the operating point."""
+    source driven by ``input`` is set to amplitude 0 for the operating point. ``ideal``:
+    the output the input commands (``"$ref_offset / 25"``), to which the figure
+    normalises the gain (:func:`ideal_gain`)."""
     params = dict(params or {})
     src = find_sine_source(model, input, params)
     if src is not None:
@@ -170,9 +181,18 @@ def bode_linear(model: Model, input: str, output: str, f_Hz, params: dict | None
     f = np.asarray(f_Hz, dtype=float)
     G = lin.frequency_response(f)
     return BodeResult(f, G, input, output, "linear",
-                      (unit_of(model, input), unit_of(model, output)),
+                      (model.unit(input), model.unit(output)),
                       {"eigenvalues": lin.eigenvalues, "op_method": lin.op.method,
-                       "dc_gain": lin.dc_gain(), "model": model.netlist.name})
+                       "dc_gain": lin.dc_gain(), "model": model.netlist.name,
+                       **_ideal_meta(model, ideal, input, params)})
+
+
+def _ideal_meta(model, ideal, input, params) -> dict:
+    """``{"ideal": how, "ideal_gain": gain}`` for a BodeResult's meta, or {} without one."""
+    if ideal is None:
+        return {}
+    return {"ideal": getattr(ideal, "__name__", str(ideal)),
+            "ideal_gain": ideal_gain(model, ideal, input, params)}
 
 
 class _SinePoint:
@@ -265,7 +285,8 @@ def bode_sweep(model: Model, input: str, output: str, f_Hz, params: dict | None 
                measure_periods: int = 2, points_per_period: int = 200,
                t_settle: float | None = None, jobs: int = 1, backend: str | None = None,
                progress: bool | None = None, rtol: float | None = None,
-               atol: float | None = None, excitation: str = "auto") -> BodeResult:
+               atol: float | None = None, excitation: str = "auto", ideal=None
+               ) -> BodeResult:
     """Large-signal frequency response by sine simulations (module docstring).
 
     ``amplitude``: sine amplitude in input units (default: the source's own, or, when
@@ -275,9 +296,10 @@ def bode_sweep(model: Model, input: str, output: str, f_Hz, params: dict | None 
     ``t_settle`` [s] (a number or one per frequency) defaults to :func:`settle_times` of
     the linearisation at the start point (transient below 0.1 % of the response).
     ``excitation``: ``"auto"``, ``"source"`` (require a sine source) or ``"inject"``.
-    ``jobs``/``backend`` as in :func:`sweep`.
+    ``jobs``/``backend`` as in :func:`sweep`; ``ideal`` as in :func:`bode_linear`.
     """
     params = dict(params or {})
+    meta = _ideal_meta(model, ideal, input, params)
     f = np.atleast_1d(np.asarray(f_Hz, dtype=float))
     out_var = output_name(model, output)
     src = None if excitation == "inject" else find_sine_source(model, input, params)
@@ -328,10 +350,10 @@ def bode_sweep(model: Model, input: str, output: str, f_Hz, params: dict | None 
     G = np.array([r[0] for r in results]) * ds
     errors = {float(fk): r[1] for fk, r in zip(f, results) if r[1]}
     return BodeResult(f, G, input, output, "sweep",
-                      (unit_of(model, input), unit_of(model, output)),
+                      (model.unit(input), model.unit(output)),
                       {"amplitude": amp_used, "source": comp, "errors": errors,
                        "t_settle": np.array(t_settle), "backend": info["backend"],
-                       "wall_time": info["wall_time"], "model": model.netlist.name})
+                       "wall_time": info["wall_time"], "model": model.netlist.name, **meta})
 
 
 def frequency_response(model: Model, input: str, output: str, *, method: str = "linear",

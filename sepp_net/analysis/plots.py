@@ -1,83 +1,98 @@
-"""Figures of the analyses (thesis style: labelled axes with units, grid, legends)."""
+"""Figures of the analyses, in the style of :mod:`sepp_net.plot` (units on every axis and
+legend entry, the model's name in the title, one curve per quantity)."""
 from __future__ import annotations
 
 import re
 
 import numpy as np
 
-from ..plot import figure, save  # noqa: F401 (figure re-exported)
-from ..units import display_unit, to_si
+from ..plot import display, figure, finish, labelled, saved, titled
+from ..units import to_si
 
 
-def display(unit: str) -> tuple[float, str]:
-    """(factor, axis label) to show a quantity of SI ``unit`` (bar, mm, g/s ...; a pure
-    number is labelled '-'), from :func:`sepp_net.units.display_unit`."""
-    factor, label = display_unit(unit)
-    return factor, label or "-"
+def _amount(value: float, unit: str, fmt: str = ".3g") -> str:
+    """``5 V``, ``3 mm``: a value of SI ``unit`` in its display unit."""
+    factor, label = display(unit)
+    return f"{value * factor:{fmt}}" + ("" if label == "-" else f" {label}")
 
 
-def _save(fig, path):
-    if path is not None:
-        save(fig, path)
-    return fig
+def _ratio(out_unit: str, in_unit: str) -> str:
+    """The SI unit of a gain output/input (``m/V``; ``m`` for a pure-number input)."""
+    if in_unit in ("1", ""):
+        return out_unit if out_unit not in ("1", "") else "1"
+    return f"{'1' if out_unit in ('1', '') else out_unit}/{in_unit}"
 
 
 def plot_bode(results, path=None, title: str = ""):
     """Gain [dB] and phase [deg] against frequency [Hz] (log) of one or more
-    :class:`~sepp_net.analysis.BodeResult`; the −3 dB point of each is marked."""
+    :class:`~sepp_net.analysis.BodeResult`; the −3 dB point of each is marked. With an
+    ideal gain (``meta["ideal_gain"]`` of the first, from ``ideal=``) the gain is that of
+    the output over the ideal output the input commands, 0 dB where they agree."""
+    r0 = results[0]
+    ui, uo = r0.units
+    g0 = r0.meta.get("ideal_gain")
     fig = figure()
     ax_g, ax_p = fig.subplots(2, 1, sharex=True)
     for r in results:
-        label = f"{r.method}" + (f", amplitude {r.meta['amplitude']:.3g}"
-                                 if r.meta.get("amplitude") is not None else "")
+        label = r.method
+        if r.meta.get("amplitude") is not None:
+            label += f", amplitude {_amount(r.meta['amplitude'], ui)}"
         fc = r.cutoff()
         if np.isfinite(fc):
             label += f" (-3 dB: {fc:.3g} Hz)"
+        gain = r.gain_dB - (20 * np.log10(abs(g0)) if g0 else 0.0)
         marker = "o" if r.method == "sweep" else None
-        line, = ax_g.semilogx(r.f_Hz, r.gain_dB, marker=marker, ms=3, label=label)
+        line, = ax_g.semilogx(r.f_Hz, gain, marker=marker, ms=3, label=label)
         ax_p.semilogx(r.f_Hz, r.phase_deg, marker=marker, ms=3, color=line.get_color())
         if np.isfinite(fc):
             ax_g.axvline(fc, color=line.get_color(), ls=":", lw=1)
-    r0 = results[0]
-    uo, ui = r0.units[1], r0.units[0]
-    ratio = uo if ui in ("1", "") else f"{uo}/{ui}"
-    gain = f"|{r0.output}/{r0.input}|"
-    ax_g.set_ylabel(f"{gain} [dB re 1 {ratio}]" if ratio not in ("1", "") else f"{gain} [dB]")
-    ax_p.set_ylabel("phase [deg]")
-    ax_p.set_xlabel("frequency [Hz]")
-    for ax in (ax_g, ax_p):
-        ax.grid(True, which="both", alpha=0.3)
-    ax_g.legend(loc="best", fontsize="small")
-    model = r0.meta.get("model")
-    ax_g.set_title(title or (f"{model}: " if model else "") + f"{r0.output} / {r0.input}")
-    return _save(fig, path)
+    if g0:
+        ylabel = f"|{r0.output}/{r0.output}_ideal| [dB]"
+        ax_g.axhline(-3.0, color="0.4", ls="--", lw=0.8, label="_-3 dB")
+    else:
+        ratio = _ratio(uo, ui)
+        ylabel = f"|{r0.output}/{r0.input}| " + (f"[dB re 1 {ratio}]" if ratio != "1"
+                                                      else "[dB]")
+    finish(ax_g, ylabel=ylabel)
+    finish(ax_p, "frequency [Hz]", "phase [deg]")
+    what = f"{r0.output} / {r0.input}" + (
+        f" (ideal {r0.output} = {str(r0.meta.get('ideal')).replace('$', '')})" if g0 else "")
+    ax_g.set_title(title or titled(r0.meta.get("model"), what))
+    return saved(fig, path)
 
 
 def plot_static(sr, path=None, title: str = ""):
-    """Output against input; rising branches solid, falling dashed."""
-    fu, lu = display(sr.units[0])
+    """Output against input; rising branches solid, falling dashed, the ideal line (the
+    output the input commands) dotted when the result has one."""
+    fu, _ = display(sr.units[0])
     fy, ly = display(sr.units[1])
     fig = figure()
     ax = fig.subplots()
     (ur, yr), (uf, yf) = sr.branches()
-    ax.plot(ur * fu, yr * fy, "-", label="rising")
-    ax.plot(uf * fu, yf * fy, "--", label="falling")
-    ax.set_xlabel(f"{sr.input} [{lu}]")
-    ax.set_ylabel(f"{sr.output} [{ly}]")
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="best", fontsize="small")
+    out = labelled(sr.output, sr.units[1])
+    ax.plot(ur * fu, yr * fy, "-", color="C2", label=f"{out}, rising input")
+    ax.plot(uf * fu, yf * fy, "--", color="C0", label=f"{out}, falling input")
+    if sr.ideal is not None:
+        ui, yi = sr.ideal
+        ax.plot(ui * fu, yi * fy, ":", color="C3", lw=1.5,
+                label=f"ideal {sr.output} = {str(sr.meta.get('ideal')).replace('$', '')}")
+    finish(ax, labelled(sr.input, sr.units[0]), out)
     h = sr.hysteresis()
-    ax.set_title(title or f"static characteristic, period {sr.meta.get('period', 0):g} s"
-                 + (f", hysteresis {h * fy:.3g} {ly}" if np.isfinite(h) else ""))
-    return _save(fig, path)
+    what = (f"{sr.output} vs {sr.input}, static characteristic (period "
+            f"{sr.meta.get('period', 0):g} s"
+            + (f", hysteresis {h * fy:.3g} {ly}" if np.isfinite(h) else "") + ")")
+    ax.set_title(title or titled(sr.meta.get("model"), what))
+    return saved(fig, path)
 
 
 def _value_label(name: str, value, units: dict) -> str:
     """``u_ref = 10 V`` for a legend: a number with its display unit, a string as given."""
     if isinstance(value, (int, float)) and not isinstance(value, bool):
-        f, label = display(units.get(name, "1"))
-        return f"{name} = {value * f:g}" + ("" if label in ("-", "1", "") else f" {label}")
+        return f"{name} = {_amount(value, units.get(name, '1'), 'g')}"
     return f"{name} = {value}"
+
+
+METRIC_UNITS = {"overshoot": "%", "T63": "s", "T90": "s", "Td": "s", "Ts": "s"}
 
 
 def plot_sweep(table, varied: list[str], path=None, title: str = "", units=None):
@@ -97,7 +112,7 @@ def plot_sweep(table, varied: list[str], path=None, title: str = "", units=None)
     groups: dict[tuple, list[dict]] = {}
     for row in table:
         groups.setdefault(tuple(row.get(o) for o in others), []).append(row)
-    fx, lx = display(units.get(x_name, "1"))
+    fx, _ = display(units.get(x_name, "1"))
     for ax, col in zip(axes, metric_cols):
         for key, rows in groups.items():
             xs = np.array([_num(r.get(x_name)) for r in rows]) * fx
@@ -105,19 +120,17 @@ def plot_sweep(table, varied: list[str], path=None, title: str = "", units=None)
             order = np.argsort(xs)
             label = ", ".join(_value_label(o, v, units) for o, v in zip(others, key)) or None
             ax.plot(xs[order], ys[order], "o-", ms=3, label=label)
-        unit = "%" if col == "overshoot" else ("s" if col in ("T63", "T90", "Td", "Ts") else "")
-        ax.set_ylabel(f"{col} [{unit}]" if unit else col)
-        ax.grid(True, alpha=0.3)
+        finish(ax, ylabel=f"{col} [{METRIC_UNITS.get(col, units.get(col, '-'))}]")
+        if ax is not axes[0] and ax.get_legend():
+            ax.get_legend().remove()          # one legend: the first panel's
     for ax in axes[len(metric_cols):]:
         ax.set_visible(False)
     for ax in axes[max(0, len(metric_cols) - ncols):len(metric_cols)]:
-        ax.set_xlabel(f"{x_name} [{lx}]" if lx != "-" else x_name)
+        ax.set_xlabel(labelled(x_name, units.get(x_name, "1")))
         ax.tick_params(labelbottom=True)   # the lowest panel of a column, above a hidden one
-    if others and len(groups) > 1:
-        axes[0].legend(loc="best", fontsize="small")
     if title:
         fig.suptitle(title)
-    return _save(fig, path)
+    return saved(fig, path)
 
 
 def plot_step(t, y, metrics: dict, t_step: float = 0.0, path=None, title: str = "",
@@ -127,16 +140,15 @@ def plot_step(t, y, metrics: dict, t_step: float = 0.0, path=None, title: str = 
     t, y = np.asarray(t), np.asarray(y) * f
     fig = figure()
     ax = fig.subplots()
-    ax.plot(t, y, label=name)
+    ax.plot(t, y, color="C2", label=labelled(name, unit))
     final = metrics["final"] * f
     before = np.nonzero(t <= t_step)[0]
     y0 = y[before[-1]] if len(before) else y[0]
     change = final - y0
-    marks = [("Td", 0.05), ("T63", 0.632), ("T90", 0.90)]
-    for key, frac in marks:
+    for key, frac in [("Td", 0.05), ("T63", 0.632), ("T90", 0.90)]:
         tk = metrics.get(key)
         if tk is not None and np.isfinite(tk):
-            ax.plot([t_step + tk], [y0 + frac * change], "o", ms=5)
+            ax.plot([t_step + tk], [y0 + frac * change], "ko", ms=4)
             ax.annotate(f"{key} = {tk:.3g} s", (t_step + tk, y0 + frac * change),
                         textcoords="offset points", xytext=(6, -10), fontsize="small")
     ts = metrics.get("Ts")
@@ -146,15 +158,11 @@ def plot_step(t, y, metrics: dict, t_step: float = 0.0, path=None, title: str = 
                    alpha=0.15, label="2 % band")
         ax.annotate(f"Ts = {ts:.3g} s", (t_step + ts, y0 + 0.3 * change),
                     textcoords="offset points", xytext=(4, 0), fontsize="small")
-    if metrics.get("overshoot", 0) > 0.05:
-        ax.set_title(title or f"overshoot {metrics['overshoot']:.3g} %")
-    elif title:
-        ax.set_title(title)
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel(f"{name} [{label}]")
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="best", fontsize="small")
-    return _save(fig, path)
+    over = metrics.get("overshoot", 0)
+    ax.set_title((title or f"step response of {name}")
+                 + (f", overshoot {over:.3g} %" if over > 0.05 else ""))
+    finish(ax, "time [s]", labelled(name, unit))
+    return saved(fig, path)
 
 
 def plot_poles(eigenvalues, path=None, title: str = ""):
@@ -162,20 +170,18 @@ def plot_poles(eigenvalues, path=None, title: str = ""):
     ev = np.asarray(eigenvalues)
     fig = figure()
     ax = fig.subplots()
-    ax.plot(ev.real, ev.imag, "x", ms=8)
+    ax.plot(ev.real, ev.imag, "x", ms=8, label=f"{len(ev)} eigenvalues [1/s]")
     ax.axvline(0, color="k", lw=0.8)
     ax.axhline(0, color="k", lw=0.8)
-    ax.set_xlabel("real part [1/s]")
-    ax.set_ylabel("imaginary part [rad/s]")
     re_abs = np.abs(ev.real[ev.real != 0])
     if len(re_abs) > 1 and re_abs.max() / re_abs.min() > 1e3:
         lin = 1e-3 * float(re_abs.max())
         ax.set_xscale("symlog", linthresh=lin)
         right = max(float(np.max(ev.real)) * 1.5, lin)
         ax.set_xlim(left=-float(re_abs.max()) * 2, right=right)
-    ax.grid(True, alpha=0.3)
+    finish(ax, "real part [1/s]", "imaginary part [rad/s]")
     ax.set_title(title or "eigenvalues of the linearisation")
-    return _save(fig, path)
+    return saved(fig, path)
 
 
 def _num(v):

@@ -21,14 +21,15 @@ import numpy as np
 from ..errors import NetlistError, SolverError
 from ..result import write_atomic
 from ..simulate import Model
-from ._common import InjectedModel, TriangleWave, output_name, sensitivity, unit_of
+from ._common import InjectedModel, TriangleWave, commanded, output_name, sensitivity
 from .steady import steady_state
 
 
 @dataclass
 class StaticResult:
     """``u`` (input) and ``y`` (output) against ``time``; ``rising`` marks the samples of
-    the rising branches."""
+    the rising branches; ``ideal`` is (u, y) of the ideal characteristic, the output the
+    input commands, when one was given (``meta["ideal"]`` says how)."""
     time: np.ndarray
     u: np.ndarray
     y: np.ndarray
@@ -37,6 +38,7 @@ class StaticResult:
     output: str
     units: tuple[str, str] = ("1", "1")
     meta: dict = field(default_factory=dict)
+    ideal: tuple[np.ndarray, np.ndarray] | None = None
 
     def branches(self):
         """((u, y) rising, (u, y) falling) of the last cycle."""
@@ -85,16 +87,21 @@ class StaticResult:
 def static_characteristic(model: Model, input: str, output: str, lo: float, hi: float, *,
                           period: float = 20.0, cycles: int = 1, params: dict | None = None,
                           points_per_period: int = 2000, start_steady: bool = True,
-                          rtol: float | None = None, atol: float | None = None
-                          ) -> StaticResult:
+                          rtol: float | None = None, atol: float | None = None,
+                          ideal=None) -> StaticResult:
     """Triangle of ``input`` between ``lo`` and ``hi`` (SI) over ``cycles`` periods of
-    ``period`` seconds, and ``output`` against it (module docstring)."""
+    ``period`` seconds, and ``output`` against it (module docstring). ``ideal``: the
+    output the input commands, a ``$expression`` using the input (``"$u_ref / 25"``) or
+    a function of it (:func:`~sepp_net.analysis._common.commanded`); the figure draws it
+    as the ideal line."""
     if not np.isfinite(lo) or not np.isfinite(hi) or lo == hi:
         raise NetlistError(f"static range {lo:g}:{hi:g} must be two different numbers")
     if period <= 0 or cycles < 1:
         raise NetlistError("period must be positive and cycles >= 1")
     params = dict(params or {})
     out_var = output_name(model, output)
+    u_ideal = np.linspace(lo, hi, 51)
+    y_ideal = None if ideal is None else commanded(model, ideal, input, u_ideal, params)
     base = {**params, input: lo}
     _, s = sensitivity(model, input, base)
     injected = InjectedModel(model, input, s, TriangleWave())
@@ -116,6 +123,9 @@ def static_characteristic(model: Model, input: str, output: str, lo: float, hi: 
     u = lo + (hi - lo) * (1 - np.abs(2 * ph - 1))
     rising = ph < 0.5
     return StaticResult(t, u, np.asarray(res[out_var]), rising, input, output,
-                        (unit_of(model, input), unit_of(model, output)),
+                        (model.unit(input), model.unit(output)),
                         {"period": period, "cycles": cycles, "range": (lo, hi),
-                         "steps": res.meta.get("steps")})
+                         "steps": res.meta.get("steps"), "model": model.netlist.name,
+                         "ideal": None if ideal is None else getattr(ideal, "__name__",
+                                                                     str(ideal))},
+                        None if y_ideal is None else (u_ideal, y_ideal))
