@@ -87,6 +87,17 @@ def finish(ax, xlabel: str | None = None, ylabel: str | None = None) -> None:
         ax.legend(loc="best", fontsize="small")
 
 
+def plain_log_ticks(ax) -> None:
+    """Tick labels 0.02, 0.05, 0.1 ... instead of 10^-1 on a logarithmic x axis (as the
+    thesis's Bode figures)."""
+    from matplotlib.ticker import LogLocator, NullFormatter, ScalarFormatter
+    ax.xaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+    fmt = ScalarFormatter()
+    fmt.set_scientific(False)
+    ax.xaxis.set_major_formatter(fmt)
+    ax.xaxis.set_minor_formatter(NullFormatter())
+
+
 # -- results against time ----------------------------------------------------------------
 def plot_result(res: Result, names: list[str] | None = None, path: str | Path | None = None,
                 title: str = "", panels: list[list[str]] | None = None):

@@ -20,7 +20,8 @@ line; the test suite itself) or ```` ```sh slow ```` (runs of more than a few se
 only in the ``slow`` test). The test prints how many blocks it skipped and why.
 
 Every figure a block writes is checked: it has a title, and no axes draws two curves with
-the same label.
+the same label; and the style of every figure (tests/figure_checks.py): a unit on every
+axis, no two curves with the same data.
 """
 from __future__ import annotations
 
@@ -36,6 +37,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
+
+from figure_checks import faults
 
 ROOT = Path(__file__).resolve().parent.parent
 PAGES = ["README.md"] + sorted(
@@ -132,6 +135,7 @@ class Figures:
                 dup = {lab for lab in labels if labels.count(lab) > 1}
                 if dup:
                     bad.append(f"{where}: {fname}: curve(s) {sorted(dup)} drawn twice")
+            bad += [f"{where}: {fname}: {f}" for f in faults(fig)]
         return bad
 
 

@@ -368,8 +368,18 @@ def cmd_plot(args):
         if args.step_metrics:
             _plot_step(res, names[0], args, title)
         else:
-            plot_result(res, names, args.output, title=title)
+            plot_result(res, names, args.output, title=title,
+                        panels=None if args.y else _declared_panels(model, data))
     wrote(args.output)
+
+
+def _declared_panels(model, data) -> list[list[str]] | None:
+    """The netlist's ``plot:`` panels when the CSV has every column they name (the figure
+    ``simulate --plot`` draws), else None."""
+    panels = model.netlist.plot if model is not None else []
+    if panels and all(n in data.columns for p in panels for n in p):
+        return [list(p) for p in panels]
+    return None
 
 
 def _column_unit(model, data, name: str) -> str:
@@ -499,7 +509,8 @@ def register(sub) -> None:
 
     p = sub.add_parser("plot", help="plot a result CSV against time")
     p.add_argument("result", metavar="RESULT.csv")
-    p.add_argument("--y", metavar="A,B,...", help="columns to plot (default: the first six)")
+    p.add_argument("--y", metavar="A,B,...", help="columns to plot, one panel per unit "
+                   "(default: the --netlist's plot: panels, else the first six columns)")
     p.add_argument("-o", "--output", required=True, metavar="FIG.png")
     p.add_argument("--netlist", help="take the units from this netlist (else guessed from "
                    "the names)")

@@ -6,7 +6,7 @@ import re
 
 import numpy as np
 
-from ..plot import display, figure, finish, labelled, saved, titled
+from ..plot import display, figure, finish, labelled, plain_log_ticks, saved, titled
 from ..units import to_si
 
 
@@ -55,6 +55,7 @@ def plot_bode(results, path=None, title: str = ""):
                                                       else "[dB]")
     finish(ax_g, ylabel=ylabel)
     finish(ax_p, "frequency [Hz]", "phase [deg]")
+    plain_log_ticks(ax_p)
     what = f"{r0.output} / {r0.input}" + (
         f" (ideal {r0.output} = {str(r0.meta.get('ideal')).replace('$', '')})" if g0 else "")
     ax_g.set_title(title or titled(r0.meta.get("model"), what))
