@@ -73,54 +73,60 @@ def sequence_strokes(res):
 
 
 def figure_reciprocating(path, throttles=(0.2, 0.3, 0.5, 0.8)):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    """The run of the netlist (rod and latch) and the cycle time against the throttle,
+    simulated and by hand, in the style of sepp_net/plot.py."""
     import sepp_net
+    from sepp_net.analysis import sweep
+    from sepp_net.plot import figure, finish, labelled, saved, titled
     model = sepp_net.compile(sepp_net.load(ROOT / "netlists" / "reciprocating_cylinder.yaml"))
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 3.8))
+    fig = figure((10, 4))
+    ax1, ax2 = fig.subplots(1, 2)
     res = model.simulate()
     ax1.plot(res.time, res["x"] * 1e3, label="rod x [mm]")
-    ax1.plot(res.time, res["coil"] * 100, label="coil (latch qn) x100")
-    ax1.set_xlabel("t [s]")
-    ax1.legend(loc="lower right")
-    ax1.set_title("5/2 valve, meter-out, limit switches + latch")
-    from sepp_net.analysis import sweep
+    twin = ax1.twinx()
+    coil, = twin.step(res.time, res["coil"], ":", where="post", color="0.4", lw=1,
+                      label=labelled("coil (latch qn)", res.unit("coil")))
+    twin.set_ylabel(labelled("coil (latch qn)", res.unit("coil")))
+    twin.set_ylim(-0.05, 1.6)
+    finish(ax1, "time [s]", "x [mm]")
+    ax1.legend(handles=ax1.get_lines() + [coil], loc="best", fontsize="small")
+    ax1.set_title("5/2 valve, meter-out, limit switches + latch", fontsize="medium")
     table = sweep(model, {"throttle": list(throttles)},
                   metrics=lambda r: dict(zip(("cycle", "ext", "ret"), reciprocating_cycle(r))))
     measured = [row["cycle"] for row in table]
     hand = [sum(stroke_times(t, 0.096, 0.096)) for t in throttles]
-    ax2.plot(throttles, measured, "o-", label="simulated")
-    ax2.plot(throttles, hand, "s--", label="hand estimate")
-    ax2.set_xlabel("throttle opening")
-    ax2.set_ylabel("cycle time [s]")
-    ax2.legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    ax2.plot(throttles, measured, "o-", label="simulated [s]")
+    ax2.plot(throttles, hand, "s--", label="hand estimate [s]")
+    finish(ax2, labelled("throttle opening", model.unit("throttle")), "cycle time [s]")
+    ax2.set_title("cycle time against the throttle", fontsize="medium")
+    fig.suptitle(titled(model.netlist.name, "reciprocating cylinder"))
+    return saved(fig, path)
 
 
 def figure_sequence(path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    """A+ B+ B- A-: both rods and both latches against time."""
     import sepp_net
-    res = sepp_net.compile(sepp_net.load(ROOT / "netlists" /
-                                         "sequence_two_cylinders.yaml")).simulate()
-    fig, ax = plt.subplots(figsize=(8, 3.8))
-    ax.plot(res.time, res["xa"] * 1e3, label="cylinder A [mm]")
-    ax.plot(res.time, res["xb"] * 1e3, label="cylinder B [mm]")
-    ax.step(res.time, res["coil_a"] * 105, where="post", lw=0.8, label="coil A x105")
-    ax.step(res.time, res["coil_b"] * 110, where="post", lw=0.8, label="coil B x110")
+    from sepp_net.plot import figure, finish, saved, titled
+    model = sepp_net.compile(sepp_net.load(ROOT / "netlists" / "sequence_two_cylinders.yaml"))
+    res = model.simulate()
+    fig = figure((8, 4.5))
+    ax = fig.subplots()
+    ax.plot(res.time, res["xa"] * 1e3, label="cylinder A x [mm]")
+    ax.plot(res.time, res["xb"] * 1e3, label="cylinder B x [mm]")
     for e in res.events:
         if e.component in ("a0", "a1", "b0", "b1") and e.name == "on":
             ax.axvline(e.time, color="0.7", lw=0.6)
-    ax.set_xlabel("t [s]")
-    ax.set_title("A+ B+ B- A- with limit switches and latches")
-    ax.legend(loc="center right", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    twin = ax.twinx()
+    coils = [twin.step(res.time, res[n] + off, ":", where="post", lw=1, color=c,
+                       label=f"{lab} [-]")[0]
+             for n, off, c, lab in (("coil_a", 0.0, "C0", "coil A (0/1)"),
+                                    ("coil_b", 0.04, "C1", "coil B (0/1, drawn +0.04)"))]
+    twin.set_ylabel("coil [-]")
+    twin.set_ylim(-0.05, 1.8)
+    finish(ax, "time [s]", "x [mm]")
+    ax.legend(handles=ax.get_lines()[:2] + coils, loc="center right", fontsize="small")
+    fig.suptitle(titled(model.netlist.name, "A+ B+ B- A- with limit switches and latches"))
+    return saved(fig, path)
 
 
 if __name__ == "__main__":

@@ -170,56 +170,66 @@ def reg_linear_step_time(fraction=0.63, **over):
     return t_lin + first_order_valve_delay(s["tau_use2"], s["overlap"])
 
 
-# -- figures -----------------------------------------------------------------------------
+# -- figures (the style of sepp_net/plot.py: the model's name in the title, units on every
+# axis and curve) ---------------------------------------------------------------------------
 def _axes(n):
     from sepp_net.plot import figure
     fig = figure()
     return fig, fig.subplots(n, 1, sharex=True)
 
 
+def _coil_axis(ax, res, name="coil"):
+    """The valve coil (0/1) on a right-hand axis of ``ax``, dotted."""
+    from sepp_net.plot import labelled
+    twin = ax.twinx()
+    line, = twin.step(res.time, res[name], ":", where="post", color="0.4", lw=1,
+                      label=labelled(name, res.unit(name)))
+    twin.set_ylabel(labelled(f"{name} (0 off, 1 on)", res.unit(name)))
+    twin.set_ylim(-0.05, 1.6)
+    return line
+
+
 def figure_single_acting(path):
-    from sepp_net.plot import save
+    from sepp_net.plot import finish, labelled, saved, titled
     model = sepp_net.compile(sepp_net.load(NETLISTS / "single_acting_cylinder.yaml"))
     res = model.simulate()
     res0 = model.simulate(params={"h": 0.0})
     t_ext, t_ret = sac_times()
     fig, (ax1, ax2) = _axes(2)
-    ax1.plot(res.time, res["x"] * 1e3, label="x, h = 50 W/(m² K)")
-    ax1.plot(res0.time, res0["x"] * 1e3, "--", label="x, adiabatic")
+    ax1.plot(res.time, res["x"] * 1e3, label="x [mm], h = 50 W/(m² K)")
+    ax1.plot(res0.time, res0["x"] * 1e3, "--", label="x [mm], adiabatic")
     for t_mark, lab in ((0.1 + t_ext, "hand: extended"), (1.6 + t_ret, "hand: returned")):
         ax1.axvline(t_mark, color="k", lw=0.8, ls=":")
         ax1.text(t_mark, 50, " " + lab, fontsize=8)
-    ax1.set_ylabel("rod x [mm]")
-    ax1.legend(loc="upper right")
-    ax2.plot(res.time, res["p"] / 1e5, label="chamber p")
-    ax2.plot(res.time, res["coil"] * 7, label="coil (0/1 × 7)")
-    ax2.set_ylabel("bar (abs)")
-    ax2.set_xlabel("time [s]")
-    ax2.legend(loc="upper right")
-    fig.suptitle("Single-acting cylinder on a 3/2 valve: extend and return")
-    save(fig, path)
+    finish(ax1, ylabel="rod x [mm]")
+    ax2.plot(res.time, res["p"] / 1e5, label=labelled("chamber p", "Pa"))
+    coil = _coil_axis(ax2, res)
+    finish(ax2, "time [s]", "p (absolute) [bar]")
+    ax2.legend(handles=ax2.get_lines() + [coil], loc="upper right", fontsize="small")
+    fig.suptitle(titled(model.netlist.name, "3/2 valve, extend and return"))
+    return saved(fig, path)
 
 
 def figure_regulator(path):
-    from sepp_net.plot import save
-    res = sepp_net.compile(sepp_net.load(NETLISTS / "regulator_tank.yaml")).simulate()
+    from sepp_net.plot import finish, saved, titled
+    model = sepp_net.compile(sepp_net.load(NETLISTS / "regulator_tank.yaml"))
+    res = model.simulate()
     p0, p1 = reg_steady(False), reg_steady(True)
     fig, (ax1, ax2) = _axes(2)
-    ax1.plot(res.time, res["p"] / 1e5, label="receiver p")
-    ax1.axhline(p0 / 1e5, color="k", lw=0.8, ls=":", label="hand: steady, base load")
-    ax1.axhline(p1 / 1e5, color="k", lw=0.8, ls="--", label="hand: steady, both consumers")
-    ax1.axhline((ATM + REG["p_set"]) / 1e5, color="r", lw=0.8, label="set pressure")
+    ax1.plot(res.time, res["p"] / 1e5, label="receiver p [bar]")
+    ax1.axhline(p0 / 1e5, color="k", lw=0.8, ls=":", label="hand: steady, base load [bar]")
+    ax1.axhline(p1 / 1e5, color="k", lw=0.8, ls="--",
+                label="hand: steady, both consumers [bar]")
+    ax1.axhline((ATM + REG["p_set"]) / 1e5, color="r", lw=0.8, label="set pressure [bar]")
     ax1.set_ylim(4.7, 5.1)
-    ax1.set_ylabel("bar (abs)")
-    ax1.legend(loc="lower right", fontsize=8)
+    finish(ax1, ylabel="p (absolute) [bar]")
     for n, lab in (("m_flow_reg", "regulator"), ("m_flow_use1", "base consumer"),
                    ("m_flow_use2", "switched consumer")):
-        ax2.plot(res.time, res[n] * 1e3, label=lab)
-    ax2.set_ylabel("mass flow [g/s]")
-    ax2.set_xlabel("time [s]")
-    ax2.legend(loc="upper right", fontsize=8)
-    fig.suptitle("Regulator, 2 L receiver and a demand step: droop and recovery")
-    save(fig, path)
+        ax2.plot(res.time, res[n] * 1e3, label=f"{lab} [g/s]")
+    finish(ax2, "time [s]", "mass flow [g/s]")
+    fig.suptitle(titled(model.netlist.name, "2 L receiver, a demand step: droop and "
+                        "recovery"))
+    return saved(fig, path)
 
 
 def hose_delay(res, t_on, delta=0.1e5):
@@ -231,25 +241,24 @@ def hose_delay(res, t_on, delta=0.1e5):
 
 
 def figure_hose(path):
-    from sepp_net.plot import save
-    res = sepp_net.compile(sepp_net.load(NETLISTS / "hose_cylinder.yaml")).simulate()
+    from sepp_net.plot import finish, saved, titled
+    model = sepp_net.compile(sepp_net.load(NETLISTS / "hose_cylinder.yaml"))
+    res = model.simulate()
     lc = 5.0 / math.sqrt(K * R * TS)
     fig, (ax1, ax2) = _axes(2)
-    ax1.plot(res.time * 1e3, res["p_valve"] / 1e5, label="hose inlet (valve)")
-    ax1.plot(res.time * 1e3, res["p_cyl"] / 1e5, label="cylinder chamber")
+    ax1.plot(res.time * 1e3, res["p_valve"] / 1e5, label="hose inlet (valve) p [bar]")
+    ax1.plot(res.time * 1e3, res["p_cyl"] / 1e5, label="cylinder chamber p [bar]")
     t_a = crossing(res.time, res["p_valve"], ATM + 0.1e5, 0.01)
     ax1.axvline(t_a * 1e3, color="k", lw=0.8, ls=":")
     ax1.axvline((t_a + lc) * 1e3, color="k", lw=0.8, ls="--",
                 label=f"inlet front + L/c = {lc * 1e3:.1f} ms")
     ax1.set_xlim(0, 120)
-    ax1.set_ylabel("bar (abs)")
-    ax1.legend(loc="lower right", fontsize=8)
-    ax2.plot(res.time * 1e3, res["x"] * 1e3, label="rod x")
-    ax2.set_ylabel("x [mm]")
-    ax2.set_xlabel("time [ms]")
-    ax2.legend(loc="lower right", fontsize=8)
-    fig.suptitle("3/2 valve, 5 m hose (6 mm, 20 cells), single-acting cylinder")
-    save(fig, path)
+    finish(ax1, ylabel="p (absolute) [bar]")
+    ax2.plot(res.time * 1e3, res["x"] * 1e3, label="rod x [mm]")
+    finish(ax2, "time [ms]", "x [mm]")
+    fig.suptitle(titled(model.netlist.name, "3/2 valve, 5 m hose (6 mm, 20 cells), "
+                        "single-acting cylinder"))
+    return saved(fig, path)
 
 
 def main():

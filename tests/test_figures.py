@@ -255,3 +255,29 @@ def test_the_checker_sees_a_curve_drawn_twice_and_a_missing_unit():
     ax.set_title("tank")
     found = faults(fig, "closed_loop")
     assert len(found) == 4, found
+
+
+# -- the circuit figures of docs/circuits.md (benchmarks/*_circuits.py) -------------------
+def _benchmark(name):
+    import importlib.util
+    spec = importlib.util.spec_from_file_location(name, ROOT / "benchmarks" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.parametrize("script, function, model", [
+    ("textbook_circuits", "figure_single_acting", "single_acting_cylinder"),
+    ("textbook_circuits", "figure_regulator", "regulator_tank"),
+    ("textbook_circuits", "figure_hose", "hose_cylinder"),
+    ("event_circuits", "figure_sequence", "sequence_two_cylinders"),
+    pytest.param("event_circuits", "figure_reciprocating", "reciprocating_cylinder",
+                 marks=pytest.mark.slow),
+])
+def test_circuit_figures_are_in_the_style(script, function, model, tmp_path):
+    """The scripts that make docs/figures/circuit_*.png draw them in the one style: the
+    netlist's name in the title, a unit on every axis (the coils' 0/1 on a [-] axis of
+    their own, not scaled onto a pressure or a position), no curve twice."""
+    fig = getattr(_benchmark(script), function)(tmp_path / "c.png")
+    assert (tmp_path / "c.png").stat().st_size > 10_000
+    assert faults(fig, model) == []
