@@ -243,6 +243,18 @@ def test_sweep_steady_and_air_figures(loop, saved, tmp_path):
     assert faults(air, "closed_loop", legend_units=True) == []
 
 
+def test_sweep_table_plot_from_python_names_the_model(loop):
+    """sweep(...).plot() from Python: the same figure as sweep --plot, titled with the
+    model and the measured output, the varied parameter's unit on the x axis."""
+    from sepp_net.analysis import sweep
+    table = sweep(loop, {"u_ref": [1.0, 10.0]}, t_end=2.0, y_ref="$u_ref / 25")
+    fig = table.plot()
+    assert faults(fig, "closed_loop") == []
+    assert fig._suptitle.get_text() == "closed_loop: step metrics of x"
+    assert fig.axes[0].get_lines()[0].get_xdata().tolist() == [1.0, 10.0]
+    assert any(ax.get_xlabel() == "u_ref [V]" for ax in fig.axes)
+
+
 def test_the_checker_sees_a_curve_drawn_twice_and_a_missing_unit():
     """The checks can fail: two lines of equal data, an axis without [unit], a title
     without the model's name."""

@@ -119,8 +119,6 @@ def _outputs(args, table_flag: str = "-o", table: str = "output") -> Outputs:
 
 # -- sweep ----------------------------------------------------------------------------
 def cmd_sweep(args):
-    from ._common import default_output
-    from .plots import plot_sweep
     from .sweep import sweep
     grid = parse_vary(args.vary)
     if not grid:
@@ -144,9 +142,7 @@ def cmd_sweep(args):
         if args.output:
             table.to_csv(args.output)
         if args.plot:
-            plot_sweep(table, list(grid), args.plot, title=f"{model.netlist.name}: step "
-                       f"metrics of {args.metric or default_output(model)}",
-                       units={k: model.unit(k) for k in grid})
+            table.plot(args.plot)
     wrote(args.output, args.plot)
 
 

@@ -70,6 +70,17 @@ class Table(list):
     def to_dataframe(self):
         return pandas().DataFrame(list(self), columns=self.columns)
 
+    def plot(self, path=None, title: str = ""):
+        """Each metric against the first varied parameter, one line per value of the
+        others (:func:`~sepp_net.analysis.plots.plot_sweep`), titled with the model."""
+        from ..plot import titled
+        from .plots import plot_sweep
+        what = "step metrics" + (f" of {self.meta['output']}" if self.meta.get("output")
+                                 else "")
+        return plot_sweep(self, list(self.meta.get("varied", self.columns[:1])), path,
+                          title or titled(self.meta.get("model"), what),
+                          units=self.meta.get("units"))
+
     def __repr__(self):
         return f"<Table {len(self)} rows: {', '.join(self.columns)}>"
 
@@ -271,6 +282,7 @@ def sweep(model, grid, metrics=None, output: str | None = None, *, jobs: int = 1
         check_param(model, k)
     for r in runs:          # a value with a wrong unit stops before any run (bounds: a row)
         split_overrides(model.netlist, model.param_names, {**(params or {}), **r})
+    out = None
     if metrics is None or metrics == "step":
         out = output or default_output(model)
         output_name(model, out)                  # NetlistError if unknown
@@ -289,6 +301,8 @@ def sweep(model, grid, metrics=None, output: str | None = None, *, jobs: int = 1
     task = SweepTask(mlist, mnames, dict(params or {}), sim)
     rows, info = run_tasks(model, task, runs, jobs=jobs, backend=backend, progress=progress,
                            desc="sweep", transport=transport, scheduler=scheduler)
+    info = {**info, "model": model.netlist.name, "varied": names_varied, "output": out,
+            "units": {k: model.unit(k) for k in names_varied}}
     return Table(rows, columns=names_varied + mnames, meta=info)
 
 
