@@ -243,12 +243,14 @@ def valve_chamber_checks() -> dict:
 AMESIM_COLORS = ["#d62728", "#2ca02c", "#1f77b4", "#9467bd", "#ff7f0e", "#8c564b"]
 
 
-def _figure(nrows, ncols, size, title=None):
+def _figure(nrows, ncols, size, title=None, sharex=False):
+    """``sharex``: the panels of a column share their x axis (time), labelled once."""
     import matplotlib
     matplotlib.use("Agg", force=False)
     from matplotlib.figure import Figure
     fig = Figure(figsize=size, layout="constrained")
-    axes = np.atleast_2d(fig.subplots(nrows, ncols, squeeze=False))
+    axes = np.atleast_2d(fig.subplots(nrows, ncols, squeeze=False,
+                                      sharex="col" if sharex else False))
     for k, ax in enumerate(axes.flat):
         ax.grid(True, linestyle=":", color="0.6", linewidth=0.7)
         ax.set_prop_cycle(color=AMESIM_COLORS)
@@ -287,7 +289,7 @@ def _accel(res):
 
 def fig_valve_chamber(vc):
     fig, ax = _figure(3, 2, (9, 7.5), "Thesis §4.4 (Figs 4.11-4.16): MPYE-type valve and a 1 L "
-                      "chamber, square command ±1 V and ±3 V, 8 barA")
+                      "chamber, square command ±1 V and ±3 V, 8 barA", sharex=True)
     for key, lab in (("res_1V", "u = ±1 V"), ("res_3V", "u = ±3 V")):
         r = vc[key]
         t = r.time
@@ -311,7 +313,7 @@ def fig_valve_chamber(vc):
 def fig_open_loop(centre):
     names = {"cc": "closed centre (PA-CC-PV)", "abt": "semi-open ABT centre (PA-ABT-PV)"}
     fig, ax = _figure(4, 3, (11, 9), f"Thesis §5.4 Table 5.1, Figs 5.1-5.2: open-loop actuator, "
-                      f"{names[centre]}; ±10 V commands")
+                      f"{names[centre]}; ±10 V commands", sharex=True)
     for j, sig in enumerate(("sine", "square", "trapezoid")):
         r = model(f"open_loop_{centre}_{sig}.yaml").simulate()
         t = r.time
@@ -319,14 +321,18 @@ def fig_open_loop(centre):
         ax[0, j].plot(t, r["u"] * 40, "--", color="0.4", linewidth=0.8, label="u × 40 mm/V")
         ax[0, j].legend(fontsize=7, loc="lower right")
         ax[0, j].set_title(f"{'abc'[j]}) {sig}: displacement [mm]", loc="left", fontsize=9)
+        ax[0, j].set_ylabel("x [mm]", fontsize=8)
         ax[1, j].plot(t, r["v"])
         ax[1, j].set_title(f"speed [m/s]", loc="left", fontsize=9)
+        ax[1, j].set_ylabel("v [m/s]", fontsize=8)
         ax[2, j].plot(t, _accel(r))
         ax[2, j].set_title("acceleration [m/s²]", loc="left", fontsize=9)
+        ax[2, j].set_ylabel("a [m/s²]", fontsize=8)
         ax[3, j].plot(t, r["pA"] / 1e5, label="pA (cap)")
         ax[3, j].plot(t, r["pB"] / 1e5, label="pB (rod)")
         ax[3, j].legend(fontsize=7)
         ax[3, j].set_title("pressure in the chambers [barA]", loc="left", fontsize=9)
+        ax[3, j].set_ylabel("p [barA]", fontsize=8)
         ax[3, j].set_xlabel("Time [s]")
     return _save(fig, f"thesis_open_loop_{centre}.png")
 
@@ -391,7 +397,8 @@ def fig_step_10V():
 def fig_sine_response():
     r = model("closed_loop_sine.yaml").simulate()
     fig, ax = _figure(2, 2, (10, 6), "Thesis Fig. 5.8: SEPP response to a sinusoidal reference "
-                      "5 V ± 5 V, 0.05 Hz (the caption's \"50 Hz\" is a typo), Kp = 5")
+                      "5 V ± 5 V, 0.05 Hz (the caption's \"50 Hz\" is a typo), Kp = 5",
+                      sharex=True)
     ax[0, 0].plot(r.time, r["x"] * 1e3, label="x")
     ax[0, 0].plot(r.time, r["ref"] / V_PER_M * 1e3, "--", label="reference / 25 V/m")
     ax[0, 0].set_ylabel("displacement of the piston [mm]")
@@ -428,7 +435,8 @@ def fig_cylinder(kind, m):
     r = m["res"]
     t = r.time
     fig, ax = _figure(3, 2, (10, 8), f"Thesis Fig. {'5.11' if kind == 'symmetric' else '5.12'}: "
-                      f"SEPP with a{'' if kind == 'symmetric' else 'n'} {kind} piston, 1 V step")
+                      f"SEPP with a{'' if kind == 'symmetric' else 'n'} {kind} piston, 1 V step",
+                      sharex=True)
     ax[0, 0].plot(t, r["x"] * 1e3)
     ax[0, 0].set_ylabel("rod displacement [mm]")
     ax[0, 1].plot(t, r["x_V"])
@@ -454,7 +462,7 @@ def fig_butterfly(bf):
     r = bf["res"]
     t = r.time
     fig, ax = _figure(3, 1, (8, 8), "Thesis Fig. 5.14: air flow on the supply line and on each "
-                      "diffuser, PI flow loop, sinusoidal compressor pressure")
+                      "diffuser, PI flow loop, sinusoidal compressor pressure", sharex=True)
     ax[0, 0].plot(t, r["m_flow"], label="supply line (flow meter)")
     ax[0, 0].plot(t, r["m_flow_d1"], label="orifice_1 (325 mm²)")
     ax[0, 0].plot(t, r["m_flow_d2"], label="orifice_2 (375 mm²)")

@@ -293,3 +293,29 @@ def test_circuit_figures_are_in_the_style(script, function, model, tmp_path):
     fig = getattr(_benchmark(script), function)(tmp_path / "c.png")
     assert (tmp_path / "c.png").stat().st_size > 10_000
     assert faults(fig, model) == []
+
+
+def test_thesis_figures_without_a_long_run_are_in_the_style(tmp_path, monkeypatch, saved):
+    """benchmarks/reproduce_thesis.py's figures that need no table (the 10 V step, the
+    sine response): a title, a unit on every axis (time shared down each column), no
+    curve twice; written to a temporary folder, not docs/figures (the slow test below
+    checks all eleven)."""
+    rt = _benchmark("reproduce_thesis")
+    monkeypatch.setattr(rt, "FIGURES", tmp_path)
+    rt.fig_step_10V()
+    rt.fig_sine_response()
+    assert len(saved) == 2 and len(list(tmp_path.glob("thesis_*.png"))) == 2
+    for fig in saved:
+        assert faults(fig, "Thesis") == []
+
+
+@pytest.mark.slow
+def test_every_thesis_figure_is_in_the_style(tmp_path, monkeypatch, saved):
+    """The whole reproduction (python benchmarks/reproduce_thesis.py) makes its eleven
+    figures in the style the checks state."""
+    rt = _benchmark("reproduce_thesis")
+    monkeypatch.setattr(rt, "FIGURES", tmp_path)
+    assert rt.main(["-o", str(tmp_path / "report.md")]) == 0
+    assert len(saved) == 11
+    for fig in saved:
+        assert faults(fig, "Thesis") == [], fig._suptitle.get_text()
