@@ -353,7 +353,7 @@ def fig_hysteresis(hy):
 
 def fig_bode(bodes, lib):
     fig, ax = _figure(2, 1, (7, 6), "Thesis Fig. 5.6a: Bode diagram of the SEPP "
-                      "(sine reference about 5 V, Kp = 5, first harmonic)")
+                      "(sine reference about 5 V, Kp = 5, first harmonic)", sharex=True)
     for amp, b in bodes.items():
         ax[0, 0].semilogx(b["f"], b["gain_dB"], "o-", markersize=3,
                           label=f"±{amp:g} V: −3 dB at {b['cutoff']:.3f} Hz")
