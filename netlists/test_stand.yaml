@@ -51,9 +51,9 @@ outputs:
   pB: cylinder.B.p
   u: ctrl.y
   ref: ref.y
-  x_V: transducer.y      # the measured position as the controller reads it (25 V/m)
 plot:                  # simulate --plot: reference and measured position in V on one axis
-  - [ref, x_V]
+  - [ref, transducer.y]  # (the transducer's reading is not an output: the diagnosis
+                         # compares every output with the data)
   - [pA, pB]
   - [u]
 measured:

@@ -161,6 +161,9 @@ def cmd_simulate(args):
         out.claim(args.plot, "--plot", figure=True)
         model = load_model(args.netlist, out)
         params = checked_sets(model, args.set)
+        if args.plot and not args.y:
+            from .plot import check_panels
+            check_panels(model)              # a wrong plot: entry stops before the run
         res = model.simulate(t_end=args.t_end, output_step=args.output_step, params=params,
                              jit=args.jit)
         m = res.meta

@@ -273,7 +273,8 @@ class Netlist:
         self.outputs: dict[str, tuple[str, Loc]] = {}
         self.inputs: dict[str, tuple[str, Loc]] = {}     # alias -> 'component.param'
         self.record: list[str] | None = None
-        self.plot: list[list[str]] = []        # panels of output aliases (``plot:``)
+        self.plot: list[list[str]] = []        # panels of outputs/variables (``plot:``)
+        self.plot_lines: dict[str, int] = {}   # the line of each ``plot:`` entry
         self.record_lines: list[int | None] = []
         self.simulation: dict[str, float] = {}
         self.ports: dict[str, tuple[str, str]] = {}      # exposed ports of a subsystem
@@ -689,10 +690,12 @@ def _read_outputs(net: Netlist, node, problems):
 
 def _read_plot(net: Netlist, node, problems):
     """``plot:`` -- the panels of ``simulate --plot`` and ``Result.plot()``: a list of
-    panels, each a list of output aliases (a single alias is a panel of one curve)."""
+    panels, each a list of output aliases or component variables (a single name is a panel
+    of one curve). A variable's component is checked here, the variable itself once the
+    model is compiled (:func:`sepp_net.plot.check_panels`)."""
     panels = _section(node, list, "'plot' must be a list of panels, each a list of output "
                       "aliases", net.file, problems, "plot: [[x_V, ref], [pA, pB], [u]]")
-    seen: dict[str, str] = {}            # variable -> the alias that draws it
+    seen: dict[str, str] = {}            # variable -> the name that draws it
     for panel in panels or []:
         items = panel.value if isinstance(panel.value, list) else [panel]
         names = [_text(n, "a 'plot' entry", net.file, problems) for n in items]
@@ -702,20 +705,32 @@ def _read_plot(net: Netlist, node, problems):
         for item, name in zip(items, names):
             if name is None:
                 continue
-            if name not in net.outputs:
-                close = difflib.get_close_matches(name, list(net.outputs), n=1)
-                problems.add(f"plot: '{name}' is not an output alias", net.file, item.line,
-                             hint=f"did you mean '{close[0]}'?" if close else
-                             "name an alias of 'outputs:' (add one: x_V: transducer.y)")
+            target = _plot_target(net, name, item.line, problems)
+            if target is None:
                 continue
-            target = net.outputs[name][0]
             if target in seen:
                 problems.add(f"plot: '{name}' is drawn twice ({target}, as "
                              f"'{seen[target]}' already)", net.file, item.line,
                              hint="show each output once")
                 continue
             seen[target] = name
+            net.plot_lines[name] = item.line
         net.plot.append([n for n in names if n is not None])
+
+
+def _plot_target(net: Netlist, name: str, line: int, problems) -> str | None:
+    """The variable a ``plot:`` entry draws: an output alias's target, or the entry
+    itself when it is a variable of a component of the netlist (``transducer.y``)."""
+    if name in net.outputs:
+        return net.outputs[name][0]
+    parts = name.split(".")
+    if any(".".join(parts[:k]) in net.components for k in range(1, len(parts))):
+        return name
+    close = difflib.get_close_matches(name, list(net.outputs) + list(net.components), n=1)
+    problems.add(f"plot: '{name}' is not an output alias or a component's variable",
+                 net.file, line, hint=f"did you mean '{close[0]}'?" if close else
+                 "name an alias of 'outputs:' or component.variable")
+    return None
 
 
 def _read_record(net: Netlist, node, problems):

@@ -13,13 +13,14 @@ Units come from :meth:`Result.unit` and :meth:`Model.unit` only.
 """
 from __future__ import annotations
 
+import difflib
 import io
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .errors import UserError
+from .errors import NetlistError, UserError
 from .outputs import check_figure, figure_format, write_atomic
 from .units import display_unit
 
@@ -150,10 +151,24 @@ def by_unit(res: Result, names) -> list[list[str]]:
 def default_panels(res: Result) -> list[list[str]]:
     """What ``simulate --plot`` draws: the netlist's ``plot:`` panels when it has them,
     else :func:`default_plot_names` grouped by unit."""
-    declared = getattr(getattr(res.model, "netlist", None), "plot", None)
-    if declared:
-        return [list(p) for p in declared]
+    if res.model is not None and res.model.netlist.plot:
+        check_panels(res.model)
+        return [list(p) for p in res.model.netlist.plot]
     return by_unit(res, default_plot_names(res))
+
+
+def check_panels(model) -> None:
+    """A NetlistError at its line for a ``plot:`` entry that is not a variable of the
+    compiled ``model`` (the loader checked its component; this checks the variable)."""
+    net = model.netlist
+    known = model.names
+    for name in (n for panel in net.plot for n in panel):
+        if name not in known:
+            close = difflib.get_close_matches(name, known, n=1)
+            raise NetlistError(f"plot: '{name}' is not a variable of the model",
+                               file=net.file, line=net.plot_lines.get(name),
+                               hint=f"did you mean '{close[0]}'?" if close else
+                               "see the variables with sepp-net simulate -o and --y")
 
 
 def distinct(res: Result, names) -> list[str]:

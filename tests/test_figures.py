@@ -43,18 +43,21 @@ def labels(ax):
 
 
 # -- simulate --plot and Result.plot() ----------------------------------------------------
-@pytest.mark.parametrize("name", ["closed_loop", "closed_loop_sine", "closed_loop_triangle",
-                                  "test_stand"])
-def test_closed_loops_overlay_the_reference_on_the_measured_position(name, saved, tmp_path):
-    """The shipped closed loops declare plot: [[ref, x_V], [pA, pB], [u]]: simulate --plot
-    draws the reference and the transducer's reading (both in the controller's unit) on
-    one axis, the chamber pressures on the next [bar], the command on the last."""
+@pytest.mark.parametrize("name, measured", [
+    ("closed_loop", "x_V"), ("closed_loop_sine", "x_V"), ("closed_loop_triangle", "x_V"),
+    ("test_stand", "transducer.y")])
+def test_closed_loops_overlay_the_reference_on_the_measured_position(name, measured, saved,
+                                                                    tmp_path):
+    """The shipped closed loops declare plot: [[ref, x_V], [pA, pB], [u]] (test_stand
+    names transducer.y, which is no output there): simulate --plot draws the reference and
+    the transducer's reading (both in the controller's unit) on one axis, the chamber
+    pressures on the next [bar], the command on the last."""
     out = tmp_path / "p.png"
     assert main(["simulate", str(ROOT / "netlists" / f"{name}.yaml"), "--t-end", "0.3",
                  "--plot", str(out)]) == 0
     fig = saved[0]
     assert faults(fig, name, legend_units=True) == []
-    assert shared_axis(fig, "ref", "x_V") is fig.axes[0]
+    assert shared_axis(fig, "ref", measured) is fig.axes[0]
     assert shared_axis(fig, "pA", "pB").get_ylabel() == "pA, pB [bar]"
     assert [labels(ax) for ax in fig.axes[1:]][-1][0].startswith("u [")
 
@@ -113,6 +116,10 @@ TWO = LOOP.read_text()
 
 @pytest.mark.parametrize("plot, line, words", [
     ("plot: [[ref, x_W]]", None, ["'x_W' is not an output alias", "did you mean 'x_V'?"]),
+    ("plot: [[ref, transduce.y]]", None, ["'transduce.y' is not an output alias or a "
+                                          "component's variable", "did you mean"]),
+    ("plot: [[ref, cylinder.x, x]]", None, ["'x' is drawn twice (cylinder.x, as "
+                                            "'cylinder.x' already)"]),
     ("plot: [[ref], [x_V, ref]]", None, ["'ref' is drawn twice"]),
     ("plot: [[]]", None, ["panel is empty"]),
     ("plot: {a: ref}", None, ["'plot' must be a list of panels"]),
@@ -136,6 +143,22 @@ def test_plot_key_aliases_of_one_variable_are_one_curve(tmp_path, capsys):
     text = text.replace("  - [ref, x_V]", "  - [x, x2]")
     code, _, err, path = run(tmp_path, capsys, text, "check")
     assert code == 2 and "'x2' is drawn twice (cylinder.x, as 'x' already)" in err
+
+
+def test_a_plot_variable_the_model_lacks_stops_simulate_before_the_run(tmp_path, capsys):
+    """plot: [[ref, transducer.why]]: the component exists (the loader accepts it), the
+    variable does not: simulate --plot exits 2 at the entry's line, naming the nearest
+    variable, before simulating and without writing the figure; --y still works."""
+    text = TWO.replace("  - [ref, x_V]", "  - [ref, transducer.why]")
+    line = text.splitlines().index("  - [ref, transducer.why]") + 1
+    fig = tmp_path / "f.png"
+    code, out, err, path = run(tmp_path, capsys, text, "simulate", "--plot", str(fig))
+    assert code == 2 and "simulated" not in out and not fig.exists()
+    assert_problems(err, path, line, ["'transducer.why' is not a variable of the model",
+                                      "did you mean 'transducer.y'?"])
+    code, *_ = run(tmp_path, capsys, text, "simulate", "--t-end", "0.1", "--y", "x",
+                   "--plot", str(fig))
+    assert code == 0 and fig.exists()
 
 
 def test_adding_the_x_V_output_leaves_the_other_columns_as_they_were(loop_run):
