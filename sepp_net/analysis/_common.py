@@ -56,30 +56,6 @@ def param_value(model: Model, name: str, params: dict | None) -> float:
     return float(model.parameter_values(params)[name])
 
 
-def commanded(model: Model, ideal, input: str, values, params: dict | None = None
-              ) -> np.ndarray:
-    """The ideal response: the output the input commands at each of ``values`` (SI), from
-    ``ideal``: a ``$expression`` of netlist parameters that uses the input
-    (``"$u_ref / 25"``: 25 V/m transducer), or a callable ``f(value) -> output``."""
-    from ..netlist import Expr
-    from .sweep import check_spec, resolve_spec
-    values = np.asarray(values, dtype=float)
-    if callable(ideal):
-        return np.array([float(ideal(v)) for v in values])
-    text = str(ideal).strip()
-    check_spec(model, text, "ideal")
-    if "$" not in text or input not in Expr(text).refs:
-        raise NetlistError(f"ideal '{ideal}' does not use the input '{input}'",
-                           file=model.netlist.file,
-                           hint=f"the output the input commands, e.g. '${input} / 25'"
-                           if input in model.netlist.parameters else
-                           "the input is a component parameter: give the ideal as a "
-                           "Python function")
-    params = dict(params or {})
-    return np.array([float(resolve_spec(model, text, {**params, input: float(v)}))
-                     for v in values])
-
-
 def sensitivity(model: Model, name: str, params: dict | None) -> tuple[float, np.ndarray]:
     """(θ0, dp/dθ): the value of parameter ``name`` and how the parameter vector ``p``
     changes with it: exact, from CasADi (:meth:`Model.parameter_sensitivity`). A

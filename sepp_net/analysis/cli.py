@@ -245,7 +245,7 @@ def _ideal(model, args):
     """The ``--ideal`` expression, checked (exit 2 naming the flag), or None."""
     if args.ideal is None:
         return None
-    from ._common import commanded
+    from .static import commanded
     blame(f"--ideal {args.ideal}", commanded, model, args.ideal, args.input, [])
     return args.ideal
 

@@ -32,10 +32,10 @@ from ..errors import NetlistError, SolverError
 from ..excitation import Harmonic, declared
 from ..result import write_atomic
 from ..simulate import Model
-from ._common import (InjectedModel, SineWave, commanded, output_name, param_value,
-                      sensitivity)
+from ._common import InjectedModel, SineWave, output_name, param_value, sensitivity
 from .linearize import linearize
 from .parallel import run_tasks
+from .static import commanded
 from .steady import steady_state
 
 

@@ -19,10 +19,12 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import NetlistError, SolverError
+from ..netlist import Expr
 from ..result import write_atomic
 from ..simulate import Model
-from ._common import InjectedModel, TriangleWave, commanded, output_name, sensitivity
+from ._common import InjectedModel, TriangleWave, output_name, sensitivity
 from .steady import steady_state
+from .sweep import check_spec, resolve_spec
 
 
 @dataclass
@@ -84,6 +86,28 @@ class StaticResult:
         return plot_static(self, path, title)
 
 
+def commanded(model: Model, ideal, input: str, values, params: dict | None = None
+              ) -> np.ndarray:
+    """The ideal response: the output the input commands at each of ``values`` (SI), from
+    ``ideal``: a ``$expression`` of netlist parameters that uses the input
+    (``"$u_ref / 25"``: 25 V/m transducer), or a callable ``f(value) -> output``."""
+    values = np.asarray(values, dtype=float)
+    if callable(ideal):
+        return np.array([float(ideal(v)) for v in values])
+    text = str(ideal).strip()
+    check_spec(model, text, "ideal")
+    if "$" not in text or input not in Expr(text).refs:
+        raise NetlistError(f"ideal '{ideal}' does not use the input '{input}'",
+                           file=model.netlist.file,
+                           hint=f"the output the input commands, e.g. '${input} / 25'"
+                           if input in model.netlist.parameters else
+                           "the input is a component parameter: give the ideal as a "
+                           "Python function")
+    params = dict(params or {})
+    return np.array([float(resolve_spec(model, text, {**params, input: float(v)}))
+                     for v in values])
+
+
 def static_characteristic(model: Model, input: str, output: str, lo: float, hi: float, *,
                           period: float = 20.0, cycles: int = 1, params: dict | None = None,
                           points_per_period: int = 2000, start_steady: bool = True,
@@ -92,7 +116,7 @@ def static_characteristic(model: Model, input: str, output: str, lo: float, hi: 
     """Triangle of ``input`` between ``lo`` and ``hi`` (SI) over ``cycles`` periods of
     ``period`` seconds, and ``output`` against it (module docstring). ``ideal``: the
     output the input commands, a ``$expression`` using the input (``"$u_ref / 25"``) or
-    a function of it (:func:`~sepp_net.analysis._common.commanded`); the figure draws it
+    a function of it (:func:`commanded`); the figure draws it
     as the ideal line."""
     if not np.isfinite(lo) or not np.isfinite(hi) or lo == hi:
         raise NetlistError(f"static range {lo:g}:{hi:g} must be two different numbers")
