@@ -172,7 +172,8 @@ def test_adding_the_x_V_output_leaves_the_other_columns_as_they_were(loop_run):
 def test_plot_reads_a_units_csv_and_its_units(saved, tmp_path):
     """`simulate --units` writes 'x [m],valve.vs [1/s],...': plot reads it and labels
     each axis with the header's unit (valve.vs, whose name says nothing, in 1/s); a
-    column written in mm is read as m and shown in mm at the same value."""
+    column written in mm is read as m and shown in mm at the same value, a gauge
+    pressure 5 bar(g) as 6.01325 bar absolute (+ 1 standard atmosphere)."""
     csv = tmp_path / "u.csv"
     assert main(["simulate", str(LOOP), "--t-end", "0.3", "-o", str(csv), "--units"]) == 0
     assert csv.read_text().startswith("time [s],x [m],")
@@ -181,10 +182,11 @@ def test_plot_reads_a_units_csv_and_its_units(saved, tmp_path):
     assert faults(fig, "u.csv", legend_units=True) == []
     assert [ax.get_ylabel() for ax in fig.axes] == ["x [mm]", "pA [bar]", "valve.vs [1/s]"]
     mm = tmp_path / "mm.csv"
-    mm.write_text("time [s],x [mm]\n0,0\n1,250\n")
+    mm.write_text("time [s],x [mm],pA [bar(g)]\n0,0,0\n1,250,5\n")
     assert main(["plot", str(mm), "-o", str(tmp_path / "b.png")]) == 0
     assert list(saved[1].axes[0].get_lines()[0].get_ydata()) == [0.0, 250.0]
-    assert saved[1].axes[0].get_ylabel() == "x [mm]"
+    assert [ax.get_ylabel() for ax in saved[1].axes] == ["x [mm]", "pA [bar]"]
+    assert saved[1].axes[1].get_lines()[0].get_ydata() == pytest.approx([1.01325, 6.01325])
 
 
 def test_plot_with_the_netlist_titles_with_the_model(saved, tmp_path):

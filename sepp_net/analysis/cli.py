@@ -392,16 +392,16 @@ def _column_unit(model, data, name: str) -> str:
 
 def _si_unit(written: str) -> str:
     """The SI unit a column written in ``written`` is read into (read_csv converts the
-    values): the unit itself when SI (``1/s``), else that of its dimension (mm -> m, a
-    gauge pressure -> Pa)."""
+    values): the unit itself when SI (``1/s``), Pa for a gauge pressure (``bar(g)``,
+    ``psig``), else the SI unit of its dimension (mm -> m)."""
     from ..calibrate.data import si_conversion
-    from ..units import UnitError, named_unit_of, unit
-    if si_conversion(written) == (1.0, 0.0):
+    from ..units import named_unit_of, unit
+    factor, offset = si_conversion(written)
+    if (factor, offset) == (1.0, 0.0):
         return written
-    try:
-        return named_unit_of(unit(written).dimensionality)
-    except UnitError:
-        return "Pa"                  # bar(g), psig: si_conversion read a gauge pressure
+    if offset:
+        return "Pa"                  # relative to the standard atmosphere
+    return named_unit_of(unit(written).dimensionality)
 
 
 def _plot_step(res, name: str, args, title: str) -> None:
