@@ -90,15 +90,17 @@ class Result:
         return air_consumption(self.model, self)
 
     def plot(self, path: str | Path | None = None, names: list[str] | None = None, *,
-             title: str | None = None):
+             title: str | None = None, panels: list[list[str]] | None = None):
         """The figure ``simulate --plot`` draws: ``names`` against time, one panel per unit
-        (default: the netlist's ``plot:`` panels, else its output aliases by unit), titled
-        with the model's name; saved to ``path`` when given. Returns the matplotlib
-        Figure (style: :mod:`sepp_net.plot`)."""
+        (default: the netlist's ``plot:`` panels, else its output aliases by unit), or
+        the ``panels`` given (``[["ref", "x_V"], ["pA", "pB"]]``), titled with the
+        model's name; saved to ``path`` when given. Returns the matplotlib Figure (style:
+        :mod:`sepp_net.plot`)."""
         from .plot import plot_result
         if title is None:
             title = self.model.netlist.name if self.model is not None else ""
-        return plot_result(self, list(names) if names else None, path, title=title)
+        return plot_result(self, list(names) if names else None, path, title=title,
+                           panels=[list(p) for p in panels] if panels else None)
 
     def unit(self, name: str) -> str:
         return self.units.get(self.aliases.get(name, name), "1")

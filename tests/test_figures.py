@@ -87,6 +87,14 @@ def test_names_choose_what_is_drawn_one_panel_per_unit(loop_run, saved, tmp_path
     assert [labels(ax) for ax in saved[0].axes] == [["x [mm]"], ["pA [bar]", "pB [bar]"]]
 
 
+def test_result_plot_takes_panels_from_python(loop_run):
+    """Result.plot(panels=...) overlays what the caller puts together, as a plot: key."""
+    fig = loop_run.plot(panels=[["x_V", "ref"], ["pB", "pA"]])
+    assert faults(fig, "closed_loop", legend_units=True) == []
+    assert [labels(ax)[0].split(" [")[0] for ax in fig.axes] == ["x_V", "pB"]
+    assert [len(ax.get_lines()) for ax in fig.axes] == [2, 2]
+
+
 def test_a_panel_of_two_units_gets_a_right_hand_axis(loop_run):
     """A panel of x [m] and pA [Pa]: pA on a twin axis on the right; a third unit in one
     panel is a clear error."""
