@@ -51,6 +51,11 @@ outputs:
   pB: cylinder.B.p
   u: ctrl.y
   ref: ref.y
+plot:                  # simulate --plot: reference and measured position in V on one axis
+  - [ref, transducer.y]  # (the transducer's reading is not an output: the diagnosis
+                         # compares every output with the data)
+  - [pA, pB]
+  - [u]
 measured:
   # the measured x is what the position transducer reported (the controller reads the
   # same transducer), converted with its nominal 25 V/m

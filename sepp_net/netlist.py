@@ -13,6 +13,7 @@ Format (see docs/netlist_format.md)::
     connections:
       - [supply.port, valve.P]          # two or more ports joined in one node
     outputs: {x: cylinder.x}            # short names, recorded first
+    plot: [[x_V, ref], [pA, pB]]        # optional: the panels of ``simulate --plot``
     record: [cylinder.A.p]              # optional: what the CSV holds besides outputs
     simulation: {t_end: 10 s, output_step: 1 ms, rtol: 1e-6}
 
@@ -272,6 +273,8 @@ class Netlist:
         self.outputs: dict[str, tuple[str, Loc]] = {}
         self.inputs: dict[str, tuple[str, Loc]] = {}     # alias -> 'component.param'
         self.record: list[str] | None = None
+        self.plot: list[list[str]] = []        # panels of outputs/variables (``plot:``)
+        self.plot_lines: dict[str, int] = {}   # the line of each ``plot:`` entry
         self.record_lines: list[int | None] = []
         self.simulation: dict[str, float] = {}
         self.ports: dict[str, tuple[str, str]] = {}      # exposed ports of a subsystem
@@ -492,7 +495,7 @@ def _component_value(decl: Param, raw):
 
 # -- loading ------------------------------------------------------------------------------
 _TOP_KEYS = ("name", "description", "imports", "parameters", "components", "connections",
-             "outputs", "inputs", "record", "simulation", "ports",
+             "outputs", "inputs", "record", "simulation", "ports", "plot",
              "measured")        # read by the diagnosis: sepp_net/calibrate/measure.py
 _SIM_KEYS = {"t_end": "s", "output_step": "s", "rtol": "1", "atol": "1", "max_step": "s"}
 # the values of the settings a netlist leaves out (docs/netlist_format.md, simulation)
@@ -607,6 +610,7 @@ def _load_text(text: str, path: Path, file: str, _stack: tuple) -> Netlist:
                 net.connections.append(Connection(ends, loc))
 
     _read_outputs(net, top.get("outputs"), problems)
+    _read_plot(net, top.get("plot"), problems)
     _read_inputs(net, top.get("inputs"), problems)
     _read_record(net, top.get("record"), problems)
     _read_ports(net, top.get("ports"), problems)
@@ -682,6 +686,51 @@ def _read_outputs(net: Netlist, node, problems):
             own[alias] = (target, Loc(net.file, item.line))
     # the netlist's own outputs first, then those of its subsystems
     net.outputs = {**own, **{k: v for k, v in net.outputs.items() if k not in own}}
+
+
+def _read_plot(net: Netlist, node, problems):
+    """``plot:`` -- the panels of ``simulate --plot`` and ``Result.plot()``: a list of
+    panels, each a list of output aliases or component variables (a single name is a panel
+    of one curve). A variable's component is checked here, the variable itself once the
+    model is compiled (:func:`sepp_net.plot.check_panels`)."""
+    panels = _section(node, list, "'plot' must be a list of panels, each a list of output "
+                      "aliases", net.file, problems, "plot: [[x_V, ref], [pA, pB], [u]]")
+    seen: dict[str, str] = {}            # variable -> the name that draws it
+    for panel in panels or []:
+        items = panel.value if isinstance(panel.value, list) else [panel]
+        names = [_text(n, "a 'plot' entry", net.file, problems) for n in items]
+        if not items:
+            problems.add("a 'plot' panel is empty", net.file, panel.line,
+                         hint="list the output aliases it shows, e.g. [pA, pB]")
+        for item, name in zip(items, names):
+            if name is None:
+                continue
+            target = _plot_target(net, name, item.line, problems)
+            if target is None:
+                continue
+            if target in seen:
+                problems.add(f"plot: '{name}' is drawn twice ({target}, as "
+                             f"'{seen[target]}' already)", net.file, item.line,
+                             hint="show each output once")
+                continue
+            seen[target] = name
+            net.plot_lines[name] = item.line
+        net.plot.append([n for n in names if n is not None])
+
+
+def _plot_target(net: Netlist, name: str, line: int, problems) -> str | None:
+    """The variable a ``plot:`` entry draws: an output alias's target, or the entry
+    itself when it is a variable of a component of the netlist (``transducer.y``)."""
+    if name in net.outputs:
+        return net.outputs[name][0]
+    parts = name.split(".")
+    if any(".".join(parts[:k]) in net.components for k in range(1, len(parts))):
+        return name
+    close = difflib.get_close_matches(name, list(net.outputs) + list(net.components), n=1)
+    problems.add(f"plot: '{name}' is not an output alias or a component's variable",
+                 net.file, line, hint=f"did you mean '{close[0]}'?" if close else
+                 "name an alias of 'outputs:' or component.variable")
+    return None
 
 
 def _read_record(net: Netlist, node, problems):

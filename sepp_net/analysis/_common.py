@@ -56,24 +56,6 @@ def param_value(model: Model, name: str, params: dict | None) -> float:
     return float(model.parameter_values(params)[name])
 
 
-def unit_of(model: Model, name: str) -> str:
-    """The unit of a variable, output alias, or component parameter ('1' if unknown)."""
-    target = model.dae.aliases.get(name, name)
-    if target in model.dae.var_units:
-        return model.dae.var_units[target]
-    if name in model.netlist.parameters:      # a netlist parameter: its declared dimension
-        from ..dimensions import parameter_dims
-        from ..units import named_unit_of
-        dims = parameter_dims(model.netlist).get(name)
-        return named_unit_of(dims.dims) if dims is not None and dims.dims else "1"
-    if "." in name:
-        cname, pname = name.rsplit(".", 1)
-        spec = model.netlist.components.get(cname)
-        if spec is not None and pname in spec.cls.declarations:
-            return getattr(spec.cls.declarations[pname], "unit", "1")
-    return "1"
-
-
 def sensitivity(model: Model, name: str, params: dict | None) -> tuple[float, np.ndarray]:
     """(θ0, dp/dθ): the value of parameter ``name`` and how the parameter vector ``p``
     changes with it: exact, from CasADi (:meth:`Model.parameter_sensitivity`). A
