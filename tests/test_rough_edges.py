@@ -273,10 +273,6 @@ POSITIONAL = {   # option: why it may be given by position (the rest must be key
     "dump_netlist.header": "the one option of a writer",
     "synthesize.effect": "synthesize(netlist, csv, effect, values), as `effects add`",
     "synthesize.values": "the effect's values, with the effect",
-    "BodeResult.plot.title": "owned by the figures work (the analyses' plot methods)",
-    "BodeResult.plot.others": "owned by the figures work (the analyses' plot methods)",
-    "StaticResult.plot.title": "owned by the figures work (the analyses' plot methods)",
-    "AirReport.plot.title": "owned by the figures work (the analyses' plot methods)",
 }
 
 
@@ -433,7 +429,7 @@ def test_simulate_y_chooses_the_plotted_curves(spring, tmp_path, monkeypatch):
     assert cli.main(["simulate", spring, "--plot", str(fig), "--y", "mass.v"]) == 0
     labels = [ln.get_label() for ax in saved[-1].axes for ln in ax.get_lines()
               if not ln.get_label().startswith("_")]
-    assert labels == ["mass.v"] and fig.exists()
+    assert labels == ["mass.v [m/s]"] and fig.exists()      # units on every legend entry
 
 
 # -- "to_dataframe() ... (pandas is in no extra)" -----------------------------------------

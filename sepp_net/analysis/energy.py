@@ -81,7 +81,7 @@ class AirReport:
     series: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
     model: str = ""                     # the model's name (figure titles)
 
-    def plot(self, path=None, title: str = ""):
+    def plot(self, path=None, *, title: str = ""):
         """Cumulative mass drawn per source, exhausted per sink, and stored, in grams."""
         from ..plot import figure, finish, saved, titled
         fig = figure()

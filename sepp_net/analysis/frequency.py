@@ -108,7 +108,7 @@ class BodeResult:
             write_atomic(path, text)
         return text
 
-    def plot(self, path=None, title: str = "", others=()):
+    def plot(self, path=None, *, title: str = "", others=()):
         """Gain and phase against log frequency; ``others``: more BodeResults to overlay."""
         from .plots import plot_bode
         return plot_bode([self, *others], path, title)

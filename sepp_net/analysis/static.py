@@ -81,7 +81,7 @@ class StaticResult:
             write_atomic(path, text)
         return text
 
-    def plot(self, path=None, title: str = ""):
+    def plot(self, path=None, *, title: str = ""):
         from .plots import plot_static
         return plot_static(self, path, title)
 

@@ -75,7 +75,7 @@ class Table(list):
     def to_dataframe(self):
         return pandas().DataFrame(list(self), columns=self.columns)
 
-    def plot(self, path=None, title: str = ""):
+    def plot(self, path=None, *, title: str = ""):
         """Each metric against the first varied parameter, one line per value of the
         others (:func:`~sepp_net.analysis.plots.plot_sweep`), titled with the model."""
         from ..plot import titled
