@@ -258,6 +258,18 @@ def _colour_noise(csv, rho, seed):
     csv.write_text("\n".join(lines) + "\n")
 
 
+def _left(a):
+    """What the verdict found left in the residual (docs/diagnosis.md, the verdict)."""
+    parts = [f"mode {s} {m['frequency']:.3g} Hz (x{m['ratio']:.2g}, {m['power']:.2g} var)"
+             for s, m in a.get("modes", {}).items()]
+    parts += [f"window {w['signal']} {w['t_start']:.1f}-{w['t_end']:.1f} s"
+              for w in a.get("windows_left", [])[:2]]
+    parts += [f"worse {s}" for s in a.get("worse", [])]
+    if a.get("coloured_noise"):
+        parts.append("coloured noise")
+    return ", ".join(parts)
+
+
 def run_unshaped(jobs, seed=1):
     print(f"{len(UNSHAPED)} diagnoses of truths the library did not shape, {jobs} processes "
           f"(load average {os.getloadavg()[0]:.1f})", flush=True)
@@ -278,10 +290,12 @@ def run_unshaped(jobs, seed=1):
                          "cost": report["final"]["cost"], "gap_ratio": report["gap_ratio"],
                          "lag1": report["assessment"]["lag1"],
                          "flags": [f["text"] for f in report["assessment"]["flags"]],
+                         "left": _left(report["assessment"]),
                          "time": wall, "load": os.getloadavg()[0]})
             print(f"{'ok  ' if ok else 'MISS'} {name:24s} -> {', '.join(named) or 'nothing'}; "
                   f"{verdict}, cost {report['final']['cost']:.3g}, gap "
-                  f"{report['gap_ratio']:.3g}; {wall:.1f} s", flush=True)
+                  f"{report['gap_ratio']:.3g}; {rows[-1]['left'] or 'no structure left'}; "
+                  f"{wall:.1f} s (load {rows[-1]['load']:.1f})", flush=True)
     print(f"right: {sum(r['ok'] for r in rows)}/{len(rows)}")
     return rows
 

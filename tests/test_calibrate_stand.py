@@ -19,7 +19,9 @@ from sepp_net.calibrate.diagnose import Diagnosis, prepare
 from sepp_net.calibrate.fit import Chain, FitContext, run_fits
 from sepp_net.calibrate.measure import readings
 from sepp_net.calibrate.synth import synthesize
-from sepp_net.calibrate.verdict import assess, flags, lag1, writable
+from sepp_net.calibrate.verdict import (PEAK_POWER, PEAK_RATIO, assess, caveat_tail, flags,
+                                        identified, lag1, residual_mode, whitened,
+                                        writable)
 from sepp_net.cli import main
 
 ROOT = Path(__file__).parent.parent
@@ -160,9 +162,15 @@ def test_lag1_closed_forms():
 
 
 class _Exp:
-    def __init__(self, meas):
+    """The part of an Experiment the verdict reads: signals, data (time, columns), the
+    noise sigma per signal."""
+
+    def __init__(self, meas, t=None, sigma=None):
         self.signals = list(meas)
-        self.data = type("D", (), {"columns": meas})()
+        n = len(next(iter(meas.values())))
+        t = np.linspace(0, 10, n) if t is None else t
+        self.data = type("D", (), {"columns": meas, "time": t})()
+        self.sigma = sigma or {s: 1e-2 for s in meas}
 
 
 def test_verdicts_and_flags():
@@ -200,6 +208,78 @@ def test_verdicts_and_flags():
     flagged = assess(exp, {"cost": 50.0}, {"cost": 1.02}, {"x": np.sin(t)}, [], added, fl,
                      "noise")
     assert flagged["verdict"] == "explained" and "flagged" in writable(flagged)
+
+
+def _ar1(rng, rho, n):
+    w, e = rng.normal(size=n), np.zeros(n)
+    for i in range(1, n):
+        e[i] = rho * e[i - 1] + w[i]
+    return e / np.std(e)
+
+
+def test_whitened_ar1_noise_is_white():
+    """w_i = e_i - rho_1 e_(i-1) of AR(1) noise e_i = 0.9 e_(i-1) + n_i is the white
+    innovation n: rho_1(w) ~ N(0, 1/N)."""
+    e = _ar1(np.random.default_rng(2), 0.9, 20000)
+    assert lag1(e) == pytest.approx(0.9, abs=0.02)
+    assert abs(lag1(whitened(e))) < 4 / np.sqrt(len(e))
+
+
+def test_residual_mode_finds_an_oscillation_and_not_coloured_noise():
+    """A 7 Hz oscillation of amplitude 1.5 sigma (variance A^2/2 = 1.1 noise variances)
+    in white or AR(1) noise, 100 Hz for 28.5 s: found at 7 Hz (+- one 0.5 Hz bin); the
+    same noise alone (white, AR(1) rho 0.9 and 0.99) or with an oscillation of 0.5 sigma
+    (variance 0.125 < PEAK_POWER): none."""
+    rng = np.random.default_rng(5)
+    t = np.arange(0, 28.5, 0.01)
+    for noise in (rng.normal(size=len(t)), _ar1(rng, 0.9, len(t)), _ar1(rng, 0.99, len(t))):
+        assert residual_mode(t, noise) is None
+        assert residual_mode(t, noise + 0.5 * np.sin(2 * np.pi * 7 * t)) is None
+    for noise in (rng.normal(size=len(t)), _ar1(rng, 0.9, len(t))):
+        m = residual_mode(t, noise + 1.5 * np.sin(2 * np.pi * 7 * t))
+        assert m is not None and m["frequency"] == pytest.approx(7.0, abs=0.5), m
+        assert m["ratio"] >= PEAK_RATIO and m["power"] >= PEAK_POWER
+    assert residual_mode(t[:40], rng.normal(size=40)) is None      # too short to tell
+
+
+def test_structure_left_makes_a_partial_explanation_unexplained():
+    """The partly explained case of test_verdicts_and_flags (cost 4 left of 50, smooth
+    residual) becomes unexplained when what is left has structure the added effects do
+    not touch: an oscillation (7 Hz, 2 sigma amplitude), a window still above 100 that
+    the repair did not halve, or a signal fitted worse than nominal (a "worse" flag).
+    AR(1) sensor noise (rho 0.9, the coloured-noise case) stays partly explained and is
+    said to be consistent with coloured noise."""
+    rng = np.random.default_rng(3)
+    t = np.arange(0, 28.5, 0.01)
+    sig = 1e-2
+    meas = {"x": np.sin(t) + rng.normal(0, sig, len(t))}
+    exp = _Exp(meas, t, {"x": sig})
+    smooth = {"x": np.sin(t) + 0.02 * np.sin(0.3 * t)}
+    args = ({"cost": 50.0}, {"cost": 4.0})
+    win = [{"signal": "x", "t_start": 2.0, "t_end": 4.5, "regime": "moving", "rms_sigma": 2.0}]
+    part = assess(exp, *args, smooth, win, [{"e": 1}], [], "not significant", smooth)
+    assert part["verdict"] == "partly explained" and not part["modes"]
+    ringing = {"x": smooth["x"] + 2 * sig * np.sin(2 * np.pi * 7 * t)}
+    a = assess(exp, *args, ringing, win, [{"e": 1}], [], "not significant", smooth)
+    assert a["verdict"] == "unexplained" and "oscillation" in a["message"], a["message"]
+    assert a["modes"]["x"]["frequency"] == pytest.approx(7.0, abs=0.5)
+    i = (t >= 2.0) & (t <= 4.5)
+    off = {"x": smooth["x"] - 12 * sig * i}          # 12 sigma in the window, as before
+    a = assess(exp, *args, off, win, [{"e": 1}], [], "not significant", off)
+    assert a["verdict"] == "unexplained" and a["windows_left"][0]["t_start"] == 2.0
+    assert "not repaired" in a["message"]
+    halved = {"x": smooth["x"] - 17 * sig * i}      # 12 sigma now, 17 before: halved
+    a = assess(exp, *args, off, win, [{"e": 1}], [], "not significant", halved)
+    assert a["verdict"] == "partly explained" and not a["windows_left"]
+    worse = [{"effect": "a.b", "at": "c", "kind": "worse", "signal": "x", "text": "..."}]
+    a = assess(exp, *args, smooth, win, [{"e": 1}], worse, "not significant", smooth)
+    assert a["verdict"] == "unexplained" and a["worse"] == ["x"]
+    assert "x fitted worse than by the nominal model" in a["message"]
+    coloured = {"x": meas["x"] - 3.5 * sig * _ar1(rng, 0.9, len(t))}
+    a = assess(exp, {"cost": 200.0}, {"cost": 12.0}, coloured, win, [{"e": 1}], [],
+               "not significant", smooth)
+    assert a["verdict"] == "partly explained" and a["coloured_noise"], a["message"]
+    assert "coloured noise" in a["message"]
 
 
 # -- data in the user's units and names ---------------------------------------------------
@@ -295,6 +375,118 @@ def test_cli_progress_bar_verdict_and_refused_netlist(gain_spring_csv, tmp_path,
     assert code == 0 and fixed.is_file(), err
 
 
+def test_a_refused_netlist_leaves_every_file_byte_identical(gain_spring_csv, tmp_path,
+                                                            capsys):
+    """--write-netlist onto an existing file, refused (not explained): that file and the
+    input netlist keep every byte; the other outputs are written."""
+    old, rep = tmp_path / "old.yaml", tmp_path / "r.json"
+    old.write_bytes(b"# an earlier repair\ncomponents: {}\n")
+    before, stand = old.read_bytes(), STAND.read_bytes()
+    code, _, err = run(capsys, "diagnose", STAND, "--data", gain_spring_csv, "--effects",
+                       "valve.lag", "--max-effects", "1", "--jobs", "1", "--quiet",
+                       "--json", rep, "--write-netlist", old)
+    assert code == 2 and "not writing" in err, err
+    assert old.read_bytes() == before and STAND.read_bytes() == stand
+    assert json.loads(rep.read_text())["verdict"] != "explained"
+
+
+# -- the cases of the issue, fast: a few candidates each ----------------------------------
+def quick(csv, effects, max_effects=1, **kw):
+    """A diagnosis of the stand with only ``effects`` as candidates (the slow tests below
+    run the whole library)."""
+    return Diagnosis(STAND, read_csv(csv), jobs=2, effects=effects,
+                     max_effects=max_effects, **kw).run()
+
+
+def test_fast_a_transducer_offset_is_sensor_offset(tmp_path):
+    """3 mm transducer offset: among sensor.offset, valve.offset and load.force (all
+    three leave a position error at rest) sensor.offset is named, 3 mm within 2 %,
+    explained."""
+    csv = tmp_path / "m.csv"
+    synthesize(STAND, csv, "sensor.offset", {"offset": "3 mm"}, seed=11)
+    rep = quick(csv, ["valve.offset", "load.force", "sensor.offset"])
+    assert list(added(rep)) == ["sensor.offset"]
+    assert added(rep)["sensor.offset"]["offset"] == pytest.approx(3e-3, rel=0.02)
+    assert rep["verdict"] == "explained"
+
+
+def test_fast_gain_and_spring_named_with_the_closed_loop_note(gain_spring_csv):
+    """26 V/m and k x 3, candidates spring.rate, sensor.gain, load.force: spring.rate
+    (x 3) first, then sensor.gain (+4 %), explained; the note says that the loop reads
+    the transducer and that its gain was identified here."""
+    rep = quick(gain_spring_csv, ["spring.rate", "sensor.gain", "load.force"], 2)
+    found = added(rep)
+    assert list(found) == ["spring.rate", "sensor.gain"], found
+    assert found["spring.rate"]["scale"] == pytest.approx(3.0, rel=0.02)
+    assert found["sensor.gain"]["error"] == pytest.approx(0.04, abs=0.004)
+    assert rep["verdict"] == "explained"
+    note = next(n for n in rep["assessment"]["notes"] if n.startswith("sensor.gain"))
+    assert "the loop reads transducer" in note and "identified here" in note, note
+
+
+def test_caveat_says_when_an_effect_cannot_be_identified():
+    """The tail of a caveat note: not added -> 'cannot be identified from the signals
+    compared'; added with every value >= 2 standard errors from 0 -> identified;
+    0.01 +- 0.03 (a third of a standard error from 0) -> cannot be identified."""
+    assert "cannot be identified from the signals compared: x, pA" in caveat_tail(
+        None, "", ["x", "pA"])
+    ok = {"params": {"error": 0.04}, "stderr": {"error": 0.001}}
+    assert identified(ok) and caveat_tail(ok, "4 %", ["x"]) == "identified here: 4 %"
+    vague = {"params": {"error": 0.01}, "stderr": {"error": 0.03}}
+    assert not identified(vague)
+    assert "cannot be identified in these data" in caveat_tail(vague, "1 +- 3 %", ["x"])
+    assert not identified({"params": {"error": 0.04}, "stderr": {"error": float("nan")}})
+
+
+def test_fast_coulomb_and_leak_are_named_both(tmp_path):
+    """150 N Coulomb friction and a 3e-10 kg/(s Pa) piston leak, candidates Coulomb
+    friction, piston leak and dead band (Stribeck, whose stick-slip fits take a minute,
+    is in the slow test below; its bound f_s >= f_c in test_stribeck_cannot_fall_below_
+    coulomb): friction.coulomb + leakage.piston, values within 5 %, explained."""
+    csv = tmp_path / "m.csv"
+    synthesize(STAND, csv, "friction.coulomb", {"f_c": 150.0},
+               decoy={"cylinder.K_leak": 3e-10}, seed=7)
+    rep = quick(csv, ["friction.coulomb", "leakage.piston", "valve.dead_band"], 2)
+    found = added(rep)
+    assert set(found) == {"friction.coulomb", "leakage.piston"}, found
+    assert found["friction.coulomb"]["f_c"] == pytest.approx(150.0, rel=0.05)
+    assert found["leakage.piston"]["K"] == pytest.approx(3e-10, rel=0.05)
+    assert rep["verdict"] == "explained" and not rep["assessment"]["flags"]
+
+
+def test_fast_data_in_mm_and_barg_diagnose_as_si(tmp_path, capsys):
+    """The SI file and the same data as Zeit [s] from 100 s, Pos_mm (--units x=mm),
+    pA [barg], pB [bar(g)], --map: the same effect, the same value (to 0.5 %), the same
+    verdict, the same baseline cost (to 1e-3: the user file holds 7-8 digits)."""
+    si, user = tmp_path / "si.csv", tmp_path / "user.csv"
+    synthesize(STAND, si, "friction.coulomb", {"f_c": 120.0}, seed=12)
+    _user_file(si, user)
+    fx_ = ["--effects", "friction.coulomb", "--max-effects", "1", "--jobs", "2"]
+    code, ref, _, err = diagnose_cli(capsys, tmp_path, si, *fx_)
+    assert code == 0, err
+    code, mine, _, err = diagnose_cli(capsys, tmp_path, user, "--map", "Zeit=time,Pos_mm=x",
+                                      "--units", "x=mm", *fx_)
+    assert code == 0, err
+    assert list(added(mine)) == list(added(ref)) == ["friction.coulomb"]
+    assert added(mine)["friction.coulomb"]["f_c"] == pytest.approx(
+        added(ref)["friction.coulomb"]["f_c"], rel=5e-3)
+    assert mine["verdict"] == ref["verdict"] == "explained"
+    assert mine["baseline"]["cost"] == pytest.approx(ref["baseline"]["cost"], rel=1e-3)
+    assert mine["warnings"] == [] and mine["time_shift"] == 100.0
+    assert mine["data_units"] == {"x": "mm", "pA": "barg", "pB": "bar(g)"}
+
+
+def _user_file(si, user):
+    """The SI measurement written the way a stand's logger might: another time column
+    name starting at 100 s, x in mm without a header unit, gauge bar."""
+    d = read_csv(si)
+    rows = ["Zeit [s],Pos_mm,pA [barg],pB [bar(g)],u,ref"]
+    for i, t in enumerate(d.time):
+        rows.append(f"{t + 100:.6f},{d['x'][i] * 1e3:.7g},{(d['pA'][i] - ATM) / 1e5:.8g},"
+                    f"{(d['pB'][i] - ATM) / 1e5:.8g},{d['u'][i]:.9g},{d['ref'][i]:.9g}")
+    user.write_text("\n".join(rows) + "\n")
+
+
 # -- the cases of the issue (slow: full diagnoses) -----------------------------------------
 def diagnose_cli(capsys, tmp_path, csv, *extra):
     rep = tmp_path / "r.json"
@@ -367,15 +559,9 @@ def test_data_in_mm_and_barg_with_other_names_diagnose_as_si(tmp_path, capsys):
     """The same measurement written as Zeit [s] from 100 s, Pos_mm, pA [barg], pB [bar(g)]
     (--map, --units for the column without a header unit): the same effect, the same
     fitted value (to 0.5 %) and the same verdict as the SI file."""
-    si = tmp_path / "si.csv"
+    si, user = tmp_path / "si.csv", tmp_path / "user.csv"
     synthesize(STAND, si, "friction.coulomb", {"f_c": 120.0}, seed=12)
-    d = read_csv(si)
-    user = tmp_path / "user.csv"
-    rows = ["Zeit [s],Pos_mm,pA [barg],pB [bar(g)],u,ref"]
-    for i, t in enumerate(d.time):
-        rows.append(f"{t + 100:.6f},{d['x'][i] * 1e3:.7g},{(d['pA'][i] - ATM) / 1e5:.8g},"
-                    f"{(d['pB'][i] - ATM) / 1e5:.8g},{d['u'][i]:.9g},{d['ref'][i]:.9g}")
-    user.write_text("\n".join(rows) + "\n")
+    _user_file(si, user)
     code, ref, _, err = diagnose_cli(capsys, tmp_path, si)
     assert code == 0, err
     code, mine, _, err = diagnose_cli(capsys, tmp_path, user, "--map", "Zeit=time,Pos_mm=x",

@@ -52,7 +52,7 @@ from .experiment import (FIT_POINTS, Experiment, bic, evaluate, prepare,  # noqa
 from .fit import Chain, FitContext, FitOptions, FitResult, fit_chain, run_fits  # noqa: F401
 from .localise import localise, order_candidates, travel
 from .report import fmt_params
-from .verdict import assess, flags
+from .verdict import assess, caveat_tail, flags
 
 SIGNIFICANCE = 10.0     # BIC drop a candidate needs to be added
 MIN_GAIN = 0.10         # ... and at least this relative cost reduction
@@ -428,8 +428,7 @@ class Diagnosis:
             if not text:
                 continue
             a = done.get((pl.effect.id, pl.at))
-            tail = (f"identified here: {fmt_params(a)}" if a else
-                    "not added (not significant in these data)")
+            tail = caveat_tail(a, fmt_params(a) if a else "", self.exp.signals)
             notes.append(f"{pl.effect.id} at {pl.at}: {text}; {tail}")
         return notes
 
@@ -440,7 +439,7 @@ class Diagnosis:
                     if cur.added else cmp.findings)
         flagged = flags(added, cur.steps, cmp.fit_cost["ms"])
         out = assess(self.exp, cmp.baseline, final, final_sim, findings, added, flagged,
-                     self.stop)
+                     self.stop, nominal_sim=cmp.sim)
         out["notes"] = self._caveats(added)
         self.log(out["message"])
         for f in flagged:

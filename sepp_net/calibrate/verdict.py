@@ -7,8 +7,12 @@ After the last round, the final model's residual on every sample is judged:
   most ``WHITE_LAG1`` (white noise gives about 0; a model error, smooth over many
   samples, gives close to 1);
 * **partly explained**: effects were added and cut the cost to at most
-  ``PARTLY_GAP`` of the nominal's, and what is left is within ``PARTLY_COST`` (a
-  residual RMS of 10 noise standard deviations), but it is not noise;
+  ``PARTLY_GAP`` of the nominal's, what is left is within ``PARTLY_COST`` (a residual
+  RMS of 10 noise standard deviations), but it is not noise -- and what is left has no
+  structure of its own that the added effects leave untouched (:func:`structure`):
+  no residual oscillation (:func:`residual_mode`), no window still above
+  ``PARTLY_COST`` that the repair did not halve (:func:`windows_left`), no compared
+  signal fitted worse than by the nominal model (a "worse" flag);
 * **unexplained**: anything else: the library has no effect that explains the
   residual (or none the round budget reached).
 
@@ -31,6 +35,16 @@ WHITE_LAG1 = 0.3        # ... with residuals this white (lag-1 autocorrelation)
 PARTLY_GAP = 0.5        # added effects that halve the cost explain part of the gap ...
 PARTLY_COST = 100.0     # ... if what is left is within 10 noise sigma RMS
 WORSE = 1.05            # a signal's mean r^2 this much above the nominal's: worse
+# a residual oscillation (a mode no model has): a peak of the spectrum of the residual,
+# whitened by its own AR(1), PEAK_RATIO x above its running median over PEAK_BINS bins,
+# at or above PEAK_FIRST bins of MODE_SEGMENT-second Welch segments, holding at least
+# PEAK_POWER noise variances (an oscillation of the noise's amplitude: A^2 / 2 = 1/2)
+MODE_SEGMENT = 2.0
+PEAK_BINS = 9
+PEAK_FIRST = 4
+PEAK_RATIO = 3.0
+PEAK_POWER = 0.5
+IDENTIFIED = 2.0        # a fitted value this many standard errors from 0: identified
 
 
 def lag1(e: np.ndarray) -> float:
@@ -39,6 +53,84 @@ def lag1(e: np.ndarray) -> float:
     e = np.asarray(e, float) - np.mean(e) if len(e) else np.zeros(0)
     den = float(e @ e)
     return float(e[:-1] @ e[1:] / den) if len(e) > 2 and den > 0 else 0.0
+
+
+def whitened(e: np.ndarray) -> np.ndarray:
+    """The residual whitened by its own AR(1): w_i = e_i - rho_1 e_(i-1). AR(1)
+    (coloured) noise gives white w; the filter 1 - rho z^-1 is monotone in frequency, so
+    it cannot make or remove a peak of the spectrum."""
+    e = np.asarray(e, float)
+    return e[1:] - lag1(e) * e[:-1]
+
+
+def residual_mode(t: np.ndarray, r: np.ndarray) -> dict | None:
+    """The strongest oscillation left in a residual ``r`` (in noise standard deviations)
+    sampled at ``t``: {"frequency" [Hz], "ratio", "power" [noise variances]}, or None.
+
+    Welch spectrum (Hann, ``MODE_SEGMENT`` s segments, half overlap) of the whitened
+    residual (:func:`whitened`) against its running median over ``PEAK_BINS`` bins
+    (the median of a smooth, monotone spectrum is its centre value: coloured noise has
+    no peak); a peak counts from bin ``PEAK_FIRST`` up (the Hann main lobe, +-2 bins,
+    ties the lower bins to the trend) if it stands ``PEAK_RATIO`` x above the median
+    and holds ``PEAK_POWER`` of the residual's variance (its excess over the median,
+    +-2 bins). Noise alone (white, AR(1), AR(1) + white, a random walk + white;
+    2000 simulated records of 600 to 28 501 samples) never gave a ratio above 2.7."""
+    from scipy.ndimage import median_filter
+    from scipy.signal import welch
+    dt = float(np.median(np.diff(t))) if len(t) > 1 else 0.0
+    n = int(round((t[-1] - t[0]) / dt)) + 1 if dt > 0 else 0
+    seg = min(int(round(MODE_SEGMENT / dt)) if dt > 0 else 0, n // 8)
+    if seg < 4 * PEAK_BINS:
+        return None                 # too short a record to tell a peak
+    tu = t[0] + dt * np.arange(n)
+    ru = np.interp(tu, t, r)
+    w = whitened(ru)
+    f, pw = welch(w, fs=1 / dt, nperseg=seg, detrend="constant")
+    _, pr = welch(ru[1:], fs=1 / dt, nperseg=seg, detrend="constant")
+    bg = median_filter(pw, size=PEAK_BINS, mode="nearest")
+    ratio = np.where(bg > 0, pw / np.where(bg > 0, bg, 1.0), 0.0)
+    ratio[:PEAK_FIRST] = 0.0
+    k = int(np.argmax(ratio))
+    band = slice(max(k - 2, 0), k + 3)
+    excess = np.clip(1 - bg[band] / np.maximum(pw[band], 1e-300), 0, None)
+    power = float(np.sum(excess * pr[band]) * (f[1] - f[0]))
+    if ratio[k] < PEAK_RATIO or power < PEAK_POWER:
+        return None
+    top = band.start + int(np.argmax(pw[band]))     # the peak itself (may be below k)
+    return {"frequency": float(f[top]), "ratio": float(ratio[k]), "power": power}
+
+
+def windows_left(exp, findings: list, final_sim: dict, nominal_sim: dict) -> list[dict]:
+    """The windows of the final model's findings still above ``PARTLY_COST`` (mean r^2:
+    more than 10 noise sigma RMS) that the repair did not halve (the window's mean r^2
+    above ``PARTLY_GAP`` x the nominal model's there): the global rule of a partial
+    explanation, applied to each window. Each comes with ``nominal_rms_sigma``."""
+    t, out = exp.data.time, []
+    for f in findings:
+        s = f["signal"]
+        i = (t >= f["t_start"]) & (t <= f["t_end"])
+        meas, sigma = exp.data.columns[s][i], exp.sigma[s]
+        now = float(np.mean(((meas - np.asarray(final_sim[s])[i]) / sigma) ** 2))
+        before = float(np.mean(((meas - np.asarray(nominal_sim[s])[i]) / sigma) ** 2))
+        if now > PARTLY_COST and now > PARTLY_GAP * before:
+            out.append({**f, "nominal_rms_sigma": before ** 0.5})
+    return out
+
+
+def structure(exp, findings: list, final_sim: dict, nominal_sim: dict | None,
+              flagged: list) -> dict:
+    """What is left that the added effects do not touch: per-signal residual
+    oscillations (:func:`residual_mode`), windows left (:func:`windows_left`), signals
+    fitted worse than by the nominal model (the "worse" flags)."""
+    modes = {}
+    for s in exp.signals:
+        m = residual_mode(exp.data.time, (exp.data.columns[s] - np.asarray(final_sim[s]))
+                          / exp.sigma[s])
+        if m is not None:
+            modes[s] = m
+    left = windows_left(exp, findings, final_sim, nominal_sim) if nominal_sim else []
+    worse = sorted({f["signal"] for f in flagged if f["kind"] == "worse"})
+    return {"modes": modes, "windows_left": left, "worse": worse}
 
 
 def flags(added: list[dict], steps: list[dict], nominal_ms: dict) -> list[dict]:
@@ -63,35 +155,84 @@ def flags(added: list[dict], steps: list[dict], nominal_ms: dict) -> list[dict]:
 
 
 def assess(exp, baseline: dict, final: dict, final_sim: dict, findings: list,
-           added: list, flagged: list, stop: str) -> dict:
+           added: list, flagged: list, stop: str, nominal_sim: dict | None = None) -> dict:
     """The verdict (module docstring) and what supports it; ``stop``: why the rounds
-    ended ("noise", "not significant", "max effects")."""
-    white = {s: lag1(exp.data.columns[s] - final_sim[s]) for s in exp.signals}
+    ended ("noise", "not significant", "max effects"); ``nominal_sim``: the nominal
+    model's signals (for the windows the repair left)."""
+    res = {s: exp.data.columns[s] - np.asarray(final_sim[s]) for s in exp.signals}
+    white = {s: lag1(e) for s, e in res.items()}
+    white_w = {s: lag1(whitened(e)) for s, e in res.items()}
     gap = final["cost"] / baseline["cost"] if baseline["cost"] > 0 else 1.0
     noise = final["cost"] <= NOISE_COST and all(abs(r) <= WHITE_LAG1 for r in white.values())
+    left = ({"modes": {}, "windows_left": [], "worse": []} if noise else
+            structure(exp, findings, final_sim, nominal_sim if added else None, flagged))
+    structured = any(left.values())
     if noise:
         verdict = "explained"
-    elif added and gap <= PARTLY_GAP and final["cost"] <= PARTLY_COST:
+    elif added and gap <= PARTLY_GAP and final["cost"] <= PARTLY_COST and not structured:
         verdict = "partly explained"
     else:
         verdict = "unexplained"
+    n = min((len(e) for e in res.values()), default=0)
+    coloured = (not noise and not structured and n > 0
+                and all(abs(r) <= 4 / np.sqrt(n) for r in white_w.values()))
     return {"verdict": verdict, "cost": final["cost"], "gap_ratio": gap, "lag1": white,
-            "noise_level": noise, "unexplained": [] if noise else findings,
+            "lag1_whitened": white_w, "noise_level": noise, "coloured_noise": coloured,
+            "unexplained": [] if noise else findings, **left,
             "flags": flagged, "stop": stop,
-            "message": _message(verdict, final["cost"], gap, findings, stop, noise)}
+            "message": _message(verdict, final["cost"], gap, findings, stop, noise, left,
+                                coloured)}
 
 
-def _message(verdict, cost, gap, findings, stop, noise) -> str:
+def _message(verdict, cost, gap, findings, stop, noise, left, coloured) -> str:
     head = f"verdict: {verdict} (cost {cost:.4g}, 1 = the noise; gap ratio {gap:.3g})"
     if noise:
         return head + ": the residual is at the noise level"
     where = "; ".join(f"{f['signal']} {f['t_start']:.2f}-{f['t_end']:.2f} s ({f['regime']})"
                       for f in findings[:6]) or "spread over the whole record"
+    what = _structure_text(left)
+    what = f"; the residual holds {what}" if what else ""
     why = ("the round budget (--max-effects) was used up: more rounds may explain more"
            if stop == "max effects" else
            "the library has no effect that explains it (none of the candidates tried "
            "lowers the score significantly)")
-    return f"{head}; left unexplained: {where}; {why}"
+    tail = ("; the residual is consistent with coloured noise (white once whitened by "
+            "its own AR(1)): with coloured sensor noise, which the noise estimate from "
+            "neighbouring samples underrates, the model may be complete") if coloured else ""
+    return f"{head}; left unexplained: {where}{what}; {why}{tail}"
+
+
+def _structure_text(left: dict) -> str:
+    parts = []
+    if left["modes"]:
+        parts.append("an oscillation the model does not have, in " + ", ".join(
+            f"{s} ({m['frequency']:.3g} Hz)" for s, m in left["modes"].items()))
+    for f in left["windows_left"][:3]:
+        parts.append(f"{f['signal']} {f['t_start']:.2f}-{f['t_end']:.2f} s not repaired "
+                     f"({f['rms_sigma']:.3g} sigma RMS, nominal {f['nominal_rms_sigma']:.3g})")
+    if left["worse"]:
+        parts.append(f"{', '.join(left['worse'])} fitted worse than by the nominal model")
+    return "; ".join(parts)
+
+
+def identified(entry: dict) -> bool:
+    """An added effect's fitted values are identified: each at least ``IDENTIFIED``
+    standard errors from 0 (a finite standard error)."""
+    se = entry.get("stderr") or {}
+    return all(np.isfinite(se.get(p, np.nan)) and abs(v) >= IDENTIFIED * se[p]
+               for p, v in (entry.get("params") or {}).items())
+
+
+def caveat_tail(entry: dict | None, shown: str, signals) -> str:
+    """What an effect's caveat note says about this diagnosis: ``entry`` is the added
+    effect (None: not added), ``shown`` its fitted values as text."""
+    if entry is None:
+        return ("not added: not significant in these data (absent, or it cannot be "
+                f"identified from the signals compared: {', '.join(signals)})")
+    if identified(entry):
+        return f"identified here: {shown}"
+    return (f"added, but it cannot be identified in these data: {shown} (within "
+            f"{IDENTIFIED:g} standard errors of 0)")
 
 
 def writable(assessment: dict) -> str | None:
