@@ -108,6 +108,7 @@ def run_case(case, tmp, jobs):
             "rel_error": param_errors(case, report["added"]),
             "gap_ratio": report["gap_ratio"], "baseline_cost": report["baseline"]["cost"],
             "final_cost": report["final"]["cost"], "time": wall,
+            "verdict": report["verdict"], "load": os.getloadavg()[0],
             "ranking": [(c["effect"], c["delta_score"]) for c in report["candidates"][:4]]}
 
 
@@ -330,7 +331,8 @@ def main(argv=None):
             mark = "ok " if r["top"] == case["effect"] else "MISS"
             print(f"[{i:3d}/{len(todo)}] {mark} {case['effect']:18s} {case['values']} "
                   f"{'decoy ' + str(case['decoy']) if case['decoy'] else ''} -> {r['top']}; "
-                  f"gap {r['gap_ratio']:.3g}; {errs}; {r['time']:.1f} s", flush=True)
+                  f"gap {r['gap_ratio']:.3g}; {errs}; {r['verdict']}; {r['time']:.1f} s "
+                  f"(load {r['load']:.1f})", flush=True)
     print()
     print_matrix(results, effects)
     n = len(results)
@@ -343,6 +345,9 @@ def main(argv=None):
     print(f"top-ranked = hidden: {len(ok)}/{n} ({100 * len(ok) / n:.0f} %)")
     print(f"gap_ratio <= 0.2 (when identified): {len(gap)}/{len(ok)}")
     print(f"fitted parameters within 15 %: {within}/{len(perr)}")
+    verdicts = {v: sum(1 for r in results if r["verdict"] == v) for v in
+                ("explained", "partly explained", "unexplained")}
+    print("verdicts: " + ", ".join(f"{v} {n}" for v, n in verdicts.items()))
     for eff in effects:
         errs = [v for r in ok if r["effect"] == eff for v in r["rel_error"].values()]
         gaps = [r["gap_ratio"] for r in results if r["effect"] == eff]

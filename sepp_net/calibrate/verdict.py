@@ -72,9 +72,10 @@ def residual_mode(t: np.ndarray, r: np.ndarray) -> dict | None:
     (the median of a smooth, monotone spectrum is its centre value: coloured noise has
     no peak); a peak counts from bin ``PEAK_FIRST`` up (the Hann main lobe, +-2 bins,
     ties the lower bins to the trend) if it stands ``PEAK_RATIO`` x above the median
-    and holds ``PEAK_POWER`` of the residual's variance (its excess over the median,
-    +-2 bins). Noise alone (white, AR(1), AR(1) + white, a random walk + white;
-    2000 simulated records of 600 to 28 501 samples) never gave a ratio above 2.7."""
+    and holds ``PEAK_POWER`` noise variances (its excess over the median, +-2 bins).
+    Noise alone (white, AR(1) of rho 0.9 and 0.99, AR(1) + white, a random walk +
+    white; 1700 simulated records of 600 to 28 501 samples) never gave a ratio above
+    2.61 (99th percentile 2.24)."""
     from scipy.ndimage import median_filter
     from scipy.signal import welch
     dt = float(np.median(np.diff(t))) if len(t) > 1 else 0.0
@@ -103,8 +104,9 @@ def residual_mode(t: np.ndarray, r: np.ndarray) -> dict | None:
 def windows_left(exp, findings: list, final_sim: dict, nominal_sim: dict) -> list[dict]:
     """The windows of the final model's findings still above ``PARTLY_COST`` (mean r^2:
     more than 10 noise sigma RMS) that the repair did not halve (the window's mean r^2
-    above ``PARTLY_GAP`` x the nominal model's there): the global rule of a partial
-    explanation, applied to each window. Each comes with ``nominal_rms_sigma``."""
+    above ``PARTLY_GAP`` x the nominal model's there): large and untouched (a large
+    window the repair did cut is an effect form only approximately matched). Each comes
+    with ``nominal_rms_sigma``."""
     t, out = exp.data.time, []
     for f in findings:
         s = f["signal"]
