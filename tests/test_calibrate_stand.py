@@ -6,6 +6,7 @@ The data are made as in tests/test_calibrate.py: hidden changes in
 netlists/test_stand.yaml, simulate, sensor noise, only the measured columns; the
 measured x is what the transducer reported (the stand's ``measured:`` block).
 """
+import importlib.util
 import json
 from pathlib import Path
 
@@ -485,6 +486,60 @@ def _user_file(si, user):
         rows.append(f"{t + 100:.6f},{d['x'][i] * 1e3:.7g},{(d['pA'][i] - ATM) / 1e5:.8g},"
                     f"{(d['pB'][i] - ATM) / 1e5:.8g},{d['u'][i]:.9g},{d['ref'][i]:.9g}")
     user.write_text("\n".join(rows) + "\n")
+
+
+_spec = importlib.util.spec_from_file_location("diagnosis_matrix",
+                                               ROOT / "benchmarks" / "diagnosis_matrix.py")
+matrix = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(matrix)
+
+
+def unshaped(name, tmp_path, effects, max_effects=2):
+    """A truth of benchmarks/diagnosis_matrix.py --unshaped (seed 1), diagnosed with
+    only ``effects`` as candidates: the effects the whole library adds for it there."""
+    return quick(matrix.make_unshaped(name, tmp_path, 1), effects, max_effects)
+
+
+def test_fast_a_payload_on_a_spring_is_unexplained(tmp_path):
+    """A 15 kg payload on a 6e4 N/m mount (outside the library): load.mass and
+    chamber.heat_transfer take part of it (cost ~10 left, gap ~0.19, which the rule of
+    cost and gap alone called partly explained), but the residual holds an oscillation
+    at the stand's and mount's modes (4-7 Hz) and pB is fitted worse than nominal:
+    unexplained, and the message says both."""
+    rep = unshaped("payload on a spring", tmp_path, ["load.mass", "chamber.heat_transfer"])
+    a = rep["assessment"]
+    assert list(added(rep)) == ["load.mass", "chamber.heat_transfer"]
+    assert a["cost"] < 100 and a["gap_ratio"] < 0.5           # the old rule: partly
+    assert rep["verdict"] == "unexplained", a["message"]
+    assert {"x", "u"} <= set(a["modes"]) and a["worse"] == ["pB"]
+    assert all(3 < m["frequency"] < 8 for m in a["modes"].values()), a["modes"]
+    assert "oscillation" in a["message"] and "pB fitted worse" in a["message"]
+
+
+def test_fast_coloured_noise_is_not_unexplained(tmp_path):
+    """A 3 mm transducer offset with AR(1) sensor noise (rho 0.9): sensor.offset, 3 mm
+    within 2 %; the cost left is the coloured noise's, about 6 / (6 - 8 rho + 2 rho^2)
+    = 14 with the neighbour-based noise estimate: partly explained (never
+    unexplained), no structure left, and said to be consistent with coloured noise."""
+    rep = unshaped("offset + coloured noise", tmp_path, ["sensor.offset", "valve.offset"], 1)
+    a = rep["assessment"]
+    assert added(rep)["sensor.offset"]["offset"] == pytest.approx(3e-3, rel=0.02)
+    assert rep["verdict"] == "partly explained", a["message"]
+    assert 5 < a["cost"] < 20 and a["coloured_noise"]
+    assert not (a["modes"] or a["windows_left"] or a["worse"])
+
+
+@pytest.mark.slow
+def test_lugre_friction_is_partly_explained(tmp_path):
+    """LuGre friction (bristles: not the library's tanh form): friction.stribeck is
+    named and the verdict is partly explained, with no structure left (no oscillation,
+    no untouched window, no signal worse)."""
+    rep = unshaped("LuGre friction", tmp_path, ["friction.coulomb", "friction.stribeck",
+                                                 "leakage.piston"])
+    a = rep["assessment"]
+    assert list(added(rep))[0] in ("friction.stribeck", "friction.coulomb")
+    assert rep["verdict"] == "partly explained", a["message"]
+    assert not (a["modes"] or a["windows_left"] or a["worse"])
 
 
 # -- the cases of the issue (slow: full diagnoses) -----------------------------------------
