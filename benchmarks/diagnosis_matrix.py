@@ -108,6 +108,7 @@ def run_case(case, tmp, jobs):
             "rel_error": param_errors(case, report["added"]),
             "gap_ratio": report["gap_ratio"], "baseline_cost": report["baseline"]["cost"],
             "final_cost": report["final"]["cost"], "time": wall,
+            "verdict": report["verdict"], "load": os.getloadavg()[0],
             "ranking": [(c["effect"], c["delta_score"]) for c in report["candidates"][:4]]}
 
 
@@ -258,6 +259,18 @@ def _colour_noise(csv, rho, seed):
     csv.write_text("\n".join(lines) + "\n")
 
 
+def _left(a):
+    """What the verdict found left in the residual (docs/diagnosis.md, the verdict)."""
+    parts = [f"mode {s} {m['frequency']:.3g} Hz (x{m['ratio']:.2g}, {m['power']:.2g} var)"
+             for s, m in a.get("modes", {}).items()]
+    parts += [f"window {w['signal']} {w['t_start']:.1f}-{w['t_end']:.1f} s"
+              for w in a.get("windows_left", [])[:2]]
+    parts += [f"worse {s}" for s in a.get("worse", [])]
+    if a.get("coloured_noise"):
+        parts.append("coloured noise")
+    return ", ".join(parts)
+
+
 def run_unshaped(jobs, seed=1):
     print(f"{len(UNSHAPED)} diagnoses of truths the library did not shape, {jobs} processes "
           f"(load average {os.getloadavg()[0]:.1f})", flush=True)
@@ -278,10 +291,12 @@ def run_unshaped(jobs, seed=1):
                          "cost": report["final"]["cost"], "gap_ratio": report["gap_ratio"],
                          "lag1": report["assessment"]["lag1"],
                          "flags": [f["text"] for f in report["assessment"]["flags"]],
+                         "left": _left(report["assessment"]),
                          "time": wall, "load": os.getloadavg()[0]})
             print(f"{'ok  ' if ok else 'MISS'} {name:24s} -> {', '.join(named) or 'nothing'}; "
                   f"{verdict}, cost {report['final']['cost']:.3g}, gap "
-                  f"{report['gap_ratio']:.3g}; {wall:.1f} s", flush=True)
+                  f"{report['gap_ratio']:.3g}; {rows[-1]['left'] or 'no structure left'}; "
+                  f"{wall:.1f} s (load {rows[-1]['load']:.1f})", flush=True)
     print(f"right: {sum(r['ok'] for r in rows)}/{len(rows)}")
     return rows
 
@@ -316,7 +331,8 @@ def main(argv=None):
             mark = "ok " if r["top"] == case["effect"] else "MISS"
             print(f"[{i:3d}/{len(todo)}] {mark} {case['effect']:18s} {case['values']} "
                   f"{'decoy ' + str(case['decoy']) if case['decoy'] else ''} -> {r['top']}; "
-                  f"gap {r['gap_ratio']:.3g}; {errs}; {r['time']:.1f} s", flush=True)
+                  f"gap {r['gap_ratio']:.3g}; {errs}; {r['verdict']}; {r['time']:.1f} s "
+                  f"(load {r['load']:.1f})", flush=True)
     print()
     print_matrix(results, effects)
     n = len(results)
@@ -329,6 +345,9 @@ def main(argv=None):
     print(f"top-ranked = hidden: {len(ok)}/{n} ({100 * len(ok) / n:.0f} %)")
     print(f"gap_ratio <= 0.2 (when identified): {len(gap)}/{len(ok)}")
     print(f"fitted parameters within 15 %: {within}/{len(perr)}")
+    verdicts = {v: sum(1 for r in results if r["verdict"] == v) for v in
+                ("explained", "partly explained", "unexplained")}
+    print("verdicts: " + ", ".join(f"{v} {n}" for v, n in verdicts.items()))
     for eff in effects:
         errs = [v for r in ok if r["effect"] == eff for v in r["rel_error"].values()]
         gaps = [r["gap_ratio"] for r in results if r["effect"] == eff]
