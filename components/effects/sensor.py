@@ -5,7 +5,9 @@ transducer.y, ...}`` -> ``transducer``), so they change what the data column is 
 with *and*, the controller being wired to the same output, what the loop sees:
 ``sensor.gain`` scales a ``signal.Gain`` transducer's ``k``; ``sensor.lag`` and
 ``sensor.dead_time`` insert a ``signal.FirstOrder`` / ``signal.TransportDelay`` in
-the line that drives the sensor's input ``u``. (A position offset is ``sensor.offset``
+the line that drives the sensor's input ``u``; ``sensor.quantisation`` rounds a
+reading to the step its data lie on (and puts a ``signal.Quantizer`` before a loop
+that reads the same sensor). (A position offset is ``sensor.offset``
 at the ``mechanical.PositionSensor``, upstream of the transducer: it reaches the same
 reading.) A closed loop hides a feedback-sensor gain error from the reading alone: the
 loop drives the reading to the reference whatever the gain; it shows only through the
@@ -14,8 +16,10 @@ physics (pressures, forces, the command) -- see docs/diagnosis.md.
 from __future__ import annotations
 
 import copy
+import math
 
 from sepp_net.calibrate import Effect, EffectParam, Placement, reroute, sensors, unique_name
+from sepp_net.calibrate.measure import lattice_step, readings
 
 GAIN = "signal.Gain"
 BLOCKS = (GAIN, "signal.FirstOrder", "signal.TransportDelay", "signal.Sum")
@@ -103,3 +107,55 @@ class SensorDeadTime(_SensorInsert, id="sensor.dead_time", applies_to=BLOCKS,
 
     def bind(self, pl, v, base):
         return {f"{pl.names['delay']}.delay": v["T"]}
+
+
+class SensorQuantisation(Effect, id="sensor.quantisation", applies_to="measured signal"):
+    """Quantisation of a measured signal (an encoder's resolution, an ADC's step): the
+    reading is rounded to the step, step·round(reading/step), as the converter does;
+    where the controller reads the same sensor, a signal.Quantizer of that step (in the
+    sensor's output unit) is put before the loop too. The step is not fitted: it is the
+    lattice the measured values lie on (their greatest common spacing); data that are
+    not on a lattice give no candidate. Shows as a staircase of the reading and a
+    constant error at rest of up to half a step."""
+    structural = True
+    reading = True
+    step = EffectParam("*", 1e-4, 0.0, math.inf, "quantisation step of the reading, in "
+                       "its unit", fit=False)
+
+    def targets(self, doc):
+        """Every measured column not quantised yet: the ``measured:`` entries and the
+        netlist outputs (a plain output is read through an ideal sensor)."""
+        reads = readings(doc)
+        cols = list(dict.fromkeys([*reads, *(doc.get("outputs") or {})]))
+        return [c for c in cols if c not in reads or reads[c].step == 0]
+
+    def estimate(self, doc, at, measured):
+        q = lattice_step(measured[at]) if at in measured else None
+        return None if q is None else {"step": q}
+
+    def place(self, doc, at):
+        reading = readings(doc).get(at)
+        if reading is None or not _loop_reads(doc, reading.source):
+            return doc, Placement(self, at)
+        doc = copy.deepcopy(doc)
+        name = unique_name(doc, f"{reading.sensor}_quantizer")
+        doc["components"][name] = {"type": "signal.Quantizer", "q": reading.gain * 1e-4}
+        for i, conn in enumerate(doc["connections"]):
+            if reading.source in conn:
+                doc["connections"][i] = [f"{name}.y" if r == reading.source else r
+                                         for r in conn]
+        doc["connections"].append([reading.source, f"{name}.u"])
+        return doc, Placement(self, at, {"quantizer": name}, fixed={"gain": reading.gain})
+
+    def bind(self, pl, v, base):
+        if "quantizer" not in pl.names:
+            return {}
+        return {f"{pl.names['quantizer']}.q": v["step"] * v["gain"]}
+
+    def measure(self, pl, v):
+        return {pl.at: {"step": v["step"]}}
+
+
+def _loop_reads(doc: dict, source: str) -> bool:
+    """True if the sensor output ``source`` drives another component (a controller)."""
+    return any(source in conn and len(conn) > 1 for conn in doc.get("connections") or [])

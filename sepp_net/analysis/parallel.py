@@ -45,14 +45,20 @@ def _compile_payload(mode: str, payload):
     raise ValueError(mode)
 
 
-def _init_worker(mode, payload, task):
+def _build(recipe: bytes):
+    """The worker state of a pickled ``(function, args)`` recipe: ``function(*args)``."""
+    fn, args = pickle.loads(recipe)
+    return fn(*args)
+
+
+def _init_worker(state, recipe, task):
     # an initializer that raises makes multiprocessing.Pool respawn workers for ever:
     # keep the error and report it with the first task instead
     try:
-        if mode == "fork":
-            _WORKER["model"] = payload
+        if recipe is None:
+            _WORKER["model"] = state
         else:
-            _WORKER["model"] = _compile_payload(mode, payload)
+            _WORKER["model"] = _build(recipe)
             _WORKER["compiles"] += 1
         _WORKER["task"] = task if not isinstance(task, bytes) else pickle.loads(task)
         _WORKER["error"] = None
@@ -82,13 +88,13 @@ def _unimportable_classes(net) -> list[str]:
     return sorted(set(bad))
 
 
-def _dask_run(token, mode, payload, task, i, item):
-    model = _DASK_CACHE.get(token)
-    if model is None:
-        model = _compile_payload(mode, payload)
-        _DASK_CACHE[token] = model
+def _dask_run(token, recipe, task, i, item):
+    state = _DASK_CACHE.get(token)
+    if state is None:
+        state = _build(recipe)
+        _DASK_CACHE[token] = state
         _DASK_COMPILES["n"] += 1
-    return i, task(model, item), os.getpid(), _DASK_COMPILES["n"]
+    return i, task(state, item), os.getpid(), _DASK_COMPILES["n"]
 
 
 def resolve_transport(model, transport: str, backend: str) -> str:
@@ -130,9 +136,43 @@ def run_tasks(model, task: Callable, items: list, *, jobs: int = 1, backend: str
     ``wall_time``, ``pids`` (worker process of each item) and ``compiles`` (compiles per
     worker process: 0 for the caller's model or forked workers, 1 otherwise).
     """
+    backend = _backend(backend, jobs)
+    mode = recipe = None
+    if backend != "serial" and items:
+        mode = resolve_transport(model, transport, backend)
+        if mode == "fork" and backend == "dask":
+            raise ValueError("the dask backend cannot use transport 'fork'")
+        if mode != "fork":
+            recipe = (_compile_payload, (mode, _payload(model, mode)))
+    results, info = run_with(model, task, items, jobs=jobs, backend=backend,
+                             scheduler=scheduler, rebuild=recipe, progress=progress,
+                             desc=desc, file=model.netlist.file)
+    info["transport"] = mode
+    return results, info
+
+
+def _backend(backend: str | None, jobs: int) -> str:
     backend = backend or ("serial" if jobs <= 1 else "processes")
     if backend not in BACKENDS:
         raise ValueError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}")
+    return backend
+
+
+def run_with(state, task: Callable, items: list, *, jobs: int = 1, backend: str | None = None,
+             scheduler: str | None = None, rebuild: tuple | None = None,
+             progress: bool | None = None, desc: str = "runs", done: Callable | None = None,
+             file: str | None = None) -> tuple[list, dict]:
+    """``[task(state, item) for item in items]`` on a backend, in order: the engine of
+    :func:`run_tasks`, for any worker state (a compiled model, the fit context of a
+    diagnosis).
+
+    ``serial`` uses ``state``; ``processes`` forks workers that inherit ``state`` (or,
+    with ``rebuild``, spawns them); ``dask`` needs ``rebuild = (function, args)``,
+    picklable: each worker process builds its state as ``function(*args)`` once, at its
+    first task. ``done(n)`` is called after each finished item (n so far); ``progress``
+    and ``desc`` as in :func:`run_tasks`. ``file``: named in errors.
+    """
+    backend = _backend(backend, jobs)
     jobs = max(1, int(jobs))
     n = len(items)
     start = _time.perf_counter()
@@ -141,68 +181,79 @@ def run_tasks(model, task: Callable, items: list, *, jobs: int = 1, backend: str
     compiles: dict[int, int] = {}
     info = {"backend": backend, "jobs": jobs, "transport": None}
     bar = Progress(n, desc, progress)
+    count = {"n": 0}
+
+    def finished(i, res, pid=os.getpid(), nc=0):
+        results[i], pids[i] = res, pid
+        compiles[pid] = nc
+        bar.update()
+        count["n"] += 1
+        if done is not None:
+            done(count["n"])
+
     try:
         if backend == "serial" or n == 0:
             info["backend"], info["jobs"] = "serial", 1
+            compiles.clear()
             for i, item in enumerate(items):
-                results[i] = task(model, item)
+                results[i] = task(state, item)
                 bar.update()
+                count["n"] += 1
+                if done is not None:
+                    done(count["n"])
         elif backend == "processes":
-            mode = resolve_transport(model, transport, backend)
-            info["transport"] = mode
-            ctx = mp.get_context("fork" if mode == "fork" else "spawn")
-            workers = min(jobs, n)
-            if mode == "fork":
-                init_task = task
-            else:
-                try:
-                    init_task = pickle.dumps(task)
-                except Exception as exc:
-                    raise ValueError(f"the task cannot be sent to spawned processes "
-                                     f"({exc}); define metrics at module level, or use "
-                                     "transport='fork'") from None
-            from concurrent.futures import ProcessPoolExecutor, as_completed
-            from concurrent.futures.process import BrokenProcessPool
-            with ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init_worker,
-                                     initargs=(mode, _payload(model, mode),
-                                               init_task)) as pool:
-                futures = [pool.submit(_worker_run, (i, item)) for i, item in enumerate(items)]
-                try:
-                    for fut in as_completed(futures):
-                        i, res, pid, nc = fut.result()
-                        results[i], pids[i] = res, pid
-                        compiles[pid] = nc
-                        bar.update()
-                except (_WorkerInitError, BrokenProcessPool) as exc:
-                    for fut in futures:
-                        fut.cancel()
-                    from ..errors import NetlistError
-                    raise NetlistError(f"the worker processes could not build the model: "
-                                       f"{exc}", file=model.netlist.file,
-                                       hint="component classes and metrics must be "
-                                            "importable by name in a new process; try "
-                                            "transport='fork' or 'path'") from None
+            _run_processes(state, task, items, jobs, rebuild, finished, file)
         else:
-            mode = resolve_transport(model, transport, backend)
-            if mode == "fork":
-                raise ValueError("the dask backend cannot use transport 'fork'")
-            info["transport"] = mode
-            _run_dask(model, task, items, jobs, scheduler, mode, results, pids, compiles, bar)
+            if rebuild is None:
+                raise ValueError("the dask backend needs rebuild=(function, args): how a "
+                                 "worker process builds its state")
+            _run_dask(task, items, jobs, scheduler, pickle.dumps(rebuild), finished)
     finally:
         bar.close()
     info.update(wall_time=_time.perf_counter() - start, pids=pids, compiles=compiles)
     return results, info
 
 
-def _run_dask(model, task, items, jobs, scheduler, mode, results, pids, compiles, bar):
+def _run_processes(state, task, items, jobs, rebuild, finished, file):
+    forked = rebuild is None
+    if forked and "fork" not in mp.get_all_start_methods():
+        raise ValueError("processes without fork need rebuild=(function, args)")
+    ctx = mp.get_context("fork" if forked else "spawn")
+    if forked:
+        init = (state, None, task)
+    else:
+        try:
+            init = (None, pickle.dumps(rebuild), pickle.dumps(task))
+        except Exception as exc:
+            raise ValueError(f"the task cannot be sent to spawned processes "
+                             f"({exc}); define metrics at module level, or use "
+                             "transport='fork'") from None
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures.process import BrokenProcessPool
+    with ProcessPoolExecutor(min(jobs, len(items)), mp_context=ctx,
+                             initializer=_init_worker, initargs=init) as pool:
+        futures = [pool.submit(_worker_run, (i, item)) for i, item in enumerate(items)]
+        try:
+            for fut in as_completed(futures):
+                finished(*fut.result())
+        except (_WorkerInitError, BrokenProcessPool) as exc:
+            for fut in futures:
+                fut.cancel()
+            from ..errors import NetlistError
+            raise NetlistError(f"the worker processes could not build the model: "
+                               f"{exc}", file=file,
+                               hint="component classes and metrics must be "
+                                    "importable by name in a new process; try "
+                                    "transport='fork' or 'path'") from None
+
+
+def _run_dask(task, items, jobs, scheduler, recipe: bytes, finished):
     try:
         from dask.distributed import Client, LocalCluster, as_completed
     except ImportError:
         raise ImportError("the dask backend needs dask.distributed: "
                           "pip install 'sepp-net[dask]' (or use --backend processes)") from None
-    payload = _payload(model, mode)
-    token = hashlib.sha1(payload if isinstance(payload, bytes)
-                         else payload.encode()).hexdigest()
+    token = hashlib.sha1(recipe).hexdigest()
     cluster = None
     if scheduler:
         client = Client(scheduler)
@@ -211,15 +262,12 @@ def _run_dask(model, task, items, jobs, scheduler, mode, results, pids, compiles
                                dashboard_address=None)
         client = Client(cluster)
     try:
-        [payload_f] = client.scatter([payload], broadcast=True)
+        [recipe_f] = client.scatter([recipe], broadcast=True)
         [task_f] = client.scatter([task], broadcast=True)
-        futures = [client.submit(_dask_run, token, mode, payload_f, task_f, i, item,
+        futures = [client.submit(_dask_run, token, recipe_f, task_f, i, item,
                                  pure=False) for i, item in enumerate(items)]
         for fut in as_completed(futures):
-            i, res, pid, nc = fut.result()
-            results[i], pids[i] = res, pid
-            compiles[pid] = nc
-            bar.update()
+            finished(*fut.result())
     finally:
         client.close()
         if cluster is not None:

@@ -6,7 +6,8 @@
   a new, valid, runnable netlist with the effect inserted.
 * ``sepp-net diagnose NETLIST --data MEASURED.csv [--signals x,pA,pB] [--drive ref]
   [--json R.json] [--plot R.png] [--figures PREFIX] [--report R.md]
-  [--write-netlist FIXED.yaml [--force]] [--jobs N] [--max-effects K] [--effects IDS]
+  [--write-netlist FIXED.yaml [--force]] [--jobs N] [--backend B [--scheduler ADDR]]
+  [--max-effects K] [--effects IDS]
   [--units x=mm,pA=barg] [--map Pos_mm=x] [--quiet]``: a progress bar on stderr (tqdm)
   unless ``--quiet``; ``--write-netlist`` refuses a result that is not "explained" or
   has a flagged effect (exit 2, the other outputs written) unless ``--force``.
@@ -20,6 +21,7 @@ import sys
 import textwrap
 from pathlib import Path
 
+from ..analysis.parallel import BACKENDS
 from ..cli import MAX_JOBS, count, parse_set
 from ..outputs import Outputs, write_atomic
 
@@ -179,7 +181,8 @@ def _diagnose(args, tx: Outputs) -> list[str]:
             print(msg, file=sys.stderr, flush=True)
     diag = Diagnosis(args.netlist, data, signals=_split(args.signals),
                      drive=_split(args.drive), jobs=args.jobs, max_effects=args.max_effects,
-                     log=log, effects=_split(args.effects), progress=bar)
+                     log=log, effects=_split(args.effects), progress=bar,
+                     backend=args.backend, scheduler=args.scheduler)
     try:
         report = diag.run()
     finally:
@@ -254,6 +257,11 @@ def register(sub):
                    "netlist's names, e.g. Pos_mm=x,P1=pA")
     d.add_argument("--jobs", type=count(1, MAX_JOBS),
                    help="worker processes (default: the number of CPUs)")
+    d.add_argument("--backend", choices=BACKENDS, help="where the candidate fits run "
+                   "(as for sweep): serial, processes (default for --jobs > 1: forked "
+                   "workers) or dask (a local cluster of --jobs workers, or --scheduler)")
+    d.add_argument("--scheduler", metavar="ADDRESS", help="dask scheduler (default: a "
+                   "local cluster of --jobs workers)")
     d.add_argument("--max-effects", type=count(0, MAX_EFFECTS), default=2,
                    help="effects added at most (default 2)")
     d.add_argument("--effects", help="only these effect ids (default: the whole library)")

@@ -41,7 +41,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import SolverError
+from ..analysis.parallel import BACKENDS
+from ..errors import SolverError, UserError
 from ..jit import find_compiler
 from ..simulate import compile as compile_model
 from . import effects as fx
@@ -164,12 +165,15 @@ class Diagnosis:
                  max_effects: int = 2, fit_points: int = FIT_POINTS, log=None,
                  significance: float = SIGNIFICANCE, min_gain: float = MIN_GAIN,
                  effects: list[str] | None = None, jit: bool | None = None,
-                 progress=None):
+                 progress=None, backend: str | None = None, scheduler: str | None = None):
         self.exp, self.nominal = prepare(netlist, data, signals, drive, fit_points)
         for eid in effects or []:
             fx.get(eid)                  # known now that the netlist's imports are loaded
         self.exp.jit = bool(find_compiler() is not None if jit is None else jit)
         self.jobs = jobs or min(os.cpu_count() or 1, 8)
+        if backend not in (None, *BACKENDS):
+            raise UserError(f"backend must be one of {', '.join(BACKENDS)}, got '{backend}'")
+        self.backend, self.scheduler = backend, scheduler
         self.max_effects = max_effects
         self.significance, self.min_gain = significance, min_gain
         self.log = log or (lambda msg: None)
@@ -184,6 +188,11 @@ class Diagnosis:
         self.docs: dict[str, dict] = {}
         self.timing: dict[str, float] = {}
         self.context = FitContext(self.exp, self.models)
+
+    @property
+    def _pool(self) -> dict:
+        """How :func:`.fit.run_fits` runs the fits (``backend``, ``scheduler``)."""
+        return {"backend": self.backend, "scheduler": self.scheduler, "docs": self.docs}
 
     @property
     def n_fit(self) -> int:
@@ -215,11 +224,18 @@ class Diagnosis:
     def placements(self, doc, added) -> list[tuple[dict, Placement]]:
         """Every (netlist with the effect, placement) not added yet, library order."""
         done = {pl.key for pl, _ in added}
+        measured = {s: self.exp.data.columns[s] for s in self.exp.signals}
         out = []
         for eid in self.effect_ids or list(fx.EFFECTS):
             eff = fx.get(eid)
+            if eff.reading:
+                continue             # settled before the rounds (:meth:`measurement`)
             for at in eff.targets(doc):
+                fixed = eff.estimate(doc, at, measured)    # None: the data show no sign
+                if fixed is None:
+                    continue
                 new_doc, pl = eff.place(doc, at)
+                pl.fixed.update(fixed)
                 if pl.key not in done:
                     out.append((new_doc, pl))
         return out
@@ -241,6 +257,9 @@ class Diagnosis:
         self.log(f"baseline cost {baseline['cost']:.4g} ({rmse})")
         if exp.data.t_shift:
             self.log(f"the data's time starts at {exp.data.t_shift:g} s: shifted to t = 0")
+        for sig, q in exp.lattice.items():
+            self.log(f"{sig}: the measured values lie on a lattice of {q:.6g} "
+                     f"{exp.units.get(sig, '')} (quantised): noise includes step^2/12")
         self.warnings = unit_warnings(exp, sim)
         for w in self.warnings:
             self.log(f"warning: {w}")
@@ -259,7 +278,7 @@ class Diagnosis:
             items = [(p, dict(v)) for p, v in cur.added] + [(pl, pl.start(self.context.base(key)))]
             # every parameter free: the effects added before are refitted with the new one
             chain = Chain(key, items, [(i, p) for i, (e, _) in enumerate(items)
-                                       for p in e.effect.params])
+                                       for p in e.fitted])
             cands.append(Candidate(pl, doc, chain, prior + 1))
         self.timing[f"compile_{rnd}"] = _time.perf_counter() - t0
         self.log(f"round {rnd}: fitting {len(cands)} candidates on {self.jobs} "
@@ -273,7 +292,7 @@ class Diagnosis:
         stage = f"round {rnd}: screen"
         self.progress(stage, 0, len(cands))
         fits = run_fits([c.chain for c in cands], self.context, self.jobs, options,
-                        done=lambda n: self.progress(stage, n, len(cands)))
+                        done=lambda n: self.progress(stage, n, len(cands)), **self._pool)
         for c, r in zip(cands, fits):
             c.record(r, self.exp, self.n_fit, cur.score)
             c.runs, c.fit_time = r.runs, r.time
@@ -316,7 +335,7 @@ class Diagnosis:
         stage = f"round {rnd}: refine"
         self.progress(stage, 0, len(top))
         fits = run_fits(chains, self.context, self.jobs, options,
-                        done=lambda n: self.progress(stage, n, len(top)))
+                        done=lambda n: self.progress(stage, n, len(top)), **self._pool)
         for c, chain, r in zip(top, chains, fits):
             if r.ok and r.cost <= c.cost * (1 + 1e-9):
                 c.chain, c.fit = chain, "refined"
@@ -362,7 +381,7 @@ class Diagnosis:
         if len(added) > 1 and best.fit != "refined":     # a refined fit is a joint one
             t0 = _time.perf_counter()
             joint = Chain(best.chain.key, added, [(i, p) for i, (pl, _) in enumerate(added)
-                                                  for p in pl.effect.params])
+                                                  for p in pl.fitted])
             jr = fit_chain(joint, self.context)
             self.timing[f"joint_{rnd}"] = _time.perf_counter() - t0
             if jr.ok and jr.cost <= best.cost:
@@ -373,14 +392,55 @@ class Diagnosis:
         new.score = bic(self.exp, r.ms, new.k, self.n_fit)
         return new
 
+    def measurement(self, cur: Current) -> tuple[Current, list[Candidate]]:
+        """Round 0: the effects on the readings (``reading = True``: a quantisation step
+        estimated from the data), each reading tried alone on the current model (one
+        run each: nothing is fitted) and kept if it lowers the score by more than
+        ``significance``; the readings are independent, so every such one is kept."""
+        measured = {s: self.exp.data.columns[s] for s in self.exp.signals}
+        cands = []
+        for eid in self.effect_ids or list(fx.EFFECTS):
+            eff = fx.get(eid)
+            if not eff.reading:
+                continue
+            for at in eff.targets(cur.doc):
+                fixed = eff.estimate(cur.doc, at, measured)
+                if fixed is not None:
+                    pl = Placement(eff, at, fixed=dict(fixed))
+                    cands.append(Candidate(pl, cur.doc, Chain(cur.key, [(pl, pl.start({}))]), 0))
+        if not cands:
+            return cur, []
+        self.progress("round 0: readings", 0, len(cands))
+        fits = run_fits([c.chain for c in cands], self.context, self.jobs,
+                        done=lambda n: self.progress("round 0: readings", n, len(cands)),
+                        **self._pool)
+        for c, r in zip(cands, fits):
+            c.record(r, self.exp, self.n_fit, cur.score)
+            c.runs, c.fit_time = r.runs, r.time
+        keep = [c for c in cands if c.ok and c.delta_score < -self.significance]
+        for c in cands:
+            self.log(f"  reading: {c.effect.id} at {c.placement.at}: {fmt_params(c.to_dict())}"
+                     f" (estimated from the data), dBIC {c.delta_score:.1f} -> "
+                     f"{'added' if c in keep else 'not significant'}")
+        if not keep:
+            return cur, cands
+        added = [(c.placement, c.placement.start({})) for c in keep]
+        r = fit_chain(Chain(cur.key, added), self.context)
+        new = Current(cur.doc, cur.key, r.cost, r.ms, 0.0, added, {},
+                      [{"at_bound": [], "ms": dict(r.ms)} for _ in keep])
+        new.score = bic(self.exp, r.ms, new.k, self.n_fit)
+        return new, cands
+
     def run(self) -> dict:
-        """compare, then rounds of screen / refine / accept, then the report."""
+        """compare, the readings (round 0), then rounds of screen / refine / accept, then
+        the report."""
         t0 = _time.perf_counter()
         nominal_key = self.model_for(self.exp.doc)
         cmp = self.compare()
         self.timing["compare"] = _time.perf_counter() - t0
         cur = Current(self.exp.doc, nominal_key, cmp.fit_cost["cost"], cmp.fit_cost["ms"],
                       bic(self.exp, cmp.fit_cost["ms"], 0, self.n_fit))
+        cur, self.readings_table = self.measurement(cur)
         rounds, self.stop = [], "max effects"
         for rnd in range(1, max(self.max_effects, 0) + 1):
             tr = _time.perf_counter()
@@ -410,10 +470,11 @@ class Diagnosis:
         if not cur.added:
             return cmp.sim, {}, cmp.result
         model = self.models[cur.key]
-        over = Chain(cur.key, cur.added).overrides(dict(model.parameters))
+        chain = Chain(cur.key, cur.added)
+        over = chain.overrides(dict(model.parameters))
         try:
             res = model.simulate(t_grid=self.exp.t_full, params=over)
-            return self.exp.read(res), over, res
+            return self.exp.read(res, chain.measurement()), over, res
         except SolverError as exc:
             self.log(f"final model failed: {exc}")
             return cmp.sim, over, cmp.result
@@ -482,15 +543,18 @@ class Diagnosis:
             "gap_ratio": final["cost"] / base["cost"] if base["cost"] > 0 else 1.0,
             "timing": {},
             "jobs": self.jobs,
+            "backend": self.backend or ("serial" if self.jobs <= 1 else "processes"),
         }
         report["warnings"] = list(self.warnings)
         report["time_shift"] = exp.data.t_shift
         report["data_units"] = dict(exp.data.units)
+        report["lattice"] = dict(exp.lattice)
+        report["readings"] = [c.to_dict() for c in self.readings_table]
         report["assessment"] = self._assess(cmp, cur, final, final_sim, final_res, added)
         report["verdict"] = report["assessment"]["verdict"]
-        self.final_doc = (fx.write_values(cur.doc, final_over,
-                                          fx.param_units(self.models[cur.key].netlist))
-                          if cur.added else cur.doc)
+        self.final_doc = (fx.write_measured(
+            fx.write_values(cur.doc, final_over, fx.param_units(self.models[cur.key].netlist)),
+            Chain(cur.key, cur.added).measurement()) if cur.added else cur.doc)
         self.series = {"time": exp.data.time, "nominal": cmp.sim, "final": final_sim}
         self.report = report
         return report

@@ -36,6 +36,16 @@ The netlist transform is two methods:
    effects: ``base[f"{at}.m"] + values["dm"]``). They are run-time parameters of the
    compiled model, so a fit never recompiles.
 
+An effect on what is *measured* rather than on the model (a sensor's quantisation)
+changes the readings of the ``measured:`` block (:mod:`.measure`) with
+:meth:`Effect.measure`; a parameter the data determine rather than a fit (the
+quantisation step: the lattice the measured values lie on) is declared
+``EffectParam(..., fit=False)`` and estimated by :meth:`Effect.estimate`, which may
+also say that the data show no sign of the effect (no candidate). Such an effect
+declares ``reading = True``: the diagnosis settles the readings before the model's
+effects (its round 0), with the reading changes alone (what :meth:`Effect.place` adds
+to the model besides, e.g. a quantizer in a loop, is for ``effects add``).
+
 Netlists are plain YAML documents here (``dict``); :func:`unique_name` and
 :func:`reroute` help a :meth:`~Effect.place` edit them.
 """
@@ -68,7 +78,8 @@ class EffectParam:
 
     ``show``: the unit of reports ("mm", "%"; "" = the SI unit). Fits work in units of
     ``scale`` (0: from the default or the range); they start at ``start`` (None: the
-    default) and first try each ``scan`` value (one run each).
+    default) and first try each ``scan`` value (one run each). ``fit=False``: never
+    fitted, the value comes from the data (:meth:`Effect.estimate`).
     """
     unit: str
     default: float
@@ -79,6 +90,7 @@ class EffectParam:
     scale: float = 0.0
     start: float | None = None
     scan: tuple = ()
+    fit: bool = True
     name: str = ""          # the attribute name, set when the class is created
 
     def __set_name__(self, owner, name):
@@ -94,7 +106,7 @@ class EffectParam:
     def show_factor(self) -> tuple[float, str]:
         """(factor, label): value_in_show_unit = SI value * factor."""
         if not self.show or self.show == self.unit:
-            return 1.0, ("" if self.unit == "1" else self.unit)
+            return 1.0, ("" if self.unit in ("1", "*") else self.unit)
         if self.show == "%":
             return 100.0, "%"
         return 1.0 / to_si(f"1 {self.show}", self.unit), self.show
@@ -109,11 +121,13 @@ class EffectParam:
 class Placement:
     """An effect placed in a netlist: ``at`` is the component (or ``"netlist"``);
     ``names`` the components the effect inserted (role -> name); ``targets`` other
-    components it acts on (role -> names), for whole-netlist effects."""
+    components it acts on (role -> names), for whole-netlist effects; ``fixed`` the
+    values estimated from the data (:meth:`Effect.estimate`), never fitted."""
     effect: "Effect"
     at: str
     names: dict[str, str] = field(default_factory=dict)
     targets: dict[str, list[str]] = field(default_factory=dict)
+    fixed: dict[str, float] = field(default_factory=dict)
 
     @property
     def key(self) -> str:
@@ -122,11 +136,22 @@ class Placement:
     def overrides(self, values: dict[str, float], base: dict[str, float]) -> dict[str, float]:
         """Component parameter values ({'comp.param': SI}) for effect ``values`` (the
         defaults for the missing ones); ``base``: the model's current values."""
-        return self.effect.bind(self, {**self.effect.defaults(), **values}, base)
+        return self.effect.bind(self, {**self.effect.defaults(), **self.fixed, **values},
+                                base)
+
+    def measurement(self, values: dict[str, float]) -> dict[str, dict]:
+        """Changes of the readings ({column: {field: value}}, :meth:`Effect.measure`)."""
+        return self.effect.measure(self, {**self.effect.defaults(), **self.fixed,
+                                          **values})
 
     def start(self, base: dict[str, float]) -> dict[str, float]:
-        """Starting values of a fit."""
-        return self.effect.start(self, base)
+        """Starting values of a fit (with the values estimated from the data)."""
+        return {**self.effect.start(self, base), **self.fixed}
+
+    @property
+    def fitted(self) -> list[str]:
+        """The effect's parameters a fit adjusts (not those the data fix)."""
+        return [k for k, p in self.effect.params.items() if p.fit]
 
 
 # -- the declaration ---------------------------------------------------------------------
@@ -142,6 +167,7 @@ class Effect:
     nests: ClassVar[dict[str, Callable[[dict], dict]]] = {}
     whole_netlist: ClassVar[bool] = False
     structural: ClassVar[bool] = False
+    reading: ClassVar[bool] = False     # on what is measured only: settled first (round 0)
 
     def __init_subclass__(cls, id: str | None = None, applies_to=None, hints=None,
                           whole_netlist: bool | None = None, **kw):
@@ -247,6 +273,17 @@ class Effect:
     def scan_starts(self, start: dict[str, float]) -> list[dict[str, float]]:
         """Other starting points: each ``scan`` value of a parameter, the rest at ``start``."""
         return [{**start, k: v} for k, p in self.params.items() for v in p.scan]
+
+    def measure(self, placement: Placement, values: dict[str, float]) -> dict[str, dict]:
+        """How the effect changes the readings of ``measured:`` (:mod:`.measure`):
+        ``{column: {"step": ...}}``; most effects change the model only: ``{}``."""
+        return {}
+
+    def estimate(self, doc: dict, at: str, measured: dict) -> dict[str, float] | None:
+        """Values of the ``fit=False`` parameters estimated from the compared measured
+        signals ``measured`` ({column: values}); None: the data show no sign of the
+        effect at ``at`` (it is not a candidate). Default: nothing to estimate."""
+        return {}
 
     def caveat(self, doc: dict, at: str) -> str | None:
         """What the verdict should say about this effect at ``at`` in ``doc`` whether or

@@ -24,7 +24,8 @@ from .effect import EFFECTS, NETLIST, Effect, EffectError, EffectParam, Placemen
 # the registry and the declaration, here too: ``effects.get(id)`` is the documented API
 __all__ = ["EFFECTS", "NETLIST", "Effect", "EffectError", "EffectParam", "Placement", "get",
            "read_doc", "absolutize", "dump_netlist", "write_values", "netlist_from_doc",
-           "param_units", "base_values", "check_values", "parse_values", "apply_effect"]
+           "param_units", "base_values", "check_values", "parse_values", "apply_effect",
+           "write_measured"]
 
 
 # -- netlist documents ------------------------------------------------------------------
@@ -116,6 +117,21 @@ def write_values(doc: dict, overrides: dict[str, float], units: dict[str, str]) 
     return doc
 
 
+def write_measured(doc: dict, changes: dict[str, dict]) -> dict:
+    """Write reading changes ({column: {"step": SI}}, :meth:`Placement.measurement`)
+    into the document's ``measured:`` block (a copy), in SI numbers."""
+    if not changes:
+        return doc
+    doc = copy.deepcopy(doc)
+    block = doc.setdefault("measured", {})
+    for col, ch in changes.items():
+        entry = block.get(col)
+        entry = {"sensor": entry} if isinstance(entry, str) else dict(entry or {})
+        entry.update({k: float(f"{v:.10g}") for k, v in ch.items()})
+        block[col] = entry
+    return doc
+
+
 def netlist_from_doc(doc: dict, base_dir: str | Path, name: str = "candidate"):
     """Load a (generated) netlist document through the regular loader."""
     return load_document(absolutize(doc, base_dir), base_dir, name)
@@ -186,4 +202,4 @@ def apply_effect(doc: dict, effect: Effect | str, *, base_dir: str | Path,
     new_net = netlist_from_doc(new_doc, base_dir, "effect") if effect.structural else net
     over = pl.overrides(values, {**base, **base_values(new_net)} if effect.structural else base)
     new_doc = write_values(new_doc, over, param_units(new_net))
-    return new_doc, pl, over
+    return write_measured(new_doc, pl.measurement(values)), pl, over

@@ -24,7 +24,7 @@ from . import effects as fx
 from .data import (STANDARD_ATMOSPHERE, DataError, Measured, closest, noise_sigma,
                    signal_scale)
 from .effect import play_signal, unique_name
-from .measure import readings
+from .measure import Reading, lattice_step, quantised_sigma, readings
 
 FIT_POINTS = 1000       # samples per signal used by the fits
 
@@ -46,12 +46,27 @@ class Experiment:
     units: dict = field(default_factory=dict)
     jit: bool = False                                 # fits run the models compiled to C
     readings: dict = field(default_factory=dict)      # column -> measure.Reading
+    lattice: dict = field(default_factory=dict)       # column -> quantisation step seen
 
-    def read(self, res) -> dict[str, np.ndarray]:
+    def read(self, res, changes: dict | None = None) -> dict[str, np.ndarray]:
         """The compared signals in a simulation result: a sensor's reading for the
-        columns ``measured:`` declares (:mod:`.measure`), else the output itself."""
-        return {s: self.readings[s].of(res) if s in self.readings else np.asarray(res[s])
+        columns ``measured:`` declares (:mod:`.measure`), else the output itself;
+        ``changes`` ({column: {field: value}}, e.g. a quantisation step an effect adds)
+        change the readings first."""
+        reads = self.readings_with(changes)
+        return {s: reads[s].of(res) if s in reads else np.asarray(res[s])
                 for s in self.signals}
+
+    def readings_with(self, changes: dict | None) -> dict:
+        """The readings with ``changes``; a column without a reading gets the plain one
+        (the netlist output of its name)."""
+        if not changes:
+            return self.readings
+        reads = dict(self.readings)
+        for col, ch in changes.items():
+            base = reads.get(col) or Reading(col, col, 1.0, self.units.get(col, "1"))
+            reads[col] = base.with_changes(ch)
+        return reads
 
     @property
     def t_full(self):
@@ -198,13 +213,17 @@ def prepare(netlist: str | Path, data: Measured, signals: list[str] | None = Non
             raise DataError(f"{path}: measured: {r.column}: the model has no variable "
                             f"'{r.source}'" + closest(r.source, model.dae.var_names))
     signals = _compared_signals(model, data, signals, drive, reads)
+    lattice = {s: q for s in signals
+               if (q := lattice_step(data.columns[s])) is not None}
     sigma = {s: max(noise_sigma(data.columns[s], data.time),
                     1e-4 * signal_scale(data.columns[s]), 1e-12) for s in signals}
-    units = {s: reads[s].unit if s in reads else
+    sigma.update({s: quantised_sigma(sigma[s], q) for s, q in lattice.items()})
+    units = {s: reads[s].unit if s in reads and reads[s].sensor else
              model.dae.var_units.get(model.dae.aliases.get(s, s), "1") for s in signals}
     exp = Experiment(doc, path.parent, data, signals, drive, sigma,
                      _fit_index(len(data.time), fit_points), str(path), original, drive_map,
-                     units, readings={s: r for s, r in reads.items() if s in signals})
+                     units, readings={s: r for s, r in reads.items() if s in signals},
+                     lattice=lattice)
     return exp, model
 
 
@@ -275,7 +294,10 @@ def bic(exp: Experiment, ms: dict[str, float], k: int, n: int, phi: float = 1.0)
     return chi2 / phi + k * math.log(n * len(exp.signals))
 
 
-def simulate_signals(model, exp: Experiment, overrides: dict, t_grid, jit=None) -> dict:
+def simulate_signals(model, exp: Experiment, overrides: dict, t_grid, jit=None,
+                     changes: dict | None = None) -> dict:
+    """The compared signals of ``model`` with parameter ``overrides`` on ``t_grid``;
+    ``changes``: of the readings (:meth:`Experiment.read`)."""
     res = model.simulate(t_grid=t_grid, params=overrides,
                          jit=exp.jit if jit is None else jit)
-    return exp.read(res)
+    return exp.read(res, changes)

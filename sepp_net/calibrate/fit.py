@@ -8,15 +8,16 @@ difference computed here (step 1e-2 in normalised units) so that every simulatio
 counted against a budget (:class:`FitOptions`); the best point seen is returned, with
 standard errors from the Jacobian at it: cov = s^2 (J^T J)^-1, s^2 = chi^2 / (N - k).
 
-:func:`run_fits` fits many chains in worker processes. The pool is forked and each
-worker receives the :class:`FitContext` (the experiment and the compiled models) once,
-through the pool initializer: nothing is pickled but the chains and the results.
+:func:`run_fits` fits many chains in worker processes, on the backends of the sweeps
+(:mod:`sepp_net.analysis.parallel`): a forked pool, where each worker receives the
+:class:`FitContext` (the experiment and the compiled models) once, through the pool
+initializer, and nothing is pickled but the chains and the results; or a Dask cluster,
+whose workers compile the structures they fit once from their netlist documents.
 """
 from __future__ import annotations
 
 import multiprocessing as mp
 import time as _time
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -43,6 +44,15 @@ class Chain:
             o = pl.overrides(v, cur)
             cur.update(o)
             out.update(o)
+        return out
+
+    def measurement(self, values: list[dict] | None = None) -> dict[str, dict]:
+        """Changes of the readings by the chain's effects ({column: {field: value}})."""
+        values = values or [v for _, v in self.items]
+        out: dict[str, dict] = {}
+        for (pl, _), v in zip(self.items, values):
+            for col, ch in pl.measurement(v).items():
+                out.setdefault(col, {}).update(ch)
         return out
 
     def with_values(self, values: list[dict]) -> "Chain":
@@ -165,8 +175,10 @@ class _Residuals:
         return e
 
     def _simulate(self, theta) -> np.ndarray:
-        over = self.chain.overrides(self.base, self.free.unpack(theta))
-        sim = simulate_signals(self.model, self.exp, over, self.exp.t_fit)
+        values = self.free.unpack(theta)
+        over = self.chain.overrides(self.base, values)
+        sim = simulate_signals(self.model, self.exp, over, self.exp.t_fit,
+                               changes=self.chain.measurement(values))
         e = (np.concatenate([sim[s] for s in self.exp.signals]) - self.meas) / self.sigma
         if not np.all(np.isfinite(e)):
             raise SolverError("non-finite outputs")
@@ -276,41 +288,63 @@ def fit_chain(chain: Chain, ctx: FitContext, options: FitOptions | None = None) 
 
 
 # -- many fits in worker processes --------------------------------------------------------
-class _WorkerContext:
-    """The fit context of a worker process, set once by the pool initializer."""
-    context: FitContext | None = None
+def _fit_task(ctx: FitContext, task):
+    chain, options = task
+    return fit_chain(chain, ctx, options)
 
 
-def _start_worker(ctx: FitContext) -> None:
-    _WorkerContext.context = ctx
+class _Compiled(dict):
+    """Models by structure key, compiled from their netlist documents when first used
+    (the fit context of a worker process that did not inherit the caller's models)."""
+
+    def __init__(self, docs: dict, base_dir):
+        super().__init__()
+        self.docs, self.base_dir = docs, base_dir
+
+    def __missing__(self, key):
+        from ..simulate import compile as compile_model
+        from .effects import netlist_from_doc
+        model = compile_model(netlist_from_doc(self.docs[key], self.base_dir, "candidate"))
+        self[key] = model
+        return model
 
 
-def _fit_in_worker(task):
-    i, chain, options = task
-    return i, fit_chain(chain, _WorkerContext.context, options)
+def worker_context(exp: Experiment, docs: dict) -> FitContext:
+    """The fit context a fresh worker process builds (dask, spawned processes): the
+    experiment, and the models of ``docs`` ({structure key: netlist document}) compiled
+    there when a fit first needs them."""
+    return FitContext(exp, _Compiled(docs, exp.base_dir))
 
 
 def run_fits(chains: list[Chain], ctx: FitContext, jobs: int,
-             options: list[FitOptions] | None = None, done=None) -> list[FitResult]:
-    """Fit chains, in ``jobs`` forked worker processes when there are several; the
-    longest fits (most parameters) are started first, then in the given order.
-    ``done(n)``: called after each fit with the number finished so far."""
+             options: list[FitOptions] | None = None, done=None, *,
+             backend: str | None = None, scheduler: str | None = None,
+             docs: dict | None = None) -> list[FitResult]:
+    """Fit chains on a backend of :func:`sepp_net.analysis.parallel.run_with`:
+    ``serial``, ``processes`` (default for jobs > 1: forked workers that inherit ``ctx``,
+    the experiment and the compiled models, through the pool initializer: only chains
+    and results are pickled) or ``dask`` (``scheduler``: an address, else a local
+    cluster of ``jobs`` workers; each worker builds :func:`worker_context` from the
+    experiment and ``docs``, the netlist documents of the structures). The longest
+    fits (most parameters) are started first, then in the given order. ``done(n)``:
+    called after each fit with the number finished so far."""
+    from ..analysis.parallel import run_with
     options = options or [FitOptions() for _ in chains]
     order = sorted(range(len(chains)), key=lambda i: (-len(chains[i].free), i))
+    if backend is None and (jobs <= 1 or len(chains) <= 1
+                            or "fork" not in mp.get_all_start_methods()):
+        backend = "serial"
+    rebuild = None
+    if backend == "dask":
+        if docs is None:
+            raise ValueError("run_fits with backend 'dask' needs docs (the netlist "
+                             "documents of the structures)")
+        rebuild = (worker_context, (ctx.exp, {c.key: docs[c.key] for c in chains}))
+    results, _ = run_with(ctx, _fit_task, [(chains[i], options[i]) for i in order],
+                          jobs=jobs, backend=backend or "processes", scheduler=scheduler,
+                          rebuild=rebuild, progress=False, done=done,
+                          file=ctx.exp.netlist_file)
     out: list[FitResult | None] = [None] * len(chains)
-    tick = done or (lambda n: None)
-    if jobs <= 1 or len(chains) <= 1 or "fork" not in mp.get_all_start_methods():
-        for n, i in enumerate(order, 1):
-            out[i] = fit_chain(chains[i], ctx, options[i])
-            tick(n)
-        return out
-    # fork: the initializer's argument (the compiled models) is inherited, not pickled
-    with ProcessPoolExecutor(max_workers=min(jobs, len(chains)),
-                             mp_context=mp.get_context("fork"), initializer=_start_worker,
-                             initargs=(ctx,)) as pool:
-        futures = [pool.submit(_fit_in_worker, (i, chains[i], options[i])) for i in order]
-        for n, fut in enumerate(as_completed(futures), 1):
-            i, r = fut.result()
-            out[i] = r
-            tick(n)
+    for i, r in zip(order, results):
+        out[i] = r
     return out

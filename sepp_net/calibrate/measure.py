@@ -9,8 +9,12 @@ The column ``x`` of measured data is then *what the sensor reported*: the output
 ``transducer.y`` of the model divided by the nominal ``gain`` the test stand uses to
 convert it (a number, or a quantity whose unit is the sensor output's unit per
 ``unit``), in ``unit`` (the SI unit the data column is read in, see :mod:`.units`).
-Without an entry a column is compared with the netlist output of its name, the
-physical quantity itself (an ideal sensor). ``gain`` stays the nominal one: an effect
+``step`` (optional, in ``unit``) is the quantisation step of the reading (an encoder's
+resolution, an ADC's LSB): the reading is rounded to it, ``step * round(reading /
+step)``, as the converter does. ``sensor`` may be left out: the reading is then the
+netlist output named like the column (``pA: {step: 244 Pa}``, a quantised pressure
+channel). Without an entry a column is compared with the netlist output of its name,
+the physical quantity itself (an ideal sensor). ``gain`` stays the nominal one: an effect
 that changes the sensor (offset, gain error, lag, dead time) changes the reading, and
 -- because a controller wired to the same sensor reads the same output -- what the
 controller sees too, as on the real stand. The component of ``sensor`` is where the
@@ -18,7 +22,7 @@ library's sensor effects are placed (:func:`sensors`).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -28,20 +32,35 @@ from ..units import ANY, UnitError, to_si
 
 @dataclass(frozen=True)
 class Reading:
-    """Data column ``column`` = model output ``source`` / ``gain``, in SI ``unit``."""
+    """Data column ``column`` = model output ``source`` / ``gain``, in SI ``unit``,
+    rounded to ``step`` (0: not quantised)."""
     column: str
     source: str
     gain: float
     unit: str
+    step: float = 0.0
 
     @property
     def sensor(self) -> str:
-        """The component that reports the reading."""
-        return self.source.rsplit(".", 1)[0]
+        """The component that reports the reading ("" for a netlist output)."""
+        return self.source.rsplit(".", 1)[0] if "." in self.source else ""
+
+    def raw(self, res) -> np.ndarray:
+        """The sensor's value converted with the nominal gain, before quantisation."""
+        return np.asarray(res[self.source], float) / self.gain
+
+    def quantise(self, y) -> np.ndarray:
+        """``y`` rounded to the step (mid-tread: ``step * round(y / step)``)."""
+        y = np.asarray(y, float)
+        return self.step * np.round(y / self.step) if self.step > 0 else y
 
     def of(self, res) -> np.ndarray:
         """The reading in a simulation result ``res``."""
-        return np.asarray(res[self.source], float) / self.gain
+        return self.quantise(self.raw(res))
+
+    def with_changes(self, changes: dict) -> "Reading":
+        """This reading with fields changed by an effect (:meth:`Effect.measure`)."""
+        return replace(self, **changes)
 
 
 def readings(doc: dict, file: str = "<netlist>") -> dict[str, Reading]:
@@ -52,7 +71,7 @@ def readings(doc: dict, file: str = "<netlist>") -> dict[str, Reading]:
         return {}
     if not isinstance(block, dict):
         raise UserError(f"{file}: measured: must map data columns to "
-                        "{sensor: component.output, gain: ..., unit: ...}")
+                        "{sensor: component.output, gain: ..., unit: ..., step: ...}")
     comps = doc.get("components") or {}
     return {str(col): _reading(file, str(col), entry, comps) for col, entry in block.items()}
 
@@ -61,20 +80,23 @@ def _reading(file: str, col: str, entry, comps) -> Reading:
     where = f"{file}: measured: {col}"
     if isinstance(entry, str):
         entry = {"sensor": entry}
-    if not isinstance(entry, dict) or "sensor" not in entry:
-        raise UserError(f"{where}: expected {{sensor: component.output, gain: ..., unit: ...}}")
-    extra = set(entry) - {"sensor", "gain", "unit"}
+    if not isinstance(entry, dict):
+        raise UserError(f"{where}: expected {{sensor: component.output, gain: ..., "
+                        "unit: ..., step: ...}")
+    extra = set(entry) - {"sensor", "gain", "unit", "step"}
     if extra:
-        raise UserError(f"{where}: unknown key '{sorted(extra)[0]}' (keys: sensor, gain, unit)")
-    source = str(entry["sensor"])
+        raise UserError(f"{where}: unknown key '{sorted(extra)[0]}' (keys: sensor, gain, "
+                        "unit, step)")
+    source = str(entry.get("sensor", col))
     comp = source.rsplit(".", 1)[0] if "." in source else ""
-    if comp not in comps:
+    if "sensor" in entry and comp not in comps:
         raise UserError(f"{where}: sensor '{source}' is not an output of a top-level "
                         "component (write component.output, e.g. transducer.y)")
     u = str(entry.get("unit", "1"))
     try:
         si = to_si(f"1 {u}", ANY) if u not in ("1", "") else 1.0
         gain = to_si(entry.get("gain", 1.0), ANY)
+        step = to_si(entry.get("step", 0.0), ANY)
     except UnitError as exc:
         raise UserError(f"{where}: {exc}") from None
     if abs(si - 1.0) > 1e-12:
@@ -82,7 +104,10 @@ def _reading(file: str, col: str, entry, comps) -> Reading:
                         "are converted to SI when read, see --units)")
     if not np.isfinite(gain) or gain == 0:
         raise UserError(f"{where}: gain must be a finite, non-zero number")
-    return Reading(col, source, float(gain), u)
+    if not np.isfinite(step) or step < 0:
+        raise UserError(f"{where}: step must be a finite quantisation step >= 0 "
+                        "(e.g. 0.1 mm; 0: not quantised)")
+    return Reading(col, source, float(gain), u, float(step))
 
 
 def sensors(doc: dict) -> list[str]:
@@ -91,7 +116,62 @@ def sensors(doc: dict) -> list[str]:
         found = readings(doc)
     except UserError:
         return []
-    return list(dict.fromkeys(r.sensor for r in found.values()))
+    return list(dict.fromkeys(r.sensor for r in found.values() if r.sensor))
+
+
+# -- quantisation seen in the data -------------------------------------------------------
+LATTICE_MIN = 1e-6      # a step finer than this share of the span is float formatting
+LATTICE_TOL = 1e-3      # values this close (in steps) to the lattice are on it
+
+
+def lattice_step(y) -> float | None:
+    """The quantisation step of measured values ``y``, or None if they are not on a
+    lattice: the values lie on ``a + k q`` (k integer), and ``q`` is the greatest common
+    spacing of the distinct values (a float Euclid over their differences, within
+    LATTICE_TOL of a step), refined by least squares over every distinct value. The
+    same for a clean staircase (few distinct values) and for noisy quantised data (many).
+    A step below LATTICE_MIN of the span is the file's number formatting, not a sensor's
+    resolution (9 significant digits of unquantised data): None."""
+    u = np.unique(np.asarray(y, float))
+    if len(u) < 3 or not np.all(np.isfinite(u)):
+        return None
+    span = float(u[-1] - u[0])
+    floor = LATTICE_MIN * span
+    d = np.diff(u)
+    q = float(d.min())
+    if q < floor:
+        return None
+    for s in np.unique(np.round(d / q, 6) * q):
+        q = _common_step(q, float(s), LATTICE_TOL * q)
+        if q < floor:
+            return None
+    k = np.round((u - u[0]) / q)
+    A = np.column_stack([np.ones_like(k), k])
+    (a, q), *_ = np.linalg.lstsq(A, u, rcond=None)
+    if np.max(np.abs(u - a - k * q)) > LATTICE_TOL * q:
+        return None
+    return float(q)
+
+
+def _common_step(a: float, b: float, tol: float) -> float:
+    """The greatest common divisor of two spacings, to within ``tol``."""
+    a, b = max(a, b), min(a, b)
+    while b > tol:
+        a, b = b, a - b * np.floor(a / b + tol / b)
+        if b < 0:
+            b = 0.0
+    return a
+
+
+def quantised_sigma(sigma: float, step: float) -> float:
+    """The noise of a reading quantised with ``step``: sigma_n^2 + step^2 / 12 (a rounding
+    error uniform on [-step/2, step/2] has variance step^2/12; Widrow & Kollar,
+    "Quantization Noise", 2008, ch. 4), sigma_n^2 = max(sigma^2 - step^2/12, 0) the noise
+    the data's estimate ``sigma`` shows beyond it: with noise of several steps the
+    neighbour-based estimate already contains the rounding error, with a clean staircase
+    (second differences mostly 0) it misses it. Never below step / sqrt(12)."""
+    q2 = step * step / 12.0
+    return float(np.sqrt(max(sigma * sigma - q2, 0.0) + q2))
 
 
 def measured_units(doc: dict) -> dict[str, str]:

@@ -23,12 +23,16 @@ NOISE = {"m": 1e-4, "Pa": 2e3, "1": 5e-3, "V": 5e-3, "m/s": 5e-3}
 def synthesize(netlist, out_csv, effect: str | None = None, values: dict | None = None,
                at: str | None = None, signals=("x", "pA", "pB", "u", "ref"), seed: int = 0,
                noise: dict | None = None, decoy: dict | None = None,
-               output_step: float | None = None, noiseless=("ref",)) -> dict:
+               output_step: float | None = None, noiseless=("ref",),
+               steps: dict | None = None) -> dict:
     """Write measured-like data of ``netlist`` with ``effect`` hidden in it.
 
     ``decoy``: parameter changes of the hidden model besides the effect (a small error
     in a nominal parameter, e.g. ``{"supply.p": 6.9e5}``). Signals in ``noiseless``
-    (the reference) are written exactly. Returns a description of the case.
+    (the reference) are written exactly. ``steps``: quantisation steps of columns
+    ({column: SI step}, an ADC), besides those of the netlist's ``measured:`` block;
+    a quantised column is rounded after the noise is added, as a converter rounds
+    the noisy analogue value. Returns a description of the case.
     """
     from .. import compile as compile_model
     src = Path(netlist)
@@ -46,14 +50,16 @@ def synthesize(netlist, out_csv, effect: str | None = None, values: dict | None 
     reads = readings(doc, str(src))
     cols = {}
     for s in signals:
-        y = reads[s].of(res) if s in reads else np.asarray(res[s], float)
+        y = reads[s].raw(res) if s in reads else np.asarray(res[s], float)
         if s not in noiseless:
-            u = reads[s].unit if s in reads else res.unit(s)
+            u = reads[s].unit if s in reads and reads[s].sensor else res.unit(s)
             y = y + rng.normal(0.0, sd.get(u, 0.0), len(y))
-        cols[s] = y
+        step = (steps or {}).get(s, reads[s].step if s in reads else 0.0)
+        cols[s] = step * np.round(y / step) if step > 0 else y     # the noise comes first
     lines = ["time," + ",".join(cols)]
     for i, t in enumerate(res.time):
         lines.append(f"{t:.9g}," + ",".join(f"{cols[s][i]:.9g}" for s in cols))
     write_atomic(out_csv, "\n".join(lines) + "\n")
     return {"effect": effect, "values": dict(values or {}), "overrides": over,
+            "steps": dict(steps or {}),
             "decoy": dict(decoy or {}), "seed": seed, "file": str(out_csv)}
