@@ -163,3 +163,34 @@ def test_unquantised_data_give_no_quantisation_candidate(tmp_path):
     rep, _ = diagnose(STAND, read_csv(csv), jobs=1, max_effects=0,
                       effects=["sensor.quantisation"], jit=False)
     assert rep["readings"] == [] and rep["added"] == []
+
+
+# -- the candidate fits on a Dask cluster ---------------------------------------------------
+@pytest.mark.slow          # ~30 s at load 10 on 2 cores: the cluster starts in ~10 s
+def test_diagnosis_on_a_dask_local_cluster_equals_the_serial_one(tmp_path):
+    """backend='dask' (a LocalCluster of 2 workers, each compiling the structures it fits
+    from their netlist documents) gives the serial diagnosis: the same effect added and
+    every candidate's cost equal to 1e-9 relative; the report says the backend."""
+    pytest.importorskip("dask.distributed")
+    csv = tmp_path / "m.csv"
+    synthesize(STAND, csv, "friction.coulomb", {"f_c": "150 N"}, seed=8)
+    kw = dict(max_effects=1, effects=["friction.coulomb", "load.force"], jit=False,
+              fit_points=300)
+    ser, _ = diagnose(STAND, read_csv(csv), jobs=1, **kw)
+    par, _ = diagnose(STAND, read_csv(csv), jobs=2, backend="dask", **kw)
+    assert par["backend"] == "dask" and ser["backend"] == "serial"
+    assert [a["effect"] for a in par["added"]] == [a["effect"] for a in ser["added"]] \
+        == ["friction.coulomb"]
+    for a, b in zip(ser["candidates"], par["candidates"]):
+        assert (a["effect"], a["cost"]) == (b["effect"], pytest.approx(b["cost"], rel=1e-9))
+
+
+def test_unknown_backend_is_a_user_error(capsys):
+    """backend='threads' is refused with the list of backends; the CLI's --backend
+    takes only those (exit 2)."""
+    from sepp_net.cli import main
+    t = np.arange(0, 1.0, 0.01)
+    with pytest.raises(UserError, match="serial, processes, dask"):
+        diagnose(STAND, Measured(t, {"x": np.zeros_like(t)}), backend="threads")
+    code = main(["diagnose", str(STAND), "--data", "m.csv", "--backend", "threads"])
+    assert code == 2 and "--backend: invalid choice" in capsys.readouterr().err

@@ -17,6 +17,7 @@ compiled per run:
 """
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import multiprocessing as mp
 import os
@@ -247,28 +248,43 @@ def _run_processes(state, task, items, jobs, rebuild, finished, file):
                                     "transport='fork' or 'path'") from None
 
 
-def _run_dask(task, items, jobs, scheduler, recipe: bytes, finished):
+def _distributed():
     try:
-        from dask.distributed import Client, LocalCluster, as_completed
+        import dask.distributed as dd
     except ImportError:
         raise ImportError("the dask backend needs dask.distributed: "
                           "pip install 'sepp-net[dask]' (or use --backend processes)") from None
-    token = hashlib.sha1(recipe).hexdigest()
-    cluster = None
+    return dd
+
+
+@contextlib.contextmanager
+def dask_cluster(jobs: int, scheduler: str | None = None):
+    """The address of a Dask scheduler for several :func:`run_with` calls: ``scheduler``
+    itself, or a ``LocalCluster`` of ``jobs`` single-threaded worker processes started
+    here and closed on exit (its workers keep what they built between the calls)."""
     if scheduler:
-        client = Client(scheduler)
-    else:
-        cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
-                               dashboard_address=None)
-        client = Client(cluster)
+        yield scheduler
+        return
+    dd = _distributed()
+    cluster = dd.LocalCluster(n_workers=max(1, int(jobs)), threads_per_worker=1,
+                              processes=True, dashboard_address=None)
     try:
-        [recipe_f] = client.scatter([recipe], broadcast=True)
-        [task_f] = client.scatter([task], broadcast=True)
-        futures = [client.submit(_dask_run, token, recipe_f, task_f, i, item,
-                                 pure=False) for i, item in enumerate(items)]
-        for fut in as_completed(futures):
-            finished(*fut.result())
+        yield cluster.scheduler_address
     finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+        cluster.close()
+
+
+def _run_dask(task, items, jobs, scheduler, recipe: bytes, finished):
+    dd = _distributed()
+    token = hashlib.sha1(recipe).hexdigest()
+    with dask_cluster(jobs, scheduler) as address:
+        client = dd.Client(address)
+        try:
+            [recipe_f] = client.scatter([recipe], broadcast=True)
+            [task_f] = client.scatter([task], broadcast=True)
+            futures = [client.submit(_dask_run, token, recipe_f, task_f, i, item,
+                                     pure=False) for i, item in enumerate(items)]
+            for fut in dd.as_completed(futures):
+                finished(*fut.result())
+        finally:
+            client.close()

@@ -41,7 +41,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..analysis.parallel import BACKENDS
+from ..analysis.parallel import BACKENDS, dask_cluster
 from ..errors import SolverError, UserError
 from ..jit import find_compiler
 from ..simulate import compile as compile_model
@@ -174,6 +174,7 @@ class Diagnosis:
         if backend not in (None, *BACKENDS):
             raise UserError(f"backend must be one of {', '.join(BACKENDS)}, got '{backend}'")
         self.backend, self.scheduler = backend, scheduler
+        self._given_scheduler = scheduler
         self.max_effects = max_effects
         self.significance, self.min_gain = significance, min_gain
         self.log = log or (lambda msg: None)
@@ -433,7 +434,17 @@ class Diagnosis:
 
     def run(self) -> dict:
         """compare, the readings (round 0), then rounds of screen / refine / accept, then
-        the report."""
+        the report (on the dask backend, every fit on one cluster)."""
+        if self.backend != "dask":
+            return self._run()
+        with dask_cluster(self.jobs, self.scheduler) as address:
+            self.scheduler = address
+            try:
+                return self._run()
+            finally:
+                self.scheduler = self._given_scheduler
+
+    def _run(self) -> dict:
         t0 = _time.perf_counter()
         nominal_key = self.model_for(self.exp.doc)
         cmp = self.compare()

@@ -293,9 +293,13 @@ def _fit_task(ctx: FitContext, task):
     return fit_chain(chain, ctx, options)
 
 
+_COMPILED: dict = {}     # (folder, structure key) -> model, in a worker process
+
+
 class _Compiled(dict):
     """Models by structure key, compiled from their netlist documents when first used
-    (the fit context of a worker process that did not inherit the caller's models)."""
+    (the fit context of a worker process that did not inherit the caller's models);
+    a worker compiles each structure once, whatever the number of calls."""
 
     def __init__(self, docs: dict, base_dir):
         super().__init__()
@@ -304,9 +308,12 @@ class _Compiled(dict):
     def __missing__(self, key):
         from ..simulate import compile as compile_model
         from .effects import netlist_from_doc
-        model = compile_model(netlist_from_doc(self.docs[key], self.base_dir, "candidate"))
-        self[key] = model
-        return model
+        where = (str(self.base_dir), key)
+        if where not in _COMPILED:
+            _COMPILED[where] = compile_model(netlist_from_doc(self.docs[key], self.base_dir,
+                                                              "candidate"))
+        self[key] = _COMPILED[where]
+        return self[key]
 
 
 def worker_context(exp: Experiment, docs: dict) -> FitContext:
