@@ -16,7 +16,6 @@ physics (pressures, forces, the command) -- see docs/diagnosis.md.
 from __future__ import annotations
 
 import copy
-import math
 
 from sepp_net.calibrate import Effect, EffectParam, Placement, reroute, sensors, unique_name
 from sepp_net.calibrate.measure import lattice_step, readings
@@ -119,7 +118,7 @@ class SensorQuantisation(Effect, id="sensor.quantisation", applies_to="measured 
     constant error at rest of up to half a step."""
     structural = True
     reading = True
-    step = EffectParam("*", 1e-4, 0.0, math.inf, "quantisation step of the reading, in "
+    step = EffectParam("*", 1e-4, 0.0, 1e12, "quantisation step of the reading, in "
                        "its unit", fit=False)
 
     def targets(self, doc):
