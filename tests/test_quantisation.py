@@ -154,6 +154,21 @@ def test_diagnosis_names_the_quantisation_of_each_reading(quantised_csv):
     assert "step: 0.0001" in text and "quantizer" not in text
 
 
+def test_an_encoder_the_loop_reads_too_is_named_with_its_step(tmp_path):
+    """Truth: the stand with a 0.1 mm encoder that the controller reads (effects add:
+    a signal.Quantizer in the loop), no analogue noise on x. The diagnosis rounds the
+    reading only (round 0) and names sensor.quantisation at x, step 0.1 mm to 1e-9."""
+    csv = tmp_path / "m.csv"
+    synthesize(STAND, csv, "sensor.quantisation", {"step": "0.1 mm"}, at="x", seed=9,
+               noise={"m": 0.0, "Pa": 2e3})
+    rep, _ = diagnose(STAND, read_csv(csv), jobs=1, max_effects=0,
+                      effects=["sensor.quantisation"], jit=False)
+    assert set(rep["lattice"]) == {"x"}          # the noisy pressures are not quantised
+    [a] = rep["added"]
+    assert (a["effect"], a["at"]) == ("sensor.quantisation", "x")
+    assert a["params"]["step"] == pytest.approx(ENCODER, rel=1e-9)
+
+
 def test_unquantised_data_give_no_quantisation_candidate(tmp_path):
     """Data with white noise, not rounded: no lattice, no reading candidate."""
     csv = tmp_path / "m.csv"

@@ -195,7 +195,6 @@ def run_with(state, task: Callable, items: list, *, jobs: int = 1, backend: str 
     try:
         if backend == "serial" or n == 0:
             info["backend"], info["jobs"] = "serial", 1
-            compiles.clear()
             for i, item in enumerate(items):
                 results[i] = task(state, item)
                 bar.update()

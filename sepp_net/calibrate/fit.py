@@ -342,10 +342,11 @@ def run_fits(chains: list[Chain], ctx: FitContext, jobs: int,
                             or "fork" not in mp.get_all_start_methods()):
         backend = "serial"
     rebuild = None
-    if backend == "dask":
+    if backend == "dask" or (backend == "processes"
+                             and "fork" not in mp.get_all_start_methods()):
         if docs is None:
-            raise ValueError("run_fits with backend 'dask' needs docs (the netlist "
-                             "documents of the structures)")
+            raise ValueError(f"run_fits with backend '{backend}' needs docs (the "
+                             "netlist documents of the structures)")
         rebuild = (worker_context, (ctx.exp, {c.key: docs[c.key] for c in chains}))
     results, _ = run_with(ctx, _fit_task, [(chains[i], options[i]) for i in order],
                           jobs=jobs, backend=backend or "processes", scheduler=scheduler,
