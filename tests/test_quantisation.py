@@ -135,7 +135,7 @@ def quantised_csv(tmp_path_factory):
 
 
 def test_diagnosis_names_the_quantisation_of_each_reading(quantised_csv):
-    """Round 0 names sensor.quantisation at x, pA and pB with the steps estimated exactly
+    """The readings stage names sensor.quantisation at x, pA and pB with the steps estimated exactly
     (0.1 mm, 244.140625 Pa, to 1e-8); the noise of x is at least q/sqrt(12);
     the progress callback sees the readings stage; the verdict is explained."""
     seen = []
@@ -148,7 +148,7 @@ def test_diagnosis_names_the_quantisation_of_each_reading(quantised_csv):
     assert steps["pA"] == pytest.approx(ADC12, rel=1e-8)
     assert rep["lattice"]["pB"] == pytest.approx(ADC12, rel=1e-8)
     assert rep["sigma"]["x"] >= ENCODER / np.sqrt(12) * (1 - 1e-12)
-    assert ("round 0: readings", 3, 3) in seen
+    assert ("readings", 3, 3) in seen
     assert rep["verdict"] == "explained" and rep["final"]["cost"] < 0.5
     text = diag.repaired_netlist()
     assert "step: 0.0001" in text and "quantizer" not in text
@@ -157,7 +157,8 @@ def test_diagnosis_names_the_quantisation_of_each_reading(quantised_csv):
 def test_an_encoder_the_loop_reads_too_is_named_with_its_step(tmp_path):
     """Truth: the stand with a 0.1 mm encoder that the controller reads (effects add:
     a signal.Quantizer in the loop), no analogue noise on x. The diagnosis rounds the
-    reading only (round 0) and names sensor.quantisation at x, step 0.1 mm to 1e-9."""
+    reading only (the readings stage) and names sensor.quantisation at x, step 0.1 mm
+    to 1e-9."""
     csv = tmp_path / "m.csv"
     synthesize(STAND, csv, "sensor.quantisation", {"step": "0.1 mm"}, at="x", seed=9,
                noise={"m": 0.0, "Pa": 2e3})
@@ -167,6 +168,28 @@ def test_an_encoder_the_loop_reads_too_is_named_with_its_step(tmp_path):
     [a] = rep["added"]
     assert (a["effect"], a["at"]) == ("sensor.quantisation", "x")
     assert a["params"]["step"] == pytest.approx(ENCODER, rel=1e-9)
+
+
+def test_quantisation_is_named_after_the_missing_effect(tmp_path):
+    """Coulomb friction 150 N hidden, 0.1 mm encoder and 12-bit pressures (jitter 1/20
+    of a step): the nominal model is far from the data, so no reading is rounded before
+    the rounds; the rounds add friction.coulomb (150 N to 1 %), then the readings stage
+    names the quantisation of x, pA and pB with their steps to 1e-8; explained."""
+    csv = tmp_path / "m.csv"
+    synthesize(STAND, csv, "friction.coulomb", {"f_c": "150 N"}, seed=4,
+               noise={"m": ENCODER / 20, "Pa": ADC12 / 20},
+               steps={"x": ENCODER, "pA": ADC12, "pB": ADC12})
+    rep, _ = diagnose(STAND, read_csv(csv), jobs=1, max_effects=1, jit=False,
+                      effects=["friction.coulomb", "load.force", "sensor.quantisation"])
+    added = [(a["effect"], a["at"]) for a in rep["added"]]
+    assert added[0] == ("friction.coulomb", "cylinder")
+    assert rep["added"][0]["params"]["f_c"] == pytest.approx(150.0, rel=0.01)
+    assert sorted(added[1:]) == [("sensor.quantisation", s) for s in ("pA", "pB", "x")]
+    for a in rep["added"][1:]:
+        assert a["params"]["step"] == pytest.approx(rep["lattice"][a["at"]], rel=1e-12)
+        assert a["params"]["step"] == pytest.approx(ENCODER if a["at"] == "x" else ADC12,
+                                                    rel=1e-8)
+    assert rep["verdict"] == "explained"
 
 
 def test_unquantised_data_give_no_quantisation_candidate(tmp_path):

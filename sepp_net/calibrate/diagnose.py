@@ -20,6 +20,10 @@ Given a netlist and measured data (:mod:`.data`), :func:`diagnose`
    more than ``significance`` (default 10, "very strong" evidence) *and* the cost by at
    least ``min_gain`` (10 %), refits all added parameters jointly, and repeats up to
    ``max_effects``.
+   Then the *readings* (:meth:`Diagnosis.measurement`): a column whose data lie on a
+   lattice (a quantised sensor, :func:`.measure.lattice_step`) is rounded to that step
+   where this lowers the score significantly (``sensor.quantisation``: estimated from
+   the data, not fitted; not counted in ``max_effects``).
 5. **shows** (:meth:`Diagnosis.make_report`): before/after cost and RMSE per signal,
    fitted values with standard errors from the Jacobian of the final fit, the ranking
    (:mod:`.report` writes JSON, markdown and figures), and the verdict
@@ -58,6 +62,7 @@ from .verdict import assess, flags
 SIGNIFICANCE = 10.0     # BIC drop a candidate needs to be added
 MIN_GAIN = 0.10         # ... and at least this relative cost reduction
 NOISE_FLOOR = 1.05      # a cost at which nothing is left to explain
+READING_MS = 2.0        # a signal's mean r^2 up to which its reading's rounding is tried
 
 
 @dataclass
@@ -394,10 +399,12 @@ class Diagnosis:
         return new
 
     def measurement(self, cur: Current) -> tuple[Current, list[Candidate]]:
-        """Round 0: the effects on the readings (``reading = True``: a quantisation step
-        estimated from the data), each reading tried alone on the current model (one
-        run each: nothing is fitted) and kept if it lowers the score by more than
-        ``significance``; the readings are independent, so every such one is kept."""
+        """The last stage, "readings": the effects on the readings (``reading = True``:
+        a quantisation step estimated from the data) on the final model, each reading
+        alone (one run each: nothing is fitted), kept if it lowers the score by more
+        than ``significance``; the readings are independent, so every such one is
+        kept. Tried only on a signal the model explains to the noise (mean r^2 <=
+        READING_MS): elsewhere the residual is the model's, and rounding it is chance."""
         measured = {s: self.exp.data.columns[s] for s in self.exp.signals}
         cands = []
         for eid in self.effect_ids or list(fx.EFFECTS):
@@ -406,17 +413,24 @@ class Diagnosis:
                 continue
             for at in eff.targets(cur.doc):
                 fixed = eff.estimate(cur.doc, at, measured)
-                if fixed is not None:
-                    pl = Placement(eff, at, fixed=dict(fixed))
-                    cands.append(Candidate(pl, cur.doc, Chain(cur.key, [(pl, pl.start({}))]), 0))
+                if fixed is None:
+                    continue
+                if cur.ms.get(at, 0.0) > READING_MS:
+                    self.log(f"  reading: {eid} at {at}: not tried, the model does not "
+                             f"explain {at} to the noise (mean r^2 {cur.ms[at]:.3g})")
+                    continue
+                pl = Placement(eff, at, fixed=dict(fixed))
+                cands.append(Candidate(pl, cur.doc, Chain(cur.key, [*cur.added,
+                                                                    (pl, pl.start({}))]), 0))
         if not cands:
             return cur, []
-        self.progress("round 0: readings", 0, len(cands))
+        self.progress("readings", 0, len(cands))
         fits = run_fits([c.chain for c in cands], self.context, self.jobs,
-                        done=lambda n: self.progress("round 0: readings", n, len(cands)),
+                        done=lambda n: self.progress("readings", n, len(cands)),
                         **self._pool)
+        score = bic(self.exp, cur.ms, cur.k, self.n_fit)     # without a round's dispersion
         for c, r in zip(cands, fits):
-            c.record(r, self.exp, self.n_fit, cur.score)
+            c.record(r, self.exp, self.n_fit, score)
             c.runs, c.fit_time = r.runs, r.time
         keep = [c for c in cands if c.ok and c.delta_score < -self.significance]
         for c in cands:
@@ -425,16 +439,16 @@ class Diagnosis:
                      f"{'added' if c in keep else 'not significant'}")
         if not keep:
             return cur, cands
-        added = [(c.placement, c.placement.start({})) for c in keep]
+        added = cur.added + [(c.placement, c.placement.start({})) for c in keep]
         r = fit_chain(Chain(cur.key, added), self.context)
-        new = Current(cur.doc, cur.key, r.cost, r.ms, 0.0, added, {},
-                      [{"at_bound": [], "ms": dict(r.ms)} for _ in keep])
+        new = Current(cur.doc, cur.key, r.cost, r.ms, 0.0, added, dict(cur.stderr),
+                      cur.steps + [{"at_bound": [], "ms": dict(r.ms)} for _ in keep])
         new.score = bic(self.exp, r.ms, new.k, self.n_fit)
         return new, cands
 
     def run(self) -> dict:
-        """compare, the readings (round 0), then rounds of screen / refine / accept, then
-        the report (on the dask backend, every fit on one cluster)."""
+        """compare, rounds of screen / refine / accept, the readings, then the report
+        (on the dask backend, every fit on one cluster)."""
         if self.backend != "dask":
             return self._run()
         with dask_cluster(self.jobs, self.scheduler) as address:
@@ -451,7 +465,6 @@ class Diagnosis:
         self.timing["compare"] = _time.perf_counter() - t0
         cur = Current(self.exp.doc, nominal_key, cmp.fit_cost["cost"], cmp.fit_cost["ms"],
                       bic(self.exp, cmp.fit_cost["ms"], 0, self.n_fit))
-        cur, self.readings_table = self.measurement(cur)
         rounds, self.stop = [], "max effects"
         for rnd in range(1, max(self.max_effects, 0) + 1):
             tr = _time.perf_counter()
@@ -469,6 +482,7 @@ class Diagnosis:
                 self.log("  residuals are at the noise level")
                 self.stop = "noise"
                 break
+        cur, self.readings_table = self.measurement(cur)
         report = self.make_report(cmp, rounds, cur)
         self.timing["total"] = _time.perf_counter() - t0
         report["timing"] = {k: round(v, 3) for k, v in self.timing.items()}

@@ -42,8 +42,8 @@ changes the readings of the ``measured:`` block (:mod:`.measure`) with
 quantisation step: the lattice the measured values lie on) is declared
 ``EffectParam(..., fit=False)`` and estimated by :meth:`Effect.estimate`, which may
 also say that the data show no sign of the effect (no candidate). Such an effect
-declares ``reading = True``: the diagnosis settles the readings before the model's
-effects (its round 0), with the reading changes alone (what :meth:`Effect.place` adds
+declares ``reading = True``: the diagnosis settles the readings after the model's
+effects (its "readings" stage), with the reading changes alone (what :meth:`Effect.place` adds
 to the model besides, e.g. a quantizer in a loop, is for ``effects add``).
 
 Netlists are plain YAML documents here (``dict``); :func:`unique_name` and
@@ -167,7 +167,7 @@ class Effect:
     nests: ClassVar[dict[str, Callable[[dict], dict]]] = {}
     whole_netlist: ClassVar[bool] = False
     structural: ClassVar[bool] = False
-    reading: ClassVar[bool] = False     # on what is measured only: settled first (round 0)
+    reading: ClassVar[bool] = False     # on what is measured only: settled last
 
     def __init_subclass__(cls, id: str | None = None, applies_to=None, hints=None,
                           whole_netlist: bool | None = None, **kw):
