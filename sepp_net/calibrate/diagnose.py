@@ -179,7 +179,6 @@ class Diagnosis:
         if backend not in (None, *BACKENDS):
             raise UserError(f"backend must be one of {', '.join(BACKENDS)}, got '{backend}'")
         self.backend, self.scheduler = backend, scheduler
-        self._given_scheduler = scheduler
         self.max_effects = max_effects
         self.significance, self.min_gain = significance, min_gain
         self.log = log or (lambda msg: None)
@@ -235,7 +234,7 @@ class Diagnosis:
         for eid in self.effect_ids or list(fx.EFFECTS):
             eff = fx.get(eid)
             if eff.reading:
-                continue             # settled before the rounds (:meth:`measurement`)
+                continue             # settled after the rounds (:meth:`measurement`)
             for at in eff.targets(doc):
                 fixed = eff.estimate(doc, at, measured)    # None: the data show no sign
                 if fixed is None:
@@ -398,13 +397,9 @@ class Diagnosis:
         new.score = bic(self.exp, r.ms, new.k, self.n_fit)
         return new
 
-    def measurement(self, cur: Current) -> tuple[Current, list[Candidate]]:
-        """The last stage, "readings": the effects on the readings (``reading = True``:
-        a quantisation step estimated from the data) on the final model, each reading
-        alone (one run each: nothing is fitted), kept if it lowers the score by more
-        than ``significance``; the readings are independent, so every such one is
-        kept. Tried only on a signal the model explains to the noise (mean r^2 <=
-        READING_MS): elsewhere the residual is the model's, and rounding it is chance."""
+    def _reading_candidates(self, cur: Current) -> list[Candidate]:
+        """A candidate per reading effect and column the data show it at (its values
+        estimated from them), on signals the current model explains to the noise."""
         measured = {s: self.exp.data.columns[s] for s in self.exp.signals}
         cands = []
         for eid in self.effect_ids or list(fx.EFFECTS):
@@ -422,6 +417,16 @@ class Diagnosis:
                 pl = Placement(eff, at, fixed=dict(fixed))
                 cands.append(Candidate(pl, cur.doc, Chain(cur.key, [*cur.added,
                                                                     (pl, pl.start({}))]), 0))
+        return cands
+
+    def measurement(self, cur: Current) -> tuple[Current, list[Candidate]]:
+        """The last stage, "readings": the effects on the readings (``reading = True``:
+        a quantisation step estimated from the data) on the final model, each reading
+        alone (one run each: nothing is fitted), kept if it lowers the score by more
+        than ``significance``; the readings are independent, so every such one is
+        kept. Tried only on a signal the model explains to the noise (mean r^2 <=
+        READING_MS): elsewhere the residual is the model's, and rounding it is chance."""
+        cands = self._reading_candidates(cur)
         if not cands:
             return cur, []
         self.progress("readings", 0, len(cands))
@@ -434,9 +439,11 @@ class Diagnosis:
             c.runs, c.fit_time = r.runs, r.time
         keep = [c for c in cands if c.ok and c.delta_score < -self.significance]
         for c in cands:
+            verdict = (f"dBIC {c.delta_score:.1f} -> "
+                       f"{'added' if c in keep else 'not significant'}" if c.ok
+                       else c.result.status)
             self.log(f"  reading: {c.effect.id} at {c.placement.at}: {fmt_params(c.to_dict())}"
-                     f" (estimated from the data), dBIC {c.delta_score:.1f} -> "
-                     f"{'added' if c in keep else 'not significant'}")
+                     f" (estimated from the data), {verdict}")
         if not keep:
             return cur, cands
         added = cur.added + [(c.placement, c.placement.start({})) for c in keep]
@@ -452,11 +459,11 @@ class Diagnosis:
         if self.backend != "dask":
             return self._run()
         with dask_cluster(self.jobs, self.scheduler) as address:
-            self.scheduler = address
+            given, self.scheduler = self.scheduler, address
             try:
                 return self._run()
             finally:
-                self.scheduler = self._given_scheduler
+                self.scheduler = given
 
     def _run(self) -> dict:
         t0 = _time.perf_counter()
