@@ -26,7 +26,7 @@ components:
               stroke: 0.1 m, V0_A: 50 cm^3, V0_B: 50 cm^3, h: 50 W/(m^2*K), b_visc: $b_visc}
   mass:      {type: mechanical.Mass, m: $m_eq, x0: 0 m}
   sensor:    {type: mechanical.PositionSensor}
-  transducer: {type: signal.Gain, k: 25}          # 25 V/m
+  transducer: {type: signal.Gain, k: 25 V/m}
   setpoint:  {type: signal.Step, height: $u_ref, t_step: $t_step}
   error:     {type: signal.Sum, k1: 1, k2: -1, k3: 1}   # u_ref - measured + ref
   ctrl:      {type: signal.PID, kp: $kp, ki: 0, kd: 0, y_min: -10 V, y_max: 10 V}

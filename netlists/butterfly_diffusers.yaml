@@ -16,8 +16,8 @@ parameters:
   p_comp: 1.6 bar         # mean compressor pressure (absolute)
   p_comp_amp: 0.1 bar     # amplitude of the compressor pressure swing
   f_comp: 1/60 Hz    # frequency of the compressor pressure swing (1/60 Hz)
-  kp_flow: 0.3            # PI proportional gain [V/(kg/s)]
-  ki_flow: 0.5            # PI integral gain [V/(kg/s)/s]
+  kp_flow: 0.3 V*s/kg     # PI proportional gain (V per kg/s)
+  ki_flow: 0.5 V/kg       # PI integral gain (V per kg/s, per s)
 components:
   comp_p:    {type: signal.Sine, offset: $p_comp, amplitude: $p_comp_amp, freq: $f_comp}
   compressor: {type: pneumatic.PressureSource, p: $p_comp, T: 293.15 K}   # p_in overrides p

@@ -19,7 +19,7 @@ components:
   ground:    {type: mechanical.Fixed}
   load:      {type: mechanical.Force, F: -2000 N}
   sensor:    {type: mechanical.PositionSensor}
-  transducer: {type: signal.Gain, k: 25}          # 25 V/m
+  transducer: {type: signal.Gain, k: 25 V/m}
   ref:       {type: signal.Step, height: $u_ref, t_step: $t_step}
   error:     {type: signal.Sum, k1: 1, k2: -1}
   ctrl:      {type: signal.PID, kp: $kp, ki: 0, kd: 0, y_min: -10 V, y_max: 10 V}

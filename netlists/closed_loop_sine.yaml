@@ -22,7 +22,7 @@ components:
   ground:    {type: mechanical.Fixed}
   load:      {type: mechanical.Force, F: -2000 N}
   sensor:    {type: mechanical.PositionSensor}
-  transducer: {type: signal.Gain, k: 25}          # 25 V/m
+  transducer: {type: signal.Gain, k: 25 V/m}
   ref:       {type: signal.Sine, offset: $ref_offset, amplitude: $ref_amp, freq: $ref_freq,
               phase: -1.5707963267948966}
   error:     {type: signal.Sum, k1: 1, k2: -1}

@@ -22,7 +22,7 @@ components:
   ground:    {type: mechanical.Fixed}
   load:      {type: mechanical.Force, F: -2000 N}
   sensor:    {type: mechanical.PositionSensor}
-  transducer: {type: signal.Gain, k: 25}          # 25 V/m
+  transducer: {type: signal.Gain, k: 25 V/m}
   # starting 3/4 period early puts t = 0 at the trough, rising
   ref:       {type: signal.Triangle, offset: $ref_base + $ref_amp / 2, amplitude: $ref_amp / 2,
               freq: $ref_freq, t_start: -0.75 / $ref_freq}

@@ -23,7 +23,7 @@ components:
   spring:    {type: mechanical.Spring, k: 5000 N/m}
   ground:    {type: mechanical.Fixed, x0: $x_start}      # spring relaxed at the start position
   sensor:    {type: mechanical.PositionSensor, offset: $x_start}
-  transducer: {type: signal.Gain, k: 25}          # 25 V/m
+  transducer: {type: signal.Gain, k: 25 V/m}
   ref:       {type: signal.Step, height: $u_ref, t_step: $t_step}
   error:     {type: signal.Sum, k1: 1, k2: -1}
   ctrl:      {type: signal.PID, kp: $kp, ki: 0, kd: 0, y_min: -10 V, y_max: 10 V}

@@ -19,14 +19,14 @@ components:
   ground:    {type: mechanical.Fixed}
   load:      {type: mechanical.Force, F: -2000 N}
   sensor:    {type: mechanical.PositionSensor}
-  transducer: {type: signal.Gain, k: 25}          # 25 V/m
+  transducer: {type: signal.Gain, k: 25 V/m}
   # reference = table + sine [V]: steps 0 -> 2 -> 6 -> 5.5 -> 1 V (40 ms edges, holds of
   # 2.5-3.5 s), a slow triangle 1 -> 7 -> 4 V (2 V/s = 80 mm/s, 13-17.5 s), a hold, and a
   # 0.1 Hz sine of 2 V about 4 V (one period, 18.5-28.5 s)
   steps:     {type: signal.Table, method: linear,
               t:      [0, 0.5, 0.54, 3.5, 3.54, 7.0, 7.04, 9.5, 9.54, 13.0, 16.0, 17.5],
               values: [0, 0,   2,    2,   6,    6,   5.5,  5.5, 1,    1,    7,    4]}
-  wave:      {type: signal.Sine, amplitude: 2, freq: 0.1 Hz, offset: 0, t_start: 18.5 s}
+  wave:      {type: signal.Sine, amplitude: 2 V, freq: 0.1 Hz, offset: 0, t_start: 18.5 s}
   ref:       {type: signal.Sum, k1: 1, k2: 1}
   error:     {type: signal.Sum, k1: 1, k2: -1}
   ctrl:      {type: signal.PID, kp: $kp, ki: 0, kd: 0, y_min: -10 V, y_max: 10 V}

@@ -226,7 +226,7 @@ def cmd_components(args):
     print("ports:")
     for k, p in d["ports"].items():
         extra = "" if p.get("required", True) else " (optional)"
-        unit = f" [{p['unit']}]" if "unit" in p else ""
+        unit = f" [{p.get('rule', p['unit'])}]" if "unit" in p else ""
         print(f"  {k:14s} {p['domain']}{unit}{extra}  {p['doc']}")
     print("parameters:")
     for k, p in d["params"].items():
@@ -234,15 +234,15 @@ def cmd_components(args):
         if p["min"] is not None or p["max"] is not None:
             bounds = f" [{'' if p['min'] is None else p['min']}..{'' if p['max'] is None else p['max']}]"
         default = "required" if p["default"] is None else repr(p["default"])
-        print(f"  {k:14s} [{p['unit']}] default {default}{bounds}  {p['doc']}")
+        print(f"  {k:14s} [{p.get('rule', p['unit'])}] default {default}{bounds}  {p['doc']}")
     if d["states"]:
         print("states:")
         for k, s in d["states"].items():
-            print(f"  {k:14s} [{s['unit']}] start {s['start']!r}  {s['doc']}")
+            print(f"  {k:14s} [{s.get('rule', s['unit'])}] start {s['start']!r}  {s['doc']}")
     if d["outputs"]:
         print("outputs:")
         for k, o in d["outputs"].items():
-            print(f"  {k:14s} [{o['unit']}]  {o['doc']}")
+            print(f"  {k:14s} [{o.get('rule', o['unit'])}]  {o['doc']}")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -37,7 +37,8 @@ from .graphs import condensation, connected_sets, strongly_connected, topologica
 from .matching import min_weight_full_matching
 from .names import display_name
 from .netlist import Expr, Netlist
-from .units import ANY, si_unit_of, signal_units_agree
+from .signal_units import LENIENT, infer
+from .units import ANY, si_unit_of
 from .values import Bindings, build_bindings, resolve_netlist_params
 
 
@@ -71,6 +72,8 @@ class DAE:
     instances: dict[str, Component]
     counts: dict[str, int] = field(default_factory=dict)
     aliases: dict[str, str] = field(default_factory=dict)
+    # the unit of every component parameter, as inferred for "*" ones (var_units likewise)
+    param_units: dict[str, str] = field(default_factory=dict)
     # netlist-level parameters: one symbol each; every component parameter (p) as an
     # expression of them; ``bindings`` resolves a run's overrides to the vectors (q, p)
     q: Any = None
@@ -173,6 +176,7 @@ class Assembled:
     instances: dict[str, Component]
     n_sets: int
     events: list = field(default_factory=list)   # (component, When | Every)
+    units: dict = field(default_factory=dict)    # inferred signal units (signal_units.py)
 
 
 def assemble(net: Netlist, inst: Instantiated) -> Assembled:
@@ -183,9 +187,15 @@ def assemble(net: Netlist, inst: Instantiated) -> Assembled:
     out = Assembled([], [], list(inst.states), list(inst.unknowns), [], {}, 0)
     written = _component_equations(net, inst, connected, out)
     problems = Problems()
+    signals, locs = [], []
     for members in connected_sets(inst.nodes, edges):
         out.n_sets += 1
-        _connection_set(sorted(members), net, inst, edge_loc, out, problems)
+        members = sorted(members)
+        _connection_set(members, net, inst, edge_loc, out, problems)
+        if all(inst.nodes[m].domain.causal for m in members):
+            signals.append(sorted(members, key=lambda m: inst.nodes[m].kind != "output"))
+            locs.append(_set_loc(members, net, edge_loc))
+    out.units = infer(net, signals, locs, parameter_dims(net), problems)
     problems.raise_if_any()
     out.ode = _derivatives(net, out.states, written)
     return out
@@ -264,31 +274,23 @@ def _component_equations(net, inst, connected, out: Assembled) -> dict[str, Equa
     return written
 
 
-def _signal_units(names, decls, file, line, problems) -> None:
-    """Every signal port of a set holds the same quantity (docs/netlist_format.md, Signal
-    units): the output's unit agrees with each input's (``1`` and ``*`` agree with any)."""
-    outs = [(n, d) for n, d in zip(names, decls) if d.kind == "output"]
-    for n_out, d_out in outs[:1]:
-        for n, d in zip(names, decls):
-            if d.kind == "input" and not signal_units_agree(d_out.unit, d.unit):
-                problems.add(f"signal units do not match: {n_out} [{d_out.unit}] feeds {n} "
-                             f"[{d.unit}]", file, line, hint="convert between them with a "
-                             "gain block (e.g. a transducer's V/m)")
+def _set_loc(members, net, edge_loc) -> tuple:
+    """(file, line) of a connection set: the first connection naming one of its ports."""
+    loc = next((edge_loc[m] for m in members if m in edge_loc), None)
+    return (loc.file, loc.line) if loc else (net.file, None)
 
 
 def _connection_set(members, net, inst, edge_loc, out: Assembled, problems) -> None:
     decls = [inst.nodes[m] for m in members]
     names = [f"{c}.{p}" for c, p in members]
-    loc = next((edge_loc[m] for m in members if m in edge_loc), None)
-    file, line = (loc.file, loc.line) if loc else (net.file, None)
+    file, line = _set_loc(members, net, edge_loc)
     doms = {d.domain.name for d in decls}
     if len(doms) > 1:
         kinds = ", ".join(f"{n} ({d.domain.name})" for n, d in zip(names, decls))
         problems.add(f"ports of different domains are connected: {kinds}", file, line,
                      hint="connect pneumatic to pneumatic, translational to translational")
         return
-    if decls[0].domain.causal:
-        _signal_units(names, decls, file, line, problems)
+    if decls[0].domain.causal:        # units: signal_units.infer, after every set
         _signal_set(members, decls, names, inst.bound_of, net, out.residuals, out.owners,
                     problems, file, line)
         return
@@ -399,11 +401,21 @@ def build_dae(net: Netlist, inst: Instantiated, system: Assembled, causal: Causa
               bindings=bindings)
     if inst.discretes or system.events:
         _add_discretes(dae, net, inst, system.events, ex[3:])
+    dae.var_units = {n: _shown(u, system.units.get(n)) for n, u in dae.var_units.items()}
+    dae.param_units = {s.name: _shown(s.unit, system.units.get(s.name)) for s in inst.params}
     dae.counts = {"components": len(net.components), "connection sets": system.n_sets,
                   "states": len(states), "algebraic variables": len(causal.tears),
                   "equations": len(system.residuals) + len(states),
                   "eliminated variables": len(causal.explicit)}
     return dae
+
+
+def _shown(declared: str, inferred: str | None) -> str:
+    """The unit of a variable: as declared, or as inferred where it is declared ``*`` (a
+    generic block's) or says nothing (``1``); ``1`` where nothing decided it."""
+    if declared != ANY and declared not in LENIENT:
+        return declared
+    return inferred or "1"
 
 
 def _event_expressions(events) -> list:

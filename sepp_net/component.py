@@ -55,7 +55,11 @@ Declarations (class attributes, in order):
   error. ``required=False`` ports may be left open: an open port has zero through
   variables (a plugged pneumatic port, a free flange).
 * :class:`Input` / :class:`Output` -- causal signal ports with a unit. An open input
-  takes its ``default`` (a number or the name of a Param) or is an error.
+  takes its ``default`` (a number or the name of a Param) or is an error. A generic
+  block's port has the unit ``"*"`` and a ``rule`` saying which (``Output("*",
+  rule="k*u")``: the unit of k times that of u); parameters, states and variables of
+  unit ``"*"`` may have one too (``Param("*", rule="y/(u*s)")``). The compiler infers
+  every signal's unit from the rules and the declared units (:mod:`sepp_net.signal_units`).
 * :class:`Param` -- a parameter with unit, default, bounds and doc. Parameters are
   CasADi symbols at compile time; ``structural=True`` ones (a centre type, a table) are
   plain Python values fixed at compile time.
@@ -93,6 +97,7 @@ from typing import Any, ClassVar
 
 from .domains import Domain, domain as _domain
 from .guard import finite_problem
+from .signal_units import check_rules, show
 
 REQUIRED = object()   # marker: a Param without default must be given in the netlist
 
@@ -128,8 +133,9 @@ class Port(Declaration):
 class Input(Declaration):
     kind = "input"
 
-    def __init__(self, unit: str = "1", doc: str = "", default: Any = REQUIRED):
-        self.unit, self.doc, self.default = unit, doc, default
+    def __init__(self, unit: str = "1", doc: str = "", default: Any = REQUIRED,
+                 rule: str | None = None):
+        self.unit, self.doc, self.default, self.rule = unit, doc, default, rule
         self.domain = _domain("signal")
 
     @property
@@ -140,8 +146,9 @@ class Input(Declaration):
 class Output(Declaration):
     kind = "output"
 
-    def __init__(self, unit: str = "1", doc: str = "", nominal: float = 1.0):
-        self.unit, self.doc, self.nominal = unit, doc, nominal
+    def __init__(self, unit: str = "1", doc: str = "", nominal: float = 1.0,
+                 rule: str | None = None):
+        self.unit, self.doc, self.nominal, self.rule = unit, doc, nominal, rule
         self.domain = _domain("signal")
         self.required = False
 
@@ -151,8 +158,10 @@ class Param(Declaration):
 
     def __init__(self, unit: str = "1", default: Any = REQUIRED, min: float | None = None,
                  max: float | None = None, doc: str = "", structural: bool = False,
-                 choices: tuple | None = None, min_open: bool = False):
+                 choices: tuple | None = None, min_open: bool = False,
+                 rule: str | None = None):
         self.unit, self.default, self.min, self.max = unit, default, min, max
+        self.rule = rule
         self.doc, self.structural, self.choices = doc, structural, choices
         self.min_open = min_open   # True: value must be > min, not >= min
 
@@ -204,16 +213,17 @@ class State(Declaration):
     kind = "state"
 
     def __init__(self, unit: str = "1", start: float | str = 0.0, nominal: float = 1.0,
-                 doc: str = ""):
+                 doc: str = "", rule: str | None = None):
         self.unit, self.start, self.nominal, self.doc = unit, start, nominal, doc
+        self.rule = rule
 
 
 class Var(Declaration):
     kind = "var"
 
     def __init__(self, unit: str = "1", nominal: float = 1.0, start: float | None = None,
-                 doc: str = ""):
-        self.unit, self.nominal, self.doc = unit, nominal, doc
+                 doc: str = "", rule: str | None = None):
+        self.unit, self.nominal, self.doc, self.rule = unit, nominal, doc, rule
         self.start = nominal if start is None else start
 
 
@@ -222,8 +232,10 @@ class Discrete(Declaration):
     ``start`` is a number or the name of a Param."""
     kind = "discrete"
 
-    def __init__(self, unit: str = "1", start: float | str = 0.0, doc: str = ""):
+    def __init__(self, unit: str = "1", start: float | str = 0.0, doc: str = "",
+                 rule: str | None = None):
         self.unit, self.start, self.doc, self.nominal = unit, start, doc, 1.0
+        self.rule = rule
 
 
 @dataclass
@@ -289,6 +301,7 @@ class Component:
         decls.update({k: v for k, v in vars(cls).items() if isinstance(v, Declaration)})
         cls.declarations = decls
         cls.type_name = type_name
+        check_rules(cls)
         if type_name is not None:
             if cls.equations is Component.equations and not cls.of_kind("part"):
                 raise TypeError(f"component {cls.__name__} ({type_name}) must define "
@@ -379,27 +392,30 @@ class Component:
         out = {"type": cls.type_name, "doc": inspect.cleandoc(cls.__doc__ or ""), "ports": {},
                "params": {}, "states": {}, "outputs": {}}
         for k, d in cls.declarations.items():
+            rule = {"rule": show(d.rule)} if getattr(d, "rule", None) else {}
             if d.kind == "port":
                 out["ports"][k] = {"domain": d.domain.name, "doc": d.doc,
                                    "required": d.required, "storage": d.storage}
             elif d.kind in ("input", "output"):
                 out["ports"][k] = {"domain": "signal " + d.kind, "unit": d.unit, "doc": d.doc,
                                    "required": d.required,
-                                   "default": None if d.kind == "output" else unit_default(d)}
+                                   "default": None if d.kind == "output" else unit_default(d),
+                                   **rule}
             elif d.kind == "param":
                 out["params"][k] = {"unit": d.unit, "default": unit_default(d), "min": d.min,
                                     "max": d.max, "doc": d.doc, "structural": d.structural,
-                                    "choices": d.choices}
+                                    "choices": d.choices, **rule}
             elif d.kind in ("state", "discrete"):
                 doc = d.doc if d.kind == "state" else f"discrete, changes at events: {d.doc}"
                 out["states"][k] = {"unit": d.unit, "start": d.start, "nominal": d.nominal,
-                                    "doc": doc}
+                                    "doc": doc, **rule}
             elif d.kind == "var":
-                out["outputs"][k] = {"unit": d.unit, "doc": d.doc}
+                out["outputs"][k] = {"unit": d.unit, "doc": d.doc, **rule}
             elif d.kind == "part":
                 out.setdefault("parts", {})[k] = {"type": d.type_name, "doc": d.doc}
         for k, d in cls.of_kind("output").items():
-            out["outputs"][k] = {"unit": d.unit, "doc": d.doc}
+            out["outputs"][k] = {"unit": d.unit, "doc": d.doc,
+                                 **({"rule": show(d.rule)} if d.rule else {})}
         return out
 
 

@@ -41,7 +41,7 @@ from .component import REQUIRED, Component, Param, PathParam, lookup
 from .dimensions import FUNCS as DIM_FUNCS, Dim, check_bindings, parameter_dims
 from .errors import NetlistError, Problems
 from .names import internal_name
-from .units import ANY, UnitError, dimension_of, to_si
+from .units import ANY, UnitError, dimension_of, named_unit_of, to_si
 
 
 # -- YAML with line numbers ---------------------------------------------------------------
@@ -206,6 +206,15 @@ class ComponentSpec:
     values: dict[str, Any] = field(default_factory=dict)   # SI float, structural value, or Expr
     lines: dict[str, int] = field(default_factory=dict)
     loc: Loc = field(default_factory=Loc)
+    # pint dimensionality of each value of a "*" parameter written with a unit ("25 V/m");
+    # absent: a bare number (sepp_net/signal_units.py)
+    dims: dict[str, Any] = field(default_factory=dict)
+
+    def written_unit(self, key: str) -> str:
+        """The SI unit parameter ``key``'s value is written in: its declared unit, or for
+        one of unit ``*`` that of the quantity given (``25 V/m`` -> ``V/m``), else ``*``."""
+        unit = self.cls.declarations[key].unit
+        return named_unit_of(self.dims[key]) if unit == ANY and key in self.dims else unit
 
 
 @dataclass(frozen=True)
@@ -333,6 +342,7 @@ class Netlist:
                 value = _component_value(decl, plain(node))
                 if isinstance(decl, PathParam):
                     value = _existing_file(value, self.base_dir)
+                dims = _stated_dims(plain(node)) if decl.unit == ANY else None
             except (UnitError, ValueError) as exc:
                 problems.add(f"parameter '{key}': {exc}", loc.file, line, name)
                 continue
@@ -353,6 +363,8 @@ class Netlist:
                     continue
             spec.values[key] = value
             spec.lines[key] = line
+            if dims is not None:
+                spec.dims[key] = dims
         for key, decl in params.items():
             if key not in spec.values and key not in raw and decl.default is REQUIRED:
                 problems.add(f"{type_name} needs parameter '{key}' [{decl.unit}]", loc.file,
@@ -473,6 +485,17 @@ def _existing_file(raw, base_dir: Path) -> str:
 
 def _raise_bad(raw):
     raise ValueError(f"a netlist parameter must be a number or a quantity, got {raw!r}")
+
+
+def _stated_dims(raw):
+    """The dimensionality a quantity (or a list of them: a table) is written with; None
+    for bare numbers. ValueError for a table whose entries differ in dimension."""
+    found = {dimension_of(v) for v in (raw if isinstance(raw, list) else [raw])
+             if isinstance(v, str)} - {None}
+    if len(found) > 1:
+        raise ValueError("the entries are of different dimensions ("
+                         + ", ".join(sorted(map(str, found))) + ")")
+    return found.pop() if found else None
 
 
 def _component_value(decl: Param, raw):

@@ -441,6 +441,8 @@ class Model:
         decl = self.netlist.parameters.get(name)
         if decl is not None:
             return named_unit_of(decl.dim) if decl.dim is not None else "1"
+        if name in self.dae.param_units:       # a component parameter, "*" ones inferred
+            return self.dae.param_units[name]
         comp, _, pname = name.rpartition(".")
         inst = self.dae.instances.get(comp)
         spec = getattr(type(inst), "declarations", {}).get(pname) if inst is not None else None

@@ -60,7 +60,7 @@ def signal_units_agree(a: str, b: str) -> bool:
     """Whether a signal of unit ``a`` may feed a port of unit ``b``: the same dimension,
     or either is ``"1"``/``"*"`` (a generic block's signal: a gain, a sum, a PID carries
     whatever it is given)."""
-    if {a, b} & {"1", "*", "", "-"}:
+    if {a, b} & {"1", ANY, "", "-"}:
         return True
     return unit(a).dimensionality == unit(b).dimensionality
 
@@ -160,15 +160,30 @@ def si_unit_of(dims) -> str:
 
 def named_unit_of(dims) -> str:
     """The SI unit of a dimensionality by its name where it has one (V, Pa, N, ...), else
-    as :func:`si_unit_of` writes it."""
+    as a quotient or product of two named units (``V/m``, ``m/V``, ``V*s``,
+    ``V/(kg/s)``), else as :func:`si_unit_of` writes it."""
     for name in _NAMED:
-        if unit(name).dimensionality == dims:
+        if _dims(name) == dims:
             return name
+    simple = [b for b in _NAMED[1:] if not set(b) & set("/*^")]
+    for denominators in (simple, _NAMED[1:]):          # V/m before 1/(m/V)
+        for a in _NUMERATORS:
+            for b in denominators:
+                if _dims(a) / _dims(b) == dims:
+                    return f"{a}/({b})" if set(b) & set("/*") else f"{a}/{b}"
+                if _dims(a) * _dims(b) == dims and a != "1":
+                    return f"{b}*{a}" if a == "s" else f"{a}*{b}"     # V*s, N*s
     return si_unit_of(dims)
 
 
+def _dims(name: str):
+    return unit(name).dimensionality
+
+
 _NAMED = ("1", "m", "s", "kg", "K", "V", "A", "Pa", "N", "J", "W", "Hz", "m/s", "kg/s",
-          "m^3/s", "N*m", "m^2", "m^3")
+          "m^3/s", "N*m", "m^2", "m^3", "m/s^2")
+_NUMERATORS = ("V", "1", "m", "s", "kg", "N", "Pa", "A", "W", "J", "K", "m/s", "kg/s",
+               "m^3/s")
 _BASE = {"[length]": "m", "[mass]": "kg", "[time]": "s", "[current]": "A",
          "[temperature]": "K", "[substance]": "mol", "[luminosity]": "cd"}
 

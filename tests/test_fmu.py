@@ -235,6 +235,21 @@ def test_model_description_parameters_units_bounds_and_structure(closed_loop, di
     assert d["p_cmd"].find("Real").get("start") == "500000.0"
 
 
+def test_model_description_carries_the_inferred_signal_units(closed_loop):
+    """Signals carry units (issue 14): the outputs u and ref, the controller's output and
+    the transducer's are V (25 V/m · m), the gain k is V/m, the step height $u_ref V;
+    the V unit has its SI base exponents kg m^2 s^-3 A^-1."""
+    v = _variables(closed_loop[1])
+    for name in ("u", "ref", "ctrl.y", "transducer.y", "ctrl.y_max", "u_ref"):
+        assert v[name].find("Real").get("unit") == "V", name
+    assert v["transducer.k"].find("Real").get("unit") == "V/m"
+    with zipfile.ZipFile(closed_loop[1]) as zf:
+        root = ET.fromstring(zf.read("modelDescription.xml"))
+    volt = [u for u in root.iter("Unit") if u.get("name") == "V"][0].find("BaseUnit")
+    assert (volt.get("kg"), volt.get("m"), volt.get("s"), volt.get("A")) == \
+        ("1", "2", "-3", "-1")
+
+
 def test_cli_export_writes_the_fmu_atomically(tmp_path, capsys):
     """`sepp-net export NETLIST --fmu PATH` exits 0, replaces an existing file, leaves no
     temporary file behind."""

@@ -90,7 +90,7 @@ def test_force_on_damped_mass_reaches_F_over_b_with_time_constant_m_over_b():
     net.add("damper", "mechanical.Damper", d=b)
     net.add("ground", "mechanical.Fixed")
     net.add("push", "mechanical.Force", F=F)
-    net.add("extra", "signal.Constant", k=F_extra)
+    net.add("extra", "signal.Constant", k=f"{F_extra} N")    # a force: y [N] feeds F_in
     net.connect("mass.flange", "damper.a", "push.flange")
     net.connect("damper.b", "ground.flange")
     net.connect("extra.y", "push.F_in")

@@ -192,13 +192,20 @@ def test_a_position_into_a_voltage_input_is_exit_2_at_its_line(tmp_path, capsys)
     assert "net.yaml:16: signal units do not match: sensor.x [m] feeds valve.u [V]" in err
 
 
-def test_a_generic_block_between_them_is_accepted(tmp_path):
-    """Through a signal.Gain (unit 1 in and out) the same wiring compiles: 1 agrees with
-    any unit."""
+def test_a_generic_block_between_them_is_accepted(tmp_path, capsys):
+    """Through a signal.Gain of 25 V/m the same wiring compiles (y = k·u: V/m · m = V, the
+    valve's unit). The bare gain 25 is a pure number, so its y is in m and feeding the
+    valve's V is exit 2 at the connection's line (17) -- since signals carry units
+    (issue 14); before, any gain passed."""
     net = tmp_path / "net.yaml"
-    net.write_text(SENSOR_INTO_VALVE.replace("[sensor.x, valve.u]",
-                                             "[sensor.x, gain.u]\n  - [gain.y, valve.u]"))
+    wired = SENSOR_INTO_VALVE.replace("[sensor.x, valve.u]",
+                                      "[sensor.x, gain.u]\n  - [gain.y, valve.u]")
+    net.write_text(wired.replace("k: 25}", "k: 25 V/m}"))
     assert cli.main(["check", str(net)]) == 0
+    net.write_text(wired)
+    assert cli.main(["check", str(net)]) == 2
+    assert "net.yaml:17: gain: signal units do not match: y = k*u gives [m]" in \
+        capsys.readouterr().err
 
 
 def test_signal_units_agree_rule():

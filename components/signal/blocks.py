@@ -12,10 +12,10 @@ class SISO(Component):
 
     Input ``u``, output ``y``; a subclass defines :meth:`output` (``y = output()``) or
     its own ``equations()`` (a block with states), and may redeclare ``u`` / ``y`` with
-    its own doc.
+    its own doc and unit rule (the default: y has the unit of u).
     """
-    u = Input("1", doc="input")
-    y = Output("1", doc="output")
+    u = Input("*", doc="input")
+    y = Output("*", rule="u", doc="output")
 
     def output(self):
         """y as an expression of ``self.u`` and the parameters."""
@@ -32,8 +32,8 @@ def _auto_eps(eps, span):
 
 class Gain(SISO, type_name="signal.Gain"):
     """``y = k u``. Source: Modelica.Blocks.Math.Gain; thesis transducer 25 V/m."""
-    k = Param("*", default=1.0, doc="gain")
-    y = Output("1", doc="k·u")
+    k = Param("*", default=1.0, doc="gain (its unit converts: 25 V/m makes m into V)")
+    y = Output("*", rule="k*u", doc="k·u")
 
     def output(self):
         return self.k * self.u
@@ -44,13 +44,13 @@ class Sum(Component, type_name="signal.Sum"):
 
     Source: Modelica.Blocks.Math.Add3; thesis eq. (4.9) U_ER = U_D - U_M.
     """
-    u1 = Input("1", doc="first input")
-    u2 = Input("1", doc="second input")
-    u3 = Input("1", default=0.0, doc="third input (0 when open)")
-    k1 = Param("1", default=1.0, doc="gain of u1")
-    k2 = Param("1", default=1.0, doc="gain of u2")
-    k3 = Param("1", default=1.0, doc="gain of u3")
-    y = Output("1", doc="weighted sum")
+    u1 = Input("*", doc="first input")
+    u2 = Input("*", rule="y/k2", doc="second input")
+    u3 = Input("*", default=0.0, rule="y/k3", doc="third input (0 when open)")
+    k1 = Param("*", default=1.0, doc="gain of u1")
+    k2 = Param("*", default=1.0, doc="gain of u2")
+    k3 = Param("*", default=1.0, doc="gain of u3")
+    y = Output("*", rule="k1*u1", doc="weighted sum (every term of one unit)")
 
     def equations(self):
         self.eq(self.y, self.k1 * self.u1 + self.k2 * self.u2 + self.k3 * self.u3)
@@ -65,10 +65,11 @@ class Saturation(SISO, type_name="signal.Saturation"):
     limit), §Conventions;
     thesis §5.5 block 7 (erratum 11: a saturation, not a filter).
     """
-    y_min = Param("*", default=-10.0, doc="lower limit")
-    y_max = Param("*", default=10.0, doc="upper limit (> y_min)")
-    eps = Param("*", default=0.0, min=0, doc="corner width; 0 = 1e-3·(y_max - y_min)")
-    y = Output("1", doc="saturated u")
+    y_min = Param("*", default=-10.0, rule="u", doc="lower limit")
+    y_max = Param("*", default=10.0, rule="u", doc="upper limit (> y_min)")
+    eps = Param("*", default=0.0, min=0, rule="u",
+                doc="corner width; 0 = 1e-3·(y_max - y_min)")
+    y = Output("*", rule="u", doc="saturated u")
 
     def output(self):
         eps = _auto_eps(self.eps, self.y_max - self.y_min)
@@ -82,10 +83,11 @@ class DeadZone(SISO, type_name="signal.DeadZone"):
     corners of width ``eps`` (``eps = 0``: 1e-3·(u_max - u_min)). Source:
     Modelica.Blocks.Nonlinear.DeadZone (smoothed); docs/physics.md §Valves (spool overlap).
     """
-    u_min = Param("*", doc="lower end of the dead band")
-    u_max = Param("*", doc="upper end of the dead band (>= u_min)")
-    eps = Param("*", default=0.0, min=0, doc="corner width; 0 = 1e-3·(u_max - u_min)")
-    y = Output("1", doc="u outside the band minus the band edge, 0 inside")
+    u_min = Param("*", rule="u", doc="lower end of the dead band")
+    u_max = Param("*", rule="u", doc="upper end of the dead band (>= u_min)")
+    eps = Param("*", default=0.0, min=0, rule="u",
+                doc="corner width; 0 = 1e-3·(u_max - u_min)")
+    y = Output("*", rule="u", doc="u outside the band minus the band edge, 0 inside")
 
     def output(self):
         eps = _auto_eps(self.eps, self.u_max - self.u_min)
@@ -103,9 +105,9 @@ class FirstOrder(SISO, type_name="signal.FirstOrder"):
     """
     k = Param("*", default=1.0, doc="static gain")
     tau = Param("s", default=1.0, min=0, min_open=True, doc="time constant")
-    y0 = Param("*", default=0.0, doc="initial output")
-    x = State("1", start="y0", nominal=1.0, doc="lag state (= y)")
-    y = Output("1", doc="lagged output")
+    y0 = Param("*", default=0.0, rule="y", doc="initial output")
+    x = State("*", start="y0", nominal=1.0, rule="y", doc="lag state (= y)")
+    y = Output("*", rule="k*u", doc="lagged output")
 
     def equations(self):
         self.der(self.x, (self.k * self.u - self.x) / self.tau)

@@ -107,10 +107,10 @@ class TransferFunction(_CanonicalForm, type_name="signal.TransferFunction"):
     test: step responses of (s + 2)/(s + 1) and ω²/(s² + 2ζωs + ω²) against their
     closed forms.
     """
-    u = Input("1", doc="input")
+    u = Input("*", doc="input")
     num = Param("1", default=[1.0], structural=True, doc="numerator, highest power first")
     den = Param("1", structural=True, doc="denominator, highest power first (leading ≠ 0)")
-    y = Output("1", doc="output")
+    y = Output("*", rule="u", doc="output (a transfer function of pure numbers)")
 
     def equations(self):
         b, a = monic(self.num, self.den)
@@ -130,11 +130,11 @@ class TransportDelay(_CanonicalForm, type_name="signal.TransportDelay"):
     Emami-Naeini (Padé approximation of a delay); Modelica.Blocks.Nonlinear.
     PadeDelay. Reference test: phase at a frequency against -2 arg P(jωT) and gain 1.
     """
-    u = Input("1", doc="input")
+    u = Input("*", doc="input")
     delay = Param("s", default=0.1, min=0, min_open=True, doc="delay T")
     order = Param("1", default=4, structural=True, choices=tuple(range(1, MAX_ORDER + 1)),
                   doc="Padé order n (numerator and denominator degree)")
-    y = Output("1", doc="delayed input")
+    y = Output("*", rule="u", doc="delayed input")
 
     def equations(self):
         b, a = monic(*pade(int(self.order)))
@@ -153,14 +153,15 @@ class LimIntegrator(Component, type_name="signal.LimIntegrator"):
     LimIntegrator (made continuous: no events). Reference test: ramp k u t, clamp at
     the limit, leaving at the reversal with slope k u.
     """
-    u = Input("1", doc="input")
+    u = Input("*", doc="input")
     k = Param("*", default=1.0, doc="integrator gain")
-    y_min = Param("*", default=-1.0, doc="lower limit")
-    y_max = Param("*", default=1.0, doc="upper limit (> y_min)")
-    y_eps = Param("*", default=0.0, min=0, doc="width of the gate before a limit; 0 = 1e-6·range")
-    y0 = Param("*", default=0.0, doc="initial output (inside the limits)")
-    y_state = State("1", start="y0", doc="integral (the output)")
-    y = Output("1", doc="limited integral")
+    y_min = Param("*", default=-1.0, rule="y", doc="lower limit")
+    y_max = Param("*", default=1.0, rule="y", doc="upper limit (> y_min)")
+    y_eps = Param("*", default=0.0, min=0, rule="y",
+                  doc="width of the gate before a limit; 0 = 1e-6·range")
+    y0 = Param("*", default=0.0, rule="y", doc="initial output (inside the limits)")
+    y_state = State("*", start="y0", rule="y", doc="integral (the output)")
+    y = Output("*", rule="k*u*s", doc="limited integral")
 
     def equations(self):
         eps = ca.if_else(self.y_eps > 0, self.y_eps, 1e-6 * (self.y_max - self.y_min))
@@ -188,12 +189,12 @@ class Derivative(Component, type_name="signal.Derivative"):
     ``y = k (u - x)/T``. x0 = u(0) starts without a kick. Source: Modelica.Blocks.
     Continuous.Derivative. Reference test: a ramp a·t gives y = k a (1 - exp(-t/T)).
     """
-    u = Input("1", doc="input")
+    u = Input("*", doc="input")
     k = Param("*", default=1.0, doc="gain")
     T = Param("s", default=0.01, min=0, min_open=True, doc="filter time constant")
-    x0 = Param("*", default=0.0, doc="initial filter state (u(0): no initial kick)")
-    x = State("1", start="x0", doc="filter state (u lagged by T)")
-    y = Output("1", doc="filtered derivative")
+    x0 = Param("*", default=0.0, rule="u", doc="initial filter state (u(0): no initial kick)")
+    x = State("*", start="x0", rule="u", doc="filter state (u lagged by T)")
+    y = Output("*", rule="k*u/s", doc="filtered derivative")
 
     def equations(self):
         rate = (self.u - self.x) / self.T
@@ -209,14 +210,15 @@ class SlewRateLimiter(Component, type_name="signal.SlewRateLimiter"):
     SlewRateLimiter (Rising, Falling, Td). Reference test: a step moves y at exactly the
     rising (falling) rate until it is within rising·Td of the target.
     """
-    u = Input("1", doc="input")
-    rising = Param("*", default=1.0, min=0, min_open=True, doc="maximum rising rate [unit/s]")
-    falling = Param("*", default="rising", min=0, min_open=True,
+    u = Input("*", doc="input")
+    rising = Param("*", default=1.0, min=0, min_open=True, rule="u/s",
+                   doc="maximum rising rate [unit/s]")
+    falling = Param("*", default="rising", min=0, min_open=True, rule="u/s",
                     doc="maximum falling rate, a magnitude (default: rising)")
     Td = Param("s", default=1e-3, min=0, min_open=True, doc="tracking time constant")
-    y0 = Param("*", default=0.0, doc="initial output")
-    y_state = State("1", start="y0", doc="output")
-    y = Output("1", doc="rate-limited u")
+    y0 = Param("*", default=0.0, rule="u", doc="initial output")
+    y_state = State("*", start="y0", rule="u", doc="output")
+    y = Output("*", rule="u", doc="rate-limited u")
 
     def equations(self):
         rate = (self.u - self.y_state) / self.Td

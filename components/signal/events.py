@@ -25,14 +25,14 @@ class Relay(Component, type_name="signal.Relay"):
     slopes a (rising) and b (falling) -- 4h/slope for symmetric levels ±1 and thresholds
     ±h (tests/test_events.py).
     """
-    u = Input("1", doc="input")
-    u_on = Param("*", default=1.0, doc="switches on when u rises through it")
-    u_off = Param("*", default=-1.0, doc="switches off when u falls through it")
-    y_on = Param("*", default=1.0, doc="output when on")
-    y_off = Param("*", default=0.0, doc="output when off")
+    u = Input("*", doc="input")
+    u_on = Param("*", default=1.0, rule="u", doc="switches on when u rises through it")
+    u_off = Param("*", default=-1.0, rule="u", doc="switches off when u falls through it")
+    y_on = Param("*", default=1.0, rule="y", doc="output when on")
+    y_off = Param("*", default=0.0, rule="y", doc="output when off")
     s0 = Param("1", default=0.0, min=0, max=1, doc="start state: 1 on, 0 off")
     s = Discrete("1", start="s0", doc="1 on, 0 off")
-    y = Output("1", doc="y_on when on, y_off when off")
+    y = Output("*", doc="y_on when on, y_off when off")
 
     def equations(self):
         self.eq(self.y, self.y_off + (self.y_on - self.y_off) * self.s)
@@ -60,7 +60,7 @@ class LimitSwitch(Component, type_name="signal.LimitSwitch"):
                      doc="actuated above the switching point (extended end) or below it")
     y0 = Param("1", default=0.0, min=0, max=1, doc="start state: 1 actuated")
     s = Discrete("1", start="y0", doc="1 actuated, 0 released")
-    y = Output("1", doc="1 while actuated, else 0")
+    y = Output("*", rule="1", doc="1 while actuated, else 0")
 
     def equations(self):
         self.eq(self.y, self.s)
@@ -87,8 +87,8 @@ class Latch(Component, type_name="signal.Latch"):
     reset = Input("1", default=0.0, doc="resets q to 0 on its rising edge (0 when open)")
     q0 = Param("1", default=0.0, min=0, max=1, doc="start state")
     s = Discrete("1", start="q0", doc="stored bit")
-    q = Output("1", doc="stored bit")
-    qn = Output("1", doc="1 - q")
+    q = Output("*", rule="1", doc="stored bit")
+    qn = Output("*", rule="1", doc="1 - q")
 
     def equations(self):
         self.eq(self.q, self.s)
@@ -105,11 +105,11 @@ class Counter(Component, type_name="signal.Counter"):
     Reference test: a sine of frequency f over t seconds gives floor(f t) counts at
     threshold 0 from a start just below 0 (tests/test_events.py).
     """
-    u = Input("1", doc="counted signal")
+    u = Input("*", doc="counted signal")
     reset = Input("1", default=0.0, doc="sets the count to 0 on its rising edge")
-    threshold = Param("*", default=0.5, doc="counted when u rises through it")
+    threshold = Param("*", default=0.5, rule="u", doc="counted when u rises through it")
     n = Discrete("1", start=0.0, doc="count")
-    y = Output("1", doc="count")
+    y = Output("*", rule="1", doc="count")
 
     def equations(self):
         self.eq(self.y, self.n)
@@ -124,12 +124,12 @@ class ZeroOrderHold(Component, type_name="signal.ZeroOrderHold"):
     Control of Dynamic Systems", §4.3. Reference test: a ramp u = t is held as
     floor(t/Ts)·Ts (tests/test_events.py).
     """
-    u = Input("1", doc="sampled signal")
+    u = Input("*", doc="sampled signal")
     Ts = Param("s", default=0.01, min=0, min_open=True, doc="sample period")
     t0 = Param("s", default=0.0, min=0, doc="first sample time")
-    y0 = Param("*", default=0.0, doc="output before the first sample")
-    held = Discrete("1", start="y0", doc="the last sample")
-    y = Output("1", doc="u at the last sample")
+    y0 = Param("*", default=0.0, rule="u", doc="output before the first sample")
+    held = Discrete("*", start="y0", rule="u", doc="the last sample")
+    y = Output("*", rule="u", doc="u at the last sample")
 
     def equations(self):
         self.eq(self.y, self.held)
@@ -148,17 +148,17 @@ class SampledPI(Component, type_name="signal.SampledPI"):
     the exact ZOH discretisation x[k+1] = a x[k] + b u[k], a = exp(-Ts/tau),
     b = K (1 - a) (tests/test_events.py).
     """
-    u = Input("1", doc="control error (setpoint - measurement)")
+    u = Input("*", doc="control error (setpoint - measurement)")
     kp = Param("*", default=1.0, doc="proportional gain")
-    ki = Param("*", default=0.0, doc="integral gain [1/s]")
+    ki = Param("*", default=0.0, rule="y/(u*s)", doc="integral gain [1/s]")
     Ts = Param("s", default=0.01, min=0, min_open=True, doc="sample period")
-    y_min = Param("*", default=-1e300, doc="output lower limit")
-    y_max = Param("*", default=1e300, doc="output upper limit")
-    y0 = Param("*", default=0.0, doc="output before the first sample (t < 0 only: "
-                                     "the first sample is at t = 0)")
-    I = Discrete("1", start=0.0, doc="integral part")
-    held = Discrete("1", start="y0", doc="held output")
-    y = Output("1", doc="controller output")
+    y_min = Param("*", default=-1e300, rule="y", doc="output lower limit")
+    y_max = Param("*", default=1e300, rule="y", doc="output upper limit")
+    y0 = Param("*", default=0.0, rule="y", doc="output before the first sample (t < 0 only: "
+                                                "the first sample is at t = 0)")
+    I = Discrete("*", start=0.0, rule="y", doc="integral part")
+    held = Discrete("*", start="y0", rule="y", doc="held output")
+    y = Output("*", rule="kp*u", doc="controller output")
 
     def equations(self):
         e = self.u

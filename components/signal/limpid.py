@@ -35,27 +35,28 @@ class LimPID(Component, type_name="signal.LimPID"):
     conditional integration); Modelica.Blocks.Continuous.LimPID. Reference tests: the
     closed-form clamp exit times of both anti-windups (tests/test_signal_pid.py).
     """
-    u = Input("1", doc="control error (setpoint - measurement)")
+    u = Input("*", doc="control error (setpoint - measurement)")
     mode = Param("1", default="PID", structural=True, choices=("P", "PI", "PD", "PID"),
                  doc="which parts exist (the others have no state)")
     anti_windup = Param("1", default="back_calculation", structural=True,
                         choices=("back_calculation", "clamping", "none"),
                         doc="how the integral part stops winding up in the clamp")
     kp = Param("*", default=1.0, doc="proportional gain K_P")
-    ki = Param("*", default=1.0, doc="integral gain K_I (modes PI, PID)")
-    kd = Param("*", default=0.0, doc="derivative gain K_D (modes PD, PID)")
+    ki = Param("*", default=1.0, rule="y/(u*s)", doc="integral gain K_I (modes PI, PID)")
+    kd = Param("*", default=0.0, rule="y*s/u", doc="derivative gain K_D (modes PD, PID)")
     T_f = Param("s", default=0.01, min=0, min_open=True, doc="derivative filter time constant")
-    y_min = Param("*", default=-10.0, doc="output lower limit")
-    y_max = Param("*", default=10.0, doc="output upper limit (> y_min)")
+    y_min = Param("*", default=-10.0, rule="y", doc="output lower limit")
+    y_max = Param("*", default=10.0, rule="y", doc="output upper limit (> y_min)")
     k_aw = Param("1/s", default=10.0, min=0, doc="back-calculation gain 1/T_t")
-    eps = Param("*", default=0.0, min=0, doc="clamp corner width; 0 = 1e-3·(y_max - y_min)")
-    I0 = Param("*", default=0.0, doc="initial integral part")
-    I = State("1", start="I0", doc="integral part (in output units)")
-    xd = State("1", start=0.0, doc="derivative filter state (u lagged by T_f)")
-    P = Var("1", doc="proportional part")
-    D = Var("1", doc="filtered derivative part")
-    y_unsat = Var("1", doc="P + I + D before the clamp")
-    y = Output("1", doc="clamped controller output")
+    eps = Param("*", default=0.0, min=0, rule="y",
+                doc="clamp corner width; 0 = 1e-3·(y_max - y_min)")
+    I0 = Param("*", default=0.0, rule="y", doc="initial integral part")
+    I = State("*", start="I0", rule="y", doc="integral part (in output units)")
+    xd = State("*", start=0.0, rule="u", doc="derivative filter state (u lagged by T_f)")
+    P = Var("*", rule="y", doc="proportional part")
+    D = Var("*", rule="y", doc="filtered derivative part")
+    y_unsat = Var("*", rule="y", doc="P + I + D before the clamp")
+    y = Output("*", rule="kp*u", doc="clamped controller output")
 
     def equations(self):
         eps = ca.if_else(self.eps > 0, self.eps, 1e-3 * (self.y_max - self.y_min))

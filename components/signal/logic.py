@@ -31,14 +31,15 @@ class Compare(Component, type_name="signal.Compare"):
     (continuous: no event, no hysteresis). Reference test: values at u - ref = 0, ±width,
     ±5 width against the closed form.
     """
-    u = Input("1", doc="compared signal")
-    ref = Input("1", default="threshold", doc="reference (open: the parameter threshold)")
-    threshold = Param("*", default=0.0, doc="reference when ref is open")
+    u = Input("*", doc="compared signal")
+    ref = Input("*", default="threshold", rule="u",
+                doc="reference (open: the parameter threshold)")
+    threshold = Param("*", default=0.0, rule="u", doc="reference when ref is open")
     operator = Param("1", default="greater", structural=True, choices=("greater", "less"),
                      doc="y = 1 when u > ref (greater) or u < ref (less)")
-    width = Param("*", default=1e-3, min=0, min_open=True,
+    width = Param("*", default=1e-3, min=0, min_open=True, rule="u",
                   doc="width of the smooth step, in the unit of u")
-    y = Output("1", doc="1 when the comparison holds, 0 when not (smooth)")
+    y = Output("*", rule="1", doc="1 when the comparison holds, 0 when not (smooth)")
 
     def equations(self):
         a = self.u - self.ref if self.operator == "greater" else self.ref - self.u
@@ -54,7 +55,7 @@ class And(Component, type_name="signal.And"):
     u1 = Input("1", doc="first input (0/1)")
     u2 = Input("1", doc="second input (0/1)")
     u3 = Input("1", default=1.0, doc="third input (1 when open)")
-    y = Output("1", doc="u1 AND u2 AND u3")
+    y = Output("*", rule="1", doc="u1 AND u2 AND u3")
 
     def equations(self):
         self.eq(self.y, self.u1 * self.u2 * self.u3)
@@ -69,7 +70,7 @@ class Or(Component, type_name="signal.Or"):
     u1 = Input("1", doc="first input (0/1)")
     u2 = Input("1", doc="second input (0/1)")
     u3 = Input("1", default=0.0, doc="third input (0 when open)")
-    y = Output("1", doc="u1 OR u2 OR u3")
+    y = Output("*", rule="1", doc="u1 OR u2 OR u3")
 
     def equations(self):
         self.eq(self.y, 1.0 - (1.0 - self.u1) * (1.0 - self.u2) * (1.0 - self.u3))
@@ -79,7 +80,7 @@ class Not(Component, type_name="signal.Not"):
     """Smooth NOT of a 0/1 signal: ``y = 1 - u``. Source: Modelica.Blocks.Logical.Not.
     Reference test: truth table."""
     u = Input("1", doc="input (0/1)")
-    y = Output("1", doc="NOT u")
+    y = Output("*", rule="1", doc="NOT u")
 
     def equations(self):
         self.eq(self.y, 1.0 - self.u)

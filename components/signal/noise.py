@@ -33,12 +33,12 @@ class BandLimitedNoise(Component, type_name="signal.BandLimitedNoise"):
     Modelica.Blocks.Noise.BandLimitedWhiteNoise (seeded, band limit a parameter).
     Reference test: no power above f_max, rms, reproducibility by seed.
     """
-    rms = Param("*", default=1.0, min=0, doc="root mean square of the noise")
+    rms = Param("*", default=1.0, min=0, rule="y", doc="root mean square of the noise")
     f_max = Param("Hz", default=10.0, min=0, min_open=True, doc="band limit")
     n = Param("1", default=64, structural=True, min=1, doc="number of cosines (frequency bands)")
     seed = Param("1", default=0, structural=True, min=0, doc="random seed (an integer)")
-    offset = Param("*", default=0.0, doc="mean value")
-    y = Output("1", doc="noise")
+    offset = Param("*", default=0.0, rule="y", doc="mean value")
+    y = Output("*", doc="noise")
 
     def equations(self):
         for key in ("n", "seed"):

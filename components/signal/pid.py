@@ -31,24 +31,26 @@ class PID(SISO, type_name="signal.PID"):
     (consistent) units. Source: thesis eq. (4.9); Åström & Hägglund,
     back-calculation anti-windup.
     """
-    u = Input("1", doc="control error (setpoint - measurement)")
+    u = Input("*", doc="control error (setpoint - measurement)")
     kp = Param("*", default=1.0, doc="proportional gain K_P")
-    ki = Param("*", default=0.0, doc="integral gain K_I")
-    kd = Param("*", default=0.0, doc="derivative gain K_D")
+    ki = Param("*", default=0.0, rule="y/(u*s)", doc="integral gain K_I")
+    kd = Param("*", default=0.0, rule="y*s/u", doc="derivative gain K_D")
     N = Param("1", default=10.0, min=0, min_open=True,
               doc="derivative filter: pole at N·|kp|/|kd|")
-    y_min = Param("*", default=-10.0, doc="output lower limit")
-    y_max = Param("*", default=10.0, doc="output upper limit (> y_min)")
+    y_min = Param("*", default=-10.0, rule="y", doc="output lower limit")
+    y_max = Param("*", default=10.0, rule="y", doc="output upper limit (> y_min)")
     k_aw = Param("1/s", default=10.0, min=0,
                  doc="back-calculation gain 1/T_t of the anti-windup (0: none)")
-    eps = Param("*", default=0.0, min=0, doc="clamp corner width; 0 = 1e-3·(y_max - y_min)")
-    I0 = Param("*", default=0.0, doc="initial integral part")
-    I = State("1", start="I0", nominal=1.0, doc="integral part (in output units)")
-    xd = State("1", start=0.0, nominal=1.0, doc="derivative filter state")
-    P = Var("1", doc="proportional part")
-    D = Var("1", doc="filtered derivative part")
-    y_unsat = Var("1", doc="P + I + D before the clamp")
-    y = Output("1", doc="clamped controller output")
+    eps = Param("*", default=0.0, min=0, rule="y",
+                doc="clamp corner width; 0 = 1e-3·(y_max - y_min)")
+    I0 = Param("*", default=0.0, rule="y", doc="initial integral part")
+    I = State("*", start="I0", nominal=1.0, rule="y", doc="integral part (in output units)")
+    xd = State("*", start=0.0, nominal=1.0, rule="kd*u",
+               doc="derivative filter state (kd·u filtered)")
+    P = Var("*", rule="y", doc="proportional part")
+    D = Var("*", rule="y", doc="filtered derivative part")
+    y_unsat = Var("*", rule="y", doc="P + I + D before the clamp")
+    y = Output("*", rule="kp*u", doc="clamped controller output")
 
     def equations(self):
         kp, kd = self.kp, self.kd

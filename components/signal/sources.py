@@ -51,8 +51,8 @@ def _clip01(a):
 
 class Constant(Component, type_name="signal.Constant"):
     """Constant signal ``y = k``. Source: Modelica.Blocks.Sources.Constant."""
-    k = Param("*", default=1.0, doc="value")
-    y = Output("1", doc="k")
+    k = Param("*", default=1.0, rule="y", doc="value")
+    y = Output("*", doc="k")
 
     def equations(self):
         self.eq(self.y, self.k)
@@ -63,10 +63,10 @@ class Step(Component, type_name="signal.Step"):
 
     Source: Modelica.Blocks.Sources.Step; thesis §5.4 (0.1 / 1 / 10 V command steps).
     """
-    height = Param("*", default=1.0, doc="step height")
-    offset = Param("*", default=0.0, doc="value before the step")
+    height = Param("*", default=1.0, rule="y", doc="step height")
+    offset = Param("*", default=0.0, rule="y", doc="value before the step")
     t_step = Param("s", default=0.0, doc="time of the step")
-    y = Output("1", doc="offset + height after t_step")
+    y = Output("*", doc="offset + height after t_step")
     step = StepTime("t_step")           # the step metrics' default step time
 
     def equations(self):
@@ -82,11 +82,11 @@ class Ramp(Component, type_name="signal.Ramp"):
     Linear in between; ``duration = 0`` is a step. Breakpoints at both corners.
     Source: Modelica.Blocks.Sources.Ramp.
     """
-    height = Param("*", default=1.0, doc="total change")
+    height = Param("*", default=1.0, rule="y", doc="total change")
     duration = Param("s", default=1.0, min=0, doc="duration of the ramp")
-    offset = Param("*", default=0.0, doc="value before the ramp")
+    offset = Param("*", default=0.0, rule="y", doc="value before the ramp")
     t_start = Param("s", default=0.0, doc="start of the ramp")
-    y = Output("1", doc="ramp")
+    y = Output("*", doc="ramp")
 
     def equations(self):
         t, d = self.time - self.t_start, self.duration
@@ -102,12 +102,12 @@ class Sine(Component, type_name="signal.Sine"):
     ``y = offset`` before (breakpoint at t_start). Source: Modelica.Blocks.Sources.Sine;
     thesis §5.4 (0.05 Hz sine, Fig. 5.6).
     """
-    amplitude = Param("*", default=1.0, doc="amplitude")
+    amplitude = Param("*", default=1.0, rule="y", doc="amplitude")
     freq = Param("Hz", default=1.0, min=0, doc="frequency")
     phase = Param("rad", default=0.0, doc="phase at t_start")
-    offset = Param("*", default=0.0, doc="offset")
+    offset = Param("*", default=0.0, rule="y", doc="offset")
     t_start = Param("s", default=0.0, doc="start time")
-    y = Output("1", doc="sine")
+    y = Output("*", doc="sine")
     wave = Harmonic(offset="offset", amplitude="amplitude", freq="freq", start="t_start")
 
     def equations(self):
@@ -127,12 +127,12 @@ class Square(Component, type_name="signal.Square"):
     Source: Modelica.Blocks.Sources.Pulse (symmetric about offset); thesis §5.4
     Table 5.1 (square command).
     """
-    amplitude = Param("*", default=1.0, doc="half the peak-to-peak swing")
+    amplitude = Param("*", default=1.0, rule="y", doc="half the peak-to-peak swing")
     freq = Param("Hz", default=1.0, min=0, min_open=True, doc="frequency")
-    offset = Param("*", default=0.0, doc="mean value")
+    offset = Param("*", default=0.0, rule="y", doc="mean value")
     duty = Param("1", default=0.5, min=0, max=1, doc="fraction of the period spent high")
     t_start = Param("s", default=0.0, doc="start time")
-    y = Output("1", doc="square wave")
+    y = Output("*", doc="square wave")
 
     def equations(self):
         t = self.time - self.t_start
@@ -154,11 +154,11 @@ class Triangle(Component, type_name="signal.Triangle"):
     are breakpoints. Source: thesis §5.4 (0.05 Hz triangle for the static hysteresis,
     Fig. 5.4).
     """
-    amplitude = Param("*", default=1.0, doc="amplitude")
+    amplitude = Param("*", default=1.0, rule="y", doc="amplitude")
     freq = Param("Hz", default=1.0, min=0, min_open=True, doc="frequency")
-    offset = Param("*", default=0.0, doc="mean value")
+    offset = Param("*", default=0.0, rule="y", doc="mean value")
     t_start = Param("s", default=0.0, doc="start time")
-    y = Output("1", doc="triangle wave")
+    y = Output("*", doc="triangle wave")
 
     def equations(self):
         t = self.time - self.t_start
@@ -183,14 +183,15 @@ class Trapezoid(Component, type_name="signal.Trapezoid"):
     (thesis §5.4 Table 5.1: ±10 V trapezoid; this project's S1:
     period 10 s, 1 s ramps, docs/thesis_reproduction.md).
     """
-    amplitude = Param("*", default=1.0, doc="half the swing: low/high = offset ∓ amplitude")
-    offset = Param("*", default=0.0, doc="mean of low and high")
+    amplitude = Param("*", default=1.0, rule="y",
+                      doc="half the swing: low/high = offset ∓ amplitude")
+    offset = Param("*", default=0.0, rule="y", doc="mean of low and high")
     rising = Param("s", default=0.0, min=0, doc="rise time")
     width = Param("s", default=0.5, min=0, doc="time at high")
     falling = Param("s", default=0.0, min=0, doc="fall time")
     period = Param("s", default=1.0, min=0, min_open=True, doc="period")
     t_start = Param("s", default=0.0, doc="start of the first rise")
-    y = Output("1", doc="trapezoid")
+    y = Output("*", doc="trapezoid")
 
     @staticmethod
     def _edge(tau, duration, tol):
@@ -227,11 +228,11 @@ class Table(Component, type_name="signal.Table"):
     Source: Modelica.Blocks.Sources.TimeTable (linear); Fritsch & Carlson 1980 (pchip).
     """
     t = Param("s", structural=True, doc="times t_i (strictly increasing list)")
-    values = Param("*", structural=True, doc="table values y_i (list, as long as t)")
+    values = Param("*", structural=True, rule="y", doc="table values y_i (list, as long as t)")
     method = Param("1", default="linear", structural=True, choices=("linear", "pchip"),
                    doc="interpolation between the points")
-    offset = Param("*", default=0.0, doc="added to the table values")
-    y = Output("1", doc="interpolated value")
+    offset = Param("*", default=0.0, rule="y", doc="added to the table values")
+    y = Output("*", doc="interpolated value")
 
     def equations(self):
         table = interp.interp1(self.t, self.values, self.time, self.method, "hold")

@@ -60,9 +60,10 @@ class CsvSource(Component, type_name="signal.CsvSource"):
                           doc="between the samples")
     extrapolation = Param("1", default="hold", structural=True, choices=interp.EXTRAPOLATIONS,
                           doc="outside the time range of the file")
-    scale = Param("1", default=1.0, doc="factor on the file's values")
-    offset = Param("*", default=0.0, doc="added after scaling")
-    y = Output("1", doc="scale·table(t) + offset")
+    scale = Param("*", default=1.0, rule="y",
+                  doc="factor on the file's values (pure numbers: scale has y's unit)")
+    offset = Param("*", default=0.0, rule="y", doc="added after scaling")
+    y = Output("*", doc="scale·table(t) + offset")
 
     def _table(self):
         if not isinstance(self.column, int) or isinstance(self.column, bool):
@@ -89,14 +90,14 @@ class Lookup1D(Component, type_name="signal.Lookup1D"):
     long. Source: Modelica.Blocks.Tables.CombiTable1Ds; Simscape 1-D Lookup Table.
     Reference test: values at the nodes, linear between, PCHIP against scipy.
     """
-    u = Input("1", doc="input")
-    x = Param("*", structural=True, doc="breakpoints u_i (strictly increasing list)")
-    values = Param("*", structural=True, doc="table values y_i (list, as long as x)")
+    u = Input("*", doc="input")
+    x = Param("*", structural=True, rule="u", doc="breakpoints u_i (strictly increasing list)")
+    values = Param("*", structural=True, rule="y", doc="table values y_i (list, as long as x)")
     method = Param("1", default="linear", structural=True, choices=("linear", "pchip"),
                    doc="interpolation between the points")
     extrapolation = Param("1", default="hold", structural=True, choices=("hold", "linear"),
                           doc="outside the table")
-    y = Output("1", doc="f(u)")
+    y = Output("*", rule="values", doc="f(u)")
 
     def equations(self):
         self.eq(self.y, interp.interp1(self.x, self.values, self.u, self.method,
@@ -112,12 +113,14 @@ class Lookup2D(Component, type_name="signal.Lookup2D"):
     Modelica.Blocks.Tables.CombiTable2Ds (LinearSegments). Reference test: nodes, cell
     centres (mean of the 4 corners) and a bilinear function reproduced exactly.
     """
-    u1 = Input("1", doc="row input (along x1)")
-    u2 = Input("1", doc="column input (along x2)")
-    x1 = Param("*", structural=True, doc="row breakpoints (strictly increasing list)")
-    x2 = Param("*", structural=True, doc="column breakpoints (strictly increasing list)")
-    values = Param("*", structural=True, doc="table: a list of len(x1) rows of len(x2) values")
-    y = Output("1", doc="f(u1, u2)")
+    u1 = Input("*", doc="row input (along x1)")
+    u2 = Input("*", doc="column input (along x2)")
+    x1 = Param("*", structural=True, rule="u1", doc="row breakpoints (strictly increasing list)")
+    x2 = Param("*", structural=True, rule="u2",
+               doc="column breakpoints (strictly increasing list)")
+    values = Param("*", structural=True, rule="y",
+                   doc="table: a list of len(x1) rows of len(x2) values")
+    y = Output("*", rule="values", doc="f(u1, u2)")
 
     def equations(self):
         self.eq(self.y, interp.bilinear(self.x1, self.x2, self.values, self.u1, self.u2))

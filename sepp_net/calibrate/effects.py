@@ -122,12 +122,13 @@ def netlist_from_doc(doc: dict, base_dir: str | Path, name: str = "candidate"):
 
 
 def param_units(net) -> dict[str, str]:
-    """{'comp.param': unit} of every numeric component parameter of a Netlist."""
+    """{'comp.param': unit} of every numeric component parameter of a Netlist (of a
+    ``*`` one, the unit its value is written in: a gain of 25 V/m stays V/m)."""
     out = {}
     for cname, spec in net.components.items():
         for pname, decl in spec.cls.of_kind("param").items():
             if not decl.structural:
-                out[f"{cname}.{pname}"] = decl.unit
+                out[f"{cname}.{pname}"] = spec.written_unit(pname)
     return out
 
 

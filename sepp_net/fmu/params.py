@@ -88,7 +88,7 @@ def fmu_parameters(model) -> Parameters:
     inputs: list[FmuParam] = []
     input_of = {target: alias for alias, (target, _) in net.inputs.items()}
     memo: dict[str, Any] = {}
-    units = _netlist_param_units(net)
+    units = _netlist_param_units(model)
 
     def netlist_value(internal):
         if internal not in memo:
@@ -109,7 +109,8 @@ def fmu_parameters(model) -> Parameters:
         cname, pname = full.rsplit(".", 1)
         spec = net.components[cname]
         decl = spec.cls.declarations[pname]
-        meta = dict(unit=fmu_unit(decl.unit), description=decl.doc, min=decl.min, max=decl.max)
+        meta = dict(unit=fmu_unit(model.unit(full)), description=decl.doc, min=decl.min,
+                    max=decl.max)
         raw = spec.values.get(pname)
         if full in input_of:
             memo[full] = ca.SX.sym(input_of[full])
@@ -160,15 +161,17 @@ def fmu_unit(spec: str) -> str:
     return "" if spec in ("1", "", "-", "*") else spec
 
 
-def _netlist_param_units(net) -> dict[str, str]:
-    """The unit of a netlist parameter when a component parameter is exactly ``$name``."""
+def _netlist_param_units(model) -> dict[str, str]:
+    """The unit of a netlist parameter when a component parameter is exactly ``$name``
+    (that parameter's, as inferred for a ``*`` one: a signal's V)."""
+    net = model.netlist
     out: dict[str, str] = {}
     for spec in net.components.values():
         for key, raw in spec.values.items():
             if isinstance(raw, Expr):
                 name = raw.text.strip().lstrip("$").strip()
                 if name.isidentifier() and name in net.parameters and name not in out:
-                    unit = fmu_unit(spec.cls.declarations[key].unit)
+                    unit = fmu_unit(model.unit(f"{spec.name}.{key}"))
                     if unit:
                         out[name] = unit
     return out
