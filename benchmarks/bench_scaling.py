@@ -36,7 +36,7 @@ AXIS = """\
   ground{i}:   {{type: mechanical.Fixed}}
   load{i}:     {{type: mechanical.Force, F: -2000 N}}
   sensor{i}:   {{type: mechanical.PositionSensor}}
-  transducer{i}: {{type: signal.Gain, k: 25}}
+  transducer{i}: {{type: signal.Gain, k: 25 V/m}}
   ref{i}:      {{type: signal.Step, height: {height} V, t_step: 0 s}}
   error{i}:    {{type: signal.Sum, k1: 1, k2: -1}}
   ctrl{i}:     {{type: signal.PID, kp: $kp, ki: 0, kd: 0, y_min: -10 V, y_max: 10 V}}

@@ -59,7 +59,8 @@ Declarations (class attributes, in order):
   block's port has the unit ``"*"`` and a ``rule`` saying which (``Output("*",
   rule="k*u")``: the unit of k times that of u); parameters, states and variables of
   unit ``"*"`` may have one too (``Param("*", rule="y/(u*s)")``). The compiler infers
-  every signal's unit from the rules and the declared units (:mod:`sepp_net.signal_units`).
+  every signal's unit from the rules and the declared units (:mod:`sepp_net.unit_rules`,
+  :mod:`sepp_net.signal_units`).
 * :class:`Param` -- a parameter with unit, default, bounds and doc. Parameters are
   CasADi symbols at compile time; ``structural=True`` ones (a centre type, a table) are
   plain Python values fixed at compile time.
@@ -97,7 +98,7 @@ from typing import Any, ClassVar
 
 from .domains import Domain, domain as _domain
 from .guard import finite_problem
-from .signal_units import check_rules, show
+from .unit_rules import check_rules, show
 
 REQUIRED = object()   # marker: a Param without default must be given in the netlist
 

@@ -13,7 +13,7 @@ import pytest
 import sepp_net
 from sepp_net import Component, Input, Output, Param, cli
 from sepp_net.errors import NetlistError
-from sepp_net.signal_units import parse, show
+from sepp_net.unit_rules import parse, show
 from sepp_net.units import named_unit_of, unit
 
 ROOT = Path(__file__).resolve().parents[1]
