@@ -22,7 +22,7 @@ from . import guard
 from .compiler import DAE, compile_netlist
 from .component import Component
 from .errors import NetlistError, SolverError
-from .netlist import SIM_DEFAULTS, Netlist
+from .netlist import SIM_DEFAULTS, Expr, Netlist
 from .result import Result
 from .names import internal_name
 from .units import named_unit_of
@@ -440,13 +440,22 @@ class Model:
             return self.dae.var_units[var]
         decl = self.netlist.parameters.get(name)
         if decl is not None:
-            return named_unit_of(decl.dim) if decl.dim is not None else "1"
+            return named_unit_of(decl.dim) if decl.dim is not None else self._bound_unit(name)
         if name in self.dae.param_units:       # a component parameter, "*" ones inferred
             return self.dae.param_units[name]
         comp, _, pname = name.rpartition(".")
         inst = self.dae.instances.get(comp)
         spec = getattr(type(inst), "declarations", {}).get(pname) if inst is not None else None
         return getattr(spec, "unit", "1") if spec is not None else "1"
+
+    def _bound_unit(self, name: str) -> str:
+        """A bare netlist parameter's unit: that of a component parameter set to exactly
+        ``$name`` (inferred for a ``*`` one: a bare step height feeding a valve is V)."""
+        for spec in self.netlist.components.values():
+            for key, raw in spec.values.items():
+                if isinstance(raw, Expr) and raw.text.strip().lstrip("$").strip() == name:
+                    return self.dae.param_units.get(f"{spec.name}.{key}", "1")
+        return "1"
 
     def __repr__(self):
         c = self.dae.counts

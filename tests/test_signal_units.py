@@ -217,3 +217,19 @@ def test_named_units_of_compound_dimensions():
     for text in ("V/m", "m/V", "V*s", "1/V", "V/(kg/s)", "N*s"):
         dims = unit(text).dimensionality
         assert named_unit_of(dims) == text and unit(named_unit_of(dims)).dimensionality == dims
+
+
+def test_a_bare_source_value_takes_the_unit_of_what_it_feeds():
+    """A step of bare height $h = 10 into a force input: height has the rule 'y', so the
+    bare 10 is SI of y, and y is N (F_in is declared N); the netlist parameter h shows N
+    too. The same bare 10 as a gain's k would be a pure number."""
+    net = sepp_net.Netlist("push")
+    net.parameter("h", 10)
+    net.add("mass", "mechanical.Mass", m="1 kg")
+    net.add("push", "mechanical.Force", F=0.0)
+    net.add("step", "signal.Step", height="$h")
+    net.connect("mass.flange", "push.flange")
+    net.connect("step.y", "push.F_in")
+    model = sepp_net.compile(net)
+    assert model.unit("step.y") == model.unit("step.height") == model.unit("h") == "N"
+    assert model.simulate(t_end=0.1)["mass.v"][-1] == pytest.approx(10 * 0.1, rel=1e-6)
