@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import UserError
-from ..units import ANY, UnitError, to_si
+from ..units import ANY, UnitError, to_si, unit, ureg
 
 STANDARD_ATMOSPHERE = 101325.0   # Pa (ISO 2533): the zero of a gauge pressure
 _UNIT_IN_HEADER = re.compile(r"^(.*?)\s*\[([^\]]*)\]$")
@@ -97,8 +97,10 @@ def read_csv(path: str | Path, *, from_zero: bool = True, units: dict | None = N
 
 def si_conversion(unit_text: str) -> tuple[float, float]:
     """(factor, offset): SI value = written value * factor + offset for a unit as
-    written in a header or ``--units`` ("mm", "bar", "bar(g)", "barg", "psig" ...);
-    a gauge pressure is relative to the standard atmosphere. UnitError if unknown."""
+    written in a header or ``--units`` ("mm", "bar", "bar(g)", "barg", "psig", "degC"
+    ...); a gauge pressure is relative to the standard atmosphere; a temperature in
+    degC or degF is an affine map: the factor the size of one degree (1 K, 5/9 K), the
+    offset the SI value of 0 (273.15 K, 255.372 K). UnitError if unknown."""
     text = unit_text.strip()
     gauge = _GAUGE.match(text)
     if gauge and gauge.group(1):
@@ -106,7 +108,18 @@ def si_conversion(unit_text: str) -> tuple[float, float]:
             return to_si(f"1 {gauge.group(1)}", "Pa"), STANDARD_ATMOSPHERE
         except UnitError:
             pass            # not a pressure with a g: a unit of its own (kg ...)
-    return to_si(f"1 {text}", ANY), 0.0
+    offset = to_si(f"0 {text}", ANY)
+    if offset == 0.0:
+        return to_si(f"1 {text}", ANY), 0.0
+    return _degree(text), offset
+
+
+def _degree(text: str) -> float:
+    """The SI size of one step of an offset unit (1 degC = 1 K): the difference of two
+    of its quantities is a multiplicative one (pint's delta_degC), exact."""
+    u = unit(text)
+    step = ureg.Quantity(1.0, u) - ureg.Quantity(0.0, u)
+    return float(step.to_base_units().magnitude)
 
 
 def _names_and_units(file, header, hline, rename) -> tuple[list[str], dict[str, str]]:

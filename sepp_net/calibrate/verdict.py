@@ -5,7 +5,8 @@ After the last round, the final model's residual on every sample is judged:
 * **explained**: the cost is at the noise level (<= ``NOISE_COST``, 1 = the noise) and
   every signal's residual is white: its lag-1 autocorrelation (:func:`lag1`) is at
   most ``WHITE_LAG1`` (white noise gives about 0; a model error, smooth over many
-  samples, gives close to 1);
+  samples, gives close to 1; a residual below ``NEGLIGIBLE`` noise sigma RMS, the
+  round-off of a model that reads the data exactly, counts as white);
 * **partly explained**: effects were added and cut the cost to at most
   ``PARTLY_GAP`` of the nominal's, what is left is within ``PARTLY_COST`` (a residual
   RMS of 10 noise standard deviations), but it is not noise -- and what is left has no
@@ -45,14 +46,24 @@ PEAK_FIRST = 4
 PEAK_RATIO = 3.0
 PEAK_POWER = 0.5
 IDENTIFIED = 2.0        # a fitted value this many standard errors from 0: identified
+# a residual whose RMS about its mean is below this share of the noise sigma is float
+# round-off (a model reading equal to the data), white: a deterministic error of RMS
+# eps sigma shows against the noise only once eps >~ 1 / sqrt(N), N samples; below
+# 1e-6 sigma, in no record of fewer than 10^12 samples
+NEGLIGIBLE = 1e-6
 
 
-def lag1(e: np.ndarray) -> float:
+def lag1(e: np.ndarray, sigma: float = 0.0) -> float:
     """Lag-1 autocorrelation of a residual about its mean (0 for an empty or constant
-    one): sum (e_i - m)(e_(i+1) - m) / sum (e_i - m)^2."""
+    one): sum (e_i - m)(e_(i+1) - m) / sum (e_i - m)^2. With the noise ``sigma``, a
+    residual whose RMS about its mean is below ``NEGLIGIBLE`` sigma is 0 too: the
+    correlation of float round-off (1e-17 where the model reads the data exactly) says
+    nothing about the model."""
     e = np.asarray(e, float) - np.mean(e) if len(e) else np.zeros(0)
     den = float(e @ e)
-    return float(e[:-1] @ e[1:] / den) if len(e) > 2 and den > 0 else 0.0
+    if len(e) <= 2 or den <= 0 or den <= len(e) * (NEGLIGIBLE * sigma) ** 2:
+        return 0.0
+    return float(e[:-1] @ e[1:] / den)
 
 
 def whitened(e: np.ndarray) -> np.ndarray:
@@ -162,8 +173,8 @@ def assess(exp, baseline: dict, final: dict, final_sim: dict, findings: list,
     ended ("noise", "not significant", "max effects"); ``nominal_sim``: the nominal
     model's signals (for the windows the repair left)."""
     res = {s: exp.data.columns[s] - np.asarray(final_sim[s]) for s in exp.signals}
-    white = {s: lag1(e) for s, e in res.items()}
-    white_w = {s: lag1(whitened(e)) for s, e in res.items()}
+    white = {s: lag1(e, exp.sigma[s]) for s, e in res.items()}
+    white_w = {s: lag1(whitened(e), exp.sigma[s]) for s, e in res.items()}
     gap = final["cost"] / baseline["cost"] if baseline["cost"] > 0 else 1.0
     noise = final["cost"] <= NOISE_COST and all(abs(r) <= WHITE_LAG1 for r in white.values())
     left = ({"modes": {}, "windows_left": [], "worse": []} if noise else
