@@ -104,3 +104,116 @@ def test_a_temperature_column_in_degc_is_read_in_kelvin(tmp_path):
     csv.write_text("time,T\n0,32\n1,212\n")
     assert read_csv(csv, units={"T": "degF"}).columns["T"] == pytest.approx(
         [273.15, 373.15], rel=1e-12)
+
+
+# -- 2. the structure left, the steps' units, the backend in the report ---------------------
+def _unexplained_case(coloured=False):
+    """The hand-made report of tests/test_calibrate_report.py made unexplained: a 7 Hz
+    oscillation left in x (4.6 x the median), its hatched pA window 6.0-6.2 s not
+    touched by the repair (50 sigma RMS, 55 before), pA fitted worse; ``coloured``: a
+    partly explained one consistent with coloured noise instead."""
+    from test_calibrate_report import make_case
+    report, series, data = make_case()
+    a = report["assessment"]
+    if coloured:
+        a.update({"modes": {}, "windows_left": [], "worse": [], "coloured_noise": True,
+                  "lag1": {"x": 0.91, "pA": 0.88}, "lag1_whitened": {"x": 0.01, "pA": -0.02}})
+        return report, series, data
+    left = dict(a["unexplained"][0], nominal_rms_sigma=55.0)
+    a.update({"verdict": "unexplained", "coloured_noise": False, "worse": ["pA"],
+              "modes": {"x": {"frequency": 7.0, "ratio": 4.6, "power": 1.2}},
+              "windows_left": [left]})
+    return report, series, data
+
+
+def test_the_summary_and_markdown_name_the_structure_left():
+    """Unexplained: one 'left:' line each for the oscillation (signal, 7 Hz, ratio 4.6),
+    the window not touched (signal, window, its number among the hatched ones, sigma
+    RMS now and before) and the signal fitted worse (its RMSE before -> after, 3 -> 2.5
+    kPa shown in bar); in the summary under the verdict and as markdown bullets. Partly
+    explained with coloured noise: the coloured-noise remark with lag-1 0.91 -> 0.02."""
+    from sepp_net.calibrate import report as rp
+    report, _, _ = _unexplained_case()
+    want = ["left: an oscillation the model does not have in x: 7 Hz, 4.6 x the residual "
+            "spectrum's median, 1.2 noise variances",
+            "left: pA 6.00-6.20 s (moving; hatched window 1) not touched by the repair: "
+            "50 σ RMS, nominal model 55 σ",
+            "left: pA fitted worse than by the nominal model (RMSE 0.03 bar -> 0.025 bar)"]
+    lines = rp.summary(report).splitlines()
+    i = lines.index(report["assessment"]["message"])
+    assert lines[i + 1:i + 4] == [f"  {w}" for w in want]
+    md = rp.to_markdown(report)
+    assert all(f"* {w}" in md.splitlines() for w in want)
+    coloured, _, _ = _unexplained_case(coloured=True)
+    [line] = rp.left_lines(coloured)
+    assert line.startswith("left: consistent with coloured noise") and \
+        "(lag-1 up to 0.91, whitened 0.02)" in line
+    explained = {**report, "assessment": {"verdict": "explained", "message": "v"}}
+    assert rp.left_lines(explained) == []
+
+
+def test_the_figures_show_the_structure_left(tmp_path):
+    """In every figure: the oscillation written on x's residual axes ('oscillation left:
+    7 Hz'), 'fitted worse' on pA's signal axes, pA's untouched window framed (gid
+    windows_left, legend 'not touched by the repair') besides hatched; the coloured
+    case's title says 'consistent with coloured noise'."""
+    from test_calibrate_report import check_figure, draw
+    figs = draw(_unexplained_case(), tmp_path)
+    res, sig = figs["residuals"].axes, figs["signals"].axes
+    assert [t.get_text() for t in res[0].texts if t.get_gid() == "modes"] == [
+        "oscillation left: 7 Hz (4.6 × the spectrum's median)"]
+    assert not [t for t in res[1].texts if t.get_gid() == "modes"]
+    assert [t.get_text() for t in sig[1].texts if t.get_gid() == "worse"] == [
+        "fitted worse than by the nominal model"]
+    for ax in (sig[1], res[1]):
+        (frame,) = [p for p in ax.patches if p.get_gid() == "windows_left"]
+        assert (frame.get_x(), frame.get_x() + frame.get_width()) == pytest.approx((6.0, 6.2))
+    legend = [t.get_text() for t in sig[1].get_legend().get_texts()]
+    assert "not touched by the repair" in legend
+    for name, fig in figs.items():
+        check_figure(name, fig, "tiny_stand")
+    coloured = draw(_unexplained_case(coloured=True), tmp_path)
+    assert "consistent with coloured noise" in coloured["signals"].get_suptitle()
+
+
+def test_quantisation_steps_are_shown_in_the_unit_of_their_reading():
+    """A step of 1e-4 m reads 'step = 0.1 mm', 10e5/4096 Pa 'step = 2.441 mbar' (0.1 of
+    the display unit bar and below: one step finer), 0.01 V 'step = 10 mV'; without a
+    unit the bare number (a foreign report); the summary's readings lines and added
+    lines say them so."""
+    from sepp_net.calibrate import report as rp
+    q = "sensor.quantisation"
+    assert rp.fmt_param(q, "step", 1e-4, None, "m") == "step = 0.1 mm"
+    assert rp.fmt_param(q, "step", 10e5 / 4096, None, "Pa") == "step = 2.441 mbar"
+    assert rp.fmt_param(q, "step", 0.01, None, "V") == "step = 10 mV"
+    assert rp.fmt_param(q, "step", 1e-4) == "step = 0.0001"
+    assert rp.fmt_param("friction.coulomb", "f_c", 150.0, None, "m") == "f_c = 150 N"
+    from test_calibrate_report import make_case
+    report, _, _ = make_case()
+    entry = {"effect": q, "at": "pA", "params": {"step": 10e5 / 4096}, "stderr": {},
+             "cost": 0.9, "delta_score": -101.4, "status": "ok"}
+    report["readings"], report["lattice"] = [entry], {"pA": 10e5 / 4096}
+    report["added"].append(entry)
+    text = rp.summary(report)
+    assert ("reading: sensor.quantisation @ pA: step = 2.441 mbar (estimated from the data;"
+            " dBIC -101.4, added)") in text
+    assert "added: sensor.quantisation @ pA: step = 2.441 mbar" in text
+    assert "pA 0.02 bar (quantised: step 2.441 mbar)" in text
+    assert "step = 2.441 mbar" in rp.to_markdown(report)
+
+
+@pytest.mark.parametrize("backend, jobs, scheduler, said", [
+    ("serial", 1, None, "backend serial (1 process)"),
+    ("processes", 2, None, "backend processes (2 workers)"),
+    ("dask", 2, None, "backend dask (2 workers)"),
+    ("dask", 2, "tcp://10.0.0.1:8786", "backend dask (scheduler tcp://10.0.0.1:8786)"),
+    (None, 2, None, "backend processes (2 workers)")])      # a report without "backend"
+def test_the_time_line_says_the_backend(backend, jobs, scheduler, said):
+    """The summary's last line and the markdown's time line name where the fits ran."""
+    from test_calibrate_report import make_case
+
+    from sepp_net.calibrate import report as rp
+    report, _, _ = make_case()
+    report.update({"backend": backend, "jobs": jobs, "scheduler": scheduler})
+    assert rp.summary(report).splitlines()[-1] == f"time 1.0 s, {said}"
+    assert f"Time: 1.0 s, {said}." in rp.to_markdown(report)

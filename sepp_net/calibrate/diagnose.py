@@ -56,7 +56,7 @@ from .experiment import (FIT_POINTS, Experiment, bic, evaluate, prepare,  # noqa
                          simulate_signals, unit_warnings)
 from .fit import Chain, FitContext, FitOptions, FitResult, fit_chain, run_fits  # noqa: F401
 from .localise import localise, order_candidates, travel
-from .report import fmt_params
+from .report import fmt_params, fmt_quantity, runs_on
 from .verdict import assess, caveat_tail, flags
 
 SIGNIFICANCE = 10.0     # BIC drop a candidate needs to be added
@@ -179,6 +179,7 @@ class Diagnosis:
         if backend not in (None, *BACKENDS):
             raise UserError(f"backend must be one of {', '.join(BACKENDS)}, got '{backend}'")
         self.backend, self.scheduler = backend, scheduler
+        self.remote = scheduler if backend == "dask" else None   # a scheduler given
         self.max_effects = max_effects
         self.significance, self.min_gain = significance, min_gain
         self.log = log or (lambda msg: None)
@@ -263,8 +264,9 @@ class Diagnosis:
         if exp.data.t_shift:
             self.log(f"the data's time starts at {exp.data.t_shift:g} s: shifted to t = 0")
         for sig, q in exp.lattice.items():
-            self.log(f"{sig}: the measured values lie on a lattice of {q:.6g} "
-                     f"{exp.units.get(sig, '')} (quantised): noise includes step^2/12")
+            self.log(f"{sig}: the measured values lie on a lattice of "
+                     f"{fmt_quantity(q, exp.units.get(sig, '1'))} (quantised): noise "
+                     "includes step^2/12")
         self.warnings = unit_warnings(exp, sim)
         for w in self.warnings:
             self.log(f"warning: {w}")
@@ -286,8 +288,8 @@ class Diagnosis:
                                        for p in e.fitted])
             cands.append(Candidate(pl, doc, chain, prior + 1))
         self.timing[f"compile_{rnd}"] = _time.perf_counter() - t0
-        self.log(f"round {rnd}: fitting {len(cands)} candidates on {self.jobs} "
-                 f"process{'es' if self.jobs > 1 else ''}")
+        self.log(f"round {rnd}: fitting {len(cands)} candidates, "
+                 f"{runs_on(self.backend, self.jobs, self.remote)}")
         options = []
         for c in cands:
             scan = c.effect.scan_starts(c.chain.items[-1][1])
@@ -442,7 +444,8 @@ class Diagnosis:
             verdict = (f"dBIC {c.delta_score:.1f} -> "
                        f"{'added' if c in keep else 'not significant'}" if c.ok
                        else c.result.status)
-            self.log(f"  reading: {c.effect.id} at {c.placement.at}: {fmt_params(c.to_dict())}"
+            self.log(f"  reading: {c.effect.id} at {c.placement.at}: "
+                     f"{fmt_params(c.to_dict(), self.exp.units)}"
                      f" (estimated from the data), {verdict}")
         if not keep:
             return cur, cands
@@ -521,7 +524,8 @@ class Diagnosis:
             if not text:
                 continue
             a = done.get((pl.effect.id, pl.at))
-            tail = caveat_tail(a, fmt_params(a) if a else "", self.exp.signals)
+            tail = caveat_tail(a, fmt_params(a, self.exp.units) if a else "",
+                               self.exp.signals)
             notes.append(f"{pl.effect.id} at {pl.at}: {text}; {tail}")
         return notes
 
@@ -575,6 +579,7 @@ class Diagnosis:
             "timing": {},
             "jobs": self.jobs,
             "backend": self.backend or ("serial" if self.jobs <= 1 else "processes"),
+            "scheduler": self.remote,
         }
         report["warnings"] = list(self.warnings)
         report["time_shift"] = exp.data.t_shift
@@ -602,7 +607,7 @@ class Diagnosis:
         header = [f"repaired by: sepp-net diagnose {self.exp.netlist_file} --data "
                   f"{self.exp.data.file}"]
         for a in self.report["added"]:
-            header.append(f"added {a['effect']} at {a['at']}: {fmt_params(a)}")
+            header.append(f"added {a['effect']} at {a['at']}: {fmt_params(a, self.exp.units)}")
         header.append(self.report["assessment"]["message"])
         out_dir = Path(out_path).parent if out_path else None
         return fx.dump_netlist(fx.absolutize(doc, self.exp.base_dir, out_dir),

@@ -47,33 +47,77 @@ def fmt_signal(value, unit) -> str:
     return f"{value * f:.3g} {label}".strip()
 
 
-def fmt_param(effect_id, name, value, stderr=None) -> str:
+# display units one step finer for a small value (a quantisation step of 244 Pa reads
+# 2.44 mbar, not 0.00244 bar)
+FINER = {"bar": (1e3, "mbar"), "V": (1e3, "mV"), "N": (1e3, "mN"), "m/s": (1e3, "mm/s"),
+         "s": (1e3, "ms"), "K": (1e3, "mK"), "g/s": (1e3, "mg/s")}
+
+
+def value_unit(value, unit) -> tuple[float, str]:
+    """(factor, label) to show ``value`` of SI ``unit``: its display unit
+    (:func:`display_unit`), one step finer below 0.1 of it: 1e-4 m -> 0.1 mm, 244.14 Pa
+    -> 2.441 mbar."""
+    f, label = display_unit(unit)
+    if label in FINER and 0 < abs(value * f) < 0.1:
+        g, label = FINER[label]
+        f *= g
+    return f, label
+
+
+def fmt_param(effect_id, name, value, stderr=None, unit=None) -> str:
+    """``name = value ± stderr unit`` in the parameter's display unit; a parameter in the
+    unit of what it acts on (``*``: a reading's quantisation step) in that of ``unit``
+    (the SI unit of the reading: "step = 0.1 mm")."""
     try:
         p = fx.get(effect_id).params[name]
         f, label = p.show_factor()
+        free = p.unit == "*"
     except Exception:  # noqa: BLE001 - unknown effect in a foreign report
-        f, label = 1.0, ""
+        f, label, free = 1.0, "", False
     if value is None:
         return f"{name} = -"
+    if free and unit:
+        f, label = value_unit(value, unit)
     text = f"{name} = {value * f:.4g}"
     if stderr is not None and isinstance(stderr, float) and math.isfinite(stderr):
         text += f" ± {stderr * f:.2g}"
     return text + (f" {label}" if label else "")
 
 
-def fmt_params(entry) -> str:
-    return ", ".join(fmt_param(entry["effect"], k, v, (entry.get("stderr") or {}).get(k))
+def fmt_params(entry, units: dict | None = None) -> str:
+    """An effect entry's fitted values; ``units``: the SI units of the signals, for the
+    values in the unit of the reading the effect is at."""
+    unit = (units or {}).get(entry.get("at"))
+    return ", ".join(fmt_param(entry["effect"], k, v, (entry.get("stderr") or {}).get(k),
+                               unit)
                      for k, v in (entry.get("params") or {}).items())
+
+
+def runs_on(backend: str | None, jobs: int | None, scheduler: str | None = None) -> str:
+    """Where the fits run: "backend processes (2 workers)", "backend serial (1
+    process)", "backend dask (2 workers)" or "backend dask (scheduler ADDRESS)"."""
+    jobs = jobs or 1
+    backend = backend or ("serial" if jobs <= 1 else "processes")
+    if backend == "serial":
+        return "backend serial (1 process)"
+    if backend == "dask" and scheduler:
+        return f"backend dask (scheduler {scheduler})"
+    return f"backend {backend} ({jobs} worker{'s' if jobs > 1 else ''})"
+
+
+def _runs_on(report) -> str:
+    return runs_on(report.get("backend"), report.get("jobs"), report.get("scheduler"))
 
 
 def summary(report: dict) -> str:
     """The text the CLI prints."""
-    sig = report["signals"]
+    sig, units = report["signals"], report.get("units", {})
     lines = [f"diagnosis of {report.get('netlist', '')} against {report.get('data', '')}: "
              f"{report.get('samples')} samples ({report.get('fit_samples')} used by the fits), "
              f"signals {', '.join(sig)}"]
     lines.append("noise (estimated from the data): " + ", ".join(
-        f"{s} {fmt_signal(report['sigma'][s], _unit_of(report, s))}" for s in sig))
+        f"{s} {fmt_signal(report['sigma'][s], _unit_of(report, s))}{_lattice(report, s)}"
+        for s in sig))
     b = report["baseline"]
     lines.append(f"nominal model: cost {b['cost']:.4g}  (RMSE " + ", ".join(
         f"{s} {fmt_signal(b['rmse'][s], _unit_of(report, s))}" for s in sig) + ")")
@@ -88,10 +132,11 @@ def summary(report: dict) -> str:
         cost = "failed" if c["cost"] is None else f"cost {c['cost']:9.4g}"
         dbic = "" if c["delta_score"] is None else f"dBIC {c['delta_score']:9.1f}"
         lines.append(f"  {i:2d}. {c['effect'] + ' @ ' + c['at']:32s} {cost}  {dbic}  "
-                     f"{fmt_params(c)}" + ("" if c["cost"] is not None else f" ({c['status']})"))
+                     f"{fmt_params(c, units)}" + ("" if c["cost"] is not None else f" ({c['status']})"))
+    lines += readings_lines(report)
     if report["added"]:
         for a in report["added"]:
-            lines.append(f"added: {a['effect']} @ {a['at']}: {fmt_params(a)}")
+            lines.append(f"added: {a['effect']} @ {a['at']}: {fmt_params(a, units)}")
     else:
         lines.append("added: nothing (no candidate explains the data significantly better)")
     fnl = report["final"]
@@ -99,10 +144,34 @@ def summary(report: dict) -> str:
         f"{s} {fmt_signal(fnl['rmse'][s], _unit_of(report, s))}" for s in sig) + ")")
     lines.append(verdict_text(report))
     lines += [f"  {line}" for line in remarks(report)]
-    tm = report.get("timing", {})
-    lines.append(f"time {tm.get('total', 0):.1f} s on {report.get('jobs')} "
-                 f"process{'es' if report.get('jobs', 1) > 1 else ''}")
+    lines.append(f"time {report.get('timing', {}).get('total', 0):.1f} s, {_runs_on(report)}")
     return "\n".join(lines)
+
+
+def _lattice(report, signal) -> str:
+    """`` (quantised: step 0.1 mm)`` for a signal whose data lie on a lattice."""
+    q = (report.get("lattice") or {}).get(signal)
+    return "" if q is None else (" (quantised: step "
+                                 f"{fmt_quantity(q, _unit_of(report, signal))})")
+
+
+def fmt_quantity(value, unit) -> str:
+    """``value`` of SI ``unit`` as :func:`value_unit` shows it: "0.1 mm", "2.441 mbar"."""
+    f, label = value_unit(value, unit)
+    return f"{value * f:.4g} {label}".strip()
+
+
+def readings_lines(report) -> list[str]:
+    """The readings stage: each reading's quantisation step estimated from the data, in
+    the reading's unit, with its dBIC and whether it was added."""
+    out = []
+    for c in report.get("readings") or []:
+        done = any((a["effect"], a["at"]) == (c["effect"], c["at"]) for a in report["added"])
+        what = (c.get("status") or "failed") if c.get("cost") is None else (
+            f"dBIC {c['delta_score']:.1f}, " + ("added" if done else "not significant"))
+        out.append(f"reading: {c['effect']} @ {c['at']}: "
+                   f"{fmt_params(c, report.get('units'))} (estimated from the data; {what})")
+    return out
 
 
 def verdict_text(report: dict) -> str:
@@ -115,11 +184,47 @@ def verdict_text(report: dict) -> str:
 
 
 def remarks(report: dict) -> list[str]:
-    """The flagged effects, the effects' notes and the data warnings, one line each."""
+    """The structure the verdict found left, the flagged effects, the effects' notes and
+    the data warnings, one line each."""
     a = report.get("assessment", {})
-    return ([f"flagged: {f['text']}" for f in a.get("flags", [])]
+    return (left_lines(report)
+            + [f"flagged: {f['text']}" for f in a.get("flags", [])]
             + [f"note: {n}" for n in a.get("notes", [])]
             + [f"warning: {w}" for w in report.get("warnings", [])])
+
+
+def left_lines(report: dict) -> list[str]:
+    """What the verdict found left in the residual (docs/diagnosis.md, "Structure
+    left"), one line each: the oscillations (``modes``), the windows the repair did
+    not touch (``windows_left``, numbered as the "still unexplained" windows), the
+    signals fitted worse than by the nominal model (``worse``), coloured noise."""
+    a = report.get("assessment") or {}
+    out = [f"left: an oscillation the model does not have in {s}: {m['frequency']:.3g} Hz, "
+           f"{m['ratio']:.3g} x the residual spectrum's median, {m['power']:.3g} noise "
+           "variances" for s, m in (a.get("modes") or {}).items()]
+    left = windows(report, "unexplained")
+    for f in a.get("windows_left") or []:
+        no = next((f"; hatched window {i}" for i, g in enumerate(left, 1)
+                   if _same_window(f, g)), "")
+        out.append(f"left: {f['signal']} {f['t_start']:.2f}-{f['t_end']:.2f} s "
+                   f"({f['regime']}{no}) not touched by the repair: {f['rms_sigma']:.3g} σ "
+                   f"RMS, nominal model {f['nominal_rms_sigma']:.3g} σ")
+    for s in a.get("worse") or []:
+        before, after = report["baseline"]["rmse"].get(s), report["final"]["rmse"].get(s)
+        out.append(f"left: {s} fitted worse than by the nominal model (RMSE "
+                   f"{fmt_signal(before, _unit_of(report, s))} -> "
+                   f"{fmt_signal(after, _unit_of(report, s))})")
+    if a.get("coloured_noise"):
+        rho = max((abs(v) for v in (a.get("lag1") or {}).values()), default=0.0)
+        rho_w = max((abs(v) for v in (a.get("lag1_whitened") or {}).values()), default=0.0)
+        out.append(f"left: consistent with coloured noise: every residual is white once "
+                   f"whitened by its own AR(1) (lag-1 up to {rho:.2g}, whitened {rho_w:.2g}):"
+                   " with coloured sensor noise the model may be complete (--force writes it)")
+    return out
+
+
+def _same_window(f, g) -> bool:
+    return all(f.get(k) == g.get(k) for k in ("signal", "t_start", "t_end"))
 
 
 def _windows_table(heading: str, findings: list[dict]) -> list[str]:
@@ -133,7 +238,7 @@ def _windows_table(heading: str, findings: list[dict]) -> list[str]:
 
 
 def to_markdown(report: dict, figure: str | None = None) -> str:
-    sig = report["signals"]
+    sig, units = report["signals"], report.get("units", {})
     out = [f"# Diagnosis: {Path(report.get('netlist', '')).name} vs "
            f"{Path(report.get('data', '')).name}", ""]
     out.append(f"{report.get('samples')} samples, signals {', '.join(sig)}.")
@@ -141,8 +246,8 @@ def to_markdown(report: dict, figure: str | None = None) -> str:
     out += [f"* {line}" for line in remarks(report)]
     out.append("")
     if report["added"]:
-        out.append("Added: " + "; ".join(f"**{a['effect']}** at `{a['at']}` ({fmt_params(a)})"
-                                         for a in report["added"]))
+        out.append("Added: " + "; ".join(f"**{a['effect']}** at `{a['at']}` "
+                                         f"({fmt_params(a, units)})" for a in report["added"]))
     else:
         out.append("Added: nothing significant.")
     out += ["", "## Before and after", "",
@@ -166,7 +271,7 @@ def to_markdown(report: dict, figure: str | None = None) -> str:
     for i, c in enumerate(report["candidates"], 1):
         cost = "failed" if c["cost"] is None else f"{c['cost']:.4g}"
         d = "" if c["delta_score"] is None else f"{c['delta_score']:.1f}"
-        out.append(f"| {i} | {c['effect']} | {c['at']} | {fmt_params(c)} | {cost} | {d} | "
+        out.append(f"| {i} | {c['effect']} | {c['at']} | {fmt_params(c, units)} | {cost} | {d} | "
                    f"{c.get('fit', '')}, {c.get('runs')} runs |")
     for k, rnd in enumerate(report.get("rounds", [])[1:], 2):
         out += ["", f"## Round {k} (after adding the previous effects)", "",
@@ -175,11 +280,15 @@ def to_markdown(report: dict, figure: str | None = None) -> str:
         for i, c in enumerate(rnd, 1):
             cost = "failed" if c["cost"] is None else f"{c['cost']:.4g}"
             d = "" if c["delta_score"] is None else f"{c['delta_score']:.1f}"
-            out.append(f"| {i} | {c['effect']} | {c['at']} | {fmt_params(c)} | {cost} | {d} |")
+            out.append(f"| {i} | {c['effect']} | {c['at']} | {fmt_params(c, units)} | {cost} | "
+                       f"{d} |")
+    if report.get("readings"):
+        out += ["", "## Readings (quantisation steps estimated from the data)", ""]
+        out += [f"* {line.removeprefix('reading: ')}" for line in readings_lines(report)]
     if figure:
         out += ["", f"![diagnosis]({figure})"]
     tm = report.get("timing", {})
-    out += ["", f"Time: {tm.get('total', 0):.1f} s on {report.get('jobs')} processes.", ""]
+    out += ["", f"Time: {tm.get('total', 0):.1f} s, {_runs_on(report)}.", ""]
     return "\n".join(out)
 
 
@@ -197,7 +306,12 @@ WINDOWS = {"findings": ({"facecolor": (1.0, 0.5, 0.05, 0.17), "lw": 0.8, "zorder
                         "disagrees (nominal model)", "tab:brown", 0.97, "top"),
            "unexplained": ({"facecolor": "none", "edgecolor": "tab:red", "hatch": "///",
                             "alpha": 0.45, "lw": 0, "zorder": 1},
-                           "still unexplained (repaired)", "tab:red", 0.03, "bottom")}
+                           "still unexplained (repaired)", "tab:red", 0.03, "bottom"),
+           # a hatched window the repair did not touch: framed too, numbered as hatched
+           "windows_left": ({"facecolor": "none", "edgecolor": "darkred", "lw": 1.6,
+                             "zorder": 1}, "not touched by the repair", None, None, None)}
+LEFT = {"color": "darkred", "fontsize": 7, "ha": "right", "va": "top", "zorder": 6,
+        "bbox": {"facecolor": "white", "alpha": 0.85, "edgecolor": "darkred", "lw": 0.5}}
 ADDED, OTHER = "tab:green", "0.7"
 
 
@@ -212,7 +326,8 @@ def verdict_head(report) -> str:
     if not a:
         return f"gap ratio {report['gap_ratio']:.3g} (no verdict in this report)"
     return (f"verdict: {a['verdict']} (cost {a['cost']:.3g}, 1 = the noise; gap ratio "
-            f"{a['gap_ratio']:.3g})")
+            f"{a['gap_ratio']:.3g})"
+            + (", consistent with coloured noise" if a.get("coloured_noise") else ""))
 
 
 def figure_title(report, what: str) -> str:
@@ -239,11 +354,12 @@ def _short(finding) -> str:
 
 
 def windows(report, kind: str) -> list[dict]:
-    """The windows of ``kind``: ``findings`` (the nominal model against the data) or
-    ``unexplained`` (the final model's, when the verdict is not *explained*)."""
+    """The windows of ``kind``: ``findings`` (the nominal model against the data),
+    ``unexplained`` (the final model's, when the verdict is not *explained*) or
+    ``windows_left`` (those of them the repair did not touch)."""
     if kind == "findings":
         return report.get("findings") or []
-    return (report.get("assessment") or {}).get("unexplained") or []
+    return (report.get("assessment") or {}).get(kind) or []
 
 
 def shade_windows(ax, report, signal: str, span: float) -> None:
@@ -257,11 +373,29 @@ def shade_windows(ax, report, signal: str, span: float) -> None:
             ax.axvspan(f["t_start"], f["t_end"], gid=kind, **style,
                        label=legend if first else "_nolegend_")
             first = False
+            if color is None:
+                continue                # framed only: its number is the hatched one's
             text = f"{i}: {_short(f)}"
             if not _fits(ax, text, (f["t_end"] - f["t_start"]) / span):
                 text = str(i)
             ax.text(0.5 * (f["t_start"] + f["t_end"]), y, text, color=color, fontsize=7,
                     ha="center", va=va, clip_on=True, transform=ax.get_xaxis_transform())
+
+
+def mark_left(ax, report, signal: str, kind: str) -> None:
+    """Write in ``ax``'s top right corner what the verdict found left in ``signal``:
+    ``modes`` (on its residual) the oscillation, ``worse`` (on the signal) that the
+    repaired model fits it worse than the nominal one."""
+    a = report.get("assessment") or {}
+    if kind == "modes" and signal in (a.get("modes") or {}):
+        m = a["modes"][signal]
+        text = (f"oscillation left: {m['frequency']:.3g} Hz "
+                f"({m['ratio']:.3g} × the spectrum's median)")
+    elif kind == "worse" and signal in (a.get("worse") or []):
+        text = "fitted worse than by the nominal model"
+    else:
+        return
+    ax.text(0.99, 0.97, text, transform=ax.transAxes, gid=kind, **LEFT)
 
 
 def _fits(ax, text: str, fraction: float, points: float = 7.0) -> bool:
@@ -300,6 +434,7 @@ def plot_signals(ax_list, report, series, data, residual_axes=None, legend=True)
             ax.plot(t, series["final"][s] * f, label=f"repaired model [{unit}]", **REPAIRED)
         ax.plot(t, data.columns[s] * f, label=f"measured [{unit}]", **MEASURED)
         shade_windows(ax, report, s, t[-1] - t[0])
+        mark_left(ax, report, s, "worse")
         ax.set_ylabel(f"{s} [{unit}]")
         ax.grid(True, alpha=0.3)
         if legend:
@@ -321,6 +456,7 @@ def plot_residuals(ax_list, report, series, data, legend=True) -> None:
             ax.plot(t, (data.columns[s] - series["final"][s]) / sig, color=REPAIRED["color"],
                     lw=0.7, zorder=3, label="repaired model [σ]")
         shade_windows(ax, report, s, t[-1] - t[0])
+        mark_left(ax, report, s, "modes")
         ax.set_ylabel(f"{s} residual [σ]\nσ = {fmt_signal(sig, _unit_of(report, s))}")
         ax.grid(True, alpha=0.3)
         if legend:
@@ -374,8 +510,9 @@ def _added_text(report, k: int) -> list[str]:
     if c is None:
         return []
     stderr = c.get("stderr") or {}
+    unit = report.get("units", {}).get(c["at"])
     return [f"added, cost {c['cost']:.3g}:"] + [
-        fmt_param(c["effect"], p, v, stderr.get(p)) for p, v in c["params"].items()]
+        fmt_param(c["effect"], p, v, stderr.get(p), unit) for p, v in c["params"].items()]
 
 
 def _cost_axis(ax, report, n: int, ticks: list[str]) -> None:
