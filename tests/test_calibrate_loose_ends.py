@@ -217,3 +217,52 @@ def test_the_time_line_says_the_backend(backend, jobs, scheduler, said):
     report.update({"backend": backend, "jobs": jobs, "scheduler": scheduler})
     assert rp.summary(report).splitlines()[-1] == f"time 1.0 s, {said}"
     assert f"Time: 1.0 s, {said}." in rp.to_markdown(report)
+
+
+# -- 4. a user's CLI run ------------------------------------------------------------------------
+def _user_csv(path):
+    """The stand's columns under a logger's names, x in mm, pA in gauge bar (header),
+    pB in gauge bar (no unit in the header), time from 1000 s: 'Zeit,Pos_mm,P_A
+    [bar(g)],P_B,u,ref'."""
+    t = np.arange(0, 1.0, 0.01)
+    lines = ["# logger export", "Zeit,Pos_mm,P_A [bar(g)],P_B,u,ref"]
+    lines += [f"{1000 + ti:.9g},{100 * ti:.9g},{5 + ti:.9g},{4 - ti:.9g},0,0" for ti in t]
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def test_units_may_name_the_file_column_a_map_renames(tmp_path):
+    """--map Pos_mm=x with --units Pos_mm=mm (the file's name) or --units x=mm (the
+    netlist's): the same x = 0.1 t m; P_B=barg: 4e5 - 1e5 t + 101325 Pa; 'Zeit' mapped
+    to time, shifted from 1000 s to 0."""
+    csv = _user_csv(tmp_path / "log.csv")
+    rename = {"Zeit": "time", "Pos_mm": "x", "P_A": "pA", "P_B": "pB"}
+    a = read_csv(csv, units={"Pos_mm": "mm", "P_B": "barg"}, rename=rename)
+    b = read_csv(csv, units={"x": "mm", "pB": "barg"}, rename=rename)
+    for d in (a, b):
+        assert d.time[0] == 0.0 and d.t_shift == 1000.0
+        assert d.columns["x"] == pytest.approx(0.1 * d.time, abs=1e-12)
+        assert d.columns["pB"] == pytest.approx(4e5 - 1e5 * d.time + ATM, rel=1e-12)
+        assert d.header_line == 2
+
+
+def test_cli_data_mistakes_say_file_line_and_the_fix(tmp_path, capsys):
+    """Exit 2, no traceback, FILE:LINE (the header's line 2): no time column -> '--map
+    COLUMN=time'; unknown columns -> '--map Pos_mm=OUTPUT'; a position column in bar or
+    degC (not a length) -> 'column 'x' is in bar, a unit of Pa, but the model's x is in
+    m' with the fix '--units x=mm'."""
+    from sepp_net.cli import main
+    csv = _user_csv(tmp_path / "log.csv")
+    base = ["diagnose", str(STAND), "--data", str(csv), "--max-effects", "0", "--quiet"]
+    full = ["--map", "Zeit=time,Pos_mm=x,P_A=pA,P_B=pB"]
+    cases = [([], f"{csv}:2: no 'time' column", "(or --map COLUMN=time)"),
+             (["--map", "Zeit=time"], f"{csv}:2: unknown signals 'Pos_mm', 'P_A', 'P_B'",
+              "rename them with --map Pos_mm=OUTPUT"),
+             (full + ["--units", "x=bar"], f"{csv}:2: column 'x' is in bar, a unit of Pa, "
+              "but the model's x is in m", "'x [mm]' in the header or --units x=mm"),
+             (full + ["--units", "Pos_mm=degC"], f"{csv}:2: column 'x' is in degC, a unit "
+              "of K", "--units x=mm")]
+    for extra, head, fix in cases:
+        assert main(base + extra) == 2, extra
+        err = capsys.readouterr().err
+        assert head in err and fix in err and "Traceback" not in err, err

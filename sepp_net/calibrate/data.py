@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import UserError
-from ..units import ANY, UnitError, to_si, unit, ureg
+from ..units import ANY, UnitError, display_unit, named_unit_of, to_si, unit, ureg
 
 STANDARD_ATMOSPHERE = 101325.0   # Pa (ISO 2533): the zero of a gauge pressure
 _UNIT_IN_HEADER = re.compile(r"^(.*?)\s*\[([^\]]*)\]$")
@@ -42,6 +42,7 @@ class Measured:
     lines: np.ndarray = field(default_factory=lambda: np.zeros(0, int))  # file line per row
     units: dict[str, str] = field(default_factory=dict)   # unit a column was written in
     t_shift: float = 0.0        # subtracted from the file's time (record start -> t = 0)
+    header_line: int = 1        # the file's line that names the columns
 
     @property
     def names(self) -> list[str]:
@@ -67,7 +68,7 @@ def read_csv(path: str | Path, *, from_zero: bool = True, units: dict | None = N
     rows, lines = _rows(Path(path))
     hline = lines[0]
     header, written = _names_and_units(file, rows[0], hline, dict(rename or {}))
-    written.update(_checked_units(file, hline, header, units or {}))
+    written.update(_checked_units(file, hline, header, units or {}, dict(rename or {})))
     _check_header(file, header, hline)
     body = rows[1:]
     if len(body) < 2:
@@ -92,7 +93,7 @@ def read_csv(path: str | Path, *, from_zero: bool = True, units: dict | None = N
     if not cols:
         raise DataError(f"{file}:{hline}: no measured signals besides 'time'")
     return Measured(t - shift, cols, file, rowlines,
-                    {h: u for h, u in written.items() if u and h in cols}, shift)
+                    {h: u for h, u in written.items() if u and h in cols}, shift, hline)
 
 
 def si_conversion(unit_text: str) -> tuple[float, float]:
@@ -102,16 +103,43 @@ def si_conversion(unit_text: str) -> tuple[float, float]:
     degC or degF is an affine map: the factor the size of one degree (1 K, 5/9 K), the
     offset the SI value of 0 (273.15 K, 255.372 K). UnitError if unknown."""
     text = unit_text.strip()
-    gauge = _GAUGE.match(text)
-    if gauge and gauge.group(1):
-        try:
-            return to_si(f"1 {gauge.group(1)}", "Pa"), STANDARD_ATMOSPHERE
-        except UnitError:
-            pass            # not a pressure with a g: a unit of its own (kg ...)
+    base = _gauge_base(text)
+    if base:
+        return to_si(f"1 {base}", "Pa"), STANDARD_ATMOSPHERE
     offset = to_si(f"0 {text}", ANY)
     if offset == 0.0:
         return to_si(f"1 {text}", ANY), 0.0
     return _degree(text), offset
+
+
+def _gauge_base(text: str) -> str | None:
+    """The pressure unit of a gauge pressure ("bar" of "barg" or "bar(g)"), else None
+    (a g that is not gauge: kg)."""
+    gauge = _GAUGE.match(text)
+    if gauge and gauge.group(1):
+        try:
+            to_si(f"1 {gauge.group(1)}", "Pa")
+            return gauge.group(1)
+        except UnitError:
+            pass
+    return None
+
+
+def check_unit(data: Measured, column: str, si: str) -> None:
+    """A column written in a unit of another dimension than the model's ``si`` unit
+    ('x [bar]' for a position in m) is a :class:`DataError` (a pure number, ``1``,
+    takes any unit)."""
+    written = data.units.get(column)
+    if not written or si in ("", "1", "-", ANY):
+        return
+    text = _gauge_base(written.strip()) or written.strip()
+    if unit(text).dimensionality == unit(si).dimensionality:
+        return
+    example = display_unit(si)[1] or si
+    raise DataError(f"{data.file}:{data.header_line}: column '{column}' is in {written}, "
+                    f"a unit of {named_unit_of(unit(text).dimensionality)}, but the model's "
+                    f"{column} is in {si} (write a unit of {si}: '{column} [{example}]' in "
+                    f"the header or --units {column}={example})")
 
 
 def _degree(text: str) -> float:
@@ -127,11 +155,11 @@ def _names_and_units(file, header, hline, rename) -> tuple[list[str], dict[str, 
     names, units = [], {}
     for cell in header:
         m = _UNIT_IN_HEADER.match(cell)
-        name, unit = (m.group(1).strip(), m.group(2).strip()) if m else (cell, "")
+        name, written = (m.group(1).strip(), m.group(2).strip()) if m else (cell, "")
         name = rename.pop(name, name)
         names.append(name)
-        if unit:
-            units[name] = unit
+        if written:
+            units[name] = written
     if rename:
         old = next(iter(rename))
         raise DataError(f"{file}:{hline}: --map {old}={rename[old]}: the data have no column "
@@ -139,13 +167,17 @@ def _names_and_units(file, header, hline, rename) -> tuple[list[str], dict[str, 
     return names, units
 
 
-def _checked_units(file, hline, names, units) -> dict[str, str]:
-    """``units`` ({column: unit}) checked: known columns, known units."""
-    for name, unit in units.items():
-        if name not in names:
-            raise DataError(f"{file}:{hline}: --units {name}={unit}: the data have no column "
-                            f"'{name}'" + closest(name, names))
-    return dict(units)
+def _checked_units(file, hline, names, units, rename) -> dict[str, str]:
+    """``units`` ({column: unit}) checked: known columns (by the netlist's name or the
+    file's, renamed by ``rename``); the units are checked when converted."""
+    out = {}
+    for name, text in units.items():
+        new = name if name in names else rename.get(name)
+        if new not in names:
+            raise DataError(f"{file}:{hline}: --units {name}={text}: the data have no "
+                            f"column '{name}'" + closest(name, names))
+        out[new] = text
+    return out
 
 
 def _rows(path: Path) -> tuple[list[list[str]], list[int]]:
@@ -187,10 +219,10 @@ def _check_header(file: str, header: list[str], hline: int) -> None:
     hint = ""
     if close or likely:
         name = header[lower.index(close[0])] if close else likely[0]
-        hint = f"; rename '{name}' to 'time' (in seconds)"
+        hint = f"; rename '{name}' to 'time' (in seconds) or --map {name}=time"
     raise DataError(f"{file}:{hline}: no 'time' column (columns: {', '.join(header)})"
                     + (hint or "; the first line must name the columns, one of them "
-                               "'time' in seconds"))
+                               "'time' in seconds (or --map COLUMN=time)"))
 
 
 def _numbers(file: str, header: list[str], body: list[list[str]], lines: list[int]):

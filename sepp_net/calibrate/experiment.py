@@ -21,8 +21,8 @@ import numpy as np
 
 from ..simulate import compile as compile_model
 from . import effects as fx
-from .data import (STANDARD_ATMOSPHERE, DataError, Measured, closest, noise_sigma,
-                   signal_scale)
+from .data import (STANDARD_ATMOSPHERE, DataError, Measured, check_unit, closest,
+                   noise_sigma, signal_scale)
 from .effect import play_signal, unique_name
 from .measure import Reading, lattice_step, quantised_sigma, readings
 
@@ -175,11 +175,13 @@ def _compared_signals(model, data: Measured, signals, drive, measured=()) -> lis
         del data.columns[c]
     unknown = [c for c in data.columns if c not in outputs]
     if unknown:
-        raise DataError(f"{data.file}: unknown signal{'s' if len(unknown) > 1 else ''} "
+        raise DataError(f"{data.file}:{data.header_line}: unknown signal"
+                        f"{'s' if len(unknown) > 1 else ''} "
                         f"{', '.join(repr(u) for u in unknown)}"
                         + closest(unknown[0], outputs)
                         + f": columns must be named like the netlist's outputs "
-                          f"({', '.join(outputs)}), or choose columns with --signals")
+                          f"({', '.join(outputs)}): rename them with --map "
+                          f"{unknown[0]}=OUTPUT, or choose columns with --signals")
     found = [c for c in data.columns if c not in drive
              and (c in measured or not _time_only(model, c))]
     if not found:
@@ -220,6 +222,8 @@ def prepare(netlist: str | Path, data: Measured, signals: list[str] | None = Non
     sigma.update({s: quantised_sigma(sigma[s], q) for s, q in lattice.items()})
     units = {s: reads[s].unit if s in reads and reads[s].sensor else
              model.dae.var_units.get(model.dae.aliases.get(s, s), "1") for s in signals}
+    for s in signals:
+        check_unit(data, s, units[s])
     exp = Experiment(doc, path.parent, data, signals, drive, sigma,
                      _fit_index(len(data.time), fit_points), str(path), original, drive_map,
                      units, readings={s: r for s, r in reads.items() if s in signals},
