@@ -266,3 +266,21 @@ def test_cli_data_mistakes_say_file_line_and_the_fix(tmp_path, capsys):
         assert main(base + extra) == 2, extra
         err = capsys.readouterr().err
         assert head in err and fix in err and "Traceback" not in err, err
+
+
+def test_effects_add_and_the_listing_say_the_step_in_the_reading_unit(tmp_path, capsys):
+    """`effects add ... sensor.quantisation --at x --set step='0.1 mm'` reports 'step =
+    0.1 mm' (x is read in m), at pA '244 Pa' -> 'step = 2.44 mbar' (pA in Pa), in the
+    message and the netlist's header; `effects` lists the step without the placeholder
+    unit '*': '(SI, the unit of the reading)'."""
+    from sepp_net.cli import main
+    out = tmp_path / "q.yaml"
+    for at, step, shown in (("x", "0.1 mm", "step = 0.1 mm"), ("pA", "244 Pa",
+                                                                "step = 2.44 mbar")):
+        assert main(["effects", "add", str(STAND), "sensor.quantisation", "--at", at,
+                     "--set", f"step={step}", "-o", str(out)]) == 0
+        assert f"sensor.quantisation at {at} ({shown})" in capsys.readouterr().out
+        assert f"# effect sensor.quantisation at {at}: {shown}" in out.read_text()
+    assert main(["effects"]) == 0
+    [line] = [ln for ln in capsys.readouterr().out.splitlines() if ln.split()[:1] == ["step"]]
+    assert "*" not in line and "(SI, the unit of the reading)" in line, line
