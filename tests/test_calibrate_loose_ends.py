@@ -284,3 +284,20 @@ def test_effects_add_and_the_listing_say_the_step_in_the_reading_unit(tmp_path, 
     assert main(["effects"]) == 0
     [line] = [ln for ln in capsys.readouterr().out.splitlines() if ln.split()[:1] == ["step"]]
     assert "*" not in line and "(SI, the unit of the reading)" in line, line
+
+
+def test_a_spreadsheet_export_is_read_or_refused_with_the_fix(tmp_path):
+    """A UTF-8 byte order mark (a spreadsheet's 'CSV UTF-8') is read: 'time' is found;
+    columns separated by ';' or tabs (a European export) are a DataError at the header's
+    line naming the separator and the fix (commas, '.' decimal point)."""
+    from sepp_net.calibrate.data import DataError
+    text = "# export\ntime,x\n0,0.1\n0.5,0.2\n"
+    bom = tmp_path / "bom.csv"
+    bom.write_text(text, encoding="utf-8-sig")
+    assert read_csv(bom).columns["x"] == pytest.approx([0.1, 0.2])
+    for sep, said in ((";", "';'"), ("\t", "tabs")):
+        f = tmp_path / "sep.csv"
+        f.write_text(text.replace(",", sep))
+        with pytest.raises(DataError, match=f"sep.csv:2: the columns are separated by "
+                                            f"{said}, not commas .*'.' as the decimal point"):
+            read_csv(f)

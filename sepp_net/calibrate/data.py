@@ -184,7 +184,7 @@ def _rows(path: Path) -> tuple[list[list[str]], list[int]]:
     """The non-empty, non-comment CSV rows (cells stripped) and their line numbers."""
     file = str(path)
     try:
-        text = path.read_text()
+        text = path.read_text(encoding="utf-8-sig")     # a spreadsheet's byte order mark
     except FileNotFoundError:
         raise DataError(f"{file}: data file not found") from None
     except (OSError, UnicodeDecodeError) as exc:
@@ -197,6 +197,11 @@ def _rows(path: Path) -> tuple[list[list[str]], list[int]]:
         lines.append(lineno)
     if not rows:
         raise DataError(f"{file}: the data file is empty")
+    sep = next((c for c in (";", "\t") if len(rows[0]) == 1 and c in rows[0][0]), None)
+    if sep:
+        raise DataError(f"{file}:{lines[0]}: the columns are separated by "
+                        f"{'tabs' if sep == chr(9) else repr(sep)}, not commas (write the "
+                        "file as comma-separated values, with '.' as the decimal point)")
     return rows, lines
 
 
