@@ -301,3 +301,19 @@ def test_a_spreadsheet_export_is_read_or_refused_with_the_fix(tmp_path):
         with pytest.raises(DataError, match=f"sep.csv:2: the columns are separated by "
                                             f"{said}, not commas .*'.' as the decimal point"):
             read_csv(f)
+
+
+def test_the_summary_says_what_was_done_to_the_data():
+    """A report with data_units {x: mm, pA: bar(g)} and time_shift 1000 s: a 'data:'
+    line under the first one, 'converted to SI from x [mm], pA [bar(g)]; time shifted by
+    -1000 s', in the markdown too; SI data from t = 0: no such line."""
+    from test_calibrate_report import make_case
+
+    from sepp_net.calibrate import report as rp
+    report, _, _ = make_case()
+    assert not [ln for ln in rp.summary(report).splitlines() if ln.startswith("data:")]
+    report.update({"data_units": {"x": "mm", "pA": "bar(g)"}, "time_shift": 1000.0})
+    line = rp.summary(report).splitlines()[1]
+    assert line.startswith("data: converted to SI from x [mm], pA [bar(g)]; time shifted "
+                           "by -1000 s"), line
+    assert "; data: converted to SI from x [mm]" in rp.to_markdown(report)

@@ -115,6 +115,7 @@ def summary(report: dict) -> str:
     lines = [f"diagnosis of {report.get('netlist', '')} against {report.get('data', '')}: "
              f"{report.get('samples')} samples ({report.get('fit_samples')} used by the fits), "
              f"signals {', '.join(sig)}"]
+    lines += data_lines(report)
     lines.append("noise (estimated from the data): " + ", ".join(
         f"{s} {fmt_signal(report['sigma'][s], _unit_of(report, s))}{_lattice(report, s)}"
         for s in sig))
@@ -146,6 +147,19 @@ def summary(report: dict) -> str:
     lines += [f"  {line}" for line in remarks(report)]
     lines.append(f"time {report.get('timing', {}).get('total', 0):.1f} s, {_runs_on(report)}")
     return "\n".join(lines)
+
+
+def data_lines(report) -> list[str]:
+    """What was done to the data when read: the columns converted to SI from their
+    units, the time shifted to start at 0 (nothing: no line)."""
+    done = []
+    if report.get("data_units"):
+        done.append("converted to SI from " + ", ".join(
+            f"{c} [{u}]" for c, u in report["data_units"].items()))
+    if report.get("time_shift"):
+        done.append(f"time shifted by {-report['time_shift']:g} s (the record's first "
+                    "sample is the model's t = 0)")
+    return ["data: " + "; ".join(done)] if done else []
 
 
 def _lattice(report, signal) -> str:
@@ -241,7 +255,8 @@ def to_markdown(report: dict, figure: str | None = None) -> str:
     sig, units = report["signals"], report.get("units", {})
     out = [f"# Diagnosis: {Path(report.get('netlist', '')).name} vs "
            f"{Path(report.get('data', '')).name}", ""]
-    out.append(f"{report.get('samples')} samples, signals {', '.join(sig)}.")
+    out.append(f"{report.get('samples')} samples, signals {', '.join(sig)}"
+               + "".join(f"; {line}" for line in data_lines(report)) + ".")
     out += ["", f"**{verdict_text(report)}**", ""]
     out += [f"* {line}" for line in remarks(report)]
     out.append("")
