@@ -317,3 +317,18 @@ def test_the_summary_says_what_was_done_to_the_data():
     assert line.startswith("data: converted to SI from x [mm], pA [bar(g)]; time shifted "
                            "by -1000 s"), line
     assert "; data: converted to SI from x [mm]" in rp.to_markdown(report)
+
+
+def test_a_diagnosis_without_candidates_says_none_were_tried():
+    """--max-effects 0: 'candidates: none tried (--max-effects 0 ...)' and 'added:
+    nothing', not the heading of an empty list nor 'no candidate explains the data'
+    (none was tried)."""
+    from test_calibrate_report import make_case
+
+    from sepp_net.calibrate import report as rp
+    report, _, _ = make_case(added=0)
+    report["rounds"], report["candidates"] = [], []
+    lines = rp.summary(report).splitlines()
+    assert "candidates: none tried (--max-effects 0, or no effect applies)" in lines
+    assert "added: nothing" in lines
+    assert not [ln for ln in lines if "best first" in ln or "no candidate explains" in ln]

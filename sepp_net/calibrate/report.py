@@ -128,7 +128,8 @@ def summary(report: dict) -> str:
             lines.append(f"  {i:2d}. {f['signal']:4s} {f['t_start']:6.2f}-{f['t_end']:6.2f} s"
                          f"  {f['regime']}: {f['pattern']}")
     lines.append("candidates, best first (cost ~1 = within the noise; dBIC < -10: "
-                 "significant):")
+                 "significant):" if report["candidates"] else
+                 "candidates: none tried (--max-effects 0, or no effect applies)")
     for i, c in enumerate(report["candidates"], 1):
         cost = "failed" if c["cost"] is None else f"cost {c['cost']:9.4g}"
         dbic = "" if c["delta_score"] is None else f"dBIC {c['delta_score']:9.1f}"
@@ -138,8 +139,10 @@ def summary(report: dict) -> str:
     if report["added"]:
         for a in report["added"]:
             lines.append(f"added: {a['effect']} @ {a['at']}: {fmt_params(a, units)}")
-    else:
+    elif report["candidates"]:
         lines.append("added: nothing (no candidate explains the data significantly better)")
+    else:
+        lines.append("added: nothing")
     fnl = report["final"]
     lines.append(f"repaired model: cost {fnl['cost']:.4g}  (RMSE " + ", ".join(
         f"{s} {fmt_signal(fnl['rmse'][s], _unit_of(report, s))}" for s in sig) + ")")
