@@ -332,3 +332,16 @@ def test_a_diagnosis_without_candidates_says_none_were_tried():
     assert "candidates: none tried (--max-effects 0, or no effect applies)" in lines
     assert "added: nothing" in lines
     assert not [ln for ln in lines if "best first" in ln or "no candidate explains" in ln]
+
+
+def test_an_effect_added_at_several_readings_is_named_once_in_the_titles():
+    """A dead band plus the quantisation of x, pA and pB: the title's second line ends
+    'added: valve.dead_band, sensor.quantisation (x, pA, pB)', not the id three times."""
+    from test_calibrate_report import make_case
+
+    from sepp_net.calibrate import report as rp
+    report, _, _ = make_case(added=1)
+    report["added"] += [{"effect": "sensor.quantisation", "at": s, "params": {"step": 1.0}}
+                        for s in ("x", "pA", "pB")]
+    title = rp.figure_title(report, "diagnosis")
+    assert title.endswith("added: valve.dead_band, sensor.quantisation (x, pA, pB)"), title

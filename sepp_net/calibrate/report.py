@@ -349,8 +349,13 @@ def verdict_head(report) -> str:
 
 
 def figure_title(report, what: str) -> str:
-    """``test_stand vs measured.csv: WHAT`` over the verdict and the effects added."""
-    added = ", ".join(a["effect"] for a in report["added"]) or "nothing"
+    """``test_stand vs measured.csv: WHAT`` over the verdict and the effects added (one
+    added at several places once, with its places: ``sensor.quantisation (x, pA)``)."""
+    places: dict[str, list[str]] = {}
+    for a in report["added"]:
+        places.setdefault(a["effect"], []).append(a["at"])
+    added = ", ".join(e + (f" ({', '.join(at)})" if len(at) > 1 else "")
+                      for e, at in places.items()) or "nothing"
     return (f"{model_name(report)} vs {Path(report.get('data') or 'data').name}: {what}\n"
             f"{verdict_head(report)}; added: {added}")
 
