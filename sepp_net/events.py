@@ -2,18 +2,28 @@
 
 Between events the discrete states are parameters of the continuous DAE (the last entries
 of ``p``), so IDAS integrates the same compiled functions. The run integrates in chunks of
-the output grid; the conditions are evaluated at the grid points, and a sign change in a
-clause's direction is bracketed by re-integrating its interval on 16 sub-points, until the
-bracket is shorter than ``1e-6 s * max(1, t)``; inside it the crossing time and the state
-are interpolated linearly (error O(bracket²), far below the integration error for smooth
-conditions). The event fires there: the updates are computed from the values there, the algebraic
+the output grid, with the midpoint of every output interval as an extra (unrecorded)
+detection point. At each detection point the conditions g and their time derivatives
+ġ = ∂g/∂t + ∂g/∂x·ẋ + ∂g/∂z·ż (ż from the algebraic equations by the implicit function
+theorem) are evaluated; on each half interval the cubic Hermite interpolant of g is
+checked for an interior root pair, with a margin of the interpolant's own error (its
+mismatch with g at the midpoint of the whole output interval). A half interval where a
+pair is possible is re-integrated on 16 sub-intervals (each again with its midpoint) and
+searched in the same way, down to :func:`bracket`. A sign change in a clause's direction
+is bracketed by re-integrating its interval on 16 sub-points, until the bracket is shorter
+than ``1e-6 s * max(1, t)``; inside it the crossing time and the state are interpolated
+linearly (error O(bracket²), far below the integration error for smooth conditions). The
+event fires there: the updates are computed from the values there, the algebraic
 variables are re-solved, and a condition that the update itself makes cross fires in the
 same instant (event iteration, at most 100 rounds). Sample times are known in advance and
 are cut points of the integration like the sources' breakpoints.
 
-Limits (docs/design_notes.md, "Discrete events"): a condition that crosses zero and back
-within one output step is not seen; updates set discrete states only (no ``reinit`` of a
-continuous state).
+Limits (docs/design_notes.md, "Discrete events" and "Event detection"): a root pair is
+found when g over each half output step is resolved by its cubic Hermite interpolant to
+within the midpoint mismatch; a pulse of g that leaves no trace in g and ġ at the
+detection points (narrower than the spacing of the detection points and between them) is
+not seen, nor one shorter than :func:`bracket`; updates set discrete states only (no
+``reinit`` of a continuous state).
 """
 from __future__ import annotations
 
@@ -25,7 +35,8 @@ from .errors import NetlistError, SolverError
 from .result import Event
 
 CHUNK = 50            # output points per integrator call while conditions are watched
-SUBPOINTS = 16        # points per bracketing re-integration
+SUBPOINTS = 16        # points per bracketing re-integration (intervals per refinement)
+SAFETY = 4.0          # margin of the root-pair test, in midpoint mismatches of the cubic
 MAX_ITERATIONS = 100  # event iteration rounds at one instant
 _FAR = 5e-324         # the smallest positive number: "just above zero"
 
@@ -52,6 +63,7 @@ class EventRunner:
         conds = [e.condition for _, e in self.whens]
         self.guards = ca.Function("guards", [t, x, z, p], [ca.vertcat(*conds) if conds
                                                            else ca.SX(0, 1)])
+        self.rates = _rate_function(dae, x, ca.vertcat(*conds)) if conds else None
         self.direction = np.array([e.direction for _, e in self.whens])
         self.updates = {}
         for k, (owner, e) in enumerate(dae.events):
@@ -112,27 +124,70 @@ class EventRunner:
             inner = grid[(grid > t + 1e-12) & (grid < tb - 1e-12)]
             if self.whens:
                 inner = inner[:CHUNK]
-            seg = inner if self.whens and len(inner) == CHUNK else np.append(inner, tb)
+            out = inner if self.whens and len(inner) == CHUNK else np.append(inner, tb)
+            if not self.whens:
+                xf, zf = self.integrate(t, out, x, z, p)
+                for i in range(len(out)):
+                    if out[i] in on_grid:
+                        _record(rec, out[i], xf[:, i], zf[:, i], p)
+                t, x, z = out[-1], xf[:, -1], zf[:, -1]
+                continue
+            seg = _with_midpoints(t, out)
             xf, zf = self.integrate(t, seg, x, z, p)
             g0 = self._g(t, x, z, p)
-            for j, side in crossed.items():
-                g0[j] = side
-            k, fired = _first_crossing(g0, self._g(seg, xf, zf, p), self.direction)
-            n = len(seg) if k is None else k
-            for i in range(n):
-                if seg[i] in on_grid:
+            side = g0.copy()
+            for j, value in crossed.items():
+                side[j] = value
+            found = self._scan((t, x, z, g0, self._rate(t, x, z, p), side), seg, xf, zf, p)
+            t_rec = seg[-1] if found is None else found[0][0]
+            for i in range(1, len(seg), 2):       # the output points (odd columns)
+                if seg[i] <= t_rec and seg[i] in on_grid:
                     _record(rec, seg[i], xf[:, i], zf[:, i], p)
-            if k is None:
+            if found is None:
                 t, x, z, crossed = seg[-1], xf[:, -1], zf[:, -1], {}
                 continue
-            a = (t, x, z, g0) if k == 0 else (seg[k - 1], xf[:, k - 1], zf[:, k - 1],
-                                              self._g(seg[k - 1], xf[:, k - 1], zf[:, k - 1], p))
-            t, x, z, fired = self._locate(a, (seg[k], xf[:, k], zf[:, k]), fired, p)
-            crossed = {j: _FAR if a[3][j] <= 0 else 0.0 for j in fired}
+            a, b, fired = found
+            t, x, z, fired = self._locate(a[:3] + (a[5],), b[:3], fired, p)
+            crossed = {j: _FAR if a[5][j] <= 0 else 0.0 for j in fired}
             z, p = self._fire(t, x, z, p, fired, [], events)
             if t in on_grid:                      # the crossing is on an output time
                 _record_after(rec, t, x, z, p)
         return t, x, z, p
+
+    def _scan(self, a, seg, xf, zf, p):
+        """The first crossing after the point a = (t, x, z, g, ġ, side) among the
+        detection points ``seg`` (alternately an interval's midpoint and its end),
+        integrated to xf, zf: (bracket start point, bracket end point, clauses), or None.
+        ``side`` is g with the clauses that just fired put on their far side of zero.
+        A half interval whose cubic Hermite interpolant may hide a root pair is refined
+        first (:meth:`_refine`), in order of time."""
+        T = np.concatenate([[a[0]], seg])
+        G = np.column_stack([a[3], self._g(seg, xf, zf, p)])
+        D = np.column_stack([a[4], self._rate(seg, xf, zf, p)])
+        X, Z = np.column_stack([a[1], xf]), np.column_stack([a[2], zf])
+        # a clause that just fired was located by interpolation: within the bracket
+        # length after it, g may still be on the near side; it counts as crossed there
+        just = a[5] != a[3]
+        S = G.copy()
+        S[np.ix_(just, T - T[0] <= bracket(T[0]))] = a[5][just, None]
+        k, fired = _first_crossing(S[:, 0], S[:, 1:], self.direction)
+        pt = lambda i: (T[i], X[:, i], Z[:, i], G[:, i], D[:, i], S[:, i])
+        for j in np.flatnonzero(_pairs_possible(T, G, D, S, just)):
+            if k is not None and j >= k:
+                break
+            found = self._refine(pt(j), T[j + 1], p)
+            if found is not None:
+                return found
+        return None if k is None else (pt(k), pt(k + 1), fired)
+
+    def _refine(self, a, tb, p):
+        """:meth:`_scan` on 16 sub-intervals (with their midpoints) of (a, tb], or None
+        when the interval is already below :func:`bracket`."""
+        if tb - a[0] <= bracket(tb):
+            return None
+        sub = np.linspace(a[0], tb, 2 * SUBPOINTS + 1)[1:]
+        xf, zf = self.integrate(a[0], sub, a[1], a[2], p)
+        return self._scan(a, sub, xf, zf, p)
 
     def _locate(self, a, b, fired, p):
         """Shrink the bracket (a, b] of the first crossing by re-integration to
@@ -185,6 +240,12 @@ class EventRunner:
             return np.array(self.guards(t, x, z, p)).ravel()
         return np.array(self.guards(np.asarray(t)[None, :], x, z, p)).reshape(-1, len(t))
 
+    def _rate(self, t, x, z, p) -> np.ndarray:
+        """ġ along the DAE, shaped like :meth:`_g`."""
+        if np.ndim(t) == 0:
+            return np.array(self.rates(t, x, z, p)).ravel()
+        return np.array(self.rates(np.asarray(t)[None, :], x, z, p)).reshape(-1, len(t))
+
     def _sample_times(self, p, t_end) -> dict[float, list]:
         """Sample time -> the Every clauses due then, for the times in [0, t_end]."""
         timing = np.array(self.timing(p)).ravel()
@@ -202,6 +263,71 @@ class EventRunner:
             for i in range(n + 1):
                 times.setdefault(round(start + i * period, 12), []).append((owner, e))
         return times
+
+
+def _rate_function(dae, x, g) -> ca.Function:
+    """ġ(t, x, z, p) = ∂g/∂t + ∂g/∂x·ẋ + ∂g/∂z·ż along the DAE ẋ = f, 0 = h, with
+    ż = -h_z⁻¹ (∂h/∂t + ∂h/∂x·ẋ) by the implicit function theorem (h_z is regular for
+    the index-1 DAE IDAS integrates; the sparse solve is CasADi's csparse)."""
+    t, z, p = dae.t, dae.z, dae.p
+    f = dae.ode if dae.x.numel() else ca.SX.zeros(x.numel())
+    tx, v = ca.vertcat(t, x), ca.vertcat(1.0, f)
+    direct = ca.jtimes(g, tx, v)
+    if not z.numel() or not ca.depends_on(g, z):
+        return ca.Function("rates", [t, x, z, p], [direct])
+    parts = ca.Function("parts", [t, x, z, p], [direct, ca.jacobian(g, z),
+                                                ca.jtimes(dae.alg, tx, v),
+                                                ca.jacobian(dae.alg, z)])
+    args = [ca.MX.sym(n, s.sparsity()) for n, s in (("t", t), ("x", x), ("z", z), ("p", p))]
+    d, gz, r, hz = parts(*args)
+    return ca.Function("rates", args, [d - ca.mtimes(gz, ca.solve(hz, r, "csparse"))])
+
+
+def _with_midpoints(t, times):
+    """The detection points of the output times after t: each interval's midpoint, then
+    its end."""
+    ends = np.asarray(times, dtype=float)
+    starts = np.concatenate([[t], ends[:-1]])
+    return np.column_stack([(starts + ends) / 2, ends]).ravel()
+
+
+def _hermite(g0, d0, g1, d1, h, s):
+    """The cubic Hermite interpolant of values g and slopes d (per unit time) over an
+    interval of length h, at the fraction s of it."""
+    s2, s3 = s * s, s * s * s
+    return ((2 * s3 - 3 * s2 + 1) * g0 + (s3 - 2 * s2 + s) * h * d0
+            + (3 * s2 - 2 * s3) * g1 + (s3 - s2) * h * d1)
+
+
+def _pairs_possible(T, G, D, S, fired):
+    """Per half interval (columns j, j + 1 of the detection points T, where the pairs of
+    halves share an output interval), whether a condition may cross zero and back inside
+    it: its cubic Hermite interpolant, widened by SAFETY times the mismatch of the whole
+    interval's interpolant with g at its midpoint, reaches the other side of zero at an
+    interior extremum or an end. S is g with the just-fired clauses (``fired``, at
+    column 0) on their far side; their start point, on zero, is not counted."""
+    h = np.diff(T)
+    full = _hermite(G[:, :-2:2], D[:, :-2:2], G[:, 2::2], D[:, 2::2], h[::2] + h[1::2], 0.5)
+    margin = SAFETY * np.repeat(np.abs(full - G[:, 1::2]), 2, axis=1)
+    g0, d0, g1, d1 = G[:, :-1], D[:, :-1], G[:, 1:], D[:, 1:]
+    sign = np.where(S[:, :-1] > 0, 1.0, -1.0)
+    same = (S[:, :-1] > 0) == (S[:, 1:] > 0)
+    # H'(s) = A s² + B s + C on the fraction s of the half interval
+    A = 6 * g0 + 3 * h * d0 - 6 * g1 + 3 * h * d1
+    B = -6 * g0 - 4 * h * d0 + 6 * g1 - 2 * h * d1
+    C = h * d0
+    with np.errstate(all="ignore"):
+        root = np.sqrt(B * B - 4 * A * C)
+        q = -0.5 * (B + np.copysign(root, B))
+        candidates = [q / A, C / q, np.where(A == 0, -C / B, np.nan)]
+    low = sign * g1
+    start = np.where(np.arange(g0.shape[1]) == 0, ~fired[:, None], True)
+    low = np.where(start, np.minimum(low, sign * g0), low)
+    for s in candidates:
+        inside = np.isfinite(s) & (s > 0) & (s < 1)
+        value = sign * _hermite(g0, d0, g1, d1, h, np.where(inside, s, 0.5))
+        low = np.where(inside, np.minimum(low, value), low)
+    return (same & (low - margin < 0)).any(axis=0)
 
 
 def _first_crossing(g0, G, direction):
