@@ -303,12 +303,15 @@ def _pairs_possible(T, G, D, S, fired):
     """Per half interval (columns j, j + 1 of the detection points T, where the pairs of
     halves share an output interval), whether a condition may cross zero and back inside
     it: its cubic Hermite interpolant, widened by SAFETY times the mismatch of the whole
-    interval's interpolant with g at its midpoint, reaches the other side of zero at an
+    interval's interpolant with g at its midpoint (value, and slope times half the
+    interval: both O(h⁴) where g is resolved, O(g) where it is not), reaches the other side of zero at an
     interior extremum or an end. S is g with the just-fired clauses (``fired``, at
     column 0) on their far side; their start point, on zero, is not counted."""
     h = np.diff(T)
-    full = _hermite(G[:, :-2:2], D[:, :-2:2], G[:, 2::2], D[:, 2::2], h[::2] + h[1::2], 0.5)
-    margin = SAFETY * np.repeat(np.abs(full - G[:, 1::2]), 2, axis=1)
+    ga, da, gb, db, H = G[:, :-2:2], D[:, :-2:2], G[:, 2::2], D[:, 2::2], h[::2] + h[1::2]
+    value = _hermite(ga, da, gb, db, H, 0.5) - G[:, 1::2]
+    slope = 1.5 * (gb - ga) - 0.25 * H * (da + db) - H * D[:, 1::2]     # d/ds at s = 1/2
+    margin = SAFETY * np.repeat(np.abs(value) + 0.5 * np.abs(slope), 2, axis=1)
     g0, d0, g1, d1 = G[:, :-1], D[:, :-1], G[:, 1:], D[:, 1:]
     sign = np.where(S[:, :-1] > 0, 1.0, -1.0)
     same = (S[:, :-1] > 0) == (S[:, 1:] > 0)

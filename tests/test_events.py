@@ -272,3 +272,63 @@ def test_output_sensitivities_refuse_events():
     says so instead of returning wrong derivatives."""
     with pytest.raises(NetlistError, match="discrete events are not supported"):
         _relay_integrator().output_sensitivity(["integ.y"], ["relay.u_on"], t_end=0.1)
+
+
+# -- root pairs inside one output step ------------------------------------------------------
+F_DIP, U_DIP = 3.7, 0.95          # a 3.7 Hz sine over a threshold 0.95 below its peak
+
+
+def _dip_model():
+    """A relay (on and off at 0.95) and a counter (threshold 0.95) on u = sin(2π·3.7 t);
+    a first-order lag (tau = 0.1 s) on the relay gives it a state to integrate."""
+    net = Netlist("dips")
+    net.add("u", "signal.Sine", amplitude=1.0, freq=F_DIP)
+    net.add("relay", "signal.Relay", u_on=U_DIP, u_off=U_DIP, y_on=1.0, y_off=0.0)
+    net.add("count", "signal.Counter", threshold=U_DIP)
+    net.add("lag", "signal.FirstOrder", k=1.0, tau=0.1)
+    net.connect("u.y", "relay.u")
+    net.connect("u.y", "count.u")
+    net.connect("relay.y", "lag.u")
+    return sepp_net.compile(net)
+
+
+def _dip_times(t_end):
+    """u = sin(2π f t) is above 0.95 from t_on = (asin(0.95) + 2πk)/(2π f) to
+    t_off = (π - asin(0.95) + 2πk)/(2π f): 27.3 ms per period of 270 ms."""
+    w, a = 2 * math.pi * F_DIP, math.asin(U_DIP)
+    on = [(a + 2 * math.pi * k) / w for k in range(int(F_DIP * t_end) + 1)]
+    off = [(math.pi - a + 2 * math.pi * k) / w for k in range(int(F_DIP * t_end) + 1)]
+    return [t for t in on if t < t_end], [t for t in off if t < t_end]
+
+
+def test_relay_sees_every_dip_inside_one_output_step():
+    """Relay at 0.95 on sin(2π·3.7 t) over 2 s with output_step 0.5 s: every 27 ms pulse
+    above the threshold lies strictly inside an output step (and between the step's
+    midpoints), yet all 8 on and 8 off events are found at t_on = (asin(0.95) + 2πk)/(2π f),
+    t_off = (π - asin(0.95) + 2πk)/(2π f) to 1e-7 s; the events and the lag's output at
+    the common output times are the same with output_step 1 ms."""
+    model = _dip_model()
+    on, off = _dip_times(2.0)
+    assert len(on) == len(off) == 8
+    coarse = model.simulate(t_end=2.0, output_step=0.5, **TIGHT)
+    fine = model.simulate(t_end=2.0, output_step=0.001, **TIGHT)
+    for res in (coarse, fine):
+        got_on = [e.time for e in res.events if e.component == "relay" and e.name == "on"]
+        got_off = [e.time for e in res.events if e.component == "relay" and e.name == "off"]
+        assert np.allclose(got_on, on, atol=1e-7) and np.allclose(got_off, off, atol=1e-7)
+    assert [(e.component, e.name) for e in coarse.events] == \
+        [(e.component, e.name) for e in fine.events]
+    assert np.allclose(coarse["lag.y"], fine["lag.y"][::500], rtol=1e-6, atol=1e-8)
+    assert coarse["lag.y"][-1] > 0.01          # the pulses reached the lag
+
+
+def test_counter_counts_dips_inside_one_output_step_exactly():
+    """Counter at 0.95 on sin(2π·3.7 t): floor(3.7 t) + (1 if the fractional period is
+    past the first crossing) upward crossings -- 8 at t = 2 s, 4 at 1.0 s, 1 at 0.1 s --
+    with output_step 0.5 s as with 1 ms."""
+    model = _dip_model()
+    for t_end, expected in ((2.0, 8), (1.0, 4), (0.1, 1)):
+        assert len(_dip_times(t_end)[0]) == expected
+        for step in (0.5, 0.001):
+            res = model.simulate(t_end=t_end, output_step=min(step, t_end), **TIGHT)
+            assert res["count.y"][-1] == expected, (t_end, step)
