@@ -3,11 +3,13 @@ from __future__ import annotations
 
 import math
 
+import casadi as ca
 import numpy as np
 import pytest
 
 import sepp_net
-from sepp_net import Component, Discrete, Input, Netlist, NetlistError, Output, Result
+from sepp_net import (Component, Discrete, Input, Netlist, NetlistError, Output, Param,
+                      Result, State, Var)
 from sepp_net.errors import UserError
 
 TIGHT = {"rtol": 1e-9, "atol": 1e-11}
@@ -332,3 +334,36 @@ def test_counter_counts_dips_inside_one_output_step_exactly():
         for step in (0.5, 0.001):
             res = model.simulate(t_end=t_end, output_step=min(step, t_end), **TIGHT)
             assert res["count.y"][-1] == expected, (t_end, step)
+
+
+class ImplicitDips(Component, type_name="test.ImplicitDips"):
+    """x = sin(2π f t) as a state (ẋ = 2π f cos(2π f t), x(0) = 0) and w from the
+    implicit algebraic equation w³ + w = x³ + x (so w = x, an algebraic variable); counts
+    the upward crossings of w through 0.95."""
+    f = Param("Hz", default=F_DIP)
+    x = State("1", start=0.0)
+    w = Var("1", start=0.0)
+    n = Discrete("1")
+    y = Output("1")
+
+    def equations(self):
+        self.der(self.x, 2 * math.pi * self.f * ca.cos(2 * math.pi * self.f * self.time))
+        self.eq(self.w ** 3 + self.w, self.x ** 3 + self.x)
+        self.eq(self.y, self.n)
+        self.when(self.w - U_DIP, {self.n: self.n + 1}, "up", name="count")
+
+
+def test_dips_of_an_algebraic_condition_inside_one_output_step():
+    """A condition on an algebraic variable (ġ needs ż = -h_z⁻¹ ∂h/∂x·ẋ, the implicit
+    function theorem): w = x = sin(2π·3.7 t) rises through 0.95 at
+    t = (asin(0.95) + 2πk)/(2π f) -- 8 times in 2 s, each inside a 0.5 s output step --
+    found to 1e-6 s with output_step 0.5 s as with 1 ms."""
+    net = Netlist("implicit_dips")
+    net.add("d", "test.ImplicitDips")
+    model = sepp_net.compile(net)
+    assert model.nz >= 1
+    on, _ = _dip_times(2.0)
+    for step in (0.5, 0.001):
+        res = model.simulate(t_end=2.0, output_step=step, **TIGHT)
+        assert np.allclose([e.time for e in res.events], on, atol=1e-6), step
+        assert res["d.y"][-1] == 8
