@@ -125,22 +125,12 @@ class EventRunner:
             if self.whens:
                 inner = inner[:CHUNK]
             out = inner if self.whens and len(inner) == CHUNK else np.append(inner, tb)
-            if not self.whens:
-                xf, zf = self.integrate(t, out, x, z, p)
-                for i in range(len(out)):
-                    if out[i] in on_grid:
-                        _record(rec, out[i], xf[:, i], zf[:, i], p)
-                t, x, z = out[-1], xf[:, -1], zf[:, -1]
-                continue
-            seg = _with_midpoints(t, out)
+            seg = _with_midpoints(t, out) if self.whens else out
             xf, zf = self.integrate(t, seg, x, z, p)
-            g0 = self._g(t, x, z, p)
-            side = g0.copy()
-            for j, value in crossed.items():
-                side[j] = value
-            found = self._scan((t, x, z, g0, self._rate(t, x, z, p), side), seg, xf, zf, p)
+            found = self._scan(self._point(t, x, z, p, crossed), seg, xf, zf, p) \
+                if self.whens else None
             t_rec = seg[-1] if found is None else found[0][0]
-            for i in range(1, len(seg), 2):       # the output points (odd columns)
+            for i in range(len(seg)):             # the midpoints are never output times
                 if seg[i] <= t_rec and seg[i] in on_grid:
                     _record(rec, seg[i], xf[:, i], zf[:, i], p)
             if found is None:
@@ -153,6 +143,15 @@ class EventRunner:
             if t in on_grid:                      # the crossing is on an output time
                 _record_after(rec, t, x, z, p)
         return t, x, z, p
+
+    def _point(self, t, x, z, p, crossed):
+        """The detection point (t, x, z, g, ġ, side): side is g with the clauses that just
+        fired (``crossed``: index -> a value on their far side of zero) put there."""
+        g = self._g(t, x, z, p)
+        side = g.copy()
+        for j, value in crossed.items():
+            side[j] = value
+        return t, x, z, g, self._rate(t, x, z, p), side
 
     def _scan(self, a, seg, xf, zf, p):
         """The first crossing after the point a = (t, x, z, g, ġ, side) among the
