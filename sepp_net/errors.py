@@ -115,4 +115,8 @@ def unknown_name(name: str, known, what: str) -> KeyError:
 
 
 class UserError(Exception):
-    """A mistake in the command line or in input files (exit 2)."""
+    """A mistake in the command line or in input files (exit 2); its message is one line
+    (a newline in a value given on the command line is escaped, as in a Problem)."""
+
+    def __str__(self) -> str:
+        return _one_line(super().__str__())

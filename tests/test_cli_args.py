@@ -142,3 +142,11 @@ def test_plot_accepts_a_result_csv_and_a_negative_start(net, capsys):
 def test_help_is_exit_0(capsys):
     code, out, _ = run(capsys, "sweep", "--help")
     assert code == 0 and f"at most {MAX_RUNS} runs" in out
+
+
+def test_a_newline_in_a_set_value_stays_on_one_line(net, capsys):
+    """`--set $'nosuch=a\\nb'` (found by the slow fuzz run): the message is one line with
+    the newline escaped, not a second line 'b: unknown parameter ...' that names no file."""
+    code, _, err = run(capsys, "simulate", net, "--set", "nosuch=a\nb", "-o", "out.csv")
+    assert code == 2
+    assert err.count("\n") == 1 and "nosuch=a\\nb" in err and "unknown parameter" in err
