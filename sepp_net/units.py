@@ -120,8 +120,10 @@ def _convert(value: str, number: float, ustr: str, expected: str) -> float:
     try:
         si = q.to(target)
     except pint.DimensionalityError:
-        raise UnitError(f"'{value}' has dimension {q.dimensionality}, expected [{expected}] "
-                        f"({target.dimensionality})") from None
+        hint = ("write it without a unit" if target.dimensionless else
+                f"give it in {expected} or a unit of the same kind")
+        raise UnitError(f"'{value}' has the dimension of {described(q.dimensionality)}, expected "
+                        f"{described(target.dimensionality, expected)} ({hint})") from None
     base = ureg.Quantity(1.0, target).to_base_units()
     return float(si.magnitude * base.magnitude)
 
@@ -176,6 +178,15 @@ def named_unit_of(dims) -> str:
     return si_unit_of(dims)
 
 
+def described(dims, name: str | None = None) -> str:
+    """A dimension as an engineer names it: ``"a pressure [Pa]"``, ``"a voltage [V]"``;
+    one without a name (or with several: N*s/m and kg/s) as its SI unit and dimension
+    (``"[m ** 4] ([length] ** 4)"``); ``name``: the unit as declared (N*s/m)."""
+    named = name or named_unit_of(dims)
+    kind = _KINDS.get(named)
+    return f"{kind} [{named}]" if kind else f"[{name or si_unit_of(dims)}] ({dims})"
+
+
 def _dims(name: str):
     return unit(name).dimensionality
 
@@ -184,6 +195,11 @@ _NAMED = ("1", "m", "s", "kg", "K", "V", "A", "Pa", "N", "J", "W", "Hz", "m/s", 
           "m^3/s", "N*m", "m^2", "m^3", "m/s^2")
 _NUMERATORS = ("V", "1", "m", "s", "kg", "N", "Pa", "A", "W", "J", "K", "m/s", "kg/s",
                "m^3/s")
+_KINDS = {"1": "a pure number", "m": "a length", "s": "a time", "kg": "a mass",
+          "K": "a temperature", "V": "a voltage", "A": "a current", "Pa": "a pressure",
+          "N": "a force", "W": "a power", "Hz": "a frequency",
+          "m/s": "a velocity", "m^3/s": "a volume flow",
+          "m^2": "an area", "m^3": "a volume", "m/s^2": "an acceleration"}
 _BASE = {"[length]": "m", "[mass]": "kg", "[time]": "s", "[current]": "A",
          "[temperature]": "K", "[substance]": "mol", "[luminosity]": "cd"}
 

@@ -206,3 +206,17 @@ def test_unlike_dimensions_cannot_be_added():
         Expr("$p + $l").dimension({"p": P, "l": L})
     with pytest.raises(UnitError, match="pure number"):
         Expr("exp($l)").dimension({"l": L})
+
+
+def test_a_quantity_of_the_wrong_kind_is_named_as_an_engineer_names_it(tmp_path, capsys):
+    """``p: 6 mm`` on a pressure: the message names both kinds in words and in SI units
+    ('of a length [m], expected a pressure [Pa]') with the unit to write, not pint's
+    ``[mass] / [length] / [time] ** 2``; a unit on a pure number says to drop it."""
+    code, err = cli(write(tmp_path, LAG.replace("p: $p_s", "p: 6 mm")), capsys=capsys)
+    assert code == 2 and f"net.yaml:{LINE['supply']}: supply: parameter 'p':" in err
+    assert "'6 mm' has the dimension of a length [m], expected a pressure [Pa] (give it in Pa or a unit" in err
+    assert "[mass]" not in err and "Traceback" not in err
+    code, err = cli(write(tmp_path, LAG.replace("k: $two_kp", "k: 2 V")),
+                    capsys=capsys)
+    assert code == 2 and "'2 V' has the dimension of a voltage [V], expected a pure number [1]" in err
+    assert "(write it without a unit)" in err
