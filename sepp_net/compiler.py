@@ -231,10 +231,16 @@ def _no_nan_constants(net, out: Assembled) -> None:
 
 
 def _raised_at(exc: Exception) -> str:
-    """`` at FILE:LINE`` of the last Python line that raised (the component's code)."""
+    """`` at FILE:LINE`` of the last Python line that raised in the component's code: not
+    in CasADi, nor in the core (``self.a.pp`` raises in the port's ``__getattr__``; the
+    culprit is the line of equations() that asked for it)."""
     import traceback
+    core = Path(__file__).resolve().parent
     frames = [f for f in traceback.extract_tb(exc.__traceback__)
               if "casadi" not in Path(f.filename).parts]
+    own = [f for f in frames if core not in Path(f.filename).resolve().parents
+           or core / "components" in Path(f.filename).resolve().parents]   # installed library
+    frames = own or frames
     return f" at {Path(frames[-1].filename).name}:{frames[-1].lineno}" if frames else ""
 
 

@@ -167,6 +167,19 @@ def test_python_if_on_a_symbol_names_the_line_and_the_fix(tmp_path, capsys):
     assert "casadi.if_else" in err and ".cpp" not in err
 
 
+def test_a_misspelt_port_variable_names_the_line_of_the_users_code(tmp_path, capsys):
+    """``self.a.vv`` in equations(): the port's AttributeError is blamed on the line of
+    parts.py that asked for it (line 12), not on the core's component.py."""
+    (tmp_path / "parts.py").write_text(IF_PARTS.replace("if self.a.v > 0:", "if self.a.vv:"))
+    net = tmp_path / "net.yaml"
+    net.write_text("imports: [parts.py]\ncomponents:\n  m: {type: mechanical.Mass, m: 1 kg}\n"
+                   "  d: {type: custom.IfDamperUX}\nconnections:\n  - [m.flange, d.a]\n")
+    assert cli.main(["check", str(net)]) == 2
+    err = capsys.readouterr().err
+    assert "net.yaml:4: d:" in err and "at parts.py:12" in err and "component.py" not in err
+    assert "has no variable 'vv'" in err
+
+
 SENSOR_INTO_VALVE = """
 components:
   supply: {type: pneumatic.PressureSource, p: 7 bar}
