@@ -244,6 +244,26 @@ def cmd_components(args):
         print("outputs:")
         for k, o in d["outputs"].items():
             print(f"  {k:14s} [{o.get('rule', o['unit'])}]  {o['doc']}")
+    for note in _unit_notes(d):
+        print(note)
+
+
+def _unit_notes(d: dict) -> list[str]:
+    """What the bracketed units of a signal type's listing mean, for those it shows."""
+    shown = [(e.get("domain"), e.get("rule", e.get("unit"))) for part in
+             ("ports", "params", "states", "outputs") for e in d[part].values()]
+    notes = []
+    if any(u == "*" for _, u in shown):
+        notes.append("  [*]  any unit: inferred from what is connected, or from the "
+                     "value's unit in the netlist")
+    if any(e.get("rule") for part in ("ports", "params", "states", "outputs")
+           for e in d[part].values()):
+        notes.append("  [k·u], [y], ...  the unit of that product of this type's names "
+                     "(k: 25 V/m times u in m is V)")
+    if any(dom and dom.startswith("signal") and u == "1" for dom, u in shown):
+        notes.append("  [1] on a signal port  no unit declared: it agrees with a signal of any "
+                     "unit")
+    return (["signal units (docs/netlist_format.md, Signal units):"] + notes) if notes else []
 
 
 def build_parser() -> argparse.ArgumentParser:

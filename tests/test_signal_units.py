@@ -233,3 +233,25 @@ def test_a_bare_source_value_takes_the_unit_of_what_it_feeds():
     model = sepp_net.compile(net)
     assert model.unit("step.y") == model.unit("step.height") == model.unit("h") == "N"
     assert model.simulate(t_end=0.1)["mass.v"][-1] == pytest.approx(10 * 0.1, rel=1e-6)
+
+
+def test_components_says_what_its_bracketed_signal_units_mean(tmp_path, capsys):
+    """`components pneumatic.Valve32` shows u as [1] and u_on as [*]: a footnote says [*]
+    is inferred and [1] on a signal port agrees with any unit (a 24 V coil on u checks);
+    `signal.Gain` explains [k·u]; `mechanical.Mass` (no signals) has no footnote."""
+    assert cli.main(["components", "pneumatic.Valve32"]) == 0
+    out = capsys.readouterr().out
+    assert "signal input [1]" in out and "u_on           [*]" in out
+    assert "[*]  any unit: inferred" in out and "[1] on a signal port  no unit declared" in out
+    assert cli.main(["components", "signal.Gain"]) == 0
+    assert "[k·u], [y], ...  the unit of that product" in capsys.readouterr().out
+    assert cli.main(["components", "mechanical.Mass"]) == 0
+    assert "signal units" not in capsys.readouterr().out
+    net = tmp_path / "coil.yaml"
+    net.write_text("components:\n  coil: {type: signal.Step, height: 24 V}\n"
+                   "  valve: {type: pneumatic.Valve32, u_on: 24 V}\n"
+                   "  supply: {type: pneumatic.PressureSource, p: 6 bar}\n"
+                   "  tank: {type: pneumatic.Volume, V: 1 L}\n  vent: {type: pneumatic.Atmosphere}\n"
+                   "connections:\n  - [coil.y, valve.u]\n  - [supply.port, valve.P]\n"
+                   "  - [valve.A, tank.a]\n  - [valve.R, vent.port]\n")
+    assert cli.main(["check", str(net)]) == 0
