@@ -42,7 +42,7 @@ from .component import REQUIRED, Component, Param, PathParam, lookup
 from .dimensions import FUNCS as DIM_FUNCS, Dim, check_bindings, parameter_dims
 from .errors import NetlistError, Problems
 from .names import internal_name
-from .units import ANY, UnitError, dimension_of, named_unit_of, to_si
+from .units import ANY, UnitError, described, dimension_of, named_unit_of, to_si
 
 
 # -- YAML with line numbers ---------------------------------------------------------------
@@ -918,8 +918,8 @@ def _add_subsystem(net: Netlist, name, raw: dict[str, Node], loc, path: Path, st
                 new = NetParam(value, given.loc, p.doc, p.min, p.max, given.dim, given.text)
                 msg = None if isinstance(value, Expr) else new.check(value)
                 if given.dim is not None and p.dim is not None and given.dim != p.dim:
-                    msg = (f"'{given.text}' has dimension {given.dim}, but '{key}' of "
-                           f"{sub_path.name} is {p.text} ({p.dim})")
+                    msg = (f"'{given.text}' has the dimension of {described(given.dim)}, "
+                           f"but '{key}' of {sub_path.name} is {p.text} ({described(p.dim)})")
                 if msg:
                     raise ValueError(msg)
             except (UnitError, ValueError) as exc:

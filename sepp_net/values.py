@@ -27,7 +27,7 @@ from .dimensions import Dim, check_bindings, parameter_dims
 from .errors import NetlistError, Problem, Problems
 from .names import display_name, internal_name
 from .netlist import Expr, Netlist, PartRef
-from .units import ANY, UnitError, dimension_of, to_si
+from .units import ANY, UnitError, described, dimension_of, to_si
 
 
 @dataclass
@@ -252,8 +252,9 @@ def split_overrides(net: Netlist, component_params: list[str], params: dict | No
                 problems.add(f"parameter '{name}': {exc}", p.loc.file, p.loc.line)
                 continue
             if dim is not None and p.dim is not None and dim != p.dim:
-                problems.add(f"parameter '{name}': '{raw}' has dimension {dim}, but '{name}' "
-                             f"is {p.text} ({p.dim})", p.loc.file, p.loc.line)
+                problems.add(f"parameter '{name}': '{raw}' has the dimension of "
+                             f"{described(dim)}, but '{name}' is {p.text} "
+                             f"({described(p.dim)})", p.loc.file, p.loc.line)
             elif dim is not None:
                 dims[internal] = Dim(dim)
         elif name in comp_set:

@@ -220,3 +220,16 @@ def test_a_quantity_of_the_wrong_kind_is_named_as_an_engineer_names_it(tmp_path,
                     capsys=capsys)
     assert code == 2 and "'2 V' has the dimension of a voltage [V], expected a pure number [1]" in err
     assert "(write it without a unit)" in err
+
+
+def test_set_and_subsystem_dimension_messages_name_the_kinds(tmp_path, capsys):
+    """--set p_s='6 m' on a pressure parameter, and a subsystem's p_s given as 6 m: both
+    say 'the dimension of a length [m]' and 'a pressure [Pa]', not pint's dimensions."""
+    code, err = cli(write(tmp_path), "--set", "p_s=6 m", command="simulate", capsys=capsys)
+    assert code == 2 and "'6 m' has the dimension of a length [m], but 'p_s' is 6 bar" in err
+    assert "(a pressure [Pa])" in err and "[mass]" not in err
+    write(tmp_path, LAG, name="sub.yaml")
+    parent = "components:\n  axis: {{type: subsystem, file: sub.yaml, p_s: 6 m}}\n"
+    code, err = cli(write(tmp_path, parent), capsys=capsys)
+    assert code == 2 and "'6 m' has the dimension of a length [m], but 'p_s' of sub.yaml" in err
+    assert "(a pressure [Pa])" in err and "[mass]" not in err
