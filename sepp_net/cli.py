@@ -135,13 +135,13 @@ def load_model(path, out: Outputs | None = None):
 
 
 def plot_names(res, text: str | None) -> list[str]:
-    """The ``--y A,B`` names, each checked against the result (unknown: exit 2 with the
-    nearest names)."""
+    """The ``--y A,B`` names, each checked against ``res`` (a result or a compiled model:
+    anything with ``names``; unknown: exit 2 with the nearest names)."""
     if not text:
         return []
     names = [n.strip() for n in text.split(",") if n.strip()]
     for n in names:
-        if n not in res:
+        if n not in res.names:
             close = difflib.get_close_matches(n, res.names, n=3)
             raise UserError(f"--y {n}: not a variable of the model"
                             + (f" (did you mean {' or '.join(close)}?)" if close else ""))
@@ -164,6 +164,7 @@ def cmd_simulate(args):
         if args.plot and not args.y:
             from .plot import check_panels
             check_panels(model)              # a wrong plot: entry stops before the run
+        y = plot_names(model, args.y) if args.plot else []    # and so does a wrong --y
         res = model.simulate(t_end=args.t_end, output_step=args.output_step, params=params,
                              jit=args.jit)
         m = res.meta
@@ -176,7 +177,7 @@ def cmd_simulate(args):
         if args.output:
             res.to_csv(args.output, units=args.units)
         if args.plot:
-            res.plot(args.plot, names=plot_names(res, args.y) or None)
+            res.plot(args.plot, names=y or None)
     wrote(args.output, args.plot)
 
 

@@ -322,3 +322,15 @@ def test_apply_effect_takes_its_options_by_keyword():
                                                     values={"tau": 0.03})
     assert placement.effect.id == "valve.lag"
     assert 0.03 in over.values()
+
+
+def test_a_misspelt_y_stops_simulate_before_the_run(tmp_path, capsys):
+    """`simulate --y xx --plot f.png`: exit 2 naming the nearest variable (x), and no
+    simulation is run first (no 'simulated' summary, no figure)."""
+    from pathlib import Path
+    net = str(Path(__file__).resolve().parents[1] / "netlists" / "single_acting_cylinder.yaml")
+    fig = tmp_path / "f.png"
+    assert cli.main(["simulate", net, "--y", "xx", "--plot", str(fig)]) == 2
+    out, err = capsys.readouterr()
+    assert "--y xx: not a variable of the model (did you mean x" in err
+    assert "simulated" not in out and not fig.exists()
