@@ -30,6 +30,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from .errors import Problems
 from .netlist import Expr, PartRef
 from .unit_rules import parse
 from .units import ANY, UnitError, named_unit_of, unit
@@ -57,16 +58,23 @@ class _Solver:
     """Unknowns are keys: ``("set", k)`` for signal connection set k, ``(comp, name)``
     for a declaration of a component; ``value`` holds those decided."""
 
-    def __init__(self, problems, where_of):
-        """``where_of(key)`` -> (file, line) of a key, for the messages."""
+    def __init__(self, problems, where_of, diagnose: bool = True):
+        """``where_of(key)`` -> (file, line) of a key, for the messages; ``diagnose``:
+        look for the bare gains that would explain a contradiction."""
         self.value: dict = {}
         self.equations: list[_Equation] = []
         self.problems, self.where_of = problems, where_of
         self.failed: set = set()
+        self.facts: list = []        # (key, dims, text, loc) as given
+        self.bare: set = set()       # keys given as bare numbers (pure numbers)
+        self.diagnose = diagnose
 
-    def fact(self, key, dims, text: str, loc) -> None:
-        """``key`` has ``dims`` (a declared unit or a value's); a second, different fact of
-        the same key is a problem at ``loc``."""
+    def fact(self, key, dims, text: str, loc, bare: bool = False) -> None:
+        """``key`` has ``dims`` (a declared unit or a value's; ``bare``: a bare number's);
+        a second, different fact of the same key is a problem at ``loc``."""
+        self.facts.append((key, dims, text, loc))
+        if bare:
+            self.bare.add(key)
         if key not in self.value:
             self.value[key] = (dims, text)
         elif self.value[key][0] != dims and key not in self.failed:     # report it once
@@ -124,7 +132,30 @@ class _Solver:
         self.problems.add(f"signal units do not match: {eq.text} gives "
                           f"[{named_unit_of(rhs)}]{f' ({given})' if given else ''}, but "
                           f"{name} is [{named_unit_of(self.dims(eq.lhs))}] ({why})",
-                          *self._line(eq), eq.owner, _HINT)
+                          *self._line(eq), eq.owner, self._bare_hint(eq) or _HINT)
+
+    def _bare_hint(self, eq: _Equation) -> str | None:
+        """The likely culprits of a contradiction: the gains given as bare numbers (pure
+        numbers, which convert no unit) each of which, given a unit, would remove it."""
+        if not self.diagnose:
+            return None
+        culprits = [k for k in sorted(self.bare) if self._explains(k)]
+        if not culprits:
+            return None
+        named = ", ".join(f"{c}.{n} (line {self.where_of((c, n))[1]})" for c, n in culprits)
+        return (f"a bare number is a pure number and converts no unit: give "
+                f"{'one of ' if len(culprits) > 1 else ''}{named} its unit, e.g. a "
+                f"transducer from m to V as k: 25 V/m")
+
+    def _explains(self, key) -> bool:
+        """Whether the facts without ``key``'s bare number have no contradiction."""
+        trial = _Solver(Problems(), self.where_of, diagnose=False)
+        for k, dims, text, loc in self.facts:
+            if k != key:
+                trial.fact(k, dims, text, loc)
+        trial.equations = self.equations
+        trial.run()
+        return not trial.problems.items
 
     def _line(self, eq: _Equation) -> tuple:
         """(file, line) of an equation: the connection of its left side, else of a term,
@@ -233,7 +264,7 @@ def _param(spec, key, d, ports, solver, pdims) -> list:
     if dims is not None:
         solver.fact((c, key), dims, f"{c}.{key} [{named_unit_of(dims)}]", line)
     elif not d.rule:                                      # a bare gain: a pure number
-        solver.fact((c, key), DIMENSIONLESS, f"{c}.{key} [1]", line)
+        solver.fact((c, key), DIMENSIONLESS, f"{c}.{key} [1]", line, bare=True)
     return []
 
 

@@ -334,3 +334,25 @@ def test_a_misspelt_y_stops_simulate_before_the_run(tmp_path, capsys):
     out, err = capsys.readouterr()
     assert "--y xx: not a variable of the model (did you mean x" in err
     assert "simulated" not in out and not fig.exists()
+
+
+def test_a_bare_transducer_gain_is_named_as_the_likely_culprit(tmp_path, capsys):
+    """closed_loop.yaml with the transducer's k: 25 V/m written k: 25: the contradiction
+    shows at the error sum (V from the reference, m through the bare gain), and the hint
+    names the bare gains each of which, given a unit, would remove it -- transducer.k on
+    line 22 among them; a unit given where it is wrong (a relay's u_on: 2 V on an error in
+    m) is not blamed on a bare gain."""
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[1]
+    text = (root / "netlists" / "closed_loop.yaml").read_text()
+    net = tmp_path / "net.yaml"
+    net.write_text(text.replace("k: 25 V/m}", "k: 25}"))
+    assert cli.main(["check", str(net)]) == 2
+    err = capsys.readouterr().err
+    assert "signal units do not match" in err and "transducer.k (line 22)" in err
+    assert "a bare number is a pure number and converts no unit" in err
+    net.write_text(text.replace("connections:", "  relay: {type: signal.Relay, u_on: 2 V, "
+                                "u_off: -2 V}\nconnections:\n  - [sensor.x, relay.u]"))
+    assert cli.main(["check", str(net)]) == 2
+    err = capsys.readouterr().err
+    assert "relay.u_on is [V]" in err and "bare number" not in err
