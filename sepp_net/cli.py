@@ -51,6 +51,23 @@ def positive(text: str) -> float:
     return value
 
 
+def duration(text: str) -> float:
+    """argparse type: a time > 0, in s or with a unit, as in a netlist ('500 ms')."""
+    try:
+        float(text)
+        return positive(text)                 # a number: in s, and checked as one
+    except ValueError:
+        pass
+    from .units import UnitError, to_si
+    try:
+        value = to_si(text, "s")
+    except UnitError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"{text}: must be positive")
+    return value
+
+
 def non_negative(text: str) -> float:
     """argparse type: a finite number >= 0."""
     value = finite(text)
@@ -277,10 +294,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", help="CSV file of the recorded variables")
     p.add_argument("--set", action="append", metavar="NAME=VALUE",
                    help="change a parameter (netlist-level or component.param; units allowed)")
-    p.add_argument("--t-end", type=positive, help="simulated time [s]")
+    p.add_argument("--t-end", type=duration, help="simulated time [s] (or '500 ms')")
     p.add_argument("--units", action="store_true", help="CSV header 'name [unit]' "
                    "(time [s],x [m],...) instead of the bare names")
-    p.add_argument("--output-step", type=positive, help="output grid step [s] (default: "
+    p.add_argument("--output-step", type=duration, help="output grid step [s] (default: "
                    "the netlist's simulation: output_step)")
     p.add_argument("--plot", help="figure file (PNG, PDF, SVG)")
     p.add_argument("--y", metavar="A,B,...", help="what --plot draws, one panel per "

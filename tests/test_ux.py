@@ -356,3 +356,18 @@ def test_a_bare_transducer_gain_is_named_as_the_likely_culprit(tmp_path, capsys)
     assert cli.main(["check", str(net)]) == 2
     err = capsys.readouterr().err
     assert "relay.u_on is [V]" in err and "bare number" not in err
+
+
+def test_times_on_the_command_line_take_units_as_in_a_netlist(capsys):
+    """`simulate --t-end '500 ms' --output-step '10 ms'`: 0.5 s on a 10 ms grid, 51
+    points; a length ('1 m') is exit 2 naming both kinds; a bare number stays seconds."""
+    from pathlib import Path
+    net = str(Path(__file__).resolve().parents[1] / "netlists" / "single_acting_cylinder.yaml")
+    assert cli.main(["simulate", net, "--t-end", "500 ms", "--output-step", "10 ms"]) == 0
+    out = capsys.readouterr().out
+    assert "simulated 0.5 s" in out and "51 points" in out
+    assert cli.main(["simulate", net, "--t-end", "0.2"]) == 0
+    assert "simulated 0.2 s" in capsys.readouterr().out
+    assert cli.main(["simulate", net, "--t-end", "1 m"]) == 2
+    assert "'1 m' has the dimension of a length [m], expected a time [s]" in \
+        capsys.readouterr().err

@@ -12,8 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..cli import (MAX_JOBS, blame, checked_sets, count, finite, load_model, non_negative,
-                   positive, wrote)
+from ..cli import (MAX_JOBS, blame, checked_sets, count, duration, finite, load_model,
+                   non_negative, positive, wrote)
 from ..errors import UserError
 from ..outputs import Outputs
 from ._common import check_param, output_name
@@ -482,7 +482,7 @@ def register(sub) -> None:
     p.add_argument("--relative-to", choices=("final", "ref"), default="final",
                    help="bands and overshoot against the reached final value (default, as "
                    "MATLAB's stepinfo) or the reference --ref (the commanded value)")
-    p.add_argument("--t-end", type=positive, help="simulated time per run [s]")
+    p.add_argument("--t-end", type=duration, help="simulated time per run [s] (or '500 ms')")
     p.add_argument("--scheduler", metavar="ADDRESS", help="dask scheduler (default: a "
                    "LocalCluster of --jobs workers)")
     p.add_argument("-o", "--output", metavar="TABLE.csv", help="write the table")
@@ -522,7 +522,7 @@ def register(sub) -> None:
     p.add_argument("--input", required=True, metavar="PARAM", help="input parameter")
     _y_flags(p, "STATIC.csv")
     p.add_argument("--range", required=True, metavar="A:B", help="input range (SI units)")
-    p.add_argument("--period", type=positive, default=20.0, help="triangle period [s] (20)")
+    p.add_argument("--period", type=duration, default=20.0, help="triangle period [s] (20)")
     p.add_argument("--cycles", type=count(1, MAX_CYCLES), default=1,
                    help=f"periods to run (1; at most {MAX_CYCLES})")
     _ideal_flag(p)
