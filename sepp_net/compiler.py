@@ -518,9 +518,18 @@ def _start_values(net, states, params) -> list:
 
 
 def _variable_docs(instances: dict[str, Component]) -> dict[str, str]:
-    """``component.variable``: doc of every documented state and variable (for hints)."""
-    return {f"{name}.{k}": d.doc for name, comp in instances.items()
-            for k, d in type(comp).declarations.items() if d.kind in ("state", "var") and d.doc}
+    """``component.variable``: doc of every documented state and variable, and
+    ``component.port.variable``: its domain's word for it (``cyl.A.p``: pressure), for
+    hints."""
+    docs = {}
+    for name, comp in instances.items():
+        for k, d in type(comp).declarations.items():
+            if d.kind in ("state", "var") and d.doc:
+                docs[f"{name}.{k}"] = d.doc
+            elif d.kind == "port":
+                docs.update({f"{name}.{k}.{v.name}": v.doc for v in d.domain.variables
+                             if v.doc})
+    return docs
 
 
 def _outputs(net, known: set[str], docs: dict[str, str]) -> dict[str, str]:

@@ -14,6 +14,7 @@ class Variable:
     name: str
     unit: str
     nominal: float = 1.0
+    doc: str = ""           # what it is, in words (the hint of a misspelt cyl.A.pressure)
 
 
 @dataclass(frozen=True)
@@ -31,23 +32,25 @@ class Domain:
 
 PNEUMATIC = Domain(
     "pneumatic",
-    across=(Variable("p", "Pa", 1e5), Variable("T", "K", 300.0)),
-    through=(Variable("m_flow", "kg/s", 1e-3), Variable("H_flow", "W", 300.0)),
+    across=(Variable("p", "Pa", 1e5, "pressure"), Variable("T", "K", 300.0, "temperature")),
+    through=(Variable("m_flow", "kg/s", 1e-3, "mass flow rate"),
+             Variable("H_flow", "W", 300.0, "enthalpy flow rate")),
     storage_hint="insert a restriction between them or merge them into one volume")
 TRANSLATIONAL = Domain(
     "translational",
-    across=(Variable("x", "m", 0.1), Variable("v", "m/s", 0.1)),
-    through=(Variable("f", "N", 100.0),),
+    across=(Variable("x", "m", 0.1, "position"), Variable("v", "m/s", 0.1, "velocity speed")),
+    through=(Variable("f", "N", 100.0, "force"),),
     storage_hint="insert a compliance between them or merge them into one mass")
 ROTATIONAL = Domain(
     "rotational",
-    across=(Variable("phi", "rad", 1.0), Variable("w", "rad/s", 1.0)),
-    through=(Variable("tau", "N*m", 10.0),),
+    across=(Variable("phi", "rad", 1.0, "angle"),
+            Variable("w", "rad/s", 1.0, "angular velocity speed")),
+    through=(Variable("tau", "N*m", 10.0, "torque"),),
     storage_hint="insert a torsional compliance between them or merge them into one inertia")
 THERMAL = Domain(
     "thermal",
-    across=(Variable("T", "K", 300.0),),
-    through=(Variable("Q_flow", "W", 10.0),),
+    across=(Variable("T", "K", 300.0, "temperature"),),
+    through=(Variable("Q_flow", "W", 10.0, "heat flow rate"),),
     storage_hint="insert a thermal conductance between them or merge them")
 SIGNAL = Domain("signal", across=(Variable("value", "1"),), through=(), causal=True)
 

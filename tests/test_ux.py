@@ -371,3 +371,18 @@ def test_times_on_the_command_line_take_units_as_in_a_netlist(capsys):
     assert cli.main(["simulate", net, "--t-end", "1 m"]) == 2
     assert "'1 m' has the dimension of a length [m], expected a time [s]" in \
         capsys.readouterr().err
+
+
+def test_a_port_variable_spelt_out_suggests_its_symbol(tmp_path, capsys):
+    """`cyl.A.pressure` suggests `cyl.A.p` (not `cyl.F_pressure`), `mass.flange.position`
+    suggests `mass.flange.x`: a port's variables carry their domain's word for them."""
+    from pathlib import Path
+    text = (Path(__file__).resolve().parents[1] / "netlists" /
+            "single_acting_cylinder.yaml").read_text()
+    net = tmp_path / "net.yaml"
+    for wrong, meant in (("cyl.A.pressure", "cyl.A.p"), ("mass.flange.position",
+                                                         "mass.flange.x")):
+        net.write_text(text.replace("x: cyl.x", f"x: {wrong}"))
+        assert cli.main(["check", str(net)]) == 2
+        assert f"unknown variable '{wrong}' (did you mean '{meant}'?)" in \
+            capsys.readouterr().err
