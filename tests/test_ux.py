@@ -386,3 +386,24 @@ def test_a_port_variable_spelt_out_suggests_its_symbol(tmp_path, capsys):
         assert cli.main(["check", str(net)]) == 2
         assert f"unknown variable '{wrong}' (did you mean '{meant}'?)" in \
             capsys.readouterr().err
+
+
+def test_plot_says_when_it_guessed_the_units_from_column_names(tmp_path, capsys):
+    """`plot run.csv` of a bare-header CSV reads a spool's valve.x as m like a rod's x:
+    it says the units were guessed and how to get exact ones; with --netlist, or a CSV
+    written with --units, it says nothing of the kind."""
+    from pathlib import Path
+    net = str(Path(__file__).resolve().parents[1] / "netlists" / "single_acting_cylinder.yaml")
+    bare, with_units = tmp_path / "run.csv", tmp_path / "runu.csv"
+    assert cli.main(["simulate", net, "-o", str(bare), "--t-end", "0.2"]) == 0
+    assert cli.main(["simulate", net, "-o", str(with_units), "--units", "--t-end", "0.2"]) == 0
+    capsys.readouterr()
+    assert cli.main(["plot", str(bare), "--y", "x,valve.x", "-o", str(tmp_path / "a.png")]) == 0
+    out = capsys.readouterr().out
+    assert "units guessed from the column names: x [m], valve.x [m]" in out
+    assert "--netlist NETLIST, or a CSV written by simulate --units" in out
+    for args in (["--netlist", net], []):
+        src = bare if args else with_units
+        assert cli.main(["plot", str(src), "--y", "x,valve.x", "-o",
+                         str(tmp_path / "b.png"), *args]) == 0
+        assert "units guessed" not in capsys.readouterr().out

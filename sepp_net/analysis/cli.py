@@ -384,6 +384,7 @@ def cmd_plot(args):
         model = load_model(args.netlist, out) if args.netlist else None
         res = Result(data.time, data.columns, {}, names, names=data.names,
                      units={n: _column_unit(model, data, n) for n in data.names})
+        _say_guessed(res, names, data if model is None else None)
         title = args.title or titled(model.netlist.name if model else path.name)
         if args.step_metrics:
             _plot_step(res, names[0], args, title)
@@ -400,6 +401,16 @@ def _declared_panels(model, data) -> list[list[str]] | None:
     if panels and all(n in data.columns for p in panels for n in p):
         return [list(p) for p in panels]
     return None
+
+
+def _say_guessed(res, names, data) -> None:
+    """Say which plotted units were guessed from column names (a bare CSV header with no
+    --netlist): a spool's ``valve.x`` is read as m like a rod's ``x``."""
+    guessed = [n for n in names if data is not None and not data.units.get(n)]
+    if guessed:
+        print("units guessed from the column names: "
+              + ", ".join(f"{n} [{res.unit(n)}]" for n in guessed)
+              + " (exact ones: --netlist NETLIST, or a CSV written by simulate --units)")
 
 
 def _column_unit(model, data, name: str) -> str:
