@@ -407,3 +407,18 @@ def test_plot_says_when_it_guessed_the_units_from_column_names(tmp_path, capsys)
         assert cli.main(["plot", str(src), "--y", "x,valve.x", "-o",
                          str(tmp_path / "b.png"), *args]) == 0
         assert "units guessed" not in capsys.readouterr().out
+
+
+def test_plot_step_metrics_print_their_units(tmp_path, capsys):
+    """`plot run.csv --y x --step-metrics`: the times in s, the overshoot in %, the final
+    value in x's unit (m): 'T63 0.1... s', 'overshoot 0 %', 'final 0.1 m' for the
+    single-acting cylinder's 100 mm stroke."""
+    from pathlib import Path
+    net = str(Path(__file__).resolve().parents[1] / "netlists" / "single_acting_cylinder.yaml")
+    run = tmp_path / "run.csv"
+    assert cli.main(["simulate", net, "-o", str(run), "--t-end", "1"]) == 0
+    capsys.readouterr()
+    assert cli.main(["plot", str(run), "--y", "x", "--step-metrics", "--t-step", "0.1",
+                     "-o", str(tmp_path / "s.png")]) == 0
+    line = next(ln for ln in capsys.readouterr().out.splitlines() if ln.startswith("x: "))
+    assert " s, T90 " in line and "overshoot 0 %" in line and line.endswith("final 0.1 m")

@@ -444,7 +444,9 @@ def _plot_step(res, name: str, args, title: str) -> None:
     from .metrics import step_metrics, step_warnings
     from .plots import plot_step
     m = step_metrics(res.time, res[name], t_step=args.t_step)
-    print(f"{name}: " + ", ".join(f"{k} {v:.4g}" for k, v in m.items() if k != "ss_error"))
+    units = {"overshoot": " %", "final": "" if res.unit(name) == "1" else f" {res.unit(name)}"}
+    print(f"{name}: " + ", ".join(f"{k} {v:.4g}{units.get(k, ' s')}"
+                                  for k, v in m.items() if k != "ss_error"))
     for text in step_warnings(res.time, res[name], t_step=args.t_step):
         print(f"  warning: {name}: {text}")
     plot_step(res.time, res[name], m, args.t_step, args.output,
