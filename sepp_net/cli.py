@@ -51,6 +51,23 @@ def positive(text: str) -> float:
     return value
 
 
+def duration(text: str) -> float:
+    """argparse type: a time > 0, in s or with a unit, as in a netlist ('500 ms')."""
+    try:
+        float(text)
+        return positive(text)                 # a number: in s, and checked as one
+    except ValueError:
+        pass
+    from .units import UnitError, to_si
+    try:
+        value = to_si(text, "s")
+    except UnitError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"{text}: must be positive")
+    return value
+
+
 def non_negative(text: str) -> float:
     """argparse type: a finite number >= 0."""
     value = finite(text)
@@ -135,13 +152,13 @@ def load_model(path, out: Outputs | None = None):
 
 
 def plot_names(res, text: str | None) -> list[str]:
-    """The ``--y A,B`` names, each checked against the result (unknown: exit 2 with the
-    nearest names)."""
+    """The ``--y A,B`` names, each checked against ``res`` (a result or a compiled model:
+    anything with ``names``; unknown: exit 2 with the nearest names)."""
     if not text:
         return []
     names = [n.strip() for n in text.split(",") if n.strip()]
     for n in names:
-        if n not in res:
+        if n not in res.names:
             close = difflib.get_close_matches(n, res.names, n=3)
             raise UserError(f"--y {n}: not a variable of the model"
                             + (f" (did you mean {' or '.join(close)}?)" if close else ""))
@@ -164,6 +181,7 @@ def cmd_simulate(args):
         if args.plot and not args.y:
             from .plot import check_panels
             check_panels(model)              # a wrong plot: entry stops before the run
+        y = plot_names(model, args.y) if args.plot else []    # and so does a wrong --y
         res = model.simulate(t_end=args.t_end, output_step=args.output_step, params=params,
                              jit=args.jit)
         m = res.meta
@@ -176,7 +194,7 @@ def cmd_simulate(args):
         if args.output:
             res.to_csv(args.output, units=args.units)
         if args.plot:
-            res.plot(args.plot, names=plot_names(res, args.y) or None)
+            res.plot(args.plot, names=y or None)
     wrote(args.output, args.plot)
 
 
@@ -244,6 +262,26 @@ def cmd_components(args):
         print("outputs:")
         for k, o in d["outputs"].items():
             print(f"  {k:14s} [{o.get('rule', o['unit'])}]  {o['doc']}")
+    for note in _unit_notes(d):
+        print(note)
+
+
+def _unit_notes(d: dict) -> list[str]:
+    """What the bracketed units of a signal type's listing mean, for those it shows."""
+    shown = [(e.get("domain"), e.get("rule", e.get("unit"))) for part in
+             ("ports", "params", "states", "outputs") for e in d[part].values()]
+    notes = []
+    if any(u == "*" for _, u in shown):
+        notes.append("  [*]  any unit: inferred from what is connected, or from the "
+                     "value's unit in the netlist")
+    if any(e.get("rule") for part in ("ports", "params", "states", "outputs")
+           for e in d[part].values()):
+        notes.append("  [k·u], [y], ...  the unit of that product of this type's names "
+                     "(k: 25 V/m times u in m is V)")
+    if any(dom and dom.startswith("signal") and u == "1" for dom, u in shown):
+        notes.append("  [1] on a signal port  no unit declared: it agrees with a signal of any "
+                     "unit")
+    return (["signal units (docs/netlist_format.md, Signal units):"] + notes) if notes else []
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -256,10 +294,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", help="CSV file of the recorded variables")
     p.add_argument("--set", action="append", metavar="NAME=VALUE",
                    help="change a parameter (netlist-level or component.param; units allowed)")
-    p.add_argument("--t-end", type=positive, help="simulated time [s]")
+    p.add_argument("--t-end", type=duration, help="simulated time [s] (or '500 ms')")
     p.add_argument("--units", action="store_true", help="CSV header 'name [unit]' "
                    "(time [s],x [m],...) instead of the bare names")
-    p.add_argument("--output-step", type=positive, help="output grid step [s] (default: "
+    p.add_argument("--output-step", type=duration, help="output grid step [s] (default: "
                    "the netlist's simulation: output_step)")
     p.add_argument("--plot", help="figure file (PNG, PDF, SVG)")
     p.add_argument("--y", metavar="A,B,...", help="what --plot draws, one panel per "

@@ -167,6 +167,19 @@ def test_python_if_on_a_symbol_names_the_line_and_the_fix(tmp_path, capsys):
     assert "casadi.if_else" in err and ".cpp" not in err
 
 
+def test_a_misspelt_port_variable_names_the_line_of_the_users_code(tmp_path, capsys):
+    """``self.a.vv`` in equations(): the port's AttributeError is blamed on the line of
+    parts.py that asked for it (line 12), not on the core's component.py."""
+    (tmp_path / "parts.py").write_text(IF_PARTS.replace("if self.a.v > 0:", "if self.a.vv:"))
+    net = tmp_path / "net.yaml"
+    net.write_text("imports: [parts.py]\ncomponents:\n  m: {type: mechanical.Mass, m: 1 kg}\n"
+                   "  d: {type: custom.IfDamperUX}\nconnections:\n  - [m.flange, d.a]\n")
+    assert cli.main(["check", str(net)]) == 2
+    err = capsys.readouterr().err
+    assert "net.yaml:4: d:" in err and "at parts.py:12" in err and "component.py" not in err
+    assert "has no variable 'vv'" in err
+
+
 SENSOR_INTO_VALVE = """
 components:
   supply: {type: pneumatic.PressureSource, p: 7 bar}
@@ -309,3 +322,103 @@ def test_apply_effect_takes_its_options_by_keyword():
                                                     values={"tau": 0.03})
     assert placement.effect.id == "valve.lag"
     assert 0.03 in over.values()
+
+
+def test_a_misspelt_y_stops_simulate_before_the_run(tmp_path, capsys):
+    """`simulate --y xx --plot f.png`: exit 2 naming the nearest variable (x), and no
+    simulation is run first (no 'simulated' summary, no figure)."""
+    from pathlib import Path
+    net = str(Path(__file__).resolve().parents[1] / "netlists" / "single_acting_cylinder.yaml")
+    fig = tmp_path / "f.png"
+    assert cli.main(["simulate", net, "--y", "xx", "--plot", str(fig)]) == 2
+    out, err = capsys.readouterr()
+    assert "--y xx: not a variable of the model (did you mean x" in err
+    assert "simulated" not in out and not fig.exists()
+
+
+def test_a_bare_transducer_gain_is_named_as_the_likely_culprit(tmp_path, capsys):
+    """closed_loop.yaml with the transducer's k: 25 V/m written k: 25: the contradiction
+    shows at the error sum (V from the reference, m through the bare gain), and the hint
+    names the bare gains each of which, given a unit, would remove it -- transducer.k on
+    line 22 among them; a unit given where it is wrong (a relay's u_on: 2 V on an error in
+    m) is not blamed on a bare gain."""
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[1]
+    text = (root / "netlists" / "closed_loop.yaml").read_text()
+    net = tmp_path / "net.yaml"
+    net.write_text(text.replace("k: 25 V/m}", "k: 25}"))
+    assert cli.main(["check", str(net)]) == 2
+    err = capsys.readouterr().err
+    assert "signal units do not match" in err and "transducer.k (line 22)" in err
+    assert "a bare number is a pure number and converts no unit" in err
+    net.write_text(text.replace("connections:", "  relay: {type: signal.Relay, u_on: 2 V, "
+                                "u_off: -2 V}\nconnections:\n  - [sensor.x, relay.u]"))
+    assert cli.main(["check", str(net)]) == 2
+    err = capsys.readouterr().err
+    assert "relay.u_on is [V]" in err and "bare number" not in err
+
+
+def test_times_on_the_command_line_take_units_as_in_a_netlist(capsys):
+    """`simulate --t-end '500 ms' --output-step '10 ms'`: 0.5 s on a 10 ms grid, 51
+    points; a length ('1 m') is exit 2 naming both kinds; a bare number stays seconds."""
+    from pathlib import Path
+    net = str(Path(__file__).resolve().parents[1] / "netlists" / "single_acting_cylinder.yaml")
+    assert cli.main(["simulate", net, "--t-end", "500 ms", "--output-step", "10 ms"]) == 0
+    out = capsys.readouterr().out
+    assert "simulated 0.5 s" in out and "51 points" in out
+    assert cli.main(["simulate", net, "--t-end", "0.2"]) == 0
+    assert "simulated 0.2 s" in capsys.readouterr().out
+    assert cli.main(["simulate", net, "--t-end", "1 m"]) == 2
+    assert "'1 m' has the dimension of a length [m], expected a time [s]" in \
+        capsys.readouterr().err
+
+
+def test_a_port_variable_spelt_out_suggests_its_symbol(tmp_path, capsys):
+    """`cyl.A.pressure` suggests `cyl.A.p` (not `cyl.F_pressure`), `mass.flange.position`
+    suggests `mass.flange.x`: a port's variables carry their domain's word for them."""
+    from pathlib import Path
+    text = (Path(__file__).resolve().parents[1] / "netlists" /
+            "single_acting_cylinder.yaml").read_text()
+    net = tmp_path / "net.yaml"
+    for wrong, meant in (("cyl.A.pressure", "cyl.A.p"), ("mass.flange.position",
+                                                         "mass.flange.x")):
+        net.write_text(text.replace("x: cyl.x", f"x: {wrong}"))
+        assert cli.main(["check", str(net)]) == 2
+        assert f"unknown variable '{wrong}' (did you mean '{meant}'?)" in \
+            capsys.readouterr().err
+
+
+def test_plot_says_when_it_guessed_the_units_from_column_names(tmp_path, capsys):
+    """`plot run.csv` of a bare-header CSV reads a spool's valve.x as m like a rod's x:
+    it says the units were guessed and how to get exact ones; with --netlist, or a CSV
+    written with --units, it says nothing of the kind."""
+    from pathlib import Path
+    net = str(Path(__file__).resolve().parents[1] / "netlists" / "single_acting_cylinder.yaml")
+    bare, with_units = tmp_path / "run.csv", tmp_path / "runu.csv"
+    assert cli.main(["simulate", net, "-o", str(bare), "--t-end", "0.2"]) == 0
+    assert cli.main(["simulate", net, "-o", str(with_units), "--units", "--t-end", "0.2"]) == 0
+    capsys.readouterr()
+    assert cli.main(["plot", str(bare), "--y", "x,valve.x", "-o", str(tmp_path / "a.png")]) == 0
+    out = capsys.readouterr().out
+    assert "units guessed from the column names: x [m], valve.x [m]" in out
+    assert "--netlist NETLIST, or a CSV written by simulate --units" in out
+    for args in (["--netlist", net], []):
+        src = bare if args else with_units
+        assert cli.main(["plot", str(src), "--y", "x,valve.x", "-o",
+                         str(tmp_path / "b.png"), *args]) == 0
+        assert "units guessed" not in capsys.readouterr().out
+
+
+def test_plot_step_metrics_print_their_units(tmp_path, capsys):
+    """`plot run.csv --y x --step-metrics`: the times in s, the overshoot in %, the final
+    value in x's unit (m): 'T63 0.1... s', 'overshoot 0 %', 'final 0.1 m' for the
+    single-acting cylinder's 100 mm stroke."""
+    from pathlib import Path
+    net = str(Path(__file__).resolve().parents[1] / "netlists" / "single_acting_cylinder.yaml")
+    run = tmp_path / "run.csv"
+    assert cli.main(["simulate", net, "-o", str(run), "--t-end", "1"]) == 0
+    capsys.readouterr()
+    assert cli.main(["plot", str(run), "--y", "x", "--step-metrics", "--t-step", "0.1",
+                     "-o", str(tmp_path / "s.png")]) == 0
+    line = next(ln for ln in capsys.readouterr().out.splitlines() if ln.startswith("x: "))
+    assert " s, T90 " in line and "overshoot 0 %" in line and line.endswith("final 0.1 m")

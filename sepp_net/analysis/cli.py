@@ -12,8 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..cli import (MAX_JOBS, blame, checked_sets, count, finite, load_model, non_negative,
-                   positive, wrote)
+from ..cli import (MAX_JOBS, blame, checked_sets, count, duration, finite, load_model,
+                   non_negative, positive, wrote)
 from ..errors import UserError
 from ..outputs import Outputs
 from ._common import check_param, output_name
@@ -384,6 +384,7 @@ def cmd_plot(args):
         model = load_model(args.netlist, out) if args.netlist else None
         res = Result(data.time, data.columns, {}, names, names=data.names,
                      units={n: _column_unit(model, data, n) for n in data.names})
+        _say_guessed(res, names, data if model is None else None)
         title = args.title or titled(model.netlist.name if model else path.name)
         if args.step_metrics:
             _plot_step(res, names[0], args, title)
@@ -400,6 +401,16 @@ def _declared_panels(model, data) -> list[list[str]] | None:
     if panels and all(n in data.columns for p in panels for n in p):
         return [list(p) for p in panels]
     return None
+
+
+def _say_guessed(res, names, data) -> None:
+    """Say which plotted units were guessed from column names (a bare CSV header with no
+    --netlist): a spool's ``valve.x`` is read as m like a rod's ``x``."""
+    guessed = [n for n in names if data is not None and not data.units.get(n)]
+    if guessed:
+        print("units guessed from the column names: "
+              + ", ".join(f"{n} [{res.unit(n)}]" for n in guessed)
+              + " (exact ones: --netlist NETLIST, or a CSV written by simulate --units)")
 
 
 def _column_unit(model, data, name: str) -> str:
@@ -433,7 +444,9 @@ def _plot_step(res, name: str, args, title: str) -> None:
     from .metrics import step_metrics, step_warnings
     from .plots import plot_step
     m = step_metrics(res.time, res[name], t_step=args.t_step)
-    print(f"{name}: " + ", ".join(f"{k} {v:.4g}" for k, v in m.items() if k != "ss_error"))
+    units = {"overshoot": " %", "final": "" if res.unit(name) == "1" else f" {res.unit(name)}"}
+    print(f"{name}: " + ", ".join(f"{k} {v:.4g}{units.get(k, ' s')}"
+                                  for k, v in m.items() if k != "ss_error"))
     for text in step_warnings(res.time, res[name], t_step=args.t_step):
         print(f"  warning: {name}: {text}")
     plot_step(res.time, res[name], m, args.t_step, args.output,
@@ -482,7 +495,7 @@ def register(sub) -> None:
     p.add_argument("--relative-to", choices=("final", "ref"), default="final",
                    help="bands and overshoot against the reached final value (default, as "
                    "MATLAB's stepinfo) or the reference --ref (the commanded value)")
-    p.add_argument("--t-end", type=positive, help="simulated time per run [s]")
+    p.add_argument("--t-end", type=duration, help="simulated time per run [s] (or '500 ms')")
     p.add_argument("--scheduler", metavar="ADDRESS", help="dask scheduler (default: a "
                    "LocalCluster of --jobs workers)")
     p.add_argument("-o", "--output", metavar="TABLE.csv", help="write the table")
@@ -522,7 +535,7 @@ def register(sub) -> None:
     p.add_argument("--input", required=True, metavar="PARAM", help="input parameter")
     _y_flags(p, "STATIC.csv")
     p.add_argument("--range", required=True, metavar="A:B", help="input range (SI units)")
-    p.add_argument("--period", type=positive, default=20.0, help="triangle period [s] (20)")
+    p.add_argument("--period", type=duration, default=20.0, help="triangle period [s] (20)")
     p.add_argument("--cycles", type=count(1, MAX_CYCLES), default=1,
                    help=f"periods to run (1; at most {MAX_CYCLES})")
     _ideal_flag(p)
