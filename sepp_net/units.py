@@ -141,7 +141,7 @@ def si_unit(expected: str) -> str:
 DISPLAY_UNITS = {"Pa": (1e-5, "bar"), "m": (1e3, "mm"), "m/s": (1.0, "m/s"),
                  "kg/s": (1e3, "g/s"), "K": (1.0, "K"), "V": (1.0, "V"),
                  "rad": (180 / 3.141592653589793, "deg"), "N": (1.0, "N"), "W": (1.0, "W"),
-                 "kg": (1e3, "g")}
+                 "kg": (1e3, "g"), "m^3/s": (6e4, "l/min")}     # l/min: valve data sheets
 
 
 def display_unit(unit: str) -> tuple[float, str]:

@@ -288,6 +288,17 @@ def test_sweep_table_plot_from_python_names_the_model(loop):
     assert any(ax.get_xlabel() == "u_ref [V]" for ax in fig.axes)
 
 
+def test_a_swept_valve_flow_is_shown_in_l_per_min(tmp_path):
+    """A sweep of a valve's qn given in l/min draws it in l/min (15, 30, 60), not in
+    m^3/s (2.5e-4 ...): 1 m^3/s = 60 000 l/min."""
+    from sepp_net.analysis import sweep
+    model = sepp_net.compile(sepp_net.load(str(ROOT / "netlists/single_acting_cylinder.yaml")))
+    table = sweep(model, {"qn": ["15 l/min", "30 l/min"]}, t_end=0.5, output="x")
+    fig = table.plot()
+    assert any(ax.get_xlabel() == "qn [l/min]" for ax in fig.axes)
+    assert fig.axes[0].get_lines()[0].get_xdata() == pytest.approx([15.0, 30.0])
+
+
 def test_the_checker_sees_a_curve_drawn_twice_and_a_missing_unit():
     """The checks can fail: two lines of equal data, an axis without [unit], a title
     without the model's name."""

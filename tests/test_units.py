@@ -38,7 +38,7 @@ def test_si_unit_strings():
 
 def test_one_table_of_display_units():
     """Plots and reports show SI values through one table: 6e5 Pa is 6 bar, 0.1 m is
-    100 mm, a velocity stays in m/s, a pure number has no label."""
+    100 mm, a velocity stays in m/s, a pure number has no label, 5e-4 m^3/s is 30 l/min."""
     from sepp_net.units import display_unit
     f, label = display_unit("Pa")
     assert (6e5 * f, label) == (pytest.approx(6.0), "bar")
@@ -46,6 +46,8 @@ def test_one_table_of_display_units():
     assert display_unit("m/s") == (1.0, "m/s")
     assert display_unit("1") == (1.0, "")
     assert display_unit("J") == (1.0, "J")
+    f, label = display_unit("m^3/s")              # a valve's flow, as data sheets give it
+    assert (5e-4 * f, label) == (pytest.approx(30.0), "l/min")
 
 
 def test_dimension_of_a_quantity_string():

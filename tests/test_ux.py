@@ -263,7 +263,8 @@ def test_a_misnamed_output_suggests_the_variable_the_word_describes(tmp_path, ca
 def test_sweep_figure_labels_every_column_and_plots_quantities():
     """Five metrics on a 3 x 2 grid: Ts (the lowest panel of the right column) keeps its x
     tick labels; the legend has the unit of the other parameter; quantity strings
-    ('20 l/min') are plotted at their SI value (20/60000 m^3/s)."""
+    ('20 l/min') are read as SI (20/60000 m^3/s) and shown in the display unit of a volume
+    flow, l/min (x 60000): back at 20."""
     from sepp_net.analysis.plots import plot_sweep
     from sepp_net.analysis.sweep import Table
     rows = [{"qn": q, "h": h, "T63": 0.1 * k, "T90": 0.2, "Td": 0.01, "Ts": 0.3,
@@ -277,7 +278,7 @@ def test_sweep_figure_labels_every_column_and_plots_quantities():
     labels = fig.axes[0].get_legend_handles_labels()[1]
     assert labels == ["h = 0 W/(m^2*K)", "h = 50 W/(m^2*K)"]
     x = fig.axes[0].get_lines()[0].get_xdata()
-    assert x[0] == pytest.approx(20 / 60000, rel=1e-9)
+    assert x[0] == pytest.approx(20.0, rel=1e-9) and ts.get_xlabel() == "qn [l/min]"
 
 
 def test_bode_figure_from_python_names_the_model_and_the_gain(spring):
