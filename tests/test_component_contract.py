@@ -89,3 +89,22 @@ def test_the_module_docstring_example_runs():
     import sepp_net.component as mod
     result = doctest.testmod(mod)
     assert result.attempted >= 10 and result.failed == 0
+
+
+def test_every_docstring_example_of_the_package_runs():
+    """Every ``>>>`` example in sepp_net/ and components/ gives what it shows (the step
+    metrics' example claimed T63 = 0.998 s for 1 − e^−t: 0.632 of the reached 1 − e^−10
+    is at −ln(1 − 0.632·(1 − e^−10)) = 0.9997 s, so 1.0)."""
+    import doctest
+    import importlib
+    modules = []
+    for base, package in ((ROOT, "sepp_net"), (ROOT.parent / "components",
+                                               "sepp_net.components")):
+        for path in sorted(base.rglob("*.py")):
+            if ">>> " in path.read_text(encoding="utf-8"):
+                rel = path.relative_to(base).with_suffix("")
+                modules.append(".".join([package, *rel.parts]).removesuffix(".__init__"))
+    assert len(modules) >= 3, modules
+    for name in modules:
+        result = doctest.testmod(importlib.import_module(name))
+        assert result.failed == 0, name

@@ -119,3 +119,22 @@ def test_sweep_prints_the_warning_and_measures_against_the_reference(capsys):
     assert "warning: not a step response" in row
     overshoot = float(row.split()[5])
     assert 0.0 <= overshoot < 0.1
+
+
+def test_an_ideal_step_gives_no_negative_times_and_says_why_its_times_are_nan():
+    """y = H(t − 0.1) sampled every 1 ms (a coil, a switched signal). With t_step = 0.0995
+    the jump lies between the samples 0.099 and 0.1, and the linear interpolation across
+    it puts the 5 % level at 0.09905 s, before the step: Td is 0 (reached at the step),
+    not −0.00045 s; T63 = 0.099 + 0.632 ms − 0.0995 = 0.132 ms, inside one sample. With t_step = 0.1 the sample
+    at the step already holds the new value: Δ = 0, the times are NaN, and the warning
+    says so and how to fix it."""
+    t = np.round(np.arange(0.0, 0.5 + 1e-9, 1e-3), 9)
+    y = (t >= 0.1).astype(float)
+    m = step_metrics(t, y, t_step=0.0995)
+    assert m["Td"] == 0.0 and m["overshoot"] == 0.0
+    assert m["T63"] == pytest.approx(0.099 + 0.632e-3 - 0.0995, abs=1e-12)
+    assert step_warnings(t, y, t_step=0.0995) == []
+    at = step_metrics(t, y, t_step=0.1)
+    assert math.isnan(at["T63"])
+    (warning,) = step_warnings(t, y, t_step=0.1)
+    assert warning.startswith("no change after the step") and "just before the jump" in warning

@@ -60,8 +60,8 @@ def step_metrics(t, y, *, t_step: float = 0.0, y_ref: float | None = None,
     :func:`step_warnings` says when the numbers should not be trusted.
 
     >>> t = np.linspace(0, 10, 10001); m = step_metrics(t, 1 - np.exp(-t))
-    >>> round(m["T63"], 3), round(m["T90"], 3)
-    (0.998, 2.303)
+    >>> round(m["T63"], 3), round(m["T90"], 3)    # 0.632 and 0.9 of the reached 1 − e⁻¹⁰
+    (1.0, 2.302)
     """
     t = np.asarray(t, dtype=float).ravel()
     y = np.asarray(y, dtype=float).ravel()
@@ -92,9 +92,10 @@ def step_metrics(t, y, *, t_step: float = 0.0, y_ref: float | None = None,
     sign = 1.0 if change > 0 else -1.0
     d = sign * (yy - y0)              # rises from ~0 to |change|
     mag = abs(change)
-    out["T63"] = _first_crossing(tt, d, t63 * mag) - t_step
-    out["T90"] = _first_crossing(tt, d, t90 * mag) - t_step
-    out["Td"] = _first_crossing(tt, d, delay * mag) - t_step
+    for key, level in (("T63", t63), ("T90", t90), ("Td", delay)):
+        # a level reached between the last sample before the step and the first after
+        # it is reached at the step, not before it (no negative times)
+        out[key] = max(_first_crossing(tt, d, level * mag) - t_step, 0.0)
     out["overshoot"] = max(0.0, float(np.max(sign * (yy - target)))) / mag * 100.0
     err = np.abs(yy - target)
     band = settle * mag
@@ -136,6 +137,10 @@ def step_warnings(t, y, *, t_step: float = 0.0, y_ref: float | None = None,
     change = float(yy[-1]) - y0
     span = float(np.max(yy) - np.min(yy))
     out = []
+    if abs(change) <= 1e-12 * max(abs(y0), abs(float(yy[-1])), 1e-300):
+        out.append(f"no change after the step: y is {y0:.4g} at t = {t_step:g} s and at "
+                   "the end, so the times are NaN; if y jumps at t_step itself, give a "
+                   "t_step just before the jump")
     if span > 3 * abs(change):
         out.append(f"not a step response: after t = {t_step:g} s y spans {span:.4g} but "
                    f"changes by {change:.4g} in all (a periodic or returning input?); "
