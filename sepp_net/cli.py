@@ -211,6 +211,9 @@ def cmd_check(args):
     for imp in model.netlist.imports:    # imports run code: say which (docs/reliability.md)
         outside = " (outside the netlist's folder)" if imp.outside else ""
         print(f"{imp.loc.file}:{imp.loc.line}: runs code from {imp.path}{outside}")
+    from .values import bare_number_notes
+    for note in bare_number_notes(model.netlist):   # p: 7 is 7 Pa: probably meant 7 bar
+        print(f"{note} [note]")
 
 
 def joined_sets(net) -> int:

@@ -210,6 +210,7 @@ class ComponentSpec:
     # pint dimensionality of each value of a "*" parameter written with a unit ("25 V/m");
     # absent: a bare number (sepp_net/signal_units.py)
     dims: dict[str, Any] = field(default_factory=dict)
+    bare: set = field(default_factory=set)      # values written as bare numbers (SI)
 
     def written_unit(self, key: str) -> str:
         """The SI unit parameter ``key``'s value is written in: its declared unit, or for
@@ -366,6 +367,8 @@ class Netlist:
                     continue
             spec.values[key] = value
             spec.lines[key] = line
+            if isinstance(plain(node), (int, float)) and not isinstance(plain(node), bool):
+                spec.bare.add(key)
             if dims is not None:
                 spec.dims[key] = dims
         for key, decl in params.items():

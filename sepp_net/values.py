@@ -294,3 +294,41 @@ def component_values(net: Netlist, names: list[str], net_values: dict[str, float
     """SI values of the component parameters ``names`` ('comp.param'), bounds checked."""
     _, p = build_bindings(net, names).resolve(net_values, comp_over)
     return dict(zip(names, p.tolist()))
+
+
+# -- plausibility (sepp-net check) -------------------------------------------------------
+FAR = 1e3      # a bare number this many times from its parameter's default is suspicious
+
+
+def bare_number_notes(net: Netlist) -> list[Problem]:
+    """Values written as bare numbers (read as SI) that lie more than :data:`FAR` times
+    from their parameter's default: ``p: 7`` is 7 Pa, 10^5 times below a 6 bar default,
+    and probably meant 7 bar. Each note has the value's line and, where the display unit
+    of its dimension brings it near the default, the quantity probably meant."""
+    from .units import display_unit, named_unit_of, unit as unit_of
+    notes = []
+    for name, spec in net.components.items():
+        for key in sorted(spec.bare):
+            decl = spec.cls.declarations[key]
+            value, default = spec.values.get(key), decl.default
+            if decl.unit in ("1", "", "-", ANY) or not _far(value, default):
+                continue
+            unit = named_unit_of(unit_of(decl.unit).dimensionality)
+            factor, label = display_unit(unit)
+            meant = (f"; did you mean '{value:g} {label}'?"
+                     if label and label != unit and not _far(value / factor, default) else "")
+            notes.append(Problem(
+                f"{key} = {value:g} is read as {value:g} {unit} (a bare number is SI), "
+                f"{abs(value / default):.3g} times its default {default * factor:g} "
+                f"{label or unit}{meant}",
+                spec.loc.file, spec.lines.get(key, spec.loc.line), name,
+                "write the value with its unit"))
+    return notes
+
+
+def _far(value, default) -> bool:
+    if not isinstance(value, (int, float)) or not isinstance(default, (int, float)) \
+            or isinstance(default, bool) or default == 0 or value == 0:
+        return False
+    ratio = abs(value / default)
+    return ratio > FAR or ratio < 1 / FAR

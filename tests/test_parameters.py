@@ -18,6 +18,7 @@ from sepp_net.cli import main
 from sepp_net.dimensions import Dim
 from sepp_net.units import UnitError, dimension_of
 from test_analysis_parts import HERE
+ROOT_NETLISTS = HERE.parent.parent / "netlists"
 
 LAG = """\
 name: lag
@@ -233,3 +234,25 @@ def test_set_and_subsystem_dimension_messages_name_the_kinds(tmp_path, capsys):
     code, err = cli(write(tmp_path, parent), capsys=capsys)
     assert code == 2 and "'6 m' has the dimension of a length [m], but 'p_s' of sub.yaml" in err
     assert "(a pressure [Pa])" in err and "[mass]" not in err
+
+
+def test_check_notes_a_bare_number_far_from_its_default(tmp_path, capsys):
+    """`p: 7` on a pressure source is 7 Pa (a bare number is SI), 7 / 7e5 = 1e-5 times the
+    default 7 bar: `check` still exits 0 but notes it at the value's line with the
+    quantity probably meant ('7 bar': 7e5 Pa, ratio 1). A bare 6.5e5 (ratio 0.93) and a
+    value with its unit get no note."""
+    text = (ROOT_NETLISTS / "closed_loop.yaml").read_text()
+    assert "p: 7 bar, T: 293.15 K" in text
+    bad = tmp_path / "bare.yaml"
+    bad.write_text(text.replace("p: 7 bar, T: 293.15 K", "p: 7, T: 293.15 K"))
+    line = 1 + text[:text.index("p: 7 bar")].count("\n")
+    assert main(["check", str(bad)]) == 0
+    notes = [ln for ln in capsys.readouterr().out.splitlines() if ln.endswith("[note]")]
+    assert len(notes) == 1 and notes[0].startswith(f"{bad}:{line}: supply: p = 7 is read as 7 Pa")
+    assert "did you mean '7 bar'?" in notes[0]
+    fine = tmp_path / "fine.yaml"
+    fine.write_text(text.replace("p: 7 bar, T: 293.15 K", "p: 6.5e5, T: 293.15 K"))
+    assert main(["check", str(fine)]) == 0
+    assert "[note]" not in capsys.readouterr().out
+    assert main(["check", str(ROOT_NETLISTS / "closed_loop.yaml")]) == 0
+    assert "[note]" not in capsys.readouterr().out
