@@ -128,7 +128,8 @@ class _Solver:
         given = ", ".join(f"{eq.names[k]} [{named_unit_of(self.dims(k))}]"
                           for k in eq.terms if k in self.value)
         name, why = eq.names[eq.lhs], self.value[eq.lhs][1]
-        why = why if why.startswith("by ") else f"set by {why}"
+        why = ("as given" if why.split(" [")[0] == name else why if why.startswith("by ")
+               else f"set by {why}")
         self.problems.add(f"signal units do not match: {eq.text} gives "
                           f"[{named_unit_of(rhs)}]{f' ({given})' if given else ''}, but "
                           f"{name} is [{named_unit_of(self.dims(eq.lhs))}] ({why})",

@@ -255,3 +255,30 @@ def test_components_says_what_its_bracketed_signal_units_mean(tmp_path, capsys):
                    "connections:\n  - [coil.y, valve.u]\n  - [supply.port, valve.P]\n"
                    "  - [valve.A, tank.a]\n  - [valve.R, vent.port]\n")
     assert cli.main(["check", str(net)]) == 0
+
+
+RELAY_ON_METRES = """\
+name: relay_units
+components:
+  mass:   {type: mechanical.Mass, m: 1 kg, x0: 0.1 m}
+  sensor: {type: mechanical.PositionSensor}
+  ref:    {type: signal.Constant, k: 0.05 m}
+  error:  {type: signal.Sum, k1: 1, k2: -1}
+  relay:  {type: signal.Relay, u_on: 2 V, u_off: -2 V}
+connections:
+  - [mass.flange, sensor.flange]
+  - [ref.y, error.u1]
+  - [sensor.x, error.u2]
+  - [error.y, relay.u]
+"""
+
+
+def test_a_threshold_given_in_volts_on_a_position_error_says_it_was_given(tmp_path, capsys):
+    """A relay's u_on: 2 V on an error in m: the relay's rule u_on = u gives [m], and the
+    message says u_on is [V] "as given", not "set by relay.u_on [V]" (itself)."""
+    path = tmp_path / "relay.yaml"
+    path.write_text(RELAY_ON_METRES)
+    assert cli.main(["check", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert f"{path}:12: relay: signal units do not match" in err
+    assert "relay.u_on is [V] (as given)" in err and "set by relay.u_on" not in err
