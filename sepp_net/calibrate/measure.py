@@ -172,8 +172,3 @@ def quantised_sigma(sigma: float, step: float) -> float:
     (second differences mostly 0) it misses it. Never below step / sqrt(12)."""
     q2 = step * step / 12.0
     return float(np.sqrt(max(sigma * sigma - q2, 0.0) + q2))
-
-
-def measured_units(doc: dict) -> dict[str, str]:
-    """{column: unit} of the readings ``measured:`` declares."""
-    return {c: r.unit for c, r in readings(doc).items()}
