@@ -8,7 +8,7 @@ import time
 import pytest
 
 import sepp_net.simulate
-from sepp_net.analysis.cli import MAX_FREQUENCIES, MAX_RUNS
+from sepp_net.cli.analysis import MAX_FREQUENCIES, MAX_RUNS
 from sepp_net.cli import main
 from test_cli_errors import GOOD
 

@@ -12,11 +12,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..cli import (MAX_JOBS, blame, checked_sets, count, duration, finite, load_model,
+from .main import (MAX_JOBS, blame, checked_sets, count, duration, finite, load_model,
                    non_negative, positive, wrote)
 from ..errors import UserError
 from ..outputs import Outputs
-from ._common import check_param, output_name
+from ..analysis._common import check_param, output_name
 
 MAX_RUNS = 100_000          # runs of one sweep (the product of the --vary counts)
 MAX_FREQUENCIES = 10_000    # bode --points
@@ -119,7 +119,7 @@ def _outputs(args, table_flag: str = "-o", table: str = "output") -> Outputs:
 
 # -- sweep ----------------------------------------------------------------------------
 def cmd_sweep(args):
-    from .sweep import sweep
+    from ..analysis.sweep import sweep
     grid = parse_vary(args.vary)
     if not grid:
         raise _user_error("sweep needs at least one --vary NAME=V1,V2,...")
@@ -186,7 +186,7 @@ def _print_table(table, limit: int = 30):
 
 # -- bode -----------------------------------------------------------------------------
 def cmd_bode(args):
-    from .frequency import bode_linear, bode_sweep, log_frequencies
+    from ..analysis.frequency import bode_linear, bode_sweep, log_frequencies
     if args.f_min >= args.f_max:
         raise _user_error(f"--f-min {args.f_min:g} must be below --f-max {args.f_max:g}")
     _table_flag(args)
@@ -268,7 +268,7 @@ def _ideal(model, args):
     """The ``--ideal`` expression, checked (exit 2 naming the flag), or None."""
     if args.ideal is None:
         return None
-    from .static import commanded
+    from ..analysis.static import commanded
     blame(f"--ideal {args.ideal}", commanded, model, args.ideal, args.input, [])
     return args.ideal
 
@@ -296,7 +296,7 @@ def cmd_steady(args):
         if args.plot:
             if ev is None:
                 raise _user_error("--plot draws the eigenvalues, and there are none")
-            from .plots import plot_poles
+            from ..analysis.plots import plot_poles
             plot_poles(ev, args.plot, title=f"{model.netlist.name}: eigenvalues at the "
                        "steady state")
     wrote(args.output, args.plot)
@@ -304,8 +304,8 @@ def cmd_steady(args):
 
 def _steady_report(model, params, t):
     """Solve and print the steady state and its eigenvalues: (op, names shown, ev)."""
-    from .linear import linearize
-    from .steady import steady_state
+    from ..analysis.linear import linearize
+    from ..analysis.steady import steady_state
     op = steady_state(model, params, t=t)
     print(f"{model.netlist.name}: steady state at t = {op.t:g} s ({op.method}); largest "
           f"rate {op.rate:.2g} nominal/s, algebraic residual {op.residual:.2g}")
@@ -333,7 +333,7 @@ def _steady_report(model, params, t):
 
 # -- static ---------------------------------------------------------------------------
 def cmd_static(args):
-    from .static import static_characteristic
+    from ..analysis.static import static_characteristic
     lo, hi = parse_range(args.range)
     _table_flag(args)
     with _outputs(args, table="output_file") as out:
@@ -416,7 +416,7 @@ def _say_guessed(res, names, data) -> None:
 def _column_unit(model, data, name: str) -> str:
     """The SI unit of a CSV column: the netlist's (``--netlist``), else the SI unit of
     the one its header gives (``x [mm]`` is read as m), else one guessed from its name."""
-    from .plots import guess_unit
+    from ..analysis.plots import guess_unit
     if model is not None and model.unit(name) != "1":
         return model.unit(name)
     written = data.units.get(name)
@@ -441,8 +441,8 @@ def _si_unit(written: str) -> str:
 
 def _plot_step(res, name: str, args, title: str) -> None:
     """``plot --step-metrics``: the step response of ``name`` with T63, T90, Td, Ts."""
-    from .metrics import step_metrics, step_warnings
-    from .plots import plot_step
+    from ..analysis.metrics import step_metrics, step_warnings
+    from ..analysis.plots import plot_step
     m = step_metrics(res.time, res[name], t_step=args.t_step)
     units = {"overshoot": " %", "final": "" if res.unit(name) == "1" else f" {res.unit(name)}"}
     print(f"{name}: " + ", ".join(f"{k} {v:.4g}{units.get(k, ' s')}"

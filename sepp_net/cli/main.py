@@ -13,11 +13,11 @@ import math
 import sys
 import traceback
 
-from .errors import NetlistError, SolverError, UserError
-from .outputs import Outputs
+from ..errors import NetlistError, SolverError, UserError
+from ..outputs import Outputs
 
 # modules that add subcommands: each has register(subparsers, common)
-_EXTENSIONS = ("sepp_net.analysis.cli", "sepp_net.calibrate.cli", "sepp_net.fmu.cli")
+_EXTENSIONS = ("sepp_net.cli.analysis", "sepp_net.cli.diagnose", "sepp_net.cli.fmu")
 
 
 # -- arguments ----------------------------------------------------------------------
@@ -58,7 +58,7 @@ def duration(text: str) -> float:
         return positive(text)                 # a number: in s, and checked as one
     except ValueError:
         pass
-    from .units import UnitError, to_si
+    from ..units import UnitError, to_si
     try:
         value = to_si(text, "s")
     except UnitError as exc:
@@ -142,7 +142,7 @@ def checked_sets(model, items: list[str] | None) -> dict:
 def load_model(path, out: Outputs | None = None):
     """Load and compile a netlist; ``out`` learns its files (netlist, subsystems,
     imports) as inputs, so that no output can overwrite one of them."""
-    from . import compile, load
+    from .. import compile, load
     if out is not None:
         out.protect(path, "netlist")
     net = load(path)
@@ -179,7 +179,7 @@ def cmd_simulate(args):
         model = load_model(args.netlist, out)
         params = checked_sets(model, args.set)
         if args.plot and not args.y:
-            from .plot import check_panels
+            from ..plot import check_panels
             check_panels(model)              # a wrong plot: entry stops before the run
         y = plot_names(model, args.y) if args.plot else []    # and so does a wrong --y
         res = model.simulate(t_end=args.t_end, output_step=args.output_step, params=params,
@@ -189,7 +189,7 @@ def cmd_simulate(args):
               f"wall, {m['steps']} steps, {len(res.time)} points"
               + (f", {len(res.events)} events (in the CSV footer)" if res.events else ""))
         if args.summary:
-            from .analysis.energy import air_consumption_report
+            from ..analysis.energy import air_consumption_report
             print(air_consumption_report(model, res))
         if args.output:
             res.to_csv(args.output, units=args.units)
@@ -211,7 +211,7 @@ def cmd_check(args):
     for imp in model.netlist.imports:    # imports run code: say which (docs/reliability.md)
         outside = " (outside the netlist's folder)" if imp.outside else ""
         print(f"{imp.loc.file}:{imp.loc.line}: runs code from {imp.path}{outside}")
-    from .values import bare_number_notes
+    from ..values import bare_number_notes
     for note in bare_number_notes(model.netlist):   # p: 7 is 7 Pa: probably meant 7 bar
         print(f"{note} [note]")
 
@@ -227,8 +227,8 @@ def joined_sets(net) -> int:
 
 
 def cmd_components(args):
-    from .component import REGISTRY, load_library, lookup
-    from .netlist import import_parts
+    from ..component import REGISTRY, load_library, lookup
+    from ..netlist import import_parts
     load_library()
     for path in args.imports or []:
         import_parts(path)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 def cmd_export(args) -> None:
     from .. import compile, load
-    from . import export_fmu
+    from ..fmu import export_fmu
     model = compile(load(args.netlist))
     path = export_fmu(model, args.fmu)
     counts = model.dae.counts

@@ -22,7 +22,7 @@ import textwrap
 from pathlib import Path
 
 from ..analysis.parallel import BACKENDS
-from ..cli import MAX_JOBS, count, parse_set
+from .main import MAX_JOBS, count, parse_set
 from ..outputs import Outputs, write_atomic
 
 MAX_EFFECTS = 20            # diagnose --max-effects (the library has a dozen effects)
@@ -68,13 +68,13 @@ class _ProgressBar:
 
 
 def cmd_effects(args):
-    from . import effects as fx
+    from ..calibrate import effects as fx
     if getattr(args, "effects_command", None) == "add":
         return cmd_effects_add(args)
     if args.from_netlist:
         fx.read_doc(args.from_netlist)       # its imports: may declare effects
     if args.json:
-        from .report import to_json
+        from ..calibrate.report import to_json
         sys.stdout.write(to_json([e.describe() for e in fx.EFFECTS.values()]))
         return
     for e in fx.EFFECTS.values():
@@ -102,7 +102,7 @@ def cmd_effects_add(args):
 
 def _effects_add(args, tx: Outputs) -> str:
     from .. import compile as compile_model
-    from . import effects as fx
+    from ..calibrate import effects as fx
     src = Path(args.netlist)
     tx.claim(args.output, "-o")
     tx.protect(src, "input netlist")
@@ -116,8 +116,8 @@ def _effects_add(args, tx: Outputs) -> str:
     net = fx.netlist_from_doc(fx.absolutize(new_doc, src.parent), src.parent, out.stem)
     tx.protect(net.source_files, "subsystem or import file")
     model = compile_model(net)
-    from .measure import readings
-    from .report import fmt_param
+    from ..calibrate.measure import readings
+    from ..calibrate.report import fmt_param
     read = readings(new_doc).get(pl.at)        # the unit of a reading (as the diagnosis)
     unit = read.unit if read and read.sensor else (
         model.unit(pl.at) if pl.at in (new_doc.get("outputs") or {}) else None)
@@ -171,10 +171,10 @@ def _claim_outputs(args, tx: Outputs) -> None:
 
 
 def _diagnose(args, tx: Outputs) -> list[str]:
-    from .data import read_csv
-    from .diagnose import Diagnosis
-    from .report import plot_parts, plot_report, summary, to_markdown, write_json
-    from .verdict import writable
+    from ..calibrate.data import read_csv
+    from ..calibrate.diagnose import Diagnosis
+    from ..calibrate.report import plot_parts, plot_report, summary, to_markdown, write_json
+    from ..calibrate.verdict import writable
     _claim_outputs(args, tx)
     data = read_csv(args.data, units=_pairs(args.units, "--units"),
                     rename=_pairs(args.map, "--map"))
