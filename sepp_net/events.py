@@ -38,6 +38,7 @@ CHUNK = 50            # output points per integrator call while conditions are w
 SUBPOINTS = 16        # points per bracketing re-integration (intervals per refinement)
 SAFETY = 4.0          # margin of the root-pair test, in midpoint mismatches of the cubic
 MAX_ITERATIONS = 100  # event iteration rounds at one instant
+NOISE = 10.0          # a condition within this many integration tolerances of zero is zero
 _FAR = 5e-324         # the smallest positive number: "just above zero"
 
 
@@ -64,6 +65,11 @@ class EventRunner:
         self.guards = ca.Function("guards", [t, x, z, p], [ca.vertcat(*conds) if conds
                                                            else ca.SX(0, 1)])
         self.rates = _rate_function(dae, x, ca.vertcat(*conds)) if conds else None
+        w = ca.SX.sym("w", x.numel() + z.numel())
+        self.spread = ca.Function("spread", [t, x, z, p, w], [ca.mtimes(ca.fabs(
+            ca.jacobian(ca.vertcat(*conds), ca.vertcat(x, z))), w)]) if conds else None
+        self.tol = (0.0, np.zeros(x.numel() + z.numel()))
+        self.held, self.side, self.stop = {}, None, None
         self.direction = np.array([e.direction for _, e in self.whens])
         self.updates = {}
         for k, (owner, e) in enumerate(dae.events):
@@ -87,25 +93,37 @@ class EventRunner:
         return np.concatenate([p, np.array(self.d0(full)).ravel()])
 
     # -- the run ---------------------------------------------------------------------------
-    def run(self, grid, cuts, x, z, p, integrate, consistent_z):
+    def run(self, grid, cuts, x, z, p, integrate, consistent_z, tol=None):
         """Integrate over ``grid`` through every event. ``integrate(t0, times, x, z, p)``
-        -> (xf, zf) on ``times``; ``consistent_z(t, x, p, guess)`` -> z. Returns the
-        recorded (T, X, Z, P) and the list of :class:`Event`."""
+        -> (xf, zf) on ``times``; ``consistent_z(t, x, p, guess)`` -> z; ``tol`` the
+        integrator's (rtol, absolute tolerance per entry of (x, z)). Returns the recorded
+        (T, X, Z, P) and the list of :class:`Event`.
+
+        The run carries the side of every condition (``self.side``: g, with the clauses
+        in ``self.held`` on their far side, :func:`_sides`) from point to point, through
+        chunks, stops and samples: a crossing is a change of side, so it is one event
+        wherever it lands on the grid. At a stop the conditions are taken at its left
+        limit; a source that jumps there makes a crossing at the stop itself."""
         self.integrate, self.consistent_z = integrate, consistent_z
+        if tol is not None:
+            self.tol = (float(tol[0]), np.asarray(tol[1], dtype=float))
         t_end = float(grid[-1]) if len(cuts) > 1 else 0.0
         samples = self._sample_times(p, t_end)
         on_grid = _GridTest(grid)
         rec = ([], [], [], [])
         events: list[Event] = []
-        t = 0.0
+        t, self.held, self.stop = 0.0, {}, None
+        self.side = self._g(0.0, x, z, p)
         if 0.0 in samples:
             z, p = self._fire(0.0, x, z, p, [], samples[0.0], events)
         if grid[0] <= 1e-12:
             _record(rec, 0.0, x, z, p)
         stops = sorted(set(cuts[1:]) | {s for s in samples if s > 0})
         for tb in stops:
+            self.stop = tb
             if t > 0:                             # a source jumped: re-solve z
                 z = consistent_z(t, x, p, z)
+                z, p = self._jumped(t, x, z, p, events, rec, on_grid)
             t, x, z, p = self._interval(t, tb, x, z, p, grid, on_grid, rec, events)
             if tb in samples:
                 z, p = self._fire(tb, x, z, p, [], samples[tb], events)
@@ -113,9 +131,24 @@ class EventRunner:
                     _record_after(rec, tb, x, z, p)
         return rec, events
 
+    def _jumped(self, t, x, z, p, events, rec, on_grid):
+        """Fire the clauses that the jump of a source at the stop t made cross: their
+        side at t (after the jump) against the side at its left limit."""
+        if not self.whens:
+            return z, p
+        after = _sides(self._g(t, x, z, p), self.held)
+        _, fired = _first_crossing(self.side, after, self.direction)
+        if not fired:
+            self.side = after
+            return z, p
+        self.held = self._hold(self.held, fired, self.side, t, x, z, p)
+        z, p = self._fire(t, x, z, p, fired, [], events)
+        if t in on_grid:
+            _record_after(rec, t, x, z, p)
+        return z, p
+
     def _interval(self, t, tb, x, z, p, grid, on_grid, rec, events):
         """Integrate from t to the stop tb, firing the crossings on the way."""
-        crossed = {}      # clauses that just fired: on the far side of zero by definition
         while t < tb:
             if tb - t <= tolerance(tb):           # an event fired within tolerance of tb
                 if tb in on_grid:
@@ -127,68 +160,66 @@ class EventRunner:
             out = inner if self.whens and len(inner) == CHUNK else np.append(inner, tb)
             seg = _with_midpoints(t, out) if self.whens else out
             xf, zf = self.integrate(t, seg, x, z, p)
-            found = self._scan(self._point(t, x, z, p, crossed), seg, xf, zf, p) \
-                if self.whens else None
+            found, S = self._scan(self._point(t, x, z, p, self.held), seg, xf, zf, p,
+                                  self.held) if self.whens else (None, None)
             t_rec = seg[-1] if found is None else found[0][0]
             for i in range(len(seg)):             # the midpoints are never output times
                 if seg[i] <= t_rec and seg[i] in on_grid:
                     _record(rec, seg[i], xf[:, i], zf[:, i], p)
             if found is None:
-                t, x, z, crossed = seg[-1], xf[:, -1], zf[:, -1], {}
+                t, x, z = seg[-1], xf[:, -1], zf[:, -1]
+                if self.whens:
+                    self.side, self.held = S[:, -1], _still_held(self.held, S[:, -1])
                 continue
             a, b, fired = found
-            t, x, z, fired = self._locate(a[:3] + (a[5],), b[:3], fired, p)
-            crossed = {j: _FAR if a[5][j] <= 0 else 0.0 for j in fired}
+            held = _still_held(self.held, a[5])
+            t, x, z, fired = self._locate(a[:3] + (a[5],), b[:3], fired, p, held)
+            self.held, self.side = self._hold(held, fired, a[5], t, x, z, p), a[5]
             z, p = self._fire(t, x, z, p, fired, [], events)
             if t in on_grid:                      # the crossing is on an output time
                 _record_after(rec, t, x, z, p)
         return t, x, z, p
 
-    def _point(self, t, x, z, p, crossed):
-        """The detection point (t, x, z, g, ġ, side): side is g with the clauses that just
-        fired (``crossed``: index -> a value on their far side of zero) put there."""
+    def _point(self, t, x, z, p, held):
+        """The detection point (t, x, z, g, ġ, side): side is g with the held clauses on
+        their far side (:meth:`_sides`)."""
         g = self._g(t, x, z, p)
-        side = g.copy()
-        for j, value in crossed.items():
-            side[j] = value
-        return t, x, z, g, self._rate(t, x, z, p), side
+        return t, x, z, g, self._rate(t, x, z, p), _sides(g, held)
 
-    def _scan(self, a, seg, xf, zf, p):
+    def _scan(self, a, seg, xf, zf, p, held):
         """The first crossing after the point a = (t, x, z, g, ġ, side) among the
         detection points ``seg`` (alternately an interval's midpoint and its end),
         integrated to xf, zf: (bracket start point, bracket end point, clauses), or None.
-        ``side`` is g with the clauses that just fired put on their far side of zero.
-        A half interval whose cubic Hermite interpolant may hide a root pair is refined
-        first (:meth:`_refine`), in order of time."""
+        ``side`` is g with the clauses that just fired (``held``) on their far side
+        (:meth:`_sides`). A half interval whose cubic Hermite interpolant may hide a root
+        pair is refined first (:meth:`_refine`), in order of time. Returns (the crossing
+        or None, the sides at a and the detection points)."""
         T = np.concatenate([[a[0]], seg])
         G = np.column_stack([a[3], self._g(seg, xf, zf, p)])
         D = np.column_stack([a[4], self._rate(seg, xf, zf, p)])
         X, Z = np.column_stack([a[1], xf]), np.column_stack([a[2], zf])
-        # a clause that just fired was located by interpolation: within the bracket
-        # length after it, g may still be on the near side; it counts as crossed there
+        S = _sides(G, held)
         just = a[5] != a[3]
-        S = G.copy()
-        S[np.ix_(just, T - T[0] <= bracket(T[0]))] = a[5][just, None]
         k, fired = _first_crossing(S[:, 0], S[:, 1:], self.direction)
         pt = lambda i: (T[i], X[:, i], Z[:, i], G[:, i], D[:, i], S[:, i])
         for j in np.flatnonzero(_pairs_possible(T, G, D, S, just)):
             if k is not None and j >= k:
                 break
-            found = self._refine(pt(j), T[j + 1], p)
+            found = self._refine(pt(j), T[j + 1], p, _still_held(held, S[:, j]))
             if found is not None:
-                return found
-        return None if k is None else (pt(k), pt(k + 1), fired)
+                return found, S
+        return (None if k is None else (pt(k), pt(k + 1), fired)), S
 
-    def _refine(self, a, tb, p):
+    def _refine(self, a, tb, p, held):
         """:meth:`_scan` on 16 sub-intervals (with their midpoints) of (a, tb], or None
         when the interval is already below :func:`bracket`."""
         if tb - a[0] <= bracket(tb):
             return None
         sub = np.linspace(a[0], tb, 2 * SUBPOINTS + 1)[1:]
         xf, zf = self.integrate(a[0], sub, a[1], a[2], p)
-        return self._scan(a, sub, xf, zf, p)
+        return self._scan(a, sub, xf, zf, p, held)[0]
 
-    def _locate(self, a, b, fired, p):
+    def _locate(self, a, b, fired, p, held):
         """Shrink the bracket (a, b] of the first crossing by re-integration to
         :func:`bracket` (IDAS is not reliable on much shorter intervals), then take the
         root of the linear interpolation of the conditions inside it (error O(width²)).
@@ -200,11 +231,13 @@ class EventRunner:
             sub = np.linspace(ta, tb, SUBPOINTS + 1)[1:]
             xf, zf = self.integrate(ta, sub, xa, za, p)
             G = self._g(sub, xf, zf, p)
-            k, crossed = _first_crossing(ga, G, self.direction)
+            S = _sides(G, held)
+            k, crossed = _first_crossing(ga, S, self.direction)
             if k is None:    # the crossing is within the integration error of tb: there
                 return sub[-1], xf[:, -1], zf[:, -1], fired
             if k > 0:
-                ta, xa, za, ga = sub[k - 1], xf[:, k - 1], zf[:, k - 1], G[:, k - 1]
+                ta, xa, za, ga = sub[k - 1], xf[:, k - 1], zf[:, k - 1], S[:, k - 1]
+                held = _still_held(held, ga)
             tb, xb, zb, gb, fired = sub[k], xf[:, k], zf[:, k], G[:, k], crossed
         s = min(ga[j] / (ga[j] - gb[j]) if ga[j] != gb[j] else 1.0 for j in fired)
         s = min(max(s, 0.0), 1.0)
@@ -213,34 +246,59 @@ class EventRunner:
     def _fire(self, t, x, z, p, whens, samples, events):
         """Apply the clauses (samples first, then when-clauses in declaration order; a
         later update of the same discrete state wins), re-solve z, and fire what the
-        update makes cross, until nothing changes."""
+        update makes cross, until nothing changes. The conditions before and after an
+        update are compared as sides (:func:`_sides`, the clauses fired at t held on
+        their far side), so re-solving z cannot make a crossing count twice."""
         for _ in range(MAX_ITERATIONS):
             clauses = samples + [self.whens[j] for j in whens]
             if not clauses:
                 return z, p
-            g_pre = self._g(t, x, z, p)
+            pre = _sides(self._g(t, x, z, p), self.held)
             new = p.copy()
             for owner, e in clauses:
                 values = np.array(self.updates[id(e)](t, x, z, p)).ravel()
                 new[[self.n_params + k for k, _ in e.updates]] = values
                 events.append(Event(float(t), owner, e.name))
             if np.array_equal(new, p):
+                self.side = pre
                 return z, p
             z = self.consistent_z(t, x, new, z)
-            _, whens = _first_crossing(g_pre, self._g(t, x, z, new), self.direction)
+            self.side = _sides(self._g(t, x, z, new), self.held)
+            _, whens = _first_crossing(pre, self.side, self.direction)
+            self.held = self._hold(_still_held(self.held, self.side), whens, pre, t, x, z, new)
             samples, p = [], new
         raise SolverError(f"the events do not settle: {MAX_ITERATIONS} rounds at one instant",
                           time=t, culprits=sorted({f"{o} ({e.name})" for o, e in clauses}),
                           hint="a when() whose update makes its own condition cross again")
 
+    def _hold(self, held, fired, side, t, x, z, p) -> dict:
+        """``held`` with the clauses ``fired`` at (t, x, z) added: index -> (a value on
+        the far side of their ``side`` before the crossing (just above zero, or zero),
+        the noise of g there). The noise is NOISE times the integrator's tolerance carried
+        through g, Σ |∂g/∂(x, z)|·(rtol·|(x, z)| + atol), plus |ġ|·:func:`bracket`(t)."""
+        if not fired:
+            return held
+        rtol, atol = self.tol
+        w = rtol * np.abs(np.concatenate([x, z])) + atol
+        noise = NOISE * np.array(self.spread(t, x, z, p, w)).ravel() \
+            + np.abs(self._rate(t, x, z, p)) * bracket(t)
+        out = dict(held)
+        out.update({j: (_FAR if side[j] <= 0 else 0.0, float(noise[j])) for j in fired})
+        return out
+
     def _g(self, t, x, z, p) -> np.ndarray:
-        """The conditions at one point (a vector) or at the columns of x, z (a matrix)."""
+        """The conditions at one point (a vector) or at the columns of x, z (a matrix);
+        at the current stop, its left limit (a source's jump there is not yet seen)."""
+        t = _left(t, self.stop)
         if np.ndim(t) == 0:
             return np.array(self.guards(t, x, z, p)).ravel()
         return np.array(self.guards(np.asarray(t)[None, :], x, z, p)).reshape(-1, len(t))
 
     def _rate(self, t, x, z, p) -> np.ndarray:
         """ġ along the DAE, shaped like :meth:`_g`."""
+        if self.rates is None:                    # no when-clauses: nothing to watch
+            return np.zeros((0,) if np.ndim(t) == 0 else (0, len(t)))
+        t = _left(t, self.stop)
         if np.ndim(t) == 0:
             return np.array(self.rates(t, x, z, p)).ravel()
         return np.array(self.rates(np.asarray(t)[None, :], x, z, p)).reshape(-1, len(t))
@@ -330,6 +388,39 @@ def _pairs_possible(T, G, D, S, fired):
         value = sign * _hermite(g0, d0, g1, d1, h, np.where(inside, s, 0.5))
         low = np.where(inside, np.minimum(low, value), low)
     return (same & (low - margin < 0)).any(axis=0)
+
+
+def _left(t, stop):
+    """t, with the stop replaced by the largest float below it."""
+    if stop is None:
+        return t
+    if np.ndim(t) == 0:
+        return np.nextafter(stop, -np.inf) if t == stop else t
+    t = np.asarray(t, dtype=float)
+    return np.where(t == stop, np.nextafter(stop, -np.inf), t)
+
+
+def _sides(G, held) -> np.ndarray:
+    """G (a vector, or a matrix of points in time order) with each held clause on its far
+    side until it is released: at the first point where g is on its far side itself, or
+    back on the near side by more than its noise (a true return, or an update that
+    flipped its own condition). A crossing is located to within the integration error;
+    there and on a re-integration from there, g is zero to within that error and its
+    sign says nothing: counted, it would make one crossing two events."""
+    S = np.array(G, dtype=float, copy=True)
+    for j, (far, noise) in held.items():
+        row = S[j:j + 1] if S.ndim == 1 else S[j]
+        near = (row > 0) != (far > 0)
+        free = ~near | (np.abs(row) > noise)
+        stop = int(np.argmax(free)) if free.any() else len(row)
+        row[:stop] = far
+    return S
+
+
+def _still_held(held, side) -> dict:
+    """The clauses of ``held`` that ``side`` (the last column of :func:`_sides`) still
+    holds on their far side."""
+    return {j: v for j, v in held.items() if side[j] == v[0]}
 
 
 def _first_crossing(g0, G, direction):

@@ -307,7 +307,8 @@ class Model:
         def consistent(t, x, p, guess):
             return self.consistent_z(t, x, p, guess=guess)
 
-        (T, X, Z, P), events = self.events.run(grid, cuts, x, z, pvec, integrate, consistent)
+        (T, X, Z, P), events = self.events.run(grid, cuts, x, z, pvec, integrate, consistent,
+                                               tol=(opts[0], opts[1] * self.nominal))
         cols = [np.column_stack(a) if a else np.zeros((n, 0))
                 for a, n in ((X, self.nx), (Z, self.nz), (P, len(pvec)))]
         res = self._result(np.array(T), *cols[:2], cols[2],
