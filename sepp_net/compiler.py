@@ -296,17 +296,25 @@ def _component_equations(net, inst, connected, out: Assembled) -> dict[str, Equa
             out.residuals.append(ca.SX(r))
             out.owners.append(spec.name)
         for s, value in eqs.dropped:       # a state that is a plain variable in this mode
-            k = next((k for k, st in enumerate(out.states) if st.sym is s or
-                      (st.owner == spec.name and str(st.sym) == str(s))), None)
+            pool = out.states
+            k = _declared(pool, s, spec.name)
+            if k is None:                  # or a discrete state no event of this mode sets
+                pool, k = inst.discretes, _declared(inst.discretes, s, spec.name)
             if k is None:
                 problems.add(f"drop() of '{s}' which is not a State of this component",
                              *_loc(spec), spec.name)
                 continue
-            out.unknowns.append(out.states.pop(k))
+            out.unknowns.append(pool.pop(k))
             out.residuals.append(s - value)
             out.owners.append(spec.name)
     problems.raise_if_any()
     return written
+
+
+def _declared(symbols, s, owner):
+    """The index of the symbol s of ``owner`` in a list of Symbols, or None."""
+    return next((k for k, d in enumerate(symbols) if d.sym is s or
+                 (d.owner == owner and str(d.sym) == str(s))), None)
 
 
 def _set_loc(members, net, edge_loc) -> tuple:

@@ -340,8 +340,9 @@ class Component:
         self._written.derivatives.append((state, expr))
 
     def drop(self, state, value) -> None:
-        """In this structural mode ``state`` is not a state: it is the variable ``= value``
-        (e.g. an isothermal volume's T, a first-order spool's velocity)."""
+        """In this structural mode ``state`` (a State or a Discrete) is not a state: it is
+        the variable ``= value`` (e.g. an isothermal volume's T, a first-order spool's
+        velocity, a spring-return valve's commanded position)."""
         self._written.dropped.append((state, value))
 
     def eq(self, lhs, rhs=0.0) -> None:

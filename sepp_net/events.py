@@ -222,8 +222,10 @@ class EventRunner:
     def _locate(self, a, b, fired, p, held):
         """Shrink the bracket (a, b] of the first crossing by re-integration to
         :func:`bracket` (IDAS is not reliable on much shorter intervals), then take the
-        root of the linear interpolation of the conditions inside it (error O(width²)).
-        Returns the time, the interpolated state there and the clauses that crossed."""
+        root of the linear interpolation of the conditions inside it (error O(width²)),
+        or the bracket's far end where g is still clearly on its near side at that root
+        (g jumped inside the bracket: a source's edge). Returns the time, the state there
+        and the clauses that crossed."""
         ta, xa, za, ga = a
         tb, xb, zb = b
         gb = self._g(tb, xb, zb, p)
@@ -241,7 +243,11 @@ class EventRunner:
             tb, xb, zb, gb, fired = sub[k], xf[:, k], zf[:, k], G[:, k], crossed
         s = min(ga[j] / (ga[j] - gb[j]) if ga[j] != gb[j] else 1.0 for j in fired)
         s = min(max(s, 0.0), 1.0)
-        return ta + s * (tb - ta), xa + s * (xb - xa), za + s * (zb - za), fired
+        t, x, z = ta + s * (tb - ta), xa + s * (xb - xa), za + s * (zb - za)
+        g, noise = self._g(t, x, z, p)[fired], self._noise(t, x, z, p)[fired]
+        if np.any(((g > 0) == (ga[fired] > 0)) & (np.abs(g) > noise)):
+            return tb, xb, zb, fired      # g jumped inside the bracket: its far end
+        return t, x, z, fired
 
     def _fire(self, t, x, z, p, whens, samples, events):
         """Apply the clauses (samples first, then when-clauses in declaration order; a
@@ -274,17 +280,22 @@ class EventRunner:
     def _hold(self, held, fired, side, t, x, z, p) -> dict:
         """``held`` with the clauses ``fired`` at (t, x, z) added: index -> (a value on
         the far side of their ``side`` before the crossing (just above zero, or zero),
-        the noise of g there). The noise is NOISE times the integrator's tolerance carried
-        through g, Σ |∂g/∂(x, z)|·(rtol·|(x, z)| + atol), plus |ġ|·:func:`bracket`(t)."""
+        the :meth:`_noise` of g there)."""
         if not fired:
             return held
-        rtol, atol = self.tol
-        w = rtol * np.abs(np.concatenate([x, z])) + atol
-        noise = NOISE * np.array(self.spread(t, x, z, p, w)).ravel() \
-            + np.abs(self._rate(t, x, z, p)) * bracket(t)
+        noise = self._noise(t, x, z, p)
         out = dict(held)
         out.update({j: (_FAR if side[j] <= 0 else 0.0, float(noise[j])) for j in fired})
         return out
+
+    def _noise(self, t, x, z, p) -> np.ndarray:
+        """How far from zero each condition may be at a point and still be zero:
+        NOISE times the integrator's tolerance carried through g,
+        Σ |∂g/∂(x, z)|·(rtol·|(x, z)| + atol), plus |ġ|·:func:`bracket`(t)."""
+        rtol, atol = self.tol
+        w = rtol * np.abs(np.concatenate([x, z])) + atol
+        return NOISE * np.array(self.spread(t, x, z, p, w)).ravel() \
+            + np.abs(self._rate(t, x, z, p)) * bracket(t)
 
     def _g(self, t, x, z, p) -> np.ndarray:
         """The conditions at one point (a vector) or at the columns of x, z (a matrix);

@@ -9,14 +9,17 @@ half of ``u_on``: a 0/1 signal or a 24 V coil) and/or a pneumatic pilot port ``X
 (actuated when its gauge pressure passes ``p_pilot``); either actuates (OR). The other
 side (12: ``u12``, ``Y``) resets a bistable valve or drives the 5/3 to its − position.
 The spool is a first-order state, τ ẋ = target − x, so the switching (response) time
-to 90 % of the stroke is τ ln 10 ≈ 2.3 τ. Each path is a :class:`FlowPath` of open
+to 90 % of the stroke is τ ln 10 ≈ 2.3 τ. The target of a bistable valve is a discrete
+state, 0 or 1, set by events (``when``); a monostable valve's target is the actuation. Each path is a :class:`FlowPath` of open
 conductance C (or qn, or S = Cd·A) scaled by the opening of its metering edge,
 :func:`flow.edge_opening` with the overlap ``overlap`` (exactly closed while covered).
 """
 from __future__ import annotations
 
 from sepp_net import smooth
-from sepp_net.component import Component, Input, Param, Port, State, Var
+import casadi as ca
+
+from sepp_net.component import Component, Discrete, Input, Param, Port, State, Var
 
 from . import flow
 from .valve_laws import P_ATM_QN, ExhaustPaths, FlowPath, clip01, pressure_opening
@@ -60,9 +63,13 @@ class TwoPosition(Actuated, FlowPath):
     """Partial base of the two-position valves: monostable or bistable spool x ∈ [0, 1].
 
     Monostable (spring return): τ ẋ = s14 − x. Bistable (detented, keeps the last
-    commanded position): τ ẋ = s14 (1 − s12)(1 − x) − s12 (1 − s14) x, an ODE latch that
-    stands still when neither or both sides are actuated (discrete events are not
-    available, so the memory is the spool state itself; a both-sides command holds).
+    commanded position): τ ẋ = c − x with the commanded position c ∈ {0, 1} a discrete
+    state, ``c := 1`` when s14 (1 − s12) rises through 1/2 and ``c := 0`` when
+    s12 (1 − s14) does (events ``set`` and ``reset``), so any pulse that actuates one
+    side alone moves the spool all the way; with both sides actuated c holds (the first
+    signal wins, as on a double-solenoid valve) until one is released. A side already
+    actuated at t = 0 switches at t = 0 (the condition is min(level − 1/2, t), Modelica's
+    ``when {initial(), …}``); c starts at ``x0`` (0 or 1 for a bistable valve).
     """
     memory = Param(default="monostable", structural=True, choices=("monostable", "bistable"),
                    doc="spring return, or bistable (keeps the last commanded position)")
@@ -70,19 +77,23 @@ class TwoPosition(Actuated, FlowPath):
                     doc="edge overlap (fraction of the stroke with every path closed)")
     x0 = Param("1", default=0.0, min=0, max=1, doc="initial spool position (0 rest, 1 actuated)")
     x = State("1", start="x0", nominal=1.0, doc="spool position (0 rest, 1 actuated)")
+    c = Discrete("1", start="x0", doc="bistable: commanded position, 0 (12) or 1 (14)")
 
     def openings(self):
         """(rest, actuated) opening fractions of the paths of the two positions."""
         s14 = self.side(self.u, "X")
         s12 = self.side(self.u12, "Y")
-        x = self.x
         if self.memory == "bistable":
-            rate = s14 * (1.0 - s12) * (1.0 - x) - s12 * (1.0 - s14) * x
+            for level, value, name in ((s14 * (1.0 - s12), 1.0, "set"),
+                                       (s12 * (1.0 - s14), 0.0, "reset")):
+                self.when(ca.fmin(level - 0.5, self.time), {self.c: value}, "up", name=name)
+            target = self.c
         else:
-            rate = s14 - x
-        self.der(x, rate / self.tau)
-        return (flow.edge_opening(1.0 - x, self.overlap, EPS),
-                flow.edge_opening(x, self.overlap, EPS))
+            self.drop(self.c, 0.0)
+            target = s14
+        self.der(self.x, (target - self.x) / self.tau)
+        return (flow.edge_opening(1.0 - self.x, self.overlap, EPS),
+                flow.edge_opening(self.x, self.overlap, EPS))
 
 
 class Valve22(TwoPosition, type_name="pneumatic.Valve22"):
@@ -93,8 +104,8 @@ class Valve22(TwoPosition, type_name="pneumatic.Valve22"):
     (C from the data-sheet qn, see :mod:`.valve_laws`), or thesis eq. (4.4) with S = Cd·A;
     y = the edge opening of the first-order spool.
     Actuation: solenoid ``u`` (switches at u_on/2) or pilot ``X`` (at p_pilot gauge), either
-    one; spool τ ẋ = s14 − x (monostable) or the latch τ ẋ = s14 (1 − s12)(1 − x) −
-    s12 (1 − s14) x (``memory: bistable``, reset by ``u12`` / ``Y``). Data sheet: C, or
+    one; spool τ ẋ = s14 − x (monostable) or τ ẋ = c − x with the commanded position
+    c ∈ {0, 1} set and reset by events (``memory: bistable``, reset by ``u12`` / ``Y``). Data sheet: C, or
     qn (l/min ANR at 6 → 5 bar gauge), C = qn/(p1 sqrt(1 − ((p2/p1 − b)/(1 − b))²)).
     Reference test: steady flow of the open path vs the ISO 6358 formula by hand, incl. the
     qn point itself (tests/test_pneumatic_valves.py).
@@ -120,8 +131,8 @@ class Valve32(TwoPosition, ExhaustPaths, type_name="pneumatic.Valve32"):
     actuated A→R. Paths: ISO 6358-1:2013 with C (or qn) for P→A and C_ex (or qn_ex) for
     A→R, or thesis eq. (4.4).
     Actuation: solenoid ``u`` (switches at u_on/2) or pilot ``X`` (at p_pilot gauge), either
-    one; spool τ ẋ = s14 − x (monostable) or the latch τ ẋ = s14 (1 − s12)(1 − x) −
-    s12 (1 − s14) x (``memory: bistable``, reset by ``u12`` / ``Y``). Data sheet: C, or
+    one; spool τ ẋ = s14 − x (monostable) or τ ẋ = c − x with the commanded position
+    c ∈ {0, 1} set and reset by events (``memory: bistable``, reset by ``u12`` / ``Y``). Data sheet: C, or
     qn (l/min ANR at 6 → 5 bar gauge), C = qn/(p1 sqrt(1 − ((p2/p1 − b)/(1 − b))²)).
     Reference test: steady flow of each path in each position vs the ISO 6358 formula by
     hand; spool response, bistable latch, pilot switching (tests/test_pneumatic_valves.py).
@@ -175,8 +186,8 @@ class Valve52(TwoPosition, FiveWay, type_name="pneumatic.Valve52"):
     Paths: ISO 6358-1:2013 with C (or qn) for P→A, P→B and C_ex (or qn_ex) for A→EA,
     B→EB, or thesis eq. (4.4).
     Actuation: solenoid ``u`` (switches at u_on/2) or pilot ``X`` (at p_pilot gauge), either
-    one; spool τ ẋ = s14 − x (monostable) or the latch τ ẋ = s14 (1 − s12)(1 − x) −
-    s12 (1 − s14) x (``memory: bistable``, reset by ``u12`` / ``Y``). Data sheet: C, or
+    one; spool τ ẋ = s14 − x (monostable) or τ ẋ = c − x with the commanded position
+    c ∈ {0, 1} set and reset by events (``memory: bistable``, reset by ``u12`` / ``Y``). Data sheet: C, or
     qn (l/min ANR at 6 → 5 bar gauge), C = qn/(p1 sqrt(1 − ((p2/p1 − b)/(1 − b))²)).
     Reference test: steady flow of the four paths in both positions vs the ISO 6358
     formula by hand (tests/test_pneumatic_valves.py).
