@@ -115,7 +115,8 @@ def test_sampled_p_controller_matches_zoh_discretisation():
 
 def test_sampled_pi_integrates_the_error():
     """Sampled PI (kp = 0, ki = 10 1/s, Ts = 0.1 s) on a constant error 1: I[k] = k·ki·Ts·e
-    after the k-th sample counted from 1 (forward rectangle), y = I."""
+    after the k-th sample counted from 1 (backward rectangle: the first sample, at
+    t = 0, already counts), y = I."""
     net = Netlist("sampled_i")
     net.add("e", "signal.Constant", k=1.0)
     net.add("ctrl", "signal.SampledPI", kp=0.0, ki=10.0, Ts=0.1, y_max=3.5)

@@ -20,10 +20,11 @@ class Relay(Component, type_name="signal.Relay"):
     ``y = y_off + (y_on - y_off)·s``, s ∈ {0, 1} a discrete state: ``when u - u_on``
     crosses upward ``s := 1``, ``when u - u_off`` crosses downward ``s := 0``; ``s0``
     is its start. Source: Modelica.Blocks.Logical.Hysteresis (with
-    Modelica.Blocks.Math.BooleanToReal). Reference test: an integrator fed by the relay
-    oscillates as a triangle wave of period ``2 (u_on - u_off) (1/a + 1/b)`` for the
-    slopes a (rising) and b (falling) -- 4h/slope for symmetric levels ±1 and thresholds
-    ±h (tests/test_events.py).
+    Modelica.Blocks.Math.BooleanToReal). Reference test: an integrator fed back through
+    the relay oscillates between u_off and u_on as a triangle wave of period
+    ``(u_on - u_off) (1/a + 1/b)`` for the slopes a (rising) and b (falling): each ramp
+    covers the hysteresis once -- 4h/slope for symmetric levels ±1 and thresholds ±h
+    (tests/test_events.py, tests/test_signal_formulas.py).
     """
     u = Input("*", doc="input")
     u_on = Param("*", default=1.0, rule="u", doc="switches on when u rises through it")
@@ -139,14 +140,17 @@ class ZeroOrderHold(Component, type_name="signal.ZeroOrderHold"):
 class SampledPI(Component, type_name="signal.SampledPI"):
     """Sampled PI controller on the error u, output held between samples.
 
-    At t = k·Ts: ``e = u``, ``I := I + ki·Ts·e`` (forward rectangle: the integral of the
-    errors up to the previous sample), ``y := clamp(kp·e + I, y_min, y_max)``; the
-    integral is not updated while the output is clamped in the direction of e
-    (conditional integration, a clean anti-windup). ki = 0 gives a sampled P controller.
+    At t = k·Ts (k = 0, 1, ...): ``e = u``, ``I := I + ki·Ts·e``, ``y := clamp(kp·e + I,
+    y_min, y_max)`` -- the backward rectangle (backward Euler) rule: the integral includes
+    the error of the current sample, y[k] = kp e[k] + ki Ts (e[0] + ... + e[k]), i.e.
+    C(z) = kp + ki Ts z/(z - 1); the integral is not updated while the output is clamped
+    in the direction of e (conditional integration, a clean anti-windup). ki = 0 gives a
+    sampled P controller.
     Source: Åström & Wittenmark, "Computer-Controlled Systems", §8.2; Franklin, Powell &
-    Workman §4.3. Reference test: a sampled P controller on a first-order plant against
+    Workman §4.3. Reference tests: a sampled P controller on a first-order plant against
     the exact ZOH discretisation x[k+1] = a x[k] + b u[k], a = exp(-Ts/tau),
-    b = K (1 - a) (tests/test_events.py).
+    b = K (1 - a) (tests/test_events.py); the rectangle rule on a ramp error
+    (tests/test_signal_formulas.py).
     """
     u = Input("*", doc="control error (setpoint - measurement)")
     kp = Param("*", default=1.0, doc="proportional gain")
