@@ -1,7 +1,8 @@
 """Comparison and logic on smooth 0/1 signals.
 
-The core has no discrete events yet, so these blocks are continuous approximations: a
-comparison is a steep logistic step, and AND / OR / NOT are the product t-norm, the
+These blocks are continuous by design (for a switching with events use signal.Relay,
+LimitSwitch, Latch or Counter, components/signal/events.py): a comparison is a steep
+logistic step, and AND / OR / NOT are the product t-norm, the
 probabilistic sum and the complement (Klement, Mesiar & Pap, "Triangular Norms", 2000,
 ch. 1), which are exact on 0 and 1, continuous, and stay in [0, 1] for inputs in [0, 1].
 Semantics as Modelica.Blocks.Logical (GreaterThreshold, Greater, And, Or, Not) with
