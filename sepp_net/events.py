@@ -155,9 +155,11 @@ class EventRunner:
                     _record(rec, tb, x, z, p)
                 return tb, x, z, p
             inner = grid[(grid > t + 1e-12) & (grid < tb - 1e-12)]
+            # from an event: to the next output time alone, so that chunks are alike in τ
+            limit = CHUNK if t in on_grid else 1
             if self.whens:
-                inner = inner[:CHUNK]
-            out = inner if self.whens and len(inner) == CHUNK else np.append(inner, tb)
+                inner = inner[:limit]
+            out = inner if self.whens and len(inner) == limit else np.append(inner, tb)
             seg = _with_midpoints(t, out) if self.whens else out
             xf, zf = self.integrate(t, seg, x, z, p)
             found, S = self._scan(self._point(t, x, z, p, self.held), seg, xf, zf, p,

@@ -80,6 +80,7 @@ class Model:
         self.nominal = np.array([s.nominal for s in dae.states] + [1.0] * (not dae.states)
                                 + [s.nominal for s in dae.algebraics], dtype=float)
         self._integrators: dict[Any, ca.Function] = {}
+        self._dae_scaled = None   # the DAE in normalised time, for event runs (built on use)
         self.events = None        # the event functions, for a model with discrete states
         if dae.discretes or dae.events:
             from .events import EventRunner
@@ -219,6 +220,38 @@ class Model:
             self._integrators[key] = F
         return F
 
+    def _scaled_integrator(self, t0: float, grid: np.ndarray, rtol, atol, max_step):
+        """An IDAS integrator on the normalised time τ = (t - t0)/h, h = grid[-1] - t0,
+        with t0 and h as two extra parameters (the last entries of p): one integrator
+        serves every interval whose output times have the same fractions of it (an event
+        run restarts at every event and bracket: building a new IDAS integrator for each
+        cost 90 % of the run of a 100-state machine)."""
+        h = float(grid[-1] - t0)
+        tau = np.round((grid - t0) / h, 12)
+        key = ("scaled", tau.tobytes(), rtol, atol, max_step / h if max_step else 0.0)
+        F = self._integrators.get(key)
+        if F is None:
+            if self._dae_scaled is None:
+                self._dae_scaled = self._scaled_dae()
+            opts = {"reltol": rtol, "abstolv": list(atol * self.nominal),
+                    "max_num_steps": 200000, "calc_ic": True,
+                    "disable_internal_warnings": True, "show_eval_warnings": False,
+                    "max_step_size": max_step / h if max_step else 0.0}
+            F = ca.integrator("Fs", "idas", self._dae_scaled, 0.0, list(tau), opts)
+            if len(self._integrators) > 64:
+                self._integrators.clear()
+            self._integrators[key] = F
+        return F
+
+    def _scaled_dae(self) -> ca.Function:
+        """The DAE in τ: dx/dτ = h·f(t0 + h τ, x, z, p), 0 = g(t0 + h τ, x, z, p)."""
+        tau, t0, h = ca.SX.sym("tau"), ca.SX.sym("t0"), ca.SX.sym("h")
+        x, z = ca.SX.sym("x", self.nx), ca.SX.sym("z", self.nz)
+        p = ca.SX.sym("p", self.dae_function.size1_in(3))
+        ode, alg = self.dae_function(t0 + h * tau, x, z, p, ca.SX(0, 1))[:2]
+        return ca.Function("dae_scaled", [tau, x, z, ca.vertcat(p, t0, h), ca.SX(0, 1)],
+                           [h * ode, alg, ca.SX(0, 1), ca.SX(0, 1)], ca.dyn_in(), ca.dyn_out())
+
     def simulate(self, t_end: float | None = None, output_step: float | None = None,
                  params: dict | None = None, *, rtol: float | None = None,
                  atol: float | None = None, max_step: float | None = None,
@@ -291,9 +324,14 @@ class Model:
         steps = [0]
 
         def integrate(ta, times, x, z, p):
-            F = self._integrator(ta, np.asarray(times, float), *opts)
+            times = np.asarray(times, float)
+            if opts[3]:                            # the JIT compiles the plain DAE only
+                F, args = self._integrator(ta, times, *opts), p
+            else:
+                F, args = self._scaled_integrator(ta, times, *opts[:3]), \
+                    np.concatenate([p, [ta, times[-1] - ta]])
             try:
-                xf, zf, stats = _call_integrator(F, x, z, p, len(times))
+                xf, zf, stats = _call_integrator(F, x, z, args, len(times))
             except RuntimeError as exc:
                 found = re.findall(r"IDA_[A-Z_]+", str(exc))
                 flag = " with " + found[-1] if found else ""
