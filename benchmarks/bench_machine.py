@@ -109,6 +109,11 @@ components:
   - [manifold.b, {ports}]
 simulation: {{t_end: {t_end} s, output_step: 1 ms, rtol: 1e-6}}
 """
+SOLVERS = {                                 # name -> IDAS options (CasADi 3.8 idas plugin)
+    "qr": {},                               # CasADi's default: its sparse QR
+    "csparse": {"linear_solver": "csparse"},     # CSparse sparse LU
+    "gmres": {"newton_scheme": "gmres"},         # iterative, no preconditioner
+}
 RHO_ANR = 101325.0 / (287.058 * 293.15)     # kg/m^3 of air at 1 atm, 20 degC (ISO 8778)
 
 
@@ -135,7 +140,6 @@ def air_per_cycle(res, station="st0") -> float:
 def one_size(n: int, t_end: float, stagger: float, solver: str) -> dict:
     """Load, compile and simulate one machine; the numbers (run in a fresh process)."""
     import sepp_net
-    from sepp_net import simulate as sim
     with tempfile.TemporaryDirectory() as tmp:
         path = write_machine(Path(tmp), n, t_end, stagger)
         t0 = time.perf_counter()
@@ -143,9 +147,7 @@ def one_size(n: int, t_end: float, stagger: float, solver: str) -> dict:
         t1 = time.perf_counter()
         model = sepp_net.compile(net)
         t2 = time.perf_counter()
-    options = getattr(sim, "IDAS_OPTIONS", None)
-    if options is not None:
-        options["linear_solver"] = solver
+    model.idas_options = dict(SOLVERS[solver])
     res = model.simulate(t_end=t_end)
     t3 = time.perf_counter()
     x = [res[f"st{i}.cyl_{c}.x"] for i in range(n) for c in "ab"]

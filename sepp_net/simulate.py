@@ -29,6 +29,7 @@ from .units import named_unit_of
 from .values import split_overrides
 
 DEFAULTS = SIM_DEFAULTS          # the settings a netlist leaves out (owned by netlist.py)
+CANON = 800                      # the τ grid k/CANON of an event run's integrator (below)
 
 
 def compile(net: Netlist, *, frozen=None) -> "Model":  # noqa: A001 - the public name of the API
@@ -81,6 +82,9 @@ class Model:
                                 + [s.nominal for s in dae.algebraics], dtype=float)
         self._integrators: dict[Any, ca.Function] = {}
         self._dae_scaled = None   # the DAE in normalised time, for event runs (built on use)
+        # extra IDAS options of every run, e.g. {"linear_solver": "csparse"} (CasADi's sparse
+        # LU) for large models: benchmarks/README.md, "bench_machine"
+        self.idas_options: dict[str, Any] = {}
         self.events = None        # the event functions, for a model with discrete states
         if dae.discretes or dae.events:
             from .events import EventRunner
@@ -203,13 +207,13 @@ class Model:
                                "or force; give better starting values")
 
     def _integrator(self, t0: float, grid: np.ndarray, rtol, atol, max_step, jit):
-        key = (t0, grid.tobytes(), rtol, atol, max_step, jit)
+        key = (t0, grid.tobytes(), rtol, atol, max_step, jit, _frozen(self.idas_options))
         F = self._integrators.get(key)
         if F is None:
             opts = {"reltol": rtol, "abstolv": list(atol * self.nominal),
                     "max_num_steps": 200000, "calc_ic": True,
                     "disable_internal_warnings": True, "show_eval_warnings": False,
-                    "max_step_size": max_step}
+                    "max_step_size": max_step, **self.idas_options}
             dae = self.dae_function
             if jit:   # compiled once per model, cached on disk (sepp_net/jit.py)
                 from .jit import compiled_dae
@@ -221,14 +225,22 @@ class Model:
         return F
 
     def _scaled_integrator(self, t0: float, grid: np.ndarray, rtol, atol, max_step):
-        """An IDAS integrator on the normalised time τ = (t - t0)/h, h = grid[-1] - t0,
-        with t0 and h as two extra parameters (the last entries of p): one integrator
-        serves every interval whose output times have the same fractions of it (an event
-        run restarts at every event and bracket: building a new IDAS integrator for each
-        cost 90 % of the run of a 100-state machine)."""
+        """(F, columns): an IDAS integrator on the normalised time τ = (t - t0)/h,
+        h = grid[-1] - t0, with t0 and h as two extra parameters (the last entries of p),
+        and the columns of its outputs that are the times ``grid``. Building an IDAS
+        integrator costs its DAE's Jacobian (1.2 s at 370 states) and an event run
+        restarts at every event and bracket, so one integrator on the τ grid k/CANON
+        serves every interval whose times are such fractions of it (the event runner's
+        chunks, brackets and refinements); other shapes get their own. The fractions are
+        rounded to 1e-8: an output time moves by at most 5e-9 of its interval."""
         h = float(grid[-1] - t0)
-        tau = np.round((grid - t0) / h, 12)
-        key = ("scaled", tau.tobytes(), rtol, atol, max_step / h if max_step else 0.0)
+        tau = np.round((grid - t0) / h, 8)
+        k = tau * CANON
+        columns = np.round(k).astype(int) - 1
+        canonical = np.all(np.abs(k - np.round(k)) < 1e-4) and columns[0] >= 0
+        shape = np.arange(1, CANON + 1) / CANON if canonical else tau
+        key = ("scaled", canonical or tau.tobytes(), rtol, atol,
+               max_step / h if max_step else 0.0, _frozen(self.idas_options))
         F = self._integrators.get(key)
         if F is None:
             if self._dae_scaled is None:
@@ -236,12 +248,12 @@ class Model:
             opts = {"reltol": rtol, "abstolv": list(atol * self.nominal),
                     "max_num_steps": 200000, "calc_ic": True,
                     "disable_internal_warnings": True, "show_eval_warnings": False,
-                    "max_step_size": max_step / h if max_step else 0.0}
-            F = ca.integrator("Fs", "idas", self._dae_scaled, 0.0, list(tau), opts)
+                    "max_step_size": max_step / h if max_step else 0.0, **self.idas_options}
+            F = ca.integrator("Fs", "idas", self._dae_scaled, 0.0, list(shape), opts)
             if len(self._integrators) > 64:
                 self._integrators.clear()
             self._integrators[key] = F
-        return F
+        return F, (columns if canonical else np.arange(len(tau)))
 
     def _scaled_dae(self) -> ca.Function:
         """The DAE in τ: dx/dτ = h·f(t0 + h τ, x, z, p), 0 = g(t0 + h τ, x, z, p)."""
@@ -326,12 +338,14 @@ class Model:
         def integrate(ta, times, x, z, p):
             times = np.asarray(times, float)
             if opts[3]:                            # the JIT compiles the plain DAE only
-                F, args = self._integrator(ta, times, *opts), p
+                (F, cols), args = (self._integrator(ta, times, *opts), None), p
             else:
-                F, args = self._scaled_integrator(ta, times, *opts[:3]), \
+                (F, cols), args = self._scaled_integrator(ta, times, *opts[:3]), \
                     np.concatenate([p, [ta, times[-1] - ta]])
             try:
-                xf, zf, stats = _call_integrator(F, x, z, args, len(times))
+                xf, zf, stats = _call_integrator(F, x, z, args, F.size2_out(0))
+                if cols is not None:
+                    xf, zf = xf[:, cols], zf[:, cols]
             except RuntimeError as exc:
                 found = re.findall(r"IDA_[A-Z_]+", str(exc))
                 flag = " with " + found[-1] if found else ""
@@ -505,6 +519,11 @@ class Model:
         """Write an FMI 2.0 Model Exchange FMU of this model to ``path`` (docs/fmu.md)."""
         from .fmu import export_fmu
         return export_fmu(self, path)
+
+
+def _frozen(options: dict) -> tuple:
+    """A hashable form of an options dict (a key of the integrator cache)."""
+    return tuple(sorted((k, repr(v)) for k, v in options.items()))
 
 
 @contextlib.contextmanager
