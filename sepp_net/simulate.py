@@ -210,10 +210,7 @@ class Model:
         key = (t0, grid.tobytes(), rtol, atol, max_step, jit, _frozen(self.idas_options))
         F = self._integrators.get(key)
         if F is None:
-            opts = {"reltol": rtol, "abstolv": list(atol * self.nominal),
-                    "max_num_steps": 200000, "calc_ic": True,
-                    "disable_internal_warnings": True, "show_eval_warnings": False,
-                    "max_step_size": max_step, **self.idas_options}
+            opts = self._idas(rtol, atol, max_step)
             dae = self.dae_function
             if jit:   # compiled once per model, cached on disk (sepp_net/jit.py)
                 from .jit import compiled_dae
@@ -223,6 +220,12 @@ class Model:
                 self._integrators.clear()
             self._integrators[key] = F
         return F
+
+    def _idas(self, rtol, atol, max_step) -> dict:
+        """The IDAS options of a run (atol scaled by each variable's nominal value)."""
+        return {"reltol": rtol, "abstolv": list(atol * self.nominal), "max_num_steps": 200000,
+                "calc_ic": True, "disable_internal_warnings": True,
+                "show_eval_warnings": False, "max_step_size": max_step, **self.idas_options}
 
     def _scaled_integrator(self, t0: float, grid: np.ndarray, rtol, atol, max_step):
         """(F, columns): an IDAS integrator on the normalised time τ = (t - t0)/h,
@@ -245,10 +248,7 @@ class Model:
         if F is None:
             if self._dae_scaled is None:
                 self._dae_scaled = self._scaled_dae()
-            opts = {"reltol": rtol, "abstolv": list(atol * self.nominal),
-                    "max_num_steps": 200000, "calc_ic": True,
-                    "disable_internal_warnings": True, "show_eval_warnings": False,
-                    "max_step_size": max_step / h if max_step else 0.0, **self.idas_options}
+            opts = self._idas(rtol, atol, max_step / h if max_step else 0.0)
             F = ca.integrator("Fs", "idas", self._dae_scaled, 0.0, list(shape), opts)
             if len(self._integrators) > 64:
                 self._integrators.clear()
