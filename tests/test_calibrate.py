@@ -197,17 +197,25 @@ def test_noise_estimate():
     assert noise_sigma(y, t) == pytest.approx(1e-4, rel=0.1)
 
 
-def test_nominal_failure_exits_3(tmp_path, capsys):
-    (tmp_path / "parts.py").write_text(textwrap.dedent('''
+@pytest.mark.parametrize("rate", [
+    pytest.param("-0.5 / ca.sqrt(self.x)", id="nan-after-1.33s"),
+    pytest.param("self.x ** 2", id="blowup-at-1-s", marks=pytest.mark.slow)])
+def test_nominal_failure_exits_3(rate, tmp_path, capsys):
+    """A nominal model IDAS cannot integrate over the data's 0-1.95 s: exit 3 and
+    "nominal model cannot be simulated". der(x) = -0.5 / sqrt(x) from x = 1 reaches
+    x = 0 at t = 4/3 s with an infinite rate (then NaN: IDAS fails at once);
+    der(x) = x^2 explodes at t = 1 s (IDAS gives up after its 200,000 steps, ~10 s)."""
+    (tmp_path / "parts.py").write_text(textwrap.dedent(f'''
+        import casadi as ca
         from sepp_net import Component, Param, State, Output
 
         class Blowup(Component, type_name="calibtest.Blowup"):
-            """der(x) = x^2: explodes at t = 1."""
+            """der(x) = {rate}: no solution past a finite time."""
             x0 = Param("1", default=1.0)
             x = State("1", start="x0", nominal=1.0)
 
             def equations(self):
-                self.der(self.x, self.x ** 2)
+                self.der(self.x, {rate})
         '''))
     net = tmp_path / "net.yaml"
     net.write_text("imports: [parts.py]\ncomponents:\n  b: {type: calibtest.Blowup}\n"
@@ -220,10 +228,11 @@ def test_nominal_failure_exits_3(tmp_path, capsys):
 
 
 # -- diagnosis ----------------------------------------------------------------------------
-def make_data(tmp_path, capsys, effect, sets, seed=0, decoy=None):
-    """effects add + simulate + noise; returns the CSV path (the only thing diagnosed)."""
+def make_data(tmp_path, capsys, effect, sets, seed=0, decoy=None, stand=STAND):
+    """effects add + simulate + noise; returns the CSV path (the only thing diagnosed).
+    ``stand``: the netlist the data come from (a short record: conftest.short_stand)."""
     hidden = tmp_path / "hidden.yaml"
-    args = ["effects", "add", STAND, effect, "-o", hidden]
+    args = ["effects", "add", stand, effect, "-o", hidden]
     for k, v in sets.items():
         args += ["--set", f"{k}={v}"]
     code, _, err = run(capsys, *args)
@@ -253,12 +262,26 @@ def check_case(report, effect, param, value, rel=0.15):
     assert se is not None and 0 <= se < abs(value)
 
 
-def test_diagnose_finds_a_hidden_dead_band(tmp_path, capsys):
-    csv = make_data(tmp_path, capsys, "valve.dead_band", {"overlap": 0.05}, seed=3)
+@pytest.mark.parametrize("whole", [
+    pytest.param(False, id="9.5s-4-candidates"),
+    pytest.param(True, id="whole-record-and-library", marks=pytest.mark.slow)])
+def test_diagnose_finds_a_hidden_dead_band(whole, tmp_path, capsys, stand_until):
+    """A 5 % spool overlap hidden in the stand: the JSON report has the documented shape
+    (candidates sorted by score, gap ratio = final / baseline cost), valve.dead_band is
+    named first with the overlap within 15 % and a standard error below it, and the
+    repaired netlist, the Markdown report and the figure are written. The default run
+    diagnoses the first 9.5 s (the steps to 2, 6 and 5.5 V) with four candidates (the
+    dead band and three effects that also slow or offset the steps: valve offset, valve
+    lag, Coulomb friction); the slow run the 28.5 s record with the whole library."""
+    stand = STAND if whole else stand_until(9.5)
+    csv = make_data(tmp_path, capsys, "valve.dead_band", {"overlap": 0.05}, seed=3,
+                    stand=stand)
     fixed = tmp_path / "fixed.yaml"
     md, png = tmp_path / "r.md", tmp_path / "r.png"
+    few = [] if whole else ["--effects",
+                            "valve.dead_band,valve.offset,valve.lag,friction.coulomb"]
     report, out = diagnose_json(tmp_path, capsys, csv, "--write-netlist", fixed,
-                                "--report", md, "--plot", png)
+                                "--report", md, "--plot", png, *few)
     # the JSON shape of issue 5
     for key in ("signals", "baseline", "findings", "candidates", "added", "final", "gap_ratio"):
         assert key in report
@@ -326,8 +349,11 @@ def test_diagnose_nominal_data_adds_nothing(tmp_path, capsys):
     assert report["baseline"]["cost"] < 1.3
 
 
-def test_drive_replaces_the_reference_by_the_measurement(tmp_path, capsys):
-    csv = make_data(tmp_path, capsys, "sensor.offset", {"offset": "3 mm"})
+def test_drive_replaces_the_reference_by_the_measurement(tmp_path, capsys, stand_until):
+    """--drive ref: the reference is not compared but a table of the measured one drives
+    the model, which then follows it within 0.02 V (on the first 9.5 s of the stand)."""
+    csv = make_data(tmp_path, capsys, "sensor.offset", {"offset": "3 mm"},
+                    stand=stand_until(9.5))
     from sepp_net.calibrate.diagnose import prepare
     exp, model = prepare(STAND, read_csv(csv), drive=["ref"])
     assert "ref" not in exp.signals and exp.drive == ["ref"]

@@ -44,6 +44,16 @@ def gain_spring_csv(tmp_path_factory):
     return csv
 
 
+@pytest.fixture(scope="module")
+def gain_spring_short(tmp_path_factory, stand_until):
+    """The same hidden transducer gain and spring, on the first 9.5 s of the stand (the
+    steps to 2, 6 and 5.5 V): the record of the default run's diagnoses."""
+    csv = tmp_path_factory.mktemp("gs_short") / "measured.csv"
+    synthesize(stand_until(9.5), csv, seed=3, decoy={"transducer.k": 26.0,
+                                                     "spring.k": 3000.0})
+    return csv
+
+
 # -- the measurement model ---------------------------------------------------------------
 def test_the_stand_measures_x_through_its_transducer():
     """measured: x = transducer.y / (25 V/m); nominal transducer: x_read = cylinder.x
@@ -355,12 +365,12 @@ def test_run_fits_reports_each_fit():
         assert seen == [1, 2, 3] and all(r.ok for r in out)
 
 
-def test_cli_progress_bar_verdict_and_refused_netlist(gain_spring_csv, tmp_path, capsys):
+def test_cli_progress_bar_verdict_and_refused_netlist(gain_spring_short, tmp_path, capsys):
     """With the spring and gain effects left out, the diagnosis is not 'explained': the
     verdict and the unexplained windows are printed, the progress bar is on stderr, the
     JSON and report are written and the repaired netlist is not (exit 2) unless --force."""
     rep, fixed = tmp_path / "r.json", tmp_path / "fixed.yaml"
-    args = ["diagnose", STAND, "--data", gain_spring_csv, "--effects",
+    args = ["diagnose", STAND, "--data", gain_spring_short, "--effects",
             "friction.coulomb,valve.lag,load.mass", "--max-effects", "1", "--jobs", "2",
             "--json", rep, "--write-netlist", fixed]
     code, out, err = run(capsys, *args)
@@ -376,14 +386,14 @@ def test_cli_progress_bar_verdict_and_refused_netlist(gain_spring_csv, tmp_path,
     assert code == 0 and fixed.is_file(), err
 
 
-def test_a_refused_netlist_leaves_every_file_byte_identical(gain_spring_csv, tmp_path,
+def test_a_refused_netlist_leaves_every_file_byte_identical(gain_spring_short, tmp_path,
                                                             capsys):
     """--write-netlist onto an existing file, refused (not explained): that file and the
     input netlist keep every byte; the other outputs are written."""
     old, rep = tmp_path / "old.yaml", tmp_path / "r.json"
     old.write_bytes(b"# an earlier repair\ncomponents: {}\n")
     before, stand = old.read_bytes(), STAND.read_bytes()
-    code, _, err = run(capsys, "diagnose", STAND, "--data", gain_spring_csv, "--effects",
+    code, _, err = run(capsys, "diagnose", STAND, "--data", gain_spring_short, "--effects",
                        "valve.lag", "--max-effects", "1", "--jobs", "1", "--quiet",
                        "--json", rep, "--write-netlist", old)
     assert code == 2 and "not writing" in err, err
@@ -391,31 +401,31 @@ def test_a_refused_netlist_leaves_every_file_byte_identical(gain_spring_csv, tmp
     assert json.loads(rep.read_text())["verdict"] != "explained"
 
 
-# -- the cases of the issue, fast: a few candidates each ----------------------------------
+# -- the cases of the issue, fast: a few candidates each, the first 9.5 s -----------------
 def quick(csv, effects, max_effects=1, **kw):
     """A diagnosis of the stand with only ``effects`` as candidates (the slow tests below
-    run the whole library)."""
+    run the whole library on the whole record)."""
     return Diagnosis(STAND, read_csv(csv), jobs=2, effects=effects,
                      max_effects=max_effects, **kw).run()
 
 
-def test_fast_a_transducer_offset_is_sensor_offset(tmp_path):
+def test_fast_a_transducer_offset_is_sensor_offset(tmp_path, stand_until):
     """3 mm transducer offset: among sensor.offset, valve.offset and load.force (all
     three leave a position error at rest) sensor.offset is named, 3 mm within 2 %,
-    explained."""
+    explained (9.5 s record)."""
     csv = tmp_path / "m.csv"
-    synthesize(STAND, csv, "sensor.offset", {"offset": "3 mm"}, seed=11)
+    synthesize(stand_until(9.5), csv, "sensor.offset", {"offset": "3 mm"}, seed=11)
     rep = quick(csv, ["valve.offset", "load.force", "sensor.offset"])
     assert list(added(rep)) == ["sensor.offset"]
     assert added(rep)["sensor.offset"]["offset"] == pytest.approx(3e-3, rel=0.02)
     assert rep["verdict"] == "explained"
 
 
-def test_fast_gain_and_spring_named_with_the_closed_loop_note(gain_spring_csv):
+def test_fast_gain_and_spring_named_with_the_closed_loop_note(gain_spring_short):
     """26 V/m and k x 3, candidates spring.rate, sensor.gain, load.force: spring.rate
     (x 3) first, then sensor.gain (+4 %), explained; the note says that the loop reads
-    the transducer and that its gain was identified here."""
-    rep = quick(gain_spring_csv, ["spring.rate", "sensor.gain", "load.force"], 2)
+    the transducer and that its gain was identified here (9.5 s record)."""
+    rep = quick(gain_spring_short, ["spring.rate", "sensor.gain", "load.force"], 2)
     found = added(rep)
     assert list(found) == ["spring.rate", "sensor.gain"], found
     assert found["spring.rate"]["scale"] == pytest.approx(3.0, rel=0.02)
@@ -439,13 +449,15 @@ def test_caveat_says_when_an_effect_cannot_be_identified():
     assert not identified({"params": {"error": 0.04}, "stderr": {"error": float("nan")}})
 
 
-def test_fast_coulomb_and_leak_are_named_both(tmp_path):
+def test_fast_coulomb_and_leak_are_named_both(tmp_path, stand_until):
     """150 N Coulomb friction and a 3e-10 kg/(s Pa) piston leak, candidates Coulomb
     friction, piston leak and dead band (Stribeck, whose stick-slip fits take a minute,
     is in the slow test below; its bound f_s >= f_c in test_stribeck_cannot_fall_below_
-    coulomb): friction.coulomb + leakage.piston, values within 5 %, explained."""
+    coulomb): friction.coulomb + leakage.piston, values within 5 %, explained. The first
+    13 s of the stand: the large step down at 9.5 s is needed (on the first 9.5 s the
+    dead band takes the friction's place)."""
     csv = tmp_path / "m.csv"
-    synthesize(STAND, csv, "friction.coulomb", {"f_c": 150.0},
+    synthesize(stand_until(13.0), csv, "friction.coulomb", {"f_c": 150.0},
                decoy={"cylinder.K_leak": 3e-10}, seed=7)
     rep = quick(csv, ["friction.coulomb", "leakage.piston", "valve.dead_band"], 2)
     found = added(rep)
@@ -455,12 +467,13 @@ def test_fast_coulomb_and_leak_are_named_both(tmp_path):
     assert rep["verdict"] == "explained" and not rep["assessment"]["flags"]
 
 
-def test_fast_data_in_mm_and_barg_diagnose_as_si(tmp_path, capsys):
+def test_fast_data_in_mm_and_barg_diagnose_as_si(tmp_path, capsys, stand_until):
     """The SI file and the same data as Zeit [s] from 100 s, Pos_mm (--units x=mm),
     pA [barg], pB [bar(g)], --map: the same effect, the same value (to 0.5 %), the same
-    verdict, the same baseline cost (to 1e-3: the user file holds 7-8 digits)."""
+    verdict, the same baseline cost (to 1e-3: the user file holds 7-8 digits); 9.5 s
+    record."""
     si, user = tmp_path / "si.csv", tmp_path / "user.csv"
-    synthesize(STAND, si, "friction.coulomb", {"f_c": 120.0}, seed=12)
+    synthesize(stand_until(9.5), si, "friction.coulomb", {"f_c": 120.0}, seed=12)
     _user_file(si, user)
     fx_ = ["--effects", "friction.coulomb", "--max-effects", "1", "--jobs", "2"]
     code, ref, _, err = diagnose_cli(capsys, tmp_path, si, *fx_)

@@ -124,12 +124,12 @@ def test_effects_add_quantisation_puts_a_quantizer_before_the_loop():
 
 
 @pytest.fixture(scope="module")
-def quantised_csv(tmp_path_factory):
+def quantised_csv(tmp_path_factory, stand_until):
     """The nominal stand read through a 0.1 mm encoder and 12-bit pressure channels, with
     jitter before the converters of 1/20 of a step (5 um, 12 Pa: below it rounding the
-    model's reading pays, see docs/diagnosis.md); u with 5 mV of noise."""
+    model's reading pays, see docs/diagnosis.md); u with 5 mV of noise; the first 9.5 s."""
     csv = tmp_path_factory.mktemp("q") / "measured.csv"
-    synthesize(STAND, csv, seed=5, noise={"m": ENCODER / 20, "Pa": ADC12 / 20},
+    synthesize(stand_until(9.5), csv, seed=5, noise={"m": ENCODER / 20, "Pa": ADC12 / 20},
                steps={"x": ENCODER, "pA": ADC12, "pB": ADC12})
     return csv
 
@@ -154,14 +154,17 @@ def test_diagnosis_names_the_quantisation_of_each_reading(quantised_csv):
     assert "step: 0.0001" in text and "quantizer" not in text
 
 
-def test_an_encoder_the_loop_reads_too_is_named_with_its_step(tmp_path):
+@pytest.mark.parametrize("t_end", [9.5, pytest.param(28.5, marks=pytest.mark.slow)])
+def test_an_encoder_the_loop_reads_too_is_named_with_its_step(t_end, tmp_path, stand_until):
     """Truth: the stand with a 0.1 mm encoder that the controller reads (effects add:
     a signal.Quantizer in the loop), no analogue noise on x. The diagnosis rounds the
     reading only (the readings stage) and names sensor.quantisation at x, step 0.1 mm
-    to 1e-9."""
+    to 1e-9. On the first 9.5 s of the stand, and (slow) on the whole record: the
+    quantised loop's limit cycle makes an event every few ms, ~5 s of CPU to synthesize
+    28.5 s."""
     csv = tmp_path / "m.csv"
-    synthesize(STAND, csv, "sensor.quantisation", {"step": "0.1 mm"}, at="x", seed=9,
-               noise={"m": 0.0, "Pa": 2e3})
+    synthesize(stand_until(t_end), csv, "sensor.quantisation", {"step": "0.1 mm"}, at="x",
+               seed=9, noise={"m": 0.0, "Pa": 2e3})
     rep, _ = diagnose(STAND, read_csv(csv), jobs=1, max_effects=0,
                       effects=["sensor.quantisation"], jit=False)
     assert set(rep["lattice"]) == {"x"}          # the noisy pressures are not quantised
@@ -170,13 +173,15 @@ def test_an_encoder_the_loop_reads_too_is_named_with_its_step(tmp_path):
     assert a["params"]["step"] == pytest.approx(ENCODER, rel=1e-9)
 
 
-def test_quantisation_is_named_after_the_missing_effect(tmp_path):
+@pytest.mark.parametrize("t_end", [9.5, pytest.param(28.5, marks=pytest.mark.slow)])
+def test_quantisation_is_named_after_the_missing_effect(t_end, tmp_path, stand_until):
     """Coulomb friction 150 N hidden, 0.1 mm encoder and 12-bit pressures (jitter 1/20
     of a step): the nominal model is far from the data, so no reading is rounded before
     the rounds; the rounds add friction.coulomb (150 N to 1 %), then the readings stage
-    names the quantisation of x, pA and pB with their steps to 1e-8; explained."""
+    names the quantisation of x, pA and pB with their steps to 1e-8; explained (on the
+    first 9.5 s of the stand, and on the whole record in the slow run)."""
     csv = tmp_path / "m.csv"
-    synthesize(STAND, csv, "friction.coulomb", {"f_c": "150 N"}, seed=4,
+    synthesize(stand_until(t_end), csv, "friction.coulomb", {"f_c": "150 N"}, seed=4,
                noise={"m": ENCODER / 20, "Pa": ADC12 / 20},
                steps={"x": ENCODER, "pA": ADC12, "pB": ADC12})
     rep, _ = diagnose(STAND, read_csv(csv), jobs=1, max_effects=1, jit=False,
