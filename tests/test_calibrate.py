@@ -230,7 +230,7 @@ def test_nominal_failure_exits_3(rate, tmp_path, capsys):
 # -- diagnosis ----------------------------------------------------------------------------
 def make_data(tmp_path, capsys, effect, sets, seed=0, decoy=None, stand=STAND):
     """effects add + simulate + noise; returns the CSV path (the only thing diagnosed).
-    ``stand``: the netlist the data come from (a short record: conftest.short_stand)."""
+    ``stand``: the netlist the data come from (a short record: records.short_stand)."""
     hidden = tmp_path / "hidden.yaml"
     args = ["effects", "add", stand, effect, "-o", hidden]
     for k, v in sets.items():

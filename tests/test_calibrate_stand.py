@@ -25,6 +25,8 @@ from sepp_net.calibrate.verdict import (PEAK_POWER, PEAK_RATIO, assess, caveat_t
                                         writable)
 from sepp_net.cli import main
 
+from records import cut_record
+
 ROOT = Path(__file__).parent.parent
 STAND = ROOT / "netlists" / "test_stand.yaml"
 ATM = 101325.0
@@ -507,19 +509,25 @@ matrix = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(matrix)
 
 
-def unshaped(name, tmp_path, effects, max_effects=2):
+def unshaped(name, tmp_path, effects, max_effects=2, t_end=None):
     """A truth of benchmarks/diagnosis_matrix.py --unshaped (seed 1), diagnosed with
-    only ``effects`` as candidates: the effects the whole library adds for it there."""
-    return quick(matrix.make_unshaped(name, tmp_path, 1), effects, max_effects)
+    only ``effects`` as candidates: the effects the whole library adds for it there;
+    ``t_end``: only the record's first ``t_end`` seconds (records.cut_record)."""
+    csv = matrix.make_unshaped(name, tmp_path, 1)
+    return quick(csv if t_end is None else cut_record(csv, t_end), effects, max_effects)
 
 
-def test_fast_a_payload_on_a_spring_is_unexplained(tmp_path):
+@pytest.mark.parametrize("t_end", [13.0, pytest.param(None, id="whole",
+                                                       marks=pytest.mark.slow)])
+def test_fast_a_payload_on_a_spring_is_unexplained(t_end, tmp_path):
     """A 15 kg payload on a 6e4 N/m mount (outside the library): load.mass and
     chamber.heat_transfer take part of it (cost ~10 left, gap ~0.19, which the rule of
     cost and gap alone called partly explained), but the residual holds an oscillation
     at the stand's and mount's modes (4-7 Hz) and pB is fitted worse than nominal:
-    unexplained, and the message says both."""
-    rep = unshaped("payload on a spring", tmp_path, ["load.mass", "chamber.heat_transfer"])
+    unexplained, and the message says both. On the first 13 s (the steps and the step
+    down: on 9.5 s pB is not yet fitted worse) and, slow, on the whole record."""
+    rep = unshaped("payload on a spring", tmp_path, ["load.mass", "chamber.heat_transfer"],
+                   t_end=t_end)
     a = rep["assessment"]
     assert list(added(rep)) == ["load.mass", "chamber.heat_transfer"]
     assert a["cost"] < 100 and a["gap_ratio"] < 0.5           # the old rule: partly
@@ -529,12 +537,16 @@ def test_fast_a_payload_on_a_spring_is_unexplained(tmp_path):
     assert "oscillation" in a["message"] and "pB fitted worse" in a["message"]
 
 
-def test_fast_coloured_noise_is_not_unexplained(tmp_path):
+@pytest.mark.parametrize("t_end", [9.5, pytest.param(None, id="whole",
+                                                      marks=pytest.mark.slow)])
+def test_fast_coloured_noise_is_not_unexplained(t_end, tmp_path):
     """A 3 mm transducer offset with AR(1) sensor noise (rho 0.9): sensor.offset, 3 mm
     within 2 %; the cost left is the coloured noise's, about 6 / (6 - 8 rho + 2 rho^2)
     = 14 with the neighbour-based noise estimate: partly explained (never
-    unexplained), no structure left, and said to be consistent with coloured noise."""
-    rep = unshaped("offset + coloured noise", tmp_path, ["sensor.offset", "valve.offset"], 1)
+    unexplained), no structure left, and said to be consistent with coloured noise. On
+    the first 9.5 s and, slow, on the whole record."""
+    rep = unshaped("offset + coloured noise", tmp_path, ["sensor.offset", "valve.offset"], 1,
+                   t_end=t_end)
     a = rep["assessment"]
     assert added(rep)["sensor.offset"]["offset"] == pytest.approx(3e-3, rel=0.02)
     assert rep["verdict"] == "partly explained", a["message"]
