@@ -1,5 +1,5 @@
-"""Start-up: ``import sepp_net`` pulls in only what a run needs, and the unit registry's
-definition cache never stops a run.
+"""Start-up: ``import sepp_net`` and the ``check`` and ``simulate`` commands pull in only
+what they need, and the unit registry's definition cache never stops a run.
 
 Each check runs a fresh interpreter (``sys.modules`` of this test process already holds
 whatever other tests imported)."""
@@ -7,6 +7,7 @@ import json
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -25,6 +26,24 @@ def test_import_does_not_load_plotting_or_scipy_solvers():
                 "'scipy.optimize', 'scipy.integrate', 'scipy.interpolate')))))")
     assert out.returncode == 0, out.stderr
     assert json.loads(out.stdout) == []
+
+
+def test_check_and_simulate_commands_do_not_load_graph_plot_or_table_libraries(tmp_path):
+    """`sepp-net check` and `sepp-net simulate -o out.csv` (no figure asked for) leave
+    networkx, matplotlib, pandas and the scipy solvers unimported: networkx alone cost
+    `check` about 0.2 s of CPU in a new process (it now counts the connection sets with
+    sepp_net.graphs); the CSV has the closed loop's 10 s on its 1 ms grid."""
+    net = Path(__file__).resolve().parent.parent / "netlists" / "closed_loop.yaml"
+    out = fresh("import sys, json\nfrom sepp_net.cli import main\n"
+                f"codes = [main(['check', {str(net)!r}]), "
+                f"main(['simulate', {str(net)!r}, '-o', {str(tmp_path / 'o.csv')!r}])]\n"
+                "heavy = sorted(m for m in sys.modules if m.split('.')[0] in "
+                "('networkx', 'matplotlib', 'pandas') or m.startswith(('scipy.sparse', "
+                "'scipy.optimize', 'scipy.integrate', 'scipy.interpolate')))\n"
+                "print(json.dumps([codes, heavy]))")
+    assert out.returncode == 0, out.stderr
+    assert json.loads(out.stdout.strip().splitlines()[-1]) == [[0, 0], []]
+    assert len((tmp_path / "o.csv").read_text().splitlines()) == 1 + 10001
 
 
 @pytest.mark.parametrize("kind", ["file", "readonly"])

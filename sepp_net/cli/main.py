@@ -219,11 +219,10 @@ def cmd_check(args):
 def joined_sets(net) -> int:
     """How many connection sets the netlist's ``connections:`` make (entries sharing a
     port are one set)."""
-    import networkx as nx
-    graph = nx.Graph()
-    for conn in net.connections:
-        nx.add_path(graph, conn.ends)
-    return nx.number_connected_components(graph)
+    from ..graphs import connected_sets     # not networkx: ~0.1 s of a check's start-up
+    ends = [conn.ends for conn in net.connections]
+    return len(connected_sets([e for es in ends for e in es],
+                              [pair for es in ends for pair in zip(es, es[1:])]))
 
 
 def cmd_components(args):
