@@ -98,6 +98,13 @@ def figs(tmp_path_factory):
     return draw(make_case(), tmp_path_factory.mktemp("figures"))
 
 
+@pytest.fixture(scope="module")
+def figs_nothing_added(tmp_path_factory):
+    """The figures of the same case with nothing added (the repaired model is the
+    nominal one)."""
+    return draw(make_case(added=0), tmp_path_factory.mktemp("figures_nothing"))
+
+
 def curves(ax):
     return [ln for ln in ax.get_lines() if not ln.get_label().startswith("_")]
 
@@ -162,10 +169,10 @@ def test_legends_carry_the_unit_of_their_axes(figs):
             assert set(labels) <= set(legend)
 
 
-def test_no_axes_draws_a_curve_twice(figs, tmp_path):
+def test_no_axes_draws_a_curve_twice(figs, figs_nothing_added):
     """No two lines of one axes have the same label or the same data: with effects
     added, and with nothing added (the repaired model is then the nominal one)."""
-    for every in (figs, draw(make_case(added=0), tmp_path)):
+    for every in (figs, figs_nothing_added):
         for name, fig in every.items():
             check_figure(name, fig, "tiny_stand")
 
@@ -179,9 +186,9 @@ def test_the_measured_curve_is_drawn_on_top(figs):
         assert z["measured"] > z["repaired model"] > z["nominal model"], z
 
 
-def test_nothing_added_draws_no_repaired_curve(tmp_path):
+def test_nothing_added_draws_no_repaired_curve(figs_nothing_added):
     """With nothing added the repaired model is the nominal one: not drawn again."""
-    figs = draw(make_case(added=0), tmp_path)
+    figs = figs_nothing_added
     for ax in figs["signals"].axes:
         assert [ln.get_label().split(" [")[0] for ln in curves(ax)] == [
             "nominal model", "measured"]

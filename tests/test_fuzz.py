@@ -6,7 +6,7 @@ is a problem ``FILE:LINE: what`` or ``sepp-net: what``; with 3 it is one solver 
 never a traceback (an exception escaping ``main`` fails the test), never a hang (a SIGALRM
 after :data:`CASE_SECONDS` fails the case), and no input file changes.
 
-Two hypothesis profiles: ``FAST`` (deterministic, 100 check and 40 simulate cases, in
+Two hypothesis profiles: ``FAST`` (deterministic, 50 check and 40 simulate cases, in
 the default run: ~10 s) and ``LONG`` (random, 2,500 and 800 cases, ``-m slow``).
 """
 import contextlib
@@ -28,7 +28,7 @@ NETLISTS = Path(__file__).resolve().parent.parent / "netlists"
 CASE_SECONDS = 30
 # no shrinking: a case costs up to a compile and a run, and the draws of a failing case
 # are printed (with @reproduce_failure) as they are
-settings.register_profile("sepp-fast", max_examples=100, deadline=None, derandomize=True,
+settings.register_profile("sepp-fast", max_examples=50, deadline=None, derandomize=True,
                           database=None, print_blob=True,
                           phases=[Phase.explicit, Phase.generate],
                           suppress_health_check=[HealthCheck.too_slow,

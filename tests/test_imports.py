@@ -79,8 +79,9 @@ def test_the_core_modules_import_alone_in_a_fresh_interpreter():
     core = ["sepp_net.names", "sepp_net.units", "sepp_net.dimensions", "sepp_net.component",
             "sepp_net.netlist", "sepp_net.values", "sepp_net.compiler", "sepp_net.simulate"]
     code = ";".join(f"import {m}" for m in core)
-    for m in core:
-        r = subprocess.run([sys.executable, "-c", f"import {m}"], capture_output=True,
-                           text=True, timeout=120)
-        assert r.returncode == 0, r.stderr
-    assert subprocess.run([sys.executable, "-c", code], timeout=120).returncode == 0
+    procs = [subprocess.Popen([sys.executable, "-c", c], stdout=subprocess.PIPE,
+                              stderr=subprocess.PIPE, text=True)     # side by side
+             for c in [f"import {m}" for m in core] + [code]]
+    for p in procs:
+        _, err = p.communicate(timeout=120)
+        assert p.returncode == 0, err

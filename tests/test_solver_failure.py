@@ -7,16 +7,20 @@ import sepp_net
 from sepp_net.cli import main
 
 PARTS = '''
+import casadi as ca
 from sepp_net import Component, Param, State
 
 class Blowup(Component, type_name="failtest.Blowup"):
-    """der(x) = x^2: from x0 = 1 the solution 1/(1 - t) explodes at t = 1."""
+    """der(x) = RATE: no solution past a finite time."""
     x0 = Param("1", default=1.0)
     x = State("1", start="x0", nominal=1.0)
 
     def equations(self):
-        self.der(self.x, self.x ** 2)
+        self.der(self.x, RATE)
 '''
+BLOWUP = "self.x ** 2"          # from x0 = 1: x = 1/(1 - t), explodes at t = 1
+NAN = "-0.5 / ca.sqrt(self.x)"  # x^(3/2) = 1 - 0.75 t: x = 0 at t = 4/3 with an infinite
+                                # rate, NaN below: IDAS fails at once, not after 200,000 steps
 
 NET = """\
 imports: [parts.py]
@@ -26,15 +30,25 @@ simulation: {t_end: 2 s, output_step: 10 ms}
 """
 
 
-@pytest.fixture
-def netlist(tmp_path):
-    (tmp_path / "parts.py").write_text(textwrap.dedent(PARTS))
-    path = tmp_path / "net.yaml"
+def write_netlist(folder, rate):
+    (folder / "parts.py").write_text(textwrap.dedent(PARTS).replace("RATE", rate))
+    path = folder / "net.yaml"
     path.write_text(NET)
     return path
 
 
-def test_solver_failure_exit_3_names_time_and_state(netlist, tmp_path, capsys):
+@pytest.fixture
+def netlist(tmp_path):
+    """The blow-up der(x) = x^2."""
+    return write_netlist(tmp_path, BLOWUP)
+
+
+@pytest.mark.parametrize("rate", [NAN, pytest.param(BLOWUP, marks=pytest.mark.slow)],
+                         ids=["nan", "blowup"])
+def test_solver_failure_exit_3_names_time_and_state(rate, tmp_path, capsys):
+    """A model IDAS cannot integrate: exit 3, the message names the state b.x, the time
+    and what to try, and the existing output file is left as it was."""
+    netlist = write_netlist(tmp_path, rate)
     out = tmp_path / "out.csv"
     out.write_text("previous\n")
     code = main(["simulate", str(netlist), "-o", str(out)])
