@@ -99,8 +99,15 @@ from typing import Any, ClassVar
 from .domains import Domain, domain as _domain
 from .guard import finite_problem
 from .unit_rules import check_rules, show
+from .units import P_ATM, dimension_of, to_si
 
 REQUIRED = object()   # marker: a Param without default must be given in the netlist
+
+
+def _is_quantity(default) -> bool:
+    """A default written as a quantity ("4 barg"), not the name of another parameter."""
+    return isinstance(default, str) and default[:1].isdigit() and \
+        dimension_of(default) is not None
 
 
 class Declaration:
@@ -155,16 +162,41 @@ class Output(Declaration):
 
 
 class Param(Declaration):
+    """A parameter: unit, default, hard bounds (``min``/``max``: a value outside refuses
+    the run), a ``plausible`` range (SI ``(lo, hi)``, either None: a value outside is
+    warned about, never refused), ``delta`` for a difference (a band, a cracking
+    pressure pa − pb, a temperature rise: ``0.5 barg`` is 0.5 bar, ``5 degC`` is 5 K).
+    A default may be a quantity (``default="4 barg"``): read with the netlist's ambient."""
     kind = "param"
 
     def __init__(self, unit: str = "1", default: Any = REQUIRED, min: float | None = None,
                  max: float | None = None, doc: str = "", structural: bool = False,
                  choices: tuple | None = None, min_open: bool = False,
-                 rule: str | None = None):
-        self.unit, self.default, self.min, self.max = unit, default, min, max
-        self.rule = rule
+                 rule: str | None = None, plausible: tuple | None = None,
+                 delta: bool = False):
+        self.unit, self.min, self.max = unit, min, max
+        self.rule, self.plausible, self.delta = rule, plausible, delta
         self.doc, self.structural, self.choices = doc, structural, choices
         self.min_open = min_open   # True: value must be > min, not >= min
+        self.default_text = default if _is_quantity(default) and not structural else None
+        self.default = self.default_at() if self.default_text else default
+
+    def default_at(self, ambient: float = P_ATM):
+        """The default in SI; a gauge default (``"4 barg"``) read with ``ambient``."""
+        if self.default_text is None:
+            return self.default
+        return to_si(self.default_text, self.unit, ambient=ambient, delta=self.delta)
+
+    def implausible(self, value) -> str | None:
+        """A note if a numeric ``value`` lies outside the plausible range, else None."""
+        lo, hi = self.plausible or (None, None)
+        if not isinstance(value, (int, float)) or isinstance(value, bool):
+            return None
+        if lo is not None and value < lo:
+            return f"below the plausible {lo:g}"
+        if hi is not None and value > hi:
+            return f"above the plausible {hi:g}"
+        return None
 
     def check(self, value) -> str | None:
         """A message if a numeric ``value`` is NaN or infinite or breaks the bounds, else None."""
@@ -389,7 +421,7 @@ class Component:
         def unit_default(d):
             if d.default is REQUIRED:
                 return None
-            return d.default
+            return getattr(d, "default_text", None) or d.default
         out = {"type": cls.type_name, "doc": inspect.cleandoc(cls.__doc__ or ""), "ports": {},
                "params": {}, "states": {}, "outputs": {}}
         for k, d in cls.declarations.items():
@@ -405,7 +437,8 @@ class Component:
             elif d.kind == "param":
                 out["params"][k] = {"unit": d.unit, "default": unit_default(d), "min": d.min,
                                     "max": d.max, "doc": d.doc, "structural": d.structural,
-                                    "choices": d.choices, **rule}
+                                    "choices": d.choices, "plausible": d.plausible,
+                                    "delta": d.delta, **rule}
             elif d.kind in ("state", "discrete"):
                 doc = d.doc if d.kind == "state" else f"discrete, changes at events: {d.doc}"
                 out["states"][k] = {"unit": d.unit, "start": d.start, "nominal": d.nominal,

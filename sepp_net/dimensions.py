@@ -9,6 +9,7 @@ component parameter the expression is bound to (:func:`check_bindings`).
 """
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from typing import Any
 
@@ -189,3 +190,49 @@ def _where_defined(net, refs) -> str | None:
              f"{net.parameters[r].loc.line})" for r in sorted(refs)
              if r in net.parameters and net.parameters[r].dim is not None]
     return "; ".join(found) or None
+
+
+# -- a bare netlist parameter's dimension, from its uses -----------------------------------
+def direct_uses(net, name: str) -> list:
+    """(spec, key) of every component parameter bound to netlist parameter ``name``
+    (internal name) alone: ``kp: $kp``."""
+    return [(spec, key) for spec in net.components.values()
+            for key, v in spec.values.items()
+            if hasattr(v, "refs") and v.refs == {name} and _BARE_REF.fullmatch(v.text)]
+
+
+def use_dims(net, name: str, param_units: dict | None = None):
+    """The dimension a netlist parameter written as a bare number takes from the component
+    parameters it feeds (``kp: 5`` bound to a PID's gain: the gain's unit, inferred for a
+    ``*`` parameter, ``param_units``), through expressions of it alone (``$kp * 2``);
+    None when no use, or disagreeing uses, decide it."""
+    found = set()
+    for spec in net.components.values():
+        params = spec.cls.of_kind("param")
+        for key, value in spec.values.items():
+            decl = params.get(key)
+            if decl is None or decl.structural or not hasattr(value, "refs") \
+                    or value.refs != {name}:
+                continue
+            target = decl.unit if decl.unit != ANY else \
+                (param_units or {}).get(f"{spec.name}.{key}")
+            dims = _solved(value, name, unit(target).dimensionality) if target else None
+            if dims is not None:
+                found.add(dims)
+    return found.pop() if len(found) == 1 else None
+
+
+def _solved(expr, name: str, target):
+    """The dimension of ``name`` that gives ``expr`` the dimension ``target``, or None."""
+    try:
+        rest = expr.dimension({name: Dim(DIMENSIONLESS)})
+        if rest.any:
+            return None
+        dims = target / rest.dims
+        return dims if expr.dimension({name: Dim(dims)}).dims == target else None
+    except UnitError:
+        return None
+
+
+_BARE_REF = re.compile(r"\s*\$\s*[A-Za-z_][\w.]*\s*")
+DIMENSIONLESS = unit("1").dimensionality

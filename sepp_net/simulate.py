@@ -26,15 +26,19 @@ from .netlist import SIM_DEFAULTS, Expr, Netlist
 from .result import Result
 from .names import internal_name
 from .units import named_unit_of
-from .values import split_overrides
+from .values import plausibility_notes, split_overrides, warn_once
 
 DEFAULTS = SIM_DEFAULTS          # the settings a netlist leaves out (owned by netlist.py)
 
 
 def compile(net: Netlist, *, frozen=None) -> "Model":  # noqa: A001 - the public name of the API
     """Compile a netlist once into a :class:`Model`. ``frozen`` (True, or parameter names)
-    folds parameters a run never changes into the equations (sepp_net/freeze.py)."""
-    return Model(net, compile_netlist(net), frozen=frozen)
+    folds parameters a run never changes into the equations (sepp_net/freeze.py). A value
+    of the netlist that runs but looks wrong (``bore: 32``, 32 m) is a
+    :class:`~sepp_net.values.PlausibilityWarning`, once."""
+    dae = compile_netlist(net)
+    warn_once(net, plausibility_notes(net, dae.param_units))
+    return Model(net, dae, frozen=frozen)
 
 
 def _frozen_dae(dae: DAE, frozen):
@@ -115,7 +119,8 @@ class Model:
 
     def _values(self, params):
         """(q, p): the netlist-parameter and component-parameter vectors of a run."""
-        net_over, comp_over = split_overrides(self.netlist, self.param_names, params)
+        net_over, comp_over = split_overrides(self.netlist, self.param_names, params,
+                                              self.dae.param_units)
         q, p = self.dae.bindings.resolve(net_over, comp_over)
         if self._frozen:
             from .freeze import check_unchanged

@@ -65,11 +65,58 @@ def signal_units_agree(a: str, b: str) -> bool:
     return unit(a).dimensionality == unit(b).dimensionality
 
 
-def to_si(value, expected: str = "1") -> float:
+# -- gauge and absolute pressures (docs/netlist_format.md, Pressures: absolute and gauge) --
+P_ATM = 101325.0     # Pa: the default ambient, the zero of a gauge pressure (ISO 2533)
+_MARK = re.compile(r"^(.+?)\s*(?:\(\s*(g|gauge|a|abs|absolute)\s*\)|\s(gauge|abs|absolute)"
+                   r"|(g|a))$")
+
+
+@lru_cache(maxsize=None)
+def pressure_mark(ustr: str) -> tuple[str, bool] | None:
+    """``(pressure unit, gauge)`` for a pressure unit marked gauge or absolute: ``barg``,
+    ``bar(g)``, ``psig``, ``kPag``, ``bar gauge`` -> (.., True); ``bara``, ``psia``,
+    ``bar(a)``, ``bar abs`` -> (.., False). None for any other unit: one pint reads as it
+    is (``mmHg``, ``kg``, ``Pa``) is never split."""
+    m = _MARK.match(ustr.strip())
+    if not m or _is_pressure(ustr):
+        return None
+    base, mark = m.group(1), next(g for g in m.groups()[1:] if g)
+    return (base, mark in ("g", "gauge")) if _is_pressure(base) else None
+
+
+def unmarked(ustr: str) -> str:
+    """The unit without its gauge or absolute mark (``barg`` -> ``bar``), else as it is."""
+    mark = pressure_mark(ustr)
+    return mark[0] if mark else ustr.strip()
+
+
+def si_conversion(unit_text: str, ambient: float = P_ATM) -> tuple[float, float]:
+    """(factor, offset): SI value = written value * factor + offset, for a unit as written
+    in a data header or ``--units`` ("mm", "bar", "barg", "bar(g)", "psig", "degC"): a
+    gauge pressure is offset by ``ambient``, a temperature in degC or degF by the SI value
+    of its 0 (the factor: one degree, 1 K or 5/9 K). UnitError if unknown."""
+    text = unit_text.strip()
+    return to_si(f"1 {text}", ANY, delta=True), to_si(f"0 {text}", ANY, ambient=ambient)
+
+
+def _is_pressure(ustr: str) -> bool:
+    try:
+        return unit(ustr).dimensionality == unit("Pa").dimensionality
+    except UnitError:
+        return False
+
+
+def to_si(value, expected: str = "1", *, ambient: float = P_ATM, delta: bool = False) -> float:
     """Convert ``value`` (number or string with unit) to an SI float of unit ``expected``.
+
+    A gauge pressure (``7 barg``, ``101.5 psig``) is ``ambient`` plus the value; ``delta``
+    (a difference: a pressure band, an amplitude, a temperature rise) takes no offset:
+    ``0.5 barg`` and ``0.5 bar`` are the same difference, ``5 degC`` is 5 K.
 
     >>> to_si("7 bar", "Pa")
     700000.0
+    >>> to_si("7 barg", "Pa")
+    801325.0
     >>> to_si(0.5, "m")
     0.5
     """
@@ -95,7 +142,7 @@ def to_si(value, expected: str = "1") -> float:
     if not ustr:
         return number
     try:
-        si = _convert(value, number, ustr, expected)
+        si = _marked(value, number, ustr, expected, ambient, delta)
     except UnitError:
         raise
     except Exception as exc:  # pint's arithmetic on odd units (offsets, overflow)
@@ -103,6 +150,27 @@ def to_si(value, expected: str = "1") -> float:
     if finite_problem(si):
         raise UnitError(f"{quote(value)} is out of range in SI units")
     return si
+
+
+def _marked(value: str, number: float, ustr: str, expected: str, ambient: float,
+            delta: bool) -> float:
+    """:func:`_convert`, with the offset of a gauge pressure or of ``degC`` where the
+    value is not a difference."""
+    mark = pressure_mark(ustr)
+    if mark:
+        base, gauge = mark
+        si = _convert(value, number, base, expected)
+        return si + ambient if gauge and not delta else si
+    if delta and _has_offset(ustr):                     # 5 degC of rise: 5 K
+        step = ureg.Quantity(number, unit(ustr)) - ureg.Quantity(0.0, unit(ustr))
+        return _convert(value, 1.0, f"{step.units}", expected) * step.magnitude
+    return _convert(value, number, ustr, expected)
+
+
+@lru_cache(maxsize=None)
+def _has_offset(ustr: str) -> bool:
+    """Whether 0 of the unit is not 0 in SI (degC, degF)."""
+    return ureg.Quantity(0.0, unit(ustr)).to_base_units().magnitude != 0.0
 
 
 def _convert(value: str, number: float, ustr: str, expected: str) -> float:
@@ -205,10 +273,18 @@ _BASE = {"[length]": "m", "[mass]": "kg", "[time]": "s", "[current]": "A",
 
 
 def dimension_of(value):
-    """The pint dimensionality of a quantity string (``"6 bar"`` -> [mass] / [length] /
-    [time] ** 2); None for a bare number, which means SI of whatever it is used for."""
+    """The pint dimensionality of a quantity string (``"6 bar"``, ``"5 barg"`` -> [mass] /
+    [length] / [time] ** 2); None for a bare number, which means SI of whatever it is
+    used for."""
     if isinstance(value, str):
         m = _NUMBER.match(value)
         if m and m.group(2):
-            return unit(m.group(2)).dimensionality
+            return unit(unmarked(m.group(2))).dimensionality
     return None
+
+
+def is_gauge(value) -> bool:
+    """Whether a quantity string is a gauge pressure (``"4 barg"``)."""
+    m = _NUMBER.match(value) if isinstance(value, str) else None
+    mark = pressure_mark(m.group(2)) if m and m.group(2) else None
+    return bool(mark and mark[1])

@@ -23,11 +23,12 @@ import casadi as ca
 import numpy as np
 
 from .component import REQUIRED
-from .dimensions import Dim, check_bindings, parameter_dims
+from .dimensions import Dim, check_bindings, direct_uses, parameter_dims, use_dims
 from .errors import NetlistError, Problem, Problems
 from .names import display_name, internal_name
 from .netlist import Expr, Netlist, PartRef
-from .units import ANY, UnitError, described, dimension_of, to_si
+from .units import (ANY, UnitError, described, dimension_of, display_unit, named_unit_of,
+                    to_si, unit)
 
 
 @dataclass
@@ -212,7 +213,7 @@ def _component_exprs(net, names, symbols, override, index=None) -> list:
         cname, pname = full.rsplit(".", 1)
         spec = net.components[cname]
         decl = spec.cls.declarations[pname]
-        raw = spec.values.get(pname, decl.default)
+        raw = spec.values.get(pname, decl.default_at(net.ambient))
         if isinstance(raw, PartRef):                   # the value of the parent's parameter
             raw = raw.target
         elif pname not in spec.values and isinstance(raw, str):
@@ -233,9 +234,15 @@ def _component_exprs(net, names, symbols, override, index=None) -> list:
 
 
 # -- overrides ---------------------------------------------------------------------------
-def split_overrides(net: Netlist, component_params: list[str], params: dict | None):
-    """Sort user overrides into netlist-level and component-level, converting units; a
-    quantity of the wrong dimension is a NetlistError at the parameter's line."""
+def split_overrides(net: Netlist, component_params: list[str], params: dict | None,
+                    param_units: dict[str, str] | None = None):
+    """Sort user overrides into netlist-level and component-level, converting units (a
+    gauge pressure with the netlist's ambient); a quantity of the wrong dimension is a
+    NetlistError at the parameter's line: for a netlist parameter written as a bare
+    number, the dimension of the component parameters it feeds (``param_units``: the
+    compiled model's, '*' parameters inferred). A value that runs but looks wrong (a bare
+    number far from the value it replaces, outside the plausible range) is a
+    :class:`PlausibilityWarning`, once."""
     net_over: dict[str, float] = {}
     comp_over: dict[str, float] = {}
     dims: dict[str, Dim] = {}
@@ -246,7 +253,7 @@ def split_overrides(net: Netlist, component_params: list[str], params: dict | No
         if internal in net.parameters:
             p = net.parameters[internal]
             try:
-                net_over[internal] = _si(raw, ANY)
+                net_over[internal] = _si(raw, ANY, net.ambient)
                 dim = dimension_of(raw)
             except UnitError as exc:
                 problems.add(f"parameter '{name}': {exc}", p.loc.file, p.loc.line)
@@ -257,11 +264,18 @@ def split_overrides(net: Netlist, component_params: list[str], params: dict | No
                              f"({described(p.dim)})", p.loc.file, p.loc.line)
             elif dim is not None:
                 dims[internal] = Dim(dim)
+                used = use_dims(net, internal, param_units)
+                if used is not None and used != dim:
+                    problems.add(f"parameter '{name}': '{raw}' has the dimension of "
+                                 f"{described(dim)}, but '{name}' feeds "
+                                 f"{described(used)}", p.loc.file, p.loc.line,
+                                 hint="give it in that unit or as a bare number")
         elif name in comp_set:
             cname, pname = name.rsplit(".", 1)
             spec = net.components[cname]
+            decl = spec.cls.declarations[pname]
             try:
-                comp_over[name] = _si(raw, spec.cls.declarations[pname].unit)
+                comp_over[name] = _si(raw, decl.unit, net.ambient, decl.delta)
             except UnitError as exc:
                 problems.add(f"parameter '{name}': {exc}", spec.loc.file,
                              spec.lines.get(pname, spec.loc.line), cname)
@@ -274,12 +288,13 @@ def split_overrides(net: Netlist, component_params: list[str], params: dict | No
     if dims:                  # a quantity given for a bare-number parameter: check its uses
         check_bindings(net, parameter_dims(net, dims), problems)
     problems.raise_if_any()
+    warn_once(net, override_notes(net, params or {}, net_over, comp_over, param_units))
     return net_over, comp_over
 
 
-def _si(raw, unit: str) -> float:
+def _si(raw, unit: str, ambient: float, delta: bool = False) -> float:
     return float(raw) if isinstance(raw, (int, float)) and not isinstance(raw, bool) \
-        else to_si(raw, unit)
+        else to_si(raw, unit, ambient=ambient, delta=delta)
 
 
 # -- plain values (for code that has a netlist but no compiled model) --------------------
@@ -296,34 +311,82 @@ def component_values(net: Netlist, names: list[str], net_values: dict[str, float
     return dict(zip(names, p.tolist()))
 
 
-# -- plausibility (sepp-net check) -------------------------------------------------------
-FAR = 1e3      # a bare number this many times from its parameter's default is suspicious
+# -- plausibility: values that run but were probably not meant ----------------------------
+class PlausibilityWarning(UserWarning):
+    """A value that runs but is probably not what was meant (``T: 20`` is 20 K)."""
 
 
-def bare_number_notes(net: Netlist) -> list[Problem]:
-    """Values written as bare numbers (read as SI) that lie more than :data:`FAR` times
-    from their parameter's default: ``p: 7`` is 7 Pa, 10^5 times below a 6 bar default,
-    and probably meant 7 bar. Each note has the value's line and, where the display unit
-    of its dimension brings it near the default, the quantity probably meant."""
-    from .units import display_unit, named_unit_of, unit as unit_of
-    notes = []
-    for name, spec in net.components.items():
-        for key in sorted(spec.bare):
-            decl = spec.cls.declarations[key]
-            value, default = spec.values.get(key), decl.default
-            if decl.unit in ("1", "", "-", ANY) or not _far(value, default):
-                continue
-            unit = named_unit_of(unit_of(decl.unit).dimensionality)
-            factor, label = display_unit(unit)
-            meant = (f"; did you mean '{value:g} {label}'?"
-                     if label and label != unit and not _far(value / factor, default) else "")
-            notes.append(Problem(
-                f"{key} = {value:g} is read as {value:g} {unit} (a bare number is SI), "
-                f"{abs(value / default):.3g} times its default {default * factor:g} "
-                f"{label or unit}{meant}",
-                spec.loc.file, spec.lines.get(key, spec.loc.line), name,
-                "write the value with its unit"))
-    return notes
+FAR = 1e3      # a bare number this many times from the value it replaces is suspicious
+KELVIN, PASCAL = unit("K").dimensionality, unit("Pa").dimensionality
+# where a parameter declares no plausible range: the range of its dimension (SI)
+GENERIC = {KELVIN: (150.0, None), PASCAL: (0.5e5, 100e5), unit("m").dimensionality: (None, 2.0),
+           unit("kg").dimensionality: (None, 1e4)}
+# the units a bare number was probably meant in, by the SI unit written in its place
+_MEANT = {"Pa": ("bar", "barg"), "m": ("mm",), "m^2": ("mm^2",), "m^3": ("L", "cm^3"),
+          "kg": ("g",), "K": ("degC",), "m^3/s": ("l/min",), "kg/s": ("g/s",)}
+
+
+def plausible_range(decl) -> tuple | None:
+    """The declared plausible range, else that of the parameter's dimension (none for a
+    difference: a band or a rise may be small)."""
+    if decl.plausible:
+        return decl.plausible
+    if decl.delta or decl.unit in ("1", "", "-", ANY) or decl.structural:
+        return None
+    return GENERIC.get(unit(decl.unit).dimensionality)
+
+
+def value_note(decl, si_unit: str, value: float, bare: bool, reference, ambient: float):
+    """Why an SI ``value`` of a parameter looks wrong and what was probably meant, or
+    None: a bare number more than :data:`FAR` times from ``reference`` (the default or
+    the value it replaces), a bare temperature between -50 and 200 where ~293 K is
+    expected (20 is 20 K, not 20 degC), a value outside the plausible range."""
+    if not isinstance(value, (int, float)) or isinstance(value, bool):
+        return None
+    rng = plausible_range(decl) if decl is not None else None
+    why = _beyond(value, rng, si_unit)
+    if bare and not why and _far(value, reference):
+        why = f"{abs(value / reference):.3g} times {_shown(reference, si_unit)}"
+    if bare and not why and si_unit == "K" and -50 <= value <= 200 and \
+            isinstance(reference, float) and 250 <= reference <= 350:
+        why = "not an air temperature in K"
+    if not why:
+        return None
+    text = f"{value:g} is read as {value:g} {si_unit}" + \
+        (" (a bare number is SI)" if bare else "") + f", {why}"
+    meant = _meant(value, si_unit, bare, rng, reference, ambient)
+    return text + (f"; did you mean '{meant}'?" if meant else "")
+
+
+def _beyond(value, rng, si_unit) -> str | None:
+    lo, hi = rng or (None, None)
+    if lo is not None and value < lo:
+        return f"below the plausible {_shown(lo, si_unit)}"
+    if hi is not None and value > hi:
+        return f"above the plausible {_shown(hi, si_unit)}"
+    return None
+
+
+def _shown(value, si_unit) -> str:
+    factor, label = display_unit(si_unit)
+    return f"{value * factor:g} {label or si_unit}".strip()
+
+
+def _meant(value, si_unit, bare, rng, reference, ambient) -> str | None:
+    """The first way of writing ``value`` that lands in the range and near ``reference``:
+    for a bare number its display units (32 -> '32 mm'); for a low absolute pressure
+    the same number as gauge ('0.3 bar' -> '0.3 barg')."""
+    if bare:
+        candidates = [f"{value:g} {u}" for u in _MEANT.get(si_unit, ())]
+    elif si_unit == "Pa":
+        candidates = [f"{value / 1e5:g} barg"]
+    else:
+        candidates = []
+    for text in candidates:
+        si = to_si(text, si_unit, ambient=ambient)
+        if not _beyond(si, rng, si_unit) and not _far(si, reference):
+            return text
+    return None
 
 
 def _far(value, default) -> bool:
@@ -332,3 +395,86 @@ def _far(value, default) -> bool:
         return False
     ratio = abs(value / default)
     return ratio > FAR or ratio < 1 / FAR
+
+
+def _si_unit_of(spec, key, param_units) -> str:
+    decl = spec.cls.declarations[key]
+    if decl.unit == ANY:
+        return (param_units or {}).get(f"{spec.name}.{key}") or spec.written_unit(key)
+    return named_unit_of(unit(decl.unit).dimensionality)
+
+
+def plausibility_notes(net: Netlist, param_units: dict | None = None) -> list[Problem]:
+    """The values of the netlist that run but look wrong (:func:`value_note`), each at its
+    line: a component value written as a number, or a netlist parameter bound to it as
+    ``$name`` (the note at the parameter's line)."""
+    notes = []
+    for name, spec in net.components.items():
+        for key, value in spec.values.items():
+            decl = spec.cls.declarations[key]
+            if decl.structural:
+                continue
+            line, bare = spec.lines.get(key, spec.loc.line), key in spec.bare
+            if isinstance(value, Expr) and len(value.refs) == 1 and \
+                    value.text.strip().lstrip("$").strip() in net.parameters:
+                p = net.parameters[next(iter(value.refs))]
+                if isinstance(p.value, Expr):
+                    continue
+                value, bare, line = p.value, p.dim is None, p.loc.line
+            note = value_note(decl, _si_unit_of(spec, key, param_units), value, bare,
+                              decl.default, net.ambient)
+            if note:
+                notes.append(Problem(f"{name}.{key} = {note}", spec.loc.file, line,
+                                     hint="write the value with its unit"))
+    return notes
+
+
+bare_number_notes = plausibility_notes      # the name sepp-net check used first
+
+
+def override_notes(net: Netlist, params: dict, net_over: dict, comp_over: dict,
+                   param_units: dict | None = None) -> list[Problem]:
+    """:func:`value_note` of each override (``params`` as given, ``*_over`` in SI): a
+    component parameter against its netlist value or default, a netlist parameter for
+    every component parameter it is bound to as ``$name``, against its netlist value."""
+    notes = []
+    for name, raw in params.items():
+        bare = isinstance(raw, (int, float)) and not isinstance(raw, bool)
+        internal = internal_name(name)
+        if name in comp_over:
+            cname, pname = name.rsplit(".", 1)
+            spec = net.components[cname]
+            decl = spec.cls.declarations[pname]
+            ref = spec.values.get(pname, decl.default)
+            uses = [(spec, pname, comp_over[name], ref if isinstance(ref, float) else
+                     decl.default)]
+        elif internal in net_over:
+            p = net.parameters[internal]
+            ref = p.value if isinstance(p.value, float) else None
+            uses = [(spec, key, net_over[internal], ref) for spec, key in
+                    direct_uses(net, internal)]
+        else:
+            continue
+        for spec, key, value, ref in uses:
+            decl = spec.cls.declarations[key]
+            note = value_note(decl, _si_unit_of(spec, key, param_units), value, bare, ref,
+                              net.ambient)
+            if note:
+                where = spec.lines.get(key, spec.loc.line)
+                uses = f"component on line {where}" if name in comp_over else \
+                    f"feeds {spec.name}.{key} on line {where}"
+                notes.append(Problem(f"parameter '{name}' (set for this run; {uses}) = "
+                                     f"{note}", net.file, None))
+                break
+    return notes
+
+
+def warn_once(net: Netlist, notes: list[Problem]) -> None:
+    """Each note as a :class:`PlausibilityWarning`, once per netlist."""
+    import warnings
+    seen = net.notes_given
+    for note in notes:
+        text = str(note)
+        if text not in seen:
+            seen.add(text)
+            warnings.warn(text, PlausibilityWarning, stacklevel=3)

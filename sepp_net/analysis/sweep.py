@@ -297,7 +297,8 @@ def sweep(model, grid, *, metrics=None, output: str | None = None, jobs: int = 1
     for k in list(names_varied) + list(params or {}):
         check_param(model, k)
     for r in runs:          # a value with a wrong unit stops before any run (bounds: a row)
-        split_overrides(model.netlist, model.param_names, {**(params or {}), **r})
+        split_overrides(model.netlist, model.param_names, {**(params or {}), **r},
+                        model.dae.param_units)
     out = None
     if metrics is None or metrics == "step":
         out = output or default_output(model)

@@ -22,11 +22,11 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import UserError
-from ..units import ANY, UnitError, display_unit, named_unit_of, to_si, unit, ureg
+from .. import units
+from ..units import ANY, P_ATM, UnitError, display_unit, named_unit_of, unit
 
-STANDARD_ATMOSPHERE = 101325.0   # Pa (ISO 2533): the zero of a gauge pressure
+STANDARD_ATMOSPHERE = P_ATM      # Pa (ISO 2533): the zero of a gauge pressure
 _UNIT_IN_HEADER = re.compile(r"^(.*?)\s*\[([^\]]*)\]$")
-_GAUGE = re.compile(r"^(.*?)\s*(?:\(g\)|g)$")
 
 
 class DataError(UserError):
@@ -98,31 +98,10 @@ def read_csv(path: str | Path, *, from_zero: bool = True, units: dict | None = N
 
 def si_conversion(unit_text: str) -> tuple[float, float]:
     """(factor, offset): SI value = written value * factor + offset for a unit as
-    written in a header or ``--units`` ("mm", "bar", "bar(g)", "barg", "psig", "degC"
-    ...); a gauge pressure is relative to the standard atmosphere; a temperature in
-    degC or degF is an affine map: the factor the size of one degree (1 K, 5/9 K), the
-    offset the SI value of 0 (273.15 K, 255.372 K). UnitError if unknown."""
-    text = unit_text.strip()
-    base = _gauge_base(text)
-    if base:
-        return to_si(f"1 {base}", "Pa"), STANDARD_ATMOSPHERE
-    offset = to_si(f"0 {text}", ANY)
-    if offset == 0.0:
-        return to_si(f"1 {text}", ANY), 0.0
-    return _degree(text), offset
-
-
-def _gauge_base(text: str) -> str | None:
-    """The pressure unit of a gauge pressure ("bar" of "barg" or "bar(g)"), else None
-    (a g that is not gauge: kg)."""
-    gauge = _GAUGE.match(text)
-    if gauge and gauge.group(1):
-        try:
-            to_si(f"1 {gauge.group(1)}", "Pa")
-            return gauge.group(1)
-        except UnitError:
-            pass
-    return None
+    written in a header or ``--units`` (:func:`sepp_net.units.si_conversion`, the one
+    reading of units: a gauge pressure is relative to the standard atmosphere, a
+    temperature in degC or degF an affine map). UnitError if unknown."""
+    return units.si_conversion(unit_text, STANDARD_ATMOSPHERE)
 
 
 def check_unit(data: Measured, column: str, si: str) -> None:
@@ -132,7 +111,7 @@ def check_unit(data: Measured, column: str, si: str) -> None:
     written = data.units.get(column)
     if not written or si in ("", "1", "-", ANY):
         return
-    text = _gauge_base(written.strip()) or written.strip()
+    text = units.unmarked(written)
     if unit(text).dimensionality == unit(si).dimensionality:
         return
     example = display_unit(si)[1] or si
@@ -140,14 +119,6 @@ def check_unit(data: Measured, column: str, si: str) -> None:
                     f"a unit of {named_unit_of(unit(text).dimensionality)}, but the model's "
                     f"{column} is in {si} (write a unit of {si}: '{column} [{example}]' in "
                     f"the header or --units {column}={example})")
-
-
-def _degree(text: str) -> float:
-    """The SI size of one step of an offset unit (1 degC = 1 K): the difference of two
-    of its quantities is a multiplicative one (pint's delta_degC), exact."""
-    u = unit(text)
-    step = ureg.Quantity(1.0, u) - ureg.Quantity(0.0, u)
-    return float(step.to_base_units().magnitude)
 
 
 def _names_and_units(file, header, hline, rename) -> tuple[list[str], dict[str, str]]:

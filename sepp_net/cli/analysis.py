@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .main import (MAX_JOBS, blame, checked_sets, count, duration, finite, load_model,
+from .main import (MAX_JOBS, blame, checked_sets, count, duration, finite, flagged, load_model,
                    non_negative, positive, wrote)
 from ..errors import UserError
 from ..outputs import Outputs
@@ -154,8 +154,9 @@ def _check_grid(model, grid: dict, params: dict, items: list[str]) -> None:
     for item, (name, values) in zip(items, grid.items()):
         blame(f"--vary {item}", check_param, model, name)
         for v in values:
-            blame(f"--vary {item}", split_overrides, model.netlist, model.param_names,
-                  {**params, name: v})
+            with flagged(f"--vary {item}"):
+                blame(f"--vary {item}", split_overrides, model.netlist, model.param_names,
+                      {**params, name: v}, model.dae.param_units)
 
 
 def _print_table(table, limit: int = 30):
@@ -430,13 +431,10 @@ def _si_unit(written: str) -> str:
     values): the unit itself when SI (``1/s``), Pa for a gauge pressure (``bar(g)``,
     ``psig``), else the SI unit of its dimension (mm -> m)."""
     from ..calibrate.data import si_conversion
-    from ..units import named_unit_of, unit
-    factor, offset = si_conversion(written)
-    if (factor, offset) == (1.0, 0.0):
+    from ..units import named_unit_of, unit, unmarked
+    if si_conversion(written) == (1.0, 0.0):
         return written
-    if offset:
-        return "Pa"                  # relative to the standard atmosphere
-    return named_unit_of(unit(written).dimensionality)
+    return named_unit_of(unit(unmarked(written)).dimensionality)   # barg, degC: Pa, K
 
 
 def _plot_step(res, name: str, args, title: str) -> None:

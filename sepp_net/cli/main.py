@@ -7,11 +7,13 @@ No traceback unless ``--debug``.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import difflib
 import importlib
 import math
 import sys
 import traceback
+import warnings
 
 from ..errors import NetlistError, SolverError, UserError
 from ..outputs import Outputs
@@ -124,6 +126,33 @@ def blame(what: str, check, *args):
         raise UserError(f"{what}: {prob.message}{hint}") from None
 
 
+@contextlib.contextmanager
+def flagged(what: str):
+    """Plausibility warnings of the values of a flag (``--set supply.p=6``: 6 Pa) printed
+    as ``sepp-net: warning: --set supply.p=6: ...``; other warnings pass on."""
+    from ..values import PlausibilityWarning
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", PlausibilityWarning)
+        yield
+    for w in caught:
+        if issubclass(w.category, PlausibilityWarning):
+            print(f"sepp-net: warning: {what}: {w.message}", file=sys.stderr)
+        else:
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    """A plausibility warning as one line, ``sepp-net: warning: FILE:LINE: ...``."""
+    from ..values import PlausibilityWarning
+    if issubclass(category, PlausibilityWarning):
+        print(f"sepp-net: warning: {message}", file=sys.stderr)
+    else:
+        _SHOW_WARNING(message, category, filename, lineno, file, line)
+
+
+_SHOW_WARNING = warnings.showwarning
+
+
 def checked_sets(model, items: list[str] | None) -> dict:
     """The ``--set`` overrides, each tried on the model: a mistake names the --set item,
     not a netlist line (the netlist itself is checked first, without overrides)."""
@@ -131,7 +160,8 @@ def checked_sets(model, items: list[str] | None) -> dict:
     model.parameter_values()
     for name, value in sets.items():
         shown = f"--set {name}={value:g}" if isinstance(value, float) else f"--set {name}={value}"
-        values = blame(shown, model.parameter_values, {name: value})
+        with flagged(shown):
+            values = blame(shown, model.parameter_values, {name: value})
         bad = [k for k, v in values.items() if not math.isfinite(v)]
         if bad:
             raise UserError(f"{shown}: gives {bad[0]} = {values[bad[0]]} (a finite value is "
@@ -199,7 +229,10 @@ def cmd_simulate(args):
 
 
 def cmd_check(args):
-    model = load_model(args.netlist)
+    from ..values import PlausibilityWarning
+    with warnings.catch_warnings():      # check lists them below, as notes
+        warnings.simplefilter("ignore", PlausibilityWarning)
+        model = load_model(args.netlist)
     model.param_vector()          # every parameter value resolves and is within its bounds
     c = model.dae.counts
     print(f"{args.netlist}: ok: " + ", ".join(f"{v} {k}" for k, v in c.items())
@@ -211,8 +244,8 @@ def cmd_check(args):
     for imp in model.netlist.imports:    # imports run code: say which (docs/reliability.md)
         outside = " (outside the netlist's folder)" if imp.outside else ""
         print(f"{imp.loc.file}:{imp.loc.line}: runs code from {imp.path}{outside}")
-    from ..values import bare_number_notes
-    for note in bare_number_notes(model.netlist):   # p: 7 is 7 Pa: probably meant 7 bar
+    from ..values import plausibility_notes
+    for note in plausibility_notes(model.netlist, model.dae.param_units):   # p: 7 is 7 Pa
         print(f"{note} [note]")
 
 
@@ -333,6 +366,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     parser = build_parser()
+    warnings.showwarning = _show_warning
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:          # --help (0) or a one-line argument error (2)

@@ -13,7 +13,7 @@ from .. import guard
 from ..dimensions import check_bindings, parameter_dims
 from ..errors import NetlistError, Problems
 from ..names import internal_name
-from ..units import UnitError, described, to_si
+from ..units import UnitError, described, is_gauge, to_si
 
 from .expr import Expr
 from .model import (Connection, Import, Loc, NetParam, Netlist, net_param)
@@ -21,7 +21,7 @@ from .read import Node, parse_yaml, plain
 
 # -- loading ------------------------------------------------------------------------------
 _TOP_KEYS = ("name", "description", "imports", "parameters", "components", "connections",
-             "outputs", "inputs", "record", "simulation", "ports", "plot",
+             "outputs", "inputs", "record", "simulation", "ports", "plot", "ambient",
              "measured")        # read by the diagnosis: sepp_net/calibrate/measure.py
 _SIM_KEYS = {"t_end": "s", "output_step": "s", "rtol": "1", "atol": "1", "max_step": "s"}
 # the values of the settings a netlist leaves out (docs/netlist_format.md, simulation)
@@ -75,6 +75,7 @@ def _load_text(text: str, path: Path, file: str, _stack: tuple) -> Netlist:
                   or "", file)
     net.base_dir = path.parent
     _read_imports(net, top.get("imports"), path, problems)
+    _read_ambient(net, top.get("ambient"), problems)      # before any value is read
     _check_names(top.get("parameters"), "netlist parameter", file, problems)
 
     params = top.get("parameters")
@@ -84,7 +85,8 @@ def _load_text(text: str, path: Path, file: str, _stack: tuple) -> Netlist:
         else:
             for key, node in params.value.items():
                 try:
-                    net.parameters[key] = net_param(plain(node), Loc(file, node.line))
+                    net.parameters[key] = net_param(plain(node), Loc(file, node.line),
+                                                    net.ambient)
                 except (UnitError, ValueError) as exc:
                     problems.add(f"netlist parameter '{key}': {exc}", file, node.line)
             for key, p in net.parameters.items():
@@ -310,6 +312,32 @@ def _read_simulation(net: Netlist, node, problems):
                          hint="a larger output_step or a shorter t_end")
 
 
+def _read_ambient(net: Netlist, node, problems):
+    """``ambient: {p: 1.013 bar}`` -- the absolute pressure the netlist's gauge values
+    (``barg``, ``psig``) are read against; default 1 atm (docs/netlist_format.md,
+    Pressures: absolute and gauge)."""
+    amb = _section(node, dict, "'ambient' must be a mapping, e.g. {p: 1.013 bar}", net.file,
+                   problems, "ambient: {p: 1.013 bar}")
+    for key, item in (amb or {}).items():
+        if key != "p":
+            problems.add(f"unknown ambient setting '{key}'", net.file, item.line,
+                         hint="allowed: p (the absolute ambient pressure)")
+            continue
+        try:
+            if is_gauge(plain(item)):
+                raise UnitError(f"'{plain(item)}' is a gauge pressure: the ambient is the "
+                                "zero of gauge pressures (write it absolute, e.g. 1.013 bar)")
+            value = to_si(plain(item), "Pa")
+        except UnitError as exc:
+            problems.add(f"ambient 'p': {exc}", net.file, item.line)
+            continue
+        if not 0 < value <= 1e7:
+            problems.add(f"ambient 'p' = {value:g} Pa is not an absolute ambient pressure",
+                         net.file, item.line, hint="e.g. ambient: {p: 1.013 bar}")
+            continue
+        net.ambient = value
+
+
 def _read_imports(net: Netlist, node, path: Path, problems):
     """Run the ``imports:`` files (docs/netlist_format.md, Imports): Python files, relative
     to the netlist's folder; files elsewhere are allowed and listed by ``sepp-net check``."""
@@ -416,7 +444,7 @@ def _add_subsystem(net: Netlist, name, raw: dict[str, Node], loc, path: Path, st
     for key, p in sub.parameters.items():
         if key in raw:
             try:       # the parent's value, with the bounds and doc of the subsystem's
-                given = net_param(plain(raw[key]), Loc(loc.file, raw[key].line))
+                given = net_param(plain(raw[key]), Loc(loc.file, raw[key].line), net.ambient)
                 value = given.value
                 new = NetParam(value, given.loc, p.doc, p.min, p.max, given.dim, given.text)
                 msg = None if isinstance(value, Expr) else new.check(value)

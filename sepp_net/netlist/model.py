@@ -11,7 +11,7 @@ from typing import Any
 from .. import guard
 from ..component import REQUIRED, Component, Param, PathParam, lookup
 from ..errors import Problems
-from ..units import ANY, UnitError, dimension_of, named_unit_of, to_si
+from ..units import ANY, P_ATM, UnitError, dimension_of, named_unit_of, to_si
 
 
 from .expr import Expr, _is_expr
@@ -118,6 +118,8 @@ class Netlist:
         self.base_dir = Path(file).parent if file else Path.cwd()
         self.source_files: list[Path] = []   # files read: netlist, subsystems, imports
         self.imports: list[Import] = []   # Python files the netlist and its subsystems ran
+        self.ambient = P_ATM      # Pa: the zero of the gauge pressures it is written in
+        self.notes_given: set[str] = set()   # plausibility warnings given (values.py)
 
     # -- building by hand ------------------------------------------------------------------
     def add(self, name: str, type: str, *, _loc: Loc | None = None, **values) -> ComponentSpec:
@@ -141,7 +143,7 @@ class Netlist:
         bounds (numbers or quantities of the same dimension)."""
         raw = {"value": value, "doc": doc, "min": min, "max": max}
         self.parameters[name] = net_param({k: v for k, v in raw.items() if v is not None},
-                                          Loc(self.file))
+                                          Loc(self.file), self.ambient)
 
     # -- internals -------------------------------------------------------------------------
     def _make_component(self, name, type_name, raw: dict[str, Node], loc, problems):
@@ -168,7 +170,7 @@ class Netlist:
                 continue
             decl = params[key]
             try:
-                value = _component_value(decl, plain(node))
+                value = _component_value(decl, plain(node), self.ambient)
                 if isinstance(decl, PathParam):
                     value = _existing_file(value, self.base_dir)
                 dims = _stated_dims(plain(node)) if decl.unit == ANY else None
@@ -266,21 +268,22 @@ class Netlist:
 _NET_PARAM_KEYS = ("value", "min", "max", "doc")
 
 
-def net_param(raw, loc: Loc) -> NetParam:
+def net_param(raw, loc: Loc, ambient: float = P_ATM) -> NetParam:
     """A :class:`NetParam` from its netlist form (a value, or the mapping ``{value:, min:,
-    max:, doc:}``); UnitError/ValueError for a bad value or bound."""
+    max:, doc:}``); UnitError/ValueError for a bad value or bound; a gauge pressure is
+    read with ``ambient``."""
     if not isinstance(raw, dict):
         raw = {"value": raw}
     bad = sorted(set(raw) - set(_NET_PARAM_KEYS))
     if bad or "value" not in raw:
         raise ValueError(f"unknown key '{bad[0]}'" if bad else "the mapping needs 'value:'"
                          f" (keys: {', '.join(_NET_PARAM_KEYS)})")
-    value = _param_value(raw["value"])
+    value = _param_value(raw["value"], ambient)
     dim = None if isinstance(value, Expr) else dimension_of(raw["value"])
     bounds = {}
     for key in ("min", "max"):
         if raw.get(key) is not None:
-            b = _param_value(raw[key])
+            b = _param_value(raw[key], ambient)
             if isinstance(b, Expr):
                 raise ValueError(f"'{key}' must be a number or a quantity")
             bdim = dimension_of(raw[key])
@@ -296,11 +299,13 @@ def net_param(raw, loc: Loc) -> NetParam:
     return p
 
 
-def _param_value(raw):
+def _param_value(raw, ambient: float = P_ATM):
     if _is_expr(raw):
         return Expr(raw)
-    return to_si(raw, ANY) if isinstance(raw, str) else (float(raw) if isinstance(
-        raw, (int, float)) and not isinstance(raw, bool) else _raise_bad(raw))
+    if isinstance(raw, str):
+        return to_si(raw, ANY, ambient=ambient)
+    return float(raw) if isinstance(raw, (int, float)) and not isinstance(raw, bool) \
+        else _raise_bad(raw)
 
 
 def _existing_file(raw, base_dir: Path) -> str:
@@ -329,10 +334,11 @@ def _stated_dims(raw):
     return found.pop() if found else None
 
 
-def _component_value(decl: Param, raw):
+def _component_value(decl: Param, raw, ambient: float = P_ATM):
     if decl.structural:
         if isinstance(raw, list):
-            return [to_si(v, decl.unit) if isinstance(v, str) and decl.unit != "1" else v
+            return [to_si(v, decl.unit, ambient=ambient, delta=decl.delta)
+                    if isinstance(v, str) and decl.unit != "1" else v
                     for v in raw]
         return raw
     if _is_expr(raw):
@@ -341,6 +347,6 @@ def _component_value(decl: Param, raw):
         return raw
     if isinstance(raw, list):
         raise ValueError("expected one number or quantity, got a list")
-    return to_si(raw, decl.unit)
+    return to_si(raw, decl.unit, ambient=ambient, delta=decl.delta)
 
 
