@@ -16,7 +16,7 @@ parameters:
 components:
   supply:  {type: pneumatic.PressureSource, p: 8 bar, T: 293.15 K}
   exhaust: {type: pneumatic.Atmosphere}
-  reg:     {type: pneumatic.PressureRegulator, qn: 300 l/min, b_cr: 0.3, p_set: 4 bar,
+  reg:     {type: pneumatic.PressureRegulator, qn: 300 l/min, b_cr: 0.3, p_set: 4 barg,
             dp_band: 0.5 bar, tau: 20 ms}
   tank:    {type: pneumatic.Tank, V: 2 L, p0: 1 atm, heat: isothermal}
   use1:    {type: pneumatic.Orifice, law: iso6358, C: 1e-9 m^3/(s*Pa), b_cr: 0.3}

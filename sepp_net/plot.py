@@ -22,7 +22,7 @@ import numpy as np
 
 from .errors import NetlistError, UserError
 from .outputs import check_figure, figure_format, write_atomic
-from .units import display_unit
+from .units import display_level
 
 if TYPE_CHECKING:                      # annotations only: result imports the analyses
     from .result import Result
@@ -61,14 +61,14 @@ def saved(fig, path):
 
 # -- labels ------------------------------------------------------------------------------
 def display(unit: str) -> tuple[float, str]:
-    """(factor, label) to show a quantity of SI ``unit``: bar for Pa, mm for m ... (from
-    :func:`sepp_net.units.display_unit`); a pure number is labelled ``-``."""
-    factor, label = display_unit(unit)
+    """(factor, label) to show a quantity of SI ``unit``: bar abs for Pa, mm for m ...
+    (from :func:`sepp_net.units.display_level`); a pure number is labelled ``-``."""
+    factor, label = display_level(unit)
     return factor, label or "-"
 
 
 def labelled(name: str, unit: str) -> str:
-    """``name [display unit]``: ``labelled("pA", "Pa") == "pA [bar]"``."""
+    """``name [display unit]``: ``labelled("pA", "Pa") == "pA [bar abs]"``."""
     return f"{name} [{display(unit)[1]}]"
 
 

@@ -12,6 +12,7 @@ import numpy as np
 
 from .errors import UserError, unknown_name
 from .outputs import write_atomic  # noqa: F401 (re-exported: the one way files are written)
+from .units import level_unit, unmarked
 
 
 _HEADER_UNIT = re.compile(r"(.*?)(?: \[([^\]]*)\])?")    # "x [m]" -> x, m; "x" -> x
@@ -108,7 +109,7 @@ class Result:
     def to_csv(self, path: str | Path | None = None, names: list[str] | None = None, *,
                units: bool = False) -> str:
         """CSV with header ``time,`` + names (SI units); written atomically if ``path``.
-        ``units=True`` writes each header as ``name [unit]`` (``time [s],x [m],...``);
+        ``units=True`` writes each header as ``name [unit]`` (``time [s],x [m],p [Pa abs]``);
         :meth:`from_csv` reads both forms. A run with discrete events ends with a commented
         footer, one line per event: ``# event,TIME,COMPONENT,NAME``."""
         names = list(names or self.recorded)
@@ -116,7 +117,7 @@ class Result:
         cols = [self.time] + [self[n] for n in names]
         header = ["time"] + names
         if units:
-            header = ["time [s]"] + [f"{n} [{self.unit(n)}]" for n in names]
+            header = ["time [s]"] + [f"{n} [{level_unit(self.unit(n))}]" for n in names]
         buf = io.StringIO()
         buf.write(",".join(header) + "\n")
         np.savetxt(buf, np.column_stack(cols), fmt="%.10g", delimiter=",")
@@ -147,7 +148,8 @@ class Result:
         header, body = rows[0], np.array(rows[1:], dtype=float)
         split = [_HEADER_UNIT.fullmatch(h.strip()) for h in header]
         header = [m.group(1) for m in split]
-        units = {m.group(1): m.group(2) for m in split if m.group(2) and m.group(1) != "time"}
+        units = {m.group(1): unmarked(m.group(2)) for m in split      # "Pa abs": Pa
+                 if m.group(2) and m.group(1) != "time"}
         data = {n: body[:, i] for i, n in enumerate(header) if n != "time"}
         res = cls(body[:, header.index("time")], data, {}, list(data), units=units,
                   names=list(data))

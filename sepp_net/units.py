@@ -205,11 +205,25 @@ def si_unit(expected: str) -> str:
 
 
 # How results are shown (plots, reports): SI unit -> (factor, label). The one table.
-# Pressures are absolute everywhere in sepp-net, so "bar" is bar absolute.
+# Pressures are absolute everywhere in sepp-net; a level is labelled "bar abs"
+# (display_level), a difference "bar".
 DISPLAY_UNITS = {"Pa": (1e-5, "bar"), "m": (1e3, "mm"), "m/s": (1.0, "m/s"),
                  "kg/s": (1e3, "g/s"), "K": (1.0, "K"), "V": (1.0, "V"),
                  "rad": (180 / 3.141592653589793, "deg"), "N": (1.0, "N"), "W": (1.0, "W"),
                  "kg": (1e3, "g"), "m^3/s": (6e4, "l/min")}     # l/min: valve data sheets
+
+
+def display_level(unit: str) -> tuple[float, str]:
+    """(factor, label) to show a *level* of SI ``unit`` (an axis, a CSV column): as
+    :func:`display_unit`, a pressure marked absolute, ``(1e-5, "bar abs")``; a difference
+    (an error, a band, an RMSE) is shown by :func:`display_unit`, ``bar``."""
+    factor, label = display_unit(unit)
+    return (factor, f"{label} abs") if unit == "Pa" else (factor, label)
+
+
+def level_unit(unit: str) -> str:
+    """The SI unit of a level as a CSV header says it: ``Pa abs`` for a pressure."""
+    return "Pa abs" if unit == "Pa" else unit
 
 
 def display_unit(unit: str) -> tuple[float, str]:
@@ -281,6 +295,25 @@ def dimension_of(value):
         if m and m.group(2):
             return unit(unmarked(m.group(2))).dimensionality
     return None
+
+
+def written_unit(values) -> str | None:
+    """The unit every value of ``values`` is written in, if all are quantity strings of
+    one unit (``["2 V/bar", "5 V/bar"]`` -> ``"V/bar"``), else None: a sweep's axis keeps
+    the unit its user wrote."""
+    found = set()
+    for v in values:
+        m = _NUMBER.match(v) if isinstance(v, str) else None
+        if not m or not m.group(2):
+            return None
+        found.add(m.group(2))
+    return found.pop() if len(found) == 1 else None
+
+
+def number_of(value) -> float:
+    """The number a quantity string is written with (``"2 V/bar"`` -> 2.0)."""
+    num, _, den = _NUMBER.match(value).group(1).partition("/")
+    return float(num) / (float(den) if den else 1.0)
 
 
 def is_gauge(value) -> bool:

@@ -51,14 +51,14 @@ def test_closed_loops_overlay_the_reference_on_the_measured_position(name, measu
     """The shipped closed loops declare plot: [[ref, x_V], [pA, pB], [u]] (test_stand
     names transducer.y, which is no output there): simulate --plot draws the reference and
     the transducer's reading (both in the controller's unit) on one axis, the chamber
-    pressures on the next [bar], the command on the last."""
+    pressures on the next [bar abs], the command on the last."""
     out = tmp_path / "p.png"
     assert main(["simulate", str(ROOT / "netlists" / f"{name}.yaml"), "--t-end", "0.3",
                  "--plot", str(out)]) == 0
     fig = saved[0]
     assert faults(fig, name, legend_units=True) == []
     assert shared_axis(fig, "ref", measured) is fig.axes[0]
-    assert shared_axis(fig, "pA", "pB").get_ylabel() == "pA, pB [bar]"
+    assert shared_axis(fig, "pA", "pB").get_ylabel() == "pA, pB [bar abs]"
     assert [labels(ax) for ax in fig.axes[1:]][-1][0].startswith("u [")
 
 
@@ -68,7 +68,7 @@ def test_result_plot_is_the_simulate_figure(loop_run):
     assert faults(fig, "closed_loop", legend_units=True) == []
     assert [labels(ax) for ax in fig.axes] == [
         [f"ref [{_u(loop_run, 'ref')}]", f"x_V [{_u(loop_run, 'x_V')}]"],
-        ["pA [bar]", "pB [bar]"], [f"u [{_u(loop_run, 'u')}]"]]
+        ["pA [bar abs]", "pB [bar abs]"], [f"u [{_u(loop_run, 'u')}]"]]
 
 
 def _u(res, name):
@@ -81,10 +81,10 @@ def test_names_choose_what_is_drawn_one_panel_per_unit(loop_run, saved, tmp_path
     cylinder.x are one curve)."""
     fig = loop_run.plot(names=["x", "pA", "cylinder.x", "pB"])
     assert faults(fig, "closed_loop", legend_units=True) == []
-    assert [labels(ax) for ax in fig.axes] == [["x [mm]"], ["pA [bar]", "pB [bar]"]]
+    assert [labels(ax) for ax in fig.axes] == [["x [mm]"], ["pA [bar abs]", "pB [bar abs]"]]
     assert main(["simulate", str(LOOP), "--t-end", "0.2", "--y", "x,pA,cylinder.x,pB",
                  "--plot", str(tmp_path / "y.png")]) == 0
-    assert [labels(ax) for ax in saved[0].axes] == [["x [mm]"], ["pA [bar]", "pB [bar]"]]
+    assert [labels(ax) for ax in saved[0].axes] == [["x [mm]"], ["pA [bar abs]", "pB [bar abs]"]]
 
 
 def test_result_plot_takes_panels_from_python(loop_run):
@@ -102,7 +102,7 @@ def test_a_panel_of_two_units_gets_a_right_hand_axis(loop_run):
     from sepp_net.plot import plot_result
     fig = plot_result(loop_run, panels=[["x", "pA"]], title="closed_loop")
     assert faults(fig, "closed_loop", legend_units=True) == []
-    assert [ax.get_ylabel() for ax in fig.axes] == ["x [mm]", "pA [bar]"]
+    assert [ax.get_ylabel() for ax in fig.axes] == ["x [mm]", "pA [bar abs]"]
     with pytest.raises(UserError, match="3 units"):
         plot_result(loop_run, panels=[["x", "pA", "v"]])
 
@@ -115,7 +115,7 @@ def test_readme_tank_draws_each_curve_once(saved, tmp_path):
     assert main(["simulate", str(net), "--plot", str(tmp_path / "t.png")]) == 0
     fig = saved[0]
     assert faults(fig, "tank_charge", legend_units=True) == []
-    assert sorted(lab for ax in fig.axes for lab in labels(ax)) == ["T [K]", "p [bar]"]
+    assert sorted(lab for ax in fig.axes for lab in labels(ax)) == ["T [K]", "p [bar abs]"]
 
 
 # -- the plot: key ---------------------------------------------------------------------
@@ -188,12 +188,12 @@ def test_plot_reads_a_units_csv_and_its_units(saved, tmp_path):
     assert main(["plot", str(csv), "--y", "x,pA,valve.vs", "-o", str(tmp_path / "a.png")]) == 0
     fig = saved[0]
     assert faults(fig, "u.csv", legend_units=True) == []
-    assert [ax.get_ylabel() for ax in fig.axes] == ["x [mm]", "pA [bar]", "valve.vs [1/s]"]
+    assert [ax.get_ylabel() for ax in fig.axes] == ["x [mm]", "pA [bar abs]", "valve.vs [1/s]"]
     mm = tmp_path / "mm.csv"
     mm.write_text("time [s],x [mm],pA [bar(g)]\n0,0,0\n1,250,5\n")
     assert main(["plot", str(mm), "-o", str(tmp_path / "b.png")]) == 0
     assert list(saved[1].axes[0].get_lines()[0].get_ydata()) == [0.0, 250.0]
-    assert [ax.get_ylabel() for ax in saved[1].axes] == ["x [mm]", "pA [bar]"]
+    assert [ax.get_ylabel() for ax in saved[1].axes] == ["x [mm]", "pA [bar abs]"]
     assert saved[1].axes[1].get_lines()[0].get_ydata() == pytest.approx([1.01325, 6.01325])
 
 

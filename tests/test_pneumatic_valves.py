@@ -285,12 +285,12 @@ def test_silencer_flow_is_its_datasheet_conductance():
 
 
 def test_relief_valve_settles_where_its_flow_takes_the_feed():
-    """A compressor feeding 3 g/s into 1 L with a relief at 5 bar gauge (band 0.5 bar):
+    """A compressor feeding 3 g/s into 1 L with a relief set at 5 barg (band 0.5 bar):
     steady p solves ISO(C y(p), p, p_atm) = 3 g/s with y = (p − p_atm − 5 bar)/0.5 bar."""
     net = sepp_net.Netlist(name="relief")
     net.add("comp", "pneumatic.Compressor", q_fad=0.003 / RHO0, p_max="100 bar")
     net.add("tank", "pneumatic.Tank", V="1 L", p0="5 bar", heat="isothermal")
-    net.add("rv", "pneumatic.ReliefValve", qn=QN, p_set="5 bar", dp_band="0.5 bar")
+    net.add("rv", "pneumatic.ReliefValve", qn=QN, p_set="5 barg", dp_band="0.5 bar")
     net.add("atm", "pneumatic.Atmosphere")
     for a, b in [("comp.port", "tank.a"), ("tank.b", "rv.P"), ("rv.R", "atm.port")]:
         net.connect(a, b)
@@ -306,7 +306,7 @@ def test_relief_valve_settles_where_its_flow_takes_the_feed():
 def regulator_net(relieving=False, p0="1 atm", consumer=True):
     net = sepp_net.Netlist(name="reg")
     net.add("src", "pneumatic.PressureSource", p="8 bar")
-    net.add("reg", "pneumatic.PressureRegulator", qn=QN, p_set="4 bar", dp_band="0.3 bar")
+    net.add("reg", "pneumatic.PressureRegulator", qn=QN, p_set="4 barg", dp_band="0.3 bar")
     net.add("tank", "pneumatic.Tank", V="0.5 L", p0=p0, heat="isothermal")
     if consumer or relieving:
         net.add("atm", "pneumatic.Atmosphere")
@@ -322,8 +322,9 @@ def regulator_net(relieving=False, p0="1 atm", consumer=True):
 
 
 def test_regulator_droop_matches_its_proportional_band():
-    """Steady: y = (p_set − (pA − p_atm))/dp_band and ISO(C y, 8 bar, pA) = ISO(2e-9, pA,
-    p_atm) (consumer choked): pA solved by hand; the droop p_set − pA_g = dp_band·y."""
+    """Steady: y = (p_set − pA)/dp_band (p_set = 4 barg = p_atm + 4 bar absolute) and
+    ISO(C y, 8 bar, pA) = ISO(2e-9, pA, p_atm) (consumer choked): pA solved by hand; the
+    droop p_set − pA = dp_band·y."""
     res = regulator_net().simulate(t_end=2.0, output_step=1e-2, rtol=1e-8)
     C = c_of_qn(QN)
 

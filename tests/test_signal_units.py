@@ -137,7 +137,7 @@ def test_closed_loop_csv_headers_carry_volts():
     assert model.unit("transducer.y") == "V" and model.unit("transducer.k") == "V/m"
     res = model.simulate(t_end=0.01)
     header = res.to_csv(units=True).splitlines()[0].split(",")
-    assert {"u [V]", "ref [V]", "x [m]", "pA [Pa]"} <= set(header)
+    assert {"u [V]", "ref [V]", "x [m]", "pA [Pa abs]"} <= set(header)
     assert res.unit("u") == res.unit("ref") == model.unit("u_ref") == "V"
 
 

@@ -5,7 +5,7 @@
   adiabatic energy balance d(pV) + (k−1) p dV = k R Ts dm (choked ISO 6358 inflow) and the
   isentropic blow-down ∫ −dm/ṁ_out, within 2 % (adiabatic run), 3 % / bounds with walls;
 * regulator, receiver and a demand step: both steady pressures vs the balance
-  ISO(C y, ps, pA) = Σ consumers with y = (p_set − pA_g)/band (1e-5), the droop time vs
+  ISO(C y, ps, pA) = Σ consumers with y = (p_set − pA)/band, p_set = 4 barg absolute (1e-5), the droop time vs
   the linearised regulator-tank model (5 %);
 * 3/2 valve, 5 m hose, cylinder: the front delay vs L/c, c = sqrt(k R T) (5 %).
 """

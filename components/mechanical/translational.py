@@ -61,7 +61,7 @@ class Mass(Component, type_name="mechanical.Mass"):
     (the cylinder's moving mass M).
     """
     flange = Port("translational", storage=True, doc="the mass's flange (x, v of the mass)")
-    m = Param("kg", default=1.0, min=0, min_open=True, doc="mass")
+    m = Param("kg", default=1.0, min=0, plausible=(1e-4, 1e4), min_open=True, doc="mass")
     x0 = Param("m", default=0.0, doc="initial position")
     v0 = Param("m/s", default=0.0, doc="initial velocity")
     x = State("m", start="x0", nominal=0.1, doc="position")

@@ -29,9 +29,11 @@ def stops(x, v, x_max, k, c, eps):
 class ChamberGas(Component):
     """Partial base: the gas parameters of an actuator's chambers (initial temperature,
     wall heat transfer, the ambient outside), shared with pneumatic.Cylinder."""
-    T0 = Param("K", default=293.15, min=0, min_open=True, doc="initial gas temperature")
+    T0 = Param("K", default=293.15, min=0, plausible=(200.0, 600.0), min_open=True,
+               doc="initial gas temperature")
     h = Param("W/(m^2*K)", default=50.0, min=0, doc="wall heat-transfer coefficient (0: adiabatic)")
-    T_wall = Param("K", default=293.15, min=0, min_open=True, doc="wall temperature")
+    T_wall = Param("K", default=293.15, min=0, plausible=(200.0, 600.0), min_open=True,
+                   doc="wall temperature")
     p_atm = Param("Pa", default=101325.0, min=0, doc="ambient pressure outside")
 
 
@@ -53,10 +55,14 @@ class Chambers(ChamberGas):
 
 class TwoChambers(Chambers):
     """Partial base: dead volumes, initial pressures and states of chambers A and B."""
-    V0_A = Param("m^3", default=2e-6, min=0, min_open=True, doc="dead volume of chamber A")
-    V0_B = Param("m^3", default=2e-6, min=0, min_open=True, doc="dead volume of chamber B")
-    pA0 = Param("Pa", default=101325.0, min=0, min_open=True, doc="initial pressure in A")
-    pB0 = Param("Pa", default=101325.0, min=0, min_open=True, doc="initial pressure in B")
+    V0_A = Param("m^3", default=2e-6, min=0, plausible=(1e-9, 1e-2), min_open=True,
+                 doc="dead volume of chamber A")
+    V0_B = Param("m^3", default=2e-6, min=0, plausible=(1e-9, 1e-2), min_open=True,
+                 doc="dead volume of chamber B")
+    pA0 = Param("Pa", default=101325.0, min=0, plausible=flow.P_ABS, min_open=True,
+                doc="initial pressure in A")
+    pB0 = Param("Pa", default=101325.0, min=0, plausible=flow.P_ABS, min_open=True,
+                doc="initial pressure in B")
     pA = State("Pa", start="pA0", nominal=1e5, doc="pressure in chamber A")
     TA = State("K", start="T0", nominal=300.0, doc="temperature in chamber A")
     pB = State("Pa", start="pB0", nominal=1e5, doc="pressure in chamber B")
@@ -95,11 +101,15 @@ class SingleActingCylinder(Chambers, LinearStops, type_name="pneumatic.SingleAct
     rod = Port("translational", doc="rod (x = 0 retracted, + = extension)")
     kind = Param(default="push", structural=True, choices=("push", "pull"),
                  doc="push: pressure extends, spring retracts; pull: the reverse")
-    bore = Param("m", default=0.032, min=0, min_open=True, doc="piston diameter D")
-    rod_diameter = Param("m", default=0.012, min=0, doc="rod diameter d (pull type area)")
-    stroke = Param("m", default=0.05, min=0, min_open=True, doc="stroke")
-    V0 = Param("m^3", default=5e-6, min=0, min_open=True, doc="dead volume of the chamber")
-    p0 = Param("Pa", default=101325.0, min=0, min_open=True, doc="initial chamber pressure")
+    bore = Param("m", default=0.032, min=0, plausible=(2e-3, 0.5), min_open=True,
+                 doc="piston diameter D")
+    rod_diameter = Param("m", default=0.012, min=0, plausible=(None, 0.3),
+                         doc="rod diameter d (pull type area)")
+    stroke = Param("m", default=0.05, min=0, plausible=(1e-3, 3.0), min_open=True, doc="stroke")
+    V0 = Param("m^3", default=5e-6, min=0, plausible=(1e-9, 1e-2), min_open=True,
+               doc="dead volume of the chamber")
+    p0 = Param("Pa", default=101325.0, min=0, plausible=flow.P_ABS, min_open=True,
+               doc="initial chamber pressure")
     k_spring = Param("N/m", default=1000.0, min=0, doc="return spring rate k")
     F_spring0 = Param("N", default=20.0, min=0, doc="spring preload F0 at the rest position")
     p = State("Pa", start="p0", nominal=1e5, doc="chamber pressure")
@@ -145,8 +155,9 @@ class RodlessCylinder(TwoChambers, LinearStops, type_name="pneumatic.RodlessCyli
     A = Port("pneumatic", storage=True, doc="chamber A port (pushes the carriage to +x)")
     B = Port("pneumatic", storage=True, doc="chamber B port")
     carriage = Port("translational", doc="carriage (x = 0 at the A end)")
-    bore = Param("m", default=0.025, min=0, min_open=True, doc="piston diameter D")
-    stroke = Param("m", default=0.5, min=0, min_open=True, doc="stroke")
+    bore = Param("m", default=0.025, min=0, plausible=(2e-3, 0.5), min_open=True,
+                 doc="piston diameter D")
+    stroke = Param("m", default=0.5, min=0, plausible=(1e-3, 3.0), min_open=True, doc="stroke")
     x = Var("m", nominal=0.1, doc="carriage position")
     F_pressure = Var("N", nominal=100.0, doc="pressure force (pA − pB) A in +x")
 
@@ -180,8 +191,10 @@ class RotaryActuator(TwoChambers, type_name="pneumatic.RotaryActuator"):
     A = Port("pneumatic", storage=True, doc="chamber A port (turns the shaft to +phi)")
     B = Port("pneumatic", storage=True, doc="chamber B port")
     shaft = Port("rotational", doc="output shaft (phi = 0 at the A end)")
-    vane_width = Param("m", default=0.03, min=0, min_open=True, doc="vane width w (axial)")
-    radius = Param("m", default=0.03, min=0, min_open=True, doc="outer radius R of the vane")
+    vane_width = Param("m", default=0.03, min=0, plausible=(1e-3, 0.5), min_open=True,
+                       doc="vane width w (axial)")
+    radius = Param("m", default=0.03, min=0, plausible=(1e-3, 0.5), min_open=True,
+                   doc="outer radius R of the vane")
     hub_ratio = Param("1", default=1 / 3, min=0, max=0.95, doc="hub radius over vane radius r/R")
     swing = Param("rad", default=math.pi, min=0, min_open=True, max=1.9 * math.pi,
                   doc="swing angle")
@@ -226,9 +239,12 @@ class Gripper(TwoChambers, LinearStops, type_name="pneumatic.Gripper"):
     A = Port("pneumatic", storage=True, doc="closing chamber port (chamber A)")
     B = Port("pneumatic", storage=True, doc="opening chamber port (chamber B)")
     jaw = Port("translational", doc="one jaw (x = 0 fully open, + = closing)")
-    bore = Param("m", default=0.016, min=0, min_open=True, doc="piston diameter D")
-    rod_diameter = Param("m", default=0.006, min=0, doc="piston rod diameter d")
-    jaw_stroke = Param("m", default=0.005, min=0, min_open=True, doc="travel of each jaw")
+    bore = Param("m", default=0.016, min=0, plausible=(2e-3, 0.5), min_open=True,
+                 doc="piston diameter D")
+    rod_diameter = Param("m", default=0.006, min=0, plausible=(None, 0.3),
+                         doc="piston rod diameter d")
+    jaw_stroke = Param("m", default=0.005, min=0, plausible=(1e-4, 0.1), min_open=True,
+                       doc="travel of each jaw")
     ratio = Param("1", default=0.5, min=0, min_open=True, doc="jaw travel per piston travel")
     jaws = Param("1", default=2, min=1, doc="number of jaws")
     efficiency = Param("1", default=0.9, min=0, min_open=True, max=1,

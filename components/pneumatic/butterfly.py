@@ -82,9 +82,10 @@ class ButterflyValve(Restriction, type_name="pneumatic.ButterflyValve"):
     interp = Param(default="log", structural=True, choices=("log", "linear"),
                    doc="PCHIP on log Cv (default) or on Cv itself")
     angle = Param("rad", default=math.pi / 2, doc="disc angle when the flange is not connected")
-    D = Param("m", default=0.2, min=0, min_open=True, doc="nominal diameter (torque)")
+    D = Param("m", default=0.2, min=0, plausible=(1e-2, 5.0), min_open=True,
+              doc="nominal diameter (torque)")
     Ct = Param("1", default=0.0, doc="hydrodynamic torque coefficient (self-closing if > 0)")
-    dp_small = Param("Pa", default=100.0, min=0, min_open=True,
+    dp_small = Param("Pa", default=100.0, min=0, min_open=True, delta=True,
                      doc="regularisation pressure drop of regRoot (iec60534)")
     theta = Var("deg", nominal=10.0, doc="disc angle used in the tables")
     Cv = Var("1", nominal=100.0, doc="flow coefficient")

@@ -51,13 +51,18 @@ class Cylinder(LinearStops, ChamberGas, StribeckParams, type_name="pneumatic.Cyl
     travel = "stroke"     # geometry: the rod runs from 0 to stroke (read by the diagnosis)
     kind = Param(default="asymmetric", structural=True, choices=("asymmetric", "symmetric"),
                  doc="single rod, or through rod (equal areas)")
-    bore = Param("m", default=0.1, min=0, min_open=True, doc="piston diameter D")
-    rod_diameter = Param("m", default=0.05, min=0, doc="rod diameter d")
-    stroke = Param("m", default=0.4, min=0, min_open=True, doc="stroke L")
-    V0_A = Param("m^3", default=50e-6, min=0, min_open=True, doc="dead volume of chamber A")
-    V0_B = Param("m^3", default=50e-6, min=0, min_open=True, doc="dead volume of chamber B")
-    pA0 = Param("Pa", default=101325.0, min=0, min_open=True, doc="initial pressure in A")
-    pB0 = Param("Pa", default=101325.0, min=0, min_open=True, doc="initial pressure in B")
+    bore = Param("m", default=0.1, min=0, plausible=(2e-3, 0.5), min_open=True,
+                 doc="piston diameter D")
+    rod_diameter = Param("m", default=0.05, min=0, plausible=(None, 0.3), doc="rod diameter d")
+    stroke = Param("m", default=0.4, min=0, plausible=(1e-3, 3.0), min_open=True, doc="stroke L")
+    V0_A = Param("m^3", default=50e-6, min=0, plausible=(1e-9, 1e-2), min_open=True,
+                 doc="dead volume of chamber A")
+    V0_B = Param("m^3", default=50e-6, min=0, plausible=(1e-9, 1e-2), min_open=True,
+                 doc="dead volume of chamber B")
+    pA0 = Param("Pa", default=101325.0, min=0, plausible=flow.P_ABS, min_open=True,
+                doc="initial pressure in A")
+    pB0 = Param("Pa", default=101325.0, min=0, plausible=flow.P_ABS, min_open=True,
+                doc="initial pressure in B")
     x_eps = Param("m", default=1e-5, min=0, min_open=True, doc="end-stop smoothing width")
     K_leak = Param("kg/(s*Pa)", default=0.0, min=0, doc="internal leakage conductance A <-> B")
     K_leak_ext = Param("kg/(s*Pa)", default=0.0, min=0, doc="rod-seal leakage B -> atmosphere")

@@ -6,9 +6,9 @@ pneumatic.Atmosphere or a pneumatic.Silencer.
 
 Actuation (the same for every type): a solenoid command ``u`` (energised when u passes
 half of ``u_on``: a 0/1 signal or a 24 V coil) and/or a pneumatic pilot port ``X``
-(actuated when its gauge pressure passes ``p_pilot``); either actuates (OR). The other
-side (12: ``u12``, ``Y``) resets a bistable valve or drives the 5/3 to its − position.
-The spool is a first-order state, τ ẋ = target − x, so the switching (response) time
+(actuated when its pressure passes ``p_pilot``, absolute like every pressure: ``2 barg``);
+either actuates (OR). The other side (12: ``u12``, ``Y``) resets a bistable valve or
+drives the 5/3 to its − position. The spool is a first-order state, τ ẋ = target − x, so the switching (response) time
 to 90 % of the stroke is τ ln 10 ≈ 2.3 τ. Each path is a :class:`FlowPath` of open
 conductance C (or qn, or S = Cd·A) scaled by the opening of its metering edge,
 :func:`flow.edge_opening` with the overlap ``overlap`` (exactly closed while covered).
@@ -32,12 +32,12 @@ class Actuated(Component):
     Y = Port("pneumatic", required=False, doc="pilot port 12 (draws no flow)")
     u_on = Param("*", default=1.0, min=0, min_open=True,
                  doc="nominal solenoid command (1 for 0/1 signals, 24 V for a 24 V coil)")
-    p_pilot = Param("Pa", default=2e5, min=0, min_open=True,
-                    doc="pilot switching pressure (gauge)")
-    dp_pilot = Param("Pa", default=0.2e5, min=0, min_open=True,
+    p_pilot = Param("Pa", default="2 barg", min=0, min_open=True, plausible=(0.5e5, 100e5),
+                    doc="pilot switching pressure, absolute (write it gauge: 2 barg)")
+    dp_pilot = Param("Pa", default=0.2e5, min=0, min_open=True, delta=True,
                      doc="pilot pressure band over which the spool is pushed over")
     p_atm = Param("Pa", default=P_ATM_QN, min=0, min_open=True,
-                  doc="ambient pressure (gauge reference of the pilot)")
+                  doc="ambient pressure (of an open pilot port)")
     tau = Param("s", default=5e-3, min=0, min_open=True,
                 doc="switching time constant (response time to 90 % = 2.3 τ)")
 
@@ -51,8 +51,7 @@ class Actuated(Component):
             return s_u
         self.eq(port.m_flow, 0.0)
         self.eq(port.H_flow, 0.0)
-        s_x = pressure_opening(port.p - self.p_atm, self.p_pilot - 0.5 * self.dp_pilot,
-                               self.dp_pilot)
+        s_x = pressure_opening(port.p, self.p_pilot - 0.5 * self.dp_pilot, self.dp_pilot)
         return s_u + s_x - s_u * s_x
 
 
@@ -92,7 +91,7 @@ class Valve22(TwoPosition, type_name="pneumatic.Valve22"):
     actuated. The path is ISO 6358-1:2013, ṁ = C y ρ0 pu sqrt(T0/Tu) [1 − ((r − b)/(1 − b))²]^m
     (C from the data-sheet qn, see :mod:`.valve_laws`), or thesis eq. (4.4) with S = Cd·A;
     y = the edge opening of the first-order spool.
-    Actuation: solenoid ``u`` (switches at u_on/2) or pilot ``X`` (at p_pilot gauge), either
+    Actuation: solenoid ``u`` (switches at u_on/2) or pilot ``X`` (at p_pilot, absolute), either
     one; spool τ ẋ = s14 − x (monostable) or the latch τ ẋ = s14 (1 − s12)(1 − x) −
     s12 (1 − s14) x (``memory: bistable``, reset by ``u12`` / ``Y``). Data sheet: C, or
     qn (l/min ANR at 6 → 5 bar gauge), C = qn/(p1 sqrt(1 − ((p2/p1 − b)/(1 − b))²)).
@@ -119,7 +118,7 @@ class Valve32(TwoPosition, ExhaustPaths, type_name="pneumatic.Valve32"):
     ``normal: closed`` (NC): rest A→R, actuated P→A; ``normal: open`` (NO): rest P→A,
     actuated A→R. Paths: ISO 6358-1:2013 with C (or qn) for P→A and C_ex (or qn_ex) for
     A→R, or thesis eq. (4.4).
-    Actuation: solenoid ``u`` (switches at u_on/2) or pilot ``X`` (at p_pilot gauge), either
+    Actuation: solenoid ``u`` (switches at u_on/2) or pilot ``X`` (at p_pilot, absolute), either
     one; spool τ ẋ = s14 − x (monostable) or the latch τ ẋ = s14 (1 − s12)(1 − x) −
     s12 (1 − s14) x (``memory: bistable``, reset by ``u12`` / ``Y``). Data sheet: C, or
     qn (l/min ANR at 6 → 5 bar gauge), C = qn/(p1 sqrt(1 − ((p2/p1 − b)/(1 − b))²)).
@@ -174,7 +173,7 @@ class Valve52(TwoPosition, FiveWay, type_name="pneumatic.Valve52"):
     solenoid) or bistable (double solenoid / double pilot, keeps its position).
     Paths: ISO 6358-1:2013 with C (or qn) for P→A, P→B and C_ex (or qn_ex) for A→EA,
     B→EB, or thesis eq. (4.4).
-    Actuation: solenoid ``u`` (switches at u_on/2) or pilot ``X`` (at p_pilot gauge), either
+    Actuation: solenoid ``u`` (switches at u_on/2) or pilot ``X`` (at p_pilot, absolute), either
     one; spool τ ẋ = s14 − x (monostable) or the latch τ ẋ = s14 (1 − s12)(1 − x) −
     s12 (1 − s14) x (``memory: bistable``, reset by ``u12`` / ``Y``). Data sheet: C, or
     qn (l/min ANR at 6 → 5 bar gauge), C = qn/(p1 sqrt(1 − ((p2/p1 − b)/(1 − b))²)).
@@ -196,7 +195,7 @@ class Valve53(Actuated, FlowPath, FiveWay, type_name="pneumatic.Valve53"):
     blocked). A path open in the centre and in an outer position has the opening
     y_c + y_s − y_c y_s. Paths: ISO 6358-1:2013 (C or qn; exhausts C_ex or qn_ex) or thesis
     eq. (4.4). Actuation: solenoids ``u`` (14) and ``u12`` (12), switching at u_on/2, or
-    pilots ``X`` and ``Y`` at p_pilot (gauge). Reference test: steady flow of each path in
+    pilots ``X`` and ``Y`` at p_pilot (absolute). Reference test: steady flow of each path in
     the three positions vs the ISO 6358 formula by hand (tests/test_pneumatic_valves.py).
     """
     centre = Param(default="closed", structural=True, choices=("closed", "exhaust", "pressure"),

@@ -46,6 +46,7 @@ T0_ISO = 293.15                                 # K
 B_ISO = 0.5283                                  # default critical pressure ratio b
 
 P_MIN = 1.0                                     # Pa: guards divisions by the upstream p
+P_ABS = (0.5e5, 100e5)        # Pa: plausible absolute pressures (a Param's plausible range)
 T_MIN = 1.0                                     # K: guards sqrt(T)
 AREA_FLOOR = 1e-18                              # m²: the smallest flow area (see open_area)
 

@@ -79,16 +79,20 @@ class Line(Component, type_name="pneumatic.Line"):
     a = Port("pneumatic", storage=True, required=False,
              doc="end a: the first cell (open: a closed end)")
     b = Port("pneumatic", doc="end b: the last segment's outlet (connect a storage)")
-    length = Param("m", default=5.0, min=0, min_open=True, doc="length L")
-    diameter = Param("m", default=0.006, min=0, min_open=True, doc="inner diameter D")
+    length = Param("m", default=5.0, min=0, plausible=(1e-2, 200.0), min_open=True, doc="length L")
+    diameter = Param("m", default=0.006, min=0, plausible=(2e-4, 0.2), min_open=True,
+                     doc="inner diameter D")
     N = Param(default=10, structural=True, choices=tuple(range(1, N_MAX + 1)),
               doc="number of cells (segment length L/N)")
     roughness = Param("m", default=1.5e-6, min=0, doc="absolute wall roughness ε")
     mu = Param("Pa*s", default=flow.MU_AIR, min=0, min_open=True, doc="dynamic viscosity")
     h = Param("W/(m^2*K)", default=50.0, min=0, doc="wall heat-transfer coefficient")
-    T_wall = Param("K", default=293.15, min=0, min_open=True, doc="wall temperature")
-    p0 = Param("Pa", default=101325.0, min=0, min_open=True, doc="initial pressure")
-    T0 = Param("K", default=293.15, min=0, min_open=True, doc="initial temperature")
+    T_wall = Param("K", default=293.15, min=0, plausible=(200.0, 600.0), min_open=True,
+                   doc="wall temperature")
+    p0 = Param("Pa", default=101325.0, min=0, plausible=flow.P_ABS, min_open=True,
+               doc="initial pressure")
+    T0 = Param("K", default=293.15, min=0, plausible=(200.0, 600.0), min_open=True,
+               doc="initial temperature")
     _cell_states(locals())
     m_flow_a = Var("kg/s", nominal=1e-3, start=0.0, doc="mass flow into the line at a")
     m_flow_b = Var("kg/s", nominal=1e-3, start=0.0, doc="mass flow out of the line at b")
@@ -166,7 +170,8 @@ class Compressor(Component, type_name="pneumatic.Compressor"):
     q_fad = Param("m^3/s", default=200 / 60000, min=0, doc="free-air delivery (ANR)")
     p_max = Param("Pa", default=11e5, min=0, min_open=True, doc="shut-off pressure (absolute)")
     p_atm = Param("Pa", default=101325.0, min=0, min_open=True, doc="ambient (suction) pressure")
-    T_out = Param("K", default=293.15, min=0, min_open=True, doc="delivery temperature")
+    T_out = Param("K", default=293.15, min=0, plausible=(200.0, 600.0), min_open=True,
+                  doc="delivery temperature")
     n = Input("1", default=1.0, doc="speed / load fraction (0 stopped, 1 full)")
     m_flow = Var("kg/s", nominal=1e-3, start=0.0, doc="delivered mass flow")
 

@@ -44,8 +44,8 @@ class CheckValve(PressureOperated, type_name="pneumatic.CheckValve"):
     """
     a = Port("pneumatic", doc="inlet")
     b = Port("pneumatic", doc="outlet (flow a → b only)")
-    p_crack = Param("Pa", default=0.1e5, min=0, doc="cracking pressure pa − pb")
-    dp_open = Param("Pa", default=0.1e5, min=0, min_open=True,
+    p_crack = Param("Pa", default=0.1e5, min=0, delta=True, doc="cracking pressure pa − pb")
+    dp_open = Param("Pa", default=0.1e5, min=0, min_open=True, delta=True,
                     doc="pressure rise above cracking to full opening")
 
     def equations(self):
@@ -53,9 +53,12 @@ class CheckValve(PressureOperated, type_name="pneumatic.CheckValve"):
 
 
 class ReliefValve(PressureOperated, type_name="pneumatic.ReliefValve"):
-    """Pressure-relief valve P → R: opens when pP − pR exceeds the set pressure.
+    """Pressure-relief valve P → R: opens when pP exceeds the set pressure (R vented).
 
-    y = (pP − pR − p_set)/dp_band clipped to [0, 1] (C¹): a direct-acting poppet whose
+    y = (pP − pR − (p_set − p_atm))/dp_band clipped to [0, 1] (C¹): a direct-acting
+    poppet whose spring holds p_set − p_atm, the set pressure over the ambient its
+    spring was set against; R at p_atm, it cracks at pP = p_set (absolute, like every
+    pressure: write it gauge, ``p_set: 6 barg``); a back pressure on R adds to it. Its
     lift grows over the override band dp_band (the set pressure is the cracking pressure,
     as in ISO 4126 / Simscape's relief valve). Flow: ISO 6358-1:2013 or thesis eq. (4.4);
     ``m_flow`` is the relief flow P -> R. Reference test: a tank fed by a constant flow
@@ -64,12 +67,15 @@ class ReliefValve(PressureOperated, type_name="pneumatic.ReliefValve"):
     """
     P = Port("pneumatic", doc="protected side")
     R = Port("pneumatic", doc="relief outlet (atmosphere)")
-    p_set = Param("Pa", default=6e5, min=0, doc="set (cracking) pressure pP − pR")
-    dp_band = Param("Pa", default=0.5e5, min=0, min_open=True,
+    p_set = Param("Pa", default="6 barg", min=0, min_open=True, plausible=(0.5e5, 100e5),
+                  doc="set (cracking) pressure, absolute (R at p_atm)")
+    dp_band = Param("Pa", default=0.5e5, min=0, min_open=True, delta=True,
                     doc="override: pressure rise above p_set to full opening")
+    p_atm = Param("Pa", default=P_ATM_QN, min=0, min_open=True,
+                  doc="ambient pressure the spring is set against")
 
     def equations(self):
-        self.operate(self.P, self.R, self.p_set, self.dp_band)
+        self.operate(self.P, self.R, self.p_set - self.p_atm, self.dp_band)
 
 
 class FlowControl(FlowPath, type_name="pneumatic.FlowControl"):
@@ -90,8 +96,8 @@ class FlowControl(FlowPath, type_name="pneumatic.FlowControl"):
     C_thr = Param("m^3/(s*Pa)", default=0.0, min=0,
                   doc="sonic conductance of the fully open throttle; 0 = from qn_thr")
     S_thr = Param("m^2", default=2e-6, min=0, doc="effective area of the open throttle (eq44)")
-    p_crack = Param("Pa", default=0.1e5, min=0, doc="cracking pressure of the check")
-    dp_open = Param("Pa", default=0.1e5, min=0, min_open=True,
+    p_crack = Param("Pa", default=0.1e5, min=0, delta=True, doc="cracking pressure of the check")
+    dp_open = Param("Pa", default=0.1e5, min=0, min_open=True, delta=True,
                     doc="pressure rise above cracking to a fully open check")
     m_flow = Var("kg/s", nominal=1e-3, start=0.0, doc="mass flow a -> b (both paths)")
 
@@ -117,8 +123,9 @@ class QuickExhaust(ExhaustPaths, FlowPath, type_name="pneumatic.QuickExhaust"):
     P = Port("pneumatic", doc="inlet from the directional valve")
     A = Port("pneumatic", doc="working port (cylinder)")
     R = Port("pneumatic", doc="exhaust")
-    p_crack = Param("Pa", default=0.1e5, min=0, doc="pressure difference that moves the lip")
-    dp_open = Param("Pa", default=0.1e5, min=0, min_open=True,
+    p_crack = Param("Pa", default=0.1e5, min=0, delta=True,
+                    doc="pressure difference that moves the lip")
+    dp_open = Param("Pa", default=0.1e5, min=0, min_open=True, delta=True,
                     doc="pressure rise above p_crack to a fully open path")
     m_flow_A = Var("kg/s", nominal=1e-3, start=0.0, doc="mass flow into A (fill − exhaust)")
 
@@ -141,7 +148,7 @@ class LogicValve(FlowPath):
     X = Port("pneumatic", doc="inlet 1")
     Y = Port("pneumatic", doc="inlet 1 (second)")
     A = Port("pneumatic", doc="outlet 2")
-    dp_switch = Param("Pa", default=0.05e5, min=0, min_open=True,
+    dp_switch = Param("Pa", default=0.05e5, min=0, min_open=True, delta=True,
                       doc="pressure difference that moves the ball across")
     s = Var("1", nominal=1.0, doc="ball position (1: Y closed, 0: X closed)")
     m_flow_A = Var("kg/s", nominal=1e-3, start=0.0, doc="mass flow out into A")
@@ -190,7 +197,9 @@ class TwinPressureValve(LogicValve, type_name="pneumatic.TwinPressureValve"):
 class PressureRegulator(ExhaustPaths, FlowPath, type_name="pneumatic.PressureRegulator"):
     """Pressure regulator (reducing valve), relieving when R is connected.
 
-    Diaphragm (first order): τ ẏ = sat(e/dp_band) − y, e = p_set − (pA − p_atm).
+    Diaphragm (first order): τ ẏ = sat(e/dp_band) − y, e = p_set − pA, p_set the
+    absolute set pressure (write it gauge, ``p_set: 4 barg``: the netlist's ambient plus
+    4 bar).
     Supply P→A opening c1_sat(y) (C or qn); relief A→R opening c1_sat(−y − dp_relief/dp_band)
     (C_ex or qn_ex): it vents when pA rises dp_relief above p_set. Steady droop: the
     outlet falls dp_band from the no-flow set point to the full-open flow, pA = p_set −
@@ -202,13 +211,15 @@ class PressureRegulator(ExhaustPaths, FlowPath, type_name="pneumatic.PressureReg
     P = Port("pneumatic", doc="inlet 1")
     A = Port("pneumatic", doc="regulated outlet 2")
     R = Port("pneumatic", required=False, doc="relief exhaust 3 (open: non-relieving)")
-    p_set = Param("Pa", default=4e5, min=0, min_open=True, doc="set pressure (gauge)")
-    dp_band = Param("Pa", default=0.3e5, min=0, min_open=True,
+    p_set = Param("Pa", default="4 barg", min=0, min_open=True, plausible=(0.5e5, 100e5),
+                  doc="set pressure, absolute (outlet pressure at no flow)")
+    dp_band = Param("Pa", default=0.3e5, min=0, min_open=True, delta=True,
                     doc="proportional band: droop from no flow to full opening")
-    dp_relief = Param("Pa", default=0.1e5, min=0,
+    dp_relief = Param("Pa", default=0.1e5, min=0, delta=True,
                       doc="rise above p_set at which the relief opens")
     tau = Param("s", default=0.02, min=0, min_open=True, doc="diaphragm time constant")
-    p_atm = Param("Pa", default=P_ATM_QN, min=0, min_open=True, doc="ambient pressure")
+    p_atm = Param("Pa", default=P_ATM_QN, min=0, min_open=True,
+                  doc="ambient pressure (of R when it is left open)")
     y0 = Param("1", default=0.0, min=-2, max=1, doc="initial diaphragm position")
     y = State("1", start="y0", nominal=1.0, doc="diaphragm position (> 0 supply, < 0 relief)")
     m_flow_A = Var("kg/s", nominal=1e-3, start=0.0, doc="mass flow out into A")
@@ -216,7 +227,7 @@ class PressureRegulator(ExhaustPaths, FlowPath, type_name="pneumatic.PressureReg
     def equations(self):
         P, A, R = self.P, self.A, self.R
         rel = self.dp_relief / self.dp_band
-        e = (self.p_set - (A.p - self.p_atm)) / self.dp_band
+        e = (self.p_set - A.p) / self.dp_band
         self.der(self.y, (smooth.sat(e, -1.5 - rel, 1.5) - self.y) / self.tau)
         m_in, H_in = self.path(P, A, clip01(self.y), self.conductance())
         flows = [(P, A, m_in, H_in)]
@@ -243,7 +254,8 @@ class Silencer(FlowPath, type_name="pneumatic.Silencer"):
     """
     a = Port("pneumatic", doc="inlet (from an exhaust port)")
     p_atm = Param("Pa", default=P_ATM_QN, min=0, min_open=True, doc="ambient pressure")
-    T_atm = Param("K", default=flow.T0_ISO, min=0, min_open=True, doc="ambient temperature")
+    T_atm = Param("K", default=flow.T0_ISO, min=0, plausible=(200.0, 600.0), min_open=True,
+                  doc="ambient temperature")
     m_flow = Var("kg/s", nominal=1e-3, start=0.0, doc="mass flow exhausted through a")
 
     def equations(self):

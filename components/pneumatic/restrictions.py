@@ -62,7 +62,7 @@ class Orifice(Restriction, type_name="pneumatic.Orifice"):
     flow by symmetry and the upwind enthalpy flow ṁ cp T_up.
     Units: ṁ kg/s (a -> b positive), Ḣ W.
     """
-    area = Param("m^2", default=7e-6, min=0,
+    area = Param("m^2", default=7e-6, min=0, plausible=(None, 1e-2),
                  doc="geometric area A (0: closed, a 1e-18 m² leak remains)")
     cd = Param("1", default=0.72, min=0, max=1, doc="discharge coefficient (constant model)")
     law = Param(default="eq44", structural=True, choices=("eq44", "iso6358"),
@@ -100,11 +100,12 @@ class Diffuser(Component, type_name="pneumatic.Diffuser"):
     diffuser [kg/s]. Reference test: tests/test_pneumatic_components.py (eq. 4.4 flow).
     """
     a = Port("pneumatic", doc="inlet")
-    area = Param("m^2", default=325e-6, min=0, doc="orifice area")
+    area = Param("m^2", default=325e-6, min=0, plausible=(None, 1e-2), doc="orifice area")
     cd = Param("1", default=0.7, min=0, max=1, doc="discharge coefficient")
     p_back = Param("Pa", default=101325.0, min=0, min_open=True,
                    doc="back-pressure (atmosphere, or + water head)")
-    T_back = Param("K", default=293.15, min=0, min_open=True, doc="temperature of the back side")
+    T_back = Param("K", default=293.15, min=0, plausible=(200.0, 600.0), min_open=True,
+                   doc="temperature of the back side")
     b_lam = Param("1", default=flow.B_LAM, min=0.6, max=0.99999, doc="laminar blend start")
     m_flow = Var("kg/s", nominal=1e-2, start=0.0, doc="mass flow out of a through the diffuser")
     exhausted = Exhaust("a")
@@ -131,8 +132,9 @@ class Pipe(Restriction, type_name="pneumatic.Pipe"):
     Volume-Pipe-Volume cells) for the line capacitance.
     Units: m, Pa·s; ṁ kg/s (a -> b positive).
     """
-    length = Param("m", default=1.0, min=0, min_open=True, doc="length L")
-    diameter = Param("m", default=0.006, min=0, min_open=True, doc="inner diameter D")
+    length = Param("m", default=1.0, min=0, plausible=(1e-3, 100.0), min_open=True, doc="length L")
+    diameter = Param("m", default=0.006, min=0, plausible=(2e-4, 0.2), min_open=True,
+                     doc="inner diameter D")
     roughness = Param("m", default=1.5e-6, min=0, doc="absolute wall roughness ε")
     zeta = Param("1", default=0.0, min=0, doc="sum of minor-loss coefficients ζ")
     mu = Param("Pa*s", default=flow.MU_AIR, min=0, min_open=True, doc="dynamic viscosity of air")

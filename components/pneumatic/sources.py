@@ -10,7 +10,7 @@ import casadi as ca
 from sepp_net.accounting import Exhaust, Supply
 from sepp_net.component import Component, Input, Param, Port, Var
 
-from .flow import R_AIR
+from .flow import P_ABS, R_AIR
 
 
 class PressureSource(Component, type_name="pneumatic.PressureSource"):
@@ -24,10 +24,12 @@ class PressureSource(Component, type_name="pneumatic.PressureSource"):
     (8 barA), 293.15 K.
     """
     port = Port("pneumatic", doc="supply port (the source sets its p and T)", storage=True)
-    p = Param("Pa", default=7e5, min=0, min_open=True, doc="absolute supply pressure")
-    T = Param("K", default=293.15, min=0, min_open=True, doc="supply temperature")
+    p = Param("Pa", default=7e5, min=0, plausible=P_ABS, min_open=True,
+              doc="absolute supply pressure")
+    T = Param("K", default=293.15, min=0, plausible=(200.0, 600.0), min_open=True,
+              doc="supply temperature")
     p_in = Input("Pa", doc="pressure command; overrides p when connected", default="p")
-    p_min = Param("Pa", default=1000.0, min=0, min_open=True,
+    p_min = Param("Pa", default=1000.0, min=0, min_open=True, plausible=(0.0, 1e5),
                   doc="lowest absolute pressure a command p_in can set")
     m_flow = Var("kg/s", nominal=1e-3, start=0.0, doc="mass flow delivered (out of the source)")
     drawn = Supply("port", gas_constant=R_AIR)
@@ -47,8 +49,10 @@ class Atmosphere(Component, type_name="pneumatic.Atmosphere"):
     ``m_flow`` is the mass flow into the atmosphere (exhaust positive) [kg/s].
     """
     port = Port("pneumatic", doc="ambient port (sets p and T)", storage=True)
-    p = Param("Pa", default=101325.0, min=0, min_open=True, doc="ambient absolute pressure")
-    T = Param("K", default=293.15, min=0, min_open=True, doc="ambient temperature")
+    p = Param("Pa", default=101325.0, min=0, plausible=P_ABS, min_open=True,
+              doc="ambient absolute pressure")
+    T = Param("K", default=293.15, min=0, plausible=(200.0, 600.0), min_open=True,
+              doc="ambient temperature")
     m_flow = Var("kg/s", nominal=1e-3, start=0.0, doc="mass flow exhausted into the atmosphere")
     exhausted = Exhaust("port", ambient=True)
 

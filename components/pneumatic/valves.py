@@ -36,7 +36,8 @@ class ProportionalValve43(Component, type_name="pneumatic.ProportionalValve43"):
     B = Port("pneumatic", doc="working port B (opens from P for u < 0)")
     u = Input("V", doc="command voltage (±u_max)")
     u_max = Param("V", default=10.0, min=0, min_open=True, doc="command for full stroke")
-    area = Param("m^2", default=7e-6, min=0, doc="max opening area of each edge")
+    area = Param("m^2", default=7e-6, min=0, plausible=(None, 1e-2),
+                 doc="max opening area of each edge")
     area_PA = Param("m^2", default="area", min=0, doc="max area P->A")
     area_PB = Param("m^2", default="area", min=0, doc="max area P->B")
     area_AT = Param("m^2", default="area", min=0, doc="max area A->T")

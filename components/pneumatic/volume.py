@@ -68,14 +68,17 @@ class Volume(Component, type_name="pneumatic.Volume"):
     a = Port("pneumatic", doc="port a", storage=True)
     b = Port("pneumatic", doc="optional second port (plugged when open)", storage=True,
              required=False)
-    V = Param("m^3", default=1e-3, min=0, min_open=True, doc="volume")
-    p0 = Param("Pa", default=101325.0, min=0, min_open=True, doc="initial pressure")
-    T0 = Param("K", default=293.15, min=0, min_open=True, doc="initial temperature")
+    V = Param("m^3", default=1e-3, min=0, plausible=(1e-8, 10.0), min_open=True, doc="volume")
+    p0 = Param("Pa", default=101325.0, min=0, plausible=flow.P_ABS, min_open=True,
+               doc="initial pressure")
+    T0 = Param("K", default=293.15, min=0, plausible=(200.0, 600.0), min_open=True,
+               doc="initial temperature")
     heat = Param(default="wall", structural=True, choices=("adiabatic", "wall", "isothermal"),
                  doc="heat exchange model")
     h = Param("W/(m^2*K)", default=50.0, min=0, doc="wall heat-transfer coefficient")
     A_w = Param("m^2", default=0.0, min=0, doc="wall area; 0 = sphere of volume V")
-    T_wall = Param("K", default=293.15, min=0, min_open=True, doc="wall temperature")
+    T_wall = Param("K", default=293.15, min=0, plausible=(200.0, 600.0), min_open=True,
+                   doc="wall temperature")
     p = State("Pa", start="p0", nominal=1e5, doc="pressure")
     T = State("K", start="T0", nominal=300.0, doc="temperature")
     m = Var("kg", nominal=1e-3, doc="gas mass p V/(R T)")

@@ -7,7 +7,7 @@ import re
 import numpy as np
 
 from ..plot import display, figure, finish, labelled, plain_log_ticks, saved, titled
-from ..units import to_si
+from ..units import number_of, to_si, written_unit
 
 
 def _amount(value: float, unit: str, fmt: str = ".3g") -> str:
@@ -113,10 +113,12 @@ def plot_sweep(table, varied: list[str], path=None, title: str = "", units=None)
     groups: dict[tuple, list[dict]] = {}
     for row in table:
         groups.setdefault(tuple(row.get(o) for o in others), []).append(row)
+    written = written_unit(r.get(x_name) for r in table)    # kp in V/bar stays V/bar
     fx, _ = display(units.get(x_name, "1"))
     for ax, col in zip(axes, metric_cols):
         for key, rows in groups.items():
-            xs = np.array([_num(r.get(x_name)) for r in rows]) * fx
+            xs = np.array([number_of(r.get(x_name)) if written else
+                           _num(r.get(x_name)) * fx for r in rows])
             ys = np.array([_num(r.get(col)) for r in rows])
             order = np.argsort(xs)
             label = ", ".join(_value_label(o, v, units) for o, v in zip(others, key)) or None
@@ -127,7 +129,8 @@ def plot_sweep(table, varied: list[str], path=None, title: str = "", units=None)
     for ax in axes[len(metric_cols):]:
         ax.set_visible(False)
     for ax in axes[max(0, len(metric_cols) - ncols):len(metric_cols)]:
-        ax.set_xlabel(labelled(x_name, units.get(x_name, "1")))
+        ax.set_xlabel(f"{x_name} [{written}]" if written else
+                      labelled(x_name, units.get(x_name, "1")))
         ax.tick_params(labelbottom=True)   # the lowest panel of a column, above a hidden one
     if title:
         fig.suptitle(title)

@@ -196,6 +196,7 @@ def cmd_bode(args):
         f = log_frequencies(args.f_min, args.f_max, args.points)
         params = checked_sets(model, args.set)
         _check_io(model, args)
+        args.amplitude = _amplitude(model, args)
         ideal = _ideal(model, args)
         if args.method == "linear":
             if args.amplitude is not None:
@@ -263,6 +264,33 @@ def _check_io(model, args) -> None:
     args.output = _the_y(args)
     blame(f"--input {args.input}", check_param, model, args.input)
     blame(f"{flag} {args.output}", output_name, model, args.output)
+
+
+def _amplitude(model, args) -> float | None:
+    """``--amplitude`` in SI units of ``--input``: a number, or a quantity of the input's
+    dimension read as a difference (no gauge or degC offset); > 0, else exit 2."""
+    if args.amplitude is None:
+        return None
+    from ..units import ANY, UnitError, to_si
+    text = args.amplitude.strip().strip("'\"")
+    unit = model.unit(args.input)
+    try:
+        value = to_si(float(text) if _is_number(text) else text,
+                      ANY if unit in ("1", "") else unit, delta=True)
+    except UnitError as exc:
+        raise _user_error(f"--amplitude {text}: {exc} (the unit of --input {args.input} "
+                          f"is {unit})") from None
+    if value <= 0:
+        raise _user_error(f"--amplitude {text}: must be positive")
+    return value
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+        return True
+    except ValueError:
+        return False
 
 
 def _ideal(model, args):
@@ -513,7 +541,8 @@ def register(sub) -> None:
     p.add_argument("--f-max", type=positive, default=10.0, help="[Hz] (default 10)")
     p.add_argument("--points", type=count(1, MAX_FREQUENCIES), default=30,
                    help=f"log-spaced frequencies (30; at most {MAX_FREQUENCIES})")
-    p.add_argument("--amplitude", type=positive, help="sine amplitude in input units (sweep)")
+    p.add_argument("--amplitude", help="sine amplitude in input units or with a unit, "
+                   "'0.1 bar' (a difference: 0.1 barg is 0.1 bar too) (sweep)")
     _ideal_flag(p)
     backends(p)
     p.set_defaults(func=_import_guard(cmd_bode))
