@@ -16,6 +16,7 @@ parameter is defined (or bound).
 from __future__ import annotations
 
 import difflib
+import re
 from dataclasses import dataclass
 from typing import Any
 
@@ -343,6 +344,7 @@ def value_note(decl, si_unit: str, value: float, bare: bool, reference, ambient:
     expected (20 is 20 K, not 20 degC), a value outside the plausible range."""
     if not isinstance(value, (int, float)) or isinstance(value, bool):
         return None
+    bare = bare and si_unit not in ("1", "", "-", ANY)     # a pure number has no unit
     rng = plausible_range(decl) if decl is not None else None
     why = _beyond(value, rng, si_unit)
     if bare and not why and _far(value, reference):
@@ -377,7 +379,7 @@ def _meant(value, si_unit, bare, rng, reference, ambient) -> str | None:
     for a bare number its display units (32 -> '32 mm'); for a low absolute pressure
     the same number as gauge ('0.3 bar' -> '0.3 barg')."""
     if bare:
-        candidates = [f"{value:g} {u}" for u in _MEANT.get(si_unit, ())]
+        candidates = [f"{value:g} {u}" for u in _MEANT.get(si_unit) or _swapped(si_unit)]
     elif si_unit == "Pa":
         candidates = [f"{value / 1e5:g} barg"]
     else:
@@ -387,6 +389,16 @@ def _meant(value, si_unit, bare, rng, reference, ambient) -> str | None:
         if not _beyond(si, rng, si_unit) and not _far(si, reference):
             return text
     return None
+
+
+def _swapped(si_unit: str) -> list[str]:
+    """A compound unit with Pa written in bar, or m in mm: ``V/Pa`` -> ``V/bar``."""
+    out = []
+    for si, shown in (("Pa", "bar"), ("m", "mm")):
+        swapped = re.sub(rf"(?<![A-Za-z]){si}(?![A-Za-z])", shown, si_unit)
+        if swapped != si_unit:
+            out.append(swapped)
+    return out
 
 
 def _far(value, default) -> bool:
@@ -457,6 +469,8 @@ def override_notes(net: Netlist, params: dict, net_over: dict, comp_over: dict,
             continue
         for spec, key, value, ref in uses:
             decl = spec.cls.declarations[key]
+            if decl.check(value):                    # refused by its bounds: no note
+                continue
             note = value_note(decl, _si_unit_of(spec, key, param_units), value, bare, ref,
                               net.ambient)
             if note:
