@@ -289,6 +289,9 @@ def cmd_components(args):
         if p["min"] is not None or p["max"] is not None:
             bounds = f" [{'' if p['min'] is None else p['min']}..{'' if p['max'] is None else p['max']}]"
         default = "required" if p["default"] is None else repr(p["default"])
+        if p.get("plausible"):
+            bounds += " plausible " + "..".join("" if v is None else f"{v:g}"
+                                                for v in p["plausible"])
         print(f"  {k:14s} [{p.get('rule', p['unit'])}] default {default}{bounds}  {p['doc']}")
     if d["states"]:
         print("states:")
