@@ -13,7 +13,7 @@ import re
 from dataclasses import dataclass
 from typing import Any
 
-from .units import ANY, UnitError, unit
+from .units import ANY, UnitError, is_gauge, unit
 
 
 @dataclass(frozen=True)
@@ -171,6 +171,14 @@ def check_bindings(net, dims: dict[str, Dim], problems) -> None:
         for key, value in spec.values.items():
             decl = params.get(key)
             if decl is None or decl.structural or not hasattr(value, "dimension"):
+                continue
+            gauge = [r for r in sorted(value.refs) if getattr(decl, "delta", False)
+                     and r in net.parameters and is_gauge(net.parameters[r].text)]
+            if gauge:
+                problems.add(f"parameter '{key}' is a difference, but ${gauge[0]} is the "
+                             f"gauge pressure {net.parameters[gauge[0]].text} (an absolute "
+                             "level)", spec.loc.file, spec.lines.get(key, spec.loc.line),
+                             spec.name, "write the difference without the g, e.g. '0.5 bar'")
                 continue
             try:
                 got = value.dimension({r: dims[r] for r in value.refs if r in dims})

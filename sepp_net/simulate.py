@@ -34,7 +34,7 @@ DEFAULTS = SIM_DEFAULTS          # the settings a netlist leaves out (owned by n
 def compile(net: Netlist, *, frozen=None) -> "Model":  # noqa: A001 - the public name of the API
     """Compile a netlist once into a :class:`Model`. ``frozen`` (True, or parameter names)
     folds parameters a run never changes into the equations (sepp_net/freeze.py). A value
-    of the netlist that runs but looks wrong (``bore: 32``, 32 m) is a
+    of the netlist that runs but looks wrong (a length of 32 m written as ``32``) is a
     :class:`~sepp_net.values.PlausibilityWarning`, once."""
     dae = compile_netlist(net)
     warn_once(net, plausibility_notes(net, dae.param_units))

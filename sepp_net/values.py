@@ -409,6 +409,12 @@ def _far(value, default) -> bool:
     return ratio > FAR or ratio < 1 / FAR
 
 
+def _scale(decl):
+    """The default as the scale of a parameter's values; none for a ``*`` parameter,
+    whose default (a step's height of 1) is 1 of whatever unit it carries."""
+    return None if decl.unit == ANY else decl.default
+
+
 def _si_unit_of(spec, key, param_units) -> str:
     decl = spec.cls.declarations[key]
     if decl.unit == ANY:
@@ -434,7 +440,7 @@ def plausibility_notes(net: Netlist, param_units: dict | None = None) -> list[Pr
                     continue
                 value, bare, line = p.value, p.dim is None, p.loc.line
             note = value_note(decl, _si_unit_of(spec, key, param_units), value, bare,
-                              decl.default, net.ambient)
+                              _scale(decl), net.ambient)
             if note:
                 notes.append(Problem(f"{name}.{key} = {note}", spec.loc.file, line,
                                      hint="write the value with its unit"))
@@ -459,7 +465,7 @@ def override_notes(net: Netlist, params: dict, net_over: dict, comp_over: dict,
             decl = spec.cls.declarations[pname]
             ref = spec.values.get(pname, decl.default)
             uses = [(spec, pname, comp_over[name], ref if isinstance(ref, float) else
-                     decl.default)]
+                     _scale(decl))]
         elif internal in net_over:
             p = net.parameters[internal]
             ref = p.value if isinstance(p.value, float) else None

@@ -175,3 +175,16 @@ def test_shipped_regulator_netlist_says_barg():
     the 4 bar gauge it was built with (5.01325 bar absolute)."""
     net = sepp_net.load("netlists/regulator_tank.yaml")
     assert net.components["reg"].values["p_set"] == 4e5 + P_ATM
+
+
+def test_a_gauge_netlist_parameter_fed_to_a_difference_is_an_error(tmp_path):
+    """parameters: {band: 0.5 barg} is an absolute level (1.5 bar); bound to a
+    regulator's dp_band (a difference) it is an error at the binding's line, since the
+    ambient would silently be added to the band."""
+    path = tmp_path / "band.yaml"
+    path.write_text("name: band\nparameters: {band: 0.5 barg}\ncomponents:\n"
+                    "  reg: {type: pneumatic.PressureRegulator, dp_band: $band}\n")
+    with pytest.raises(NetlistError, match=r"'dp_band' is a difference, but \$band is the "
+                       "gauge pressure 0.5 barg") as exc:
+        sepp_net.load(path)
+    assert exc.value.problems[0].line == 4

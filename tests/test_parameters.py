@@ -248,7 +248,7 @@ def test_check_notes_a_bare_number_far_from_its_default(tmp_path, capsys):
     line = 1 + text[:text.index("p: 7 bar")].count("\n")
     assert main(["check", str(bad)]) == 0
     notes = [ln for ln in capsys.readouterr().out.splitlines() if ln.endswith("[note]")]
-    assert len(notes) == 1 and notes[0].startswith(f"{bad}:{line}: supply: p = 7 is read as 7 Pa")
+    assert len(notes) == 1 and notes[0].startswith(f"{bad}:{line}: supply.p = 7 is read as 7 Pa")
     assert "did you mean '7 bar'?" in notes[0]
     fine = tmp_path / "fine.yaml"
     fine.write_text(text.replace("p: 7 bar, T: 293.15 K", "p: 6.5e5, T: 293.15 K"))

@@ -305,7 +305,7 @@ def test_plot_of_a_csv_draws_an_alias_and_its_state_once(tmp_path, monkeypatch):
                         lambda fig, *a, **k: (saved.append(fig), real(fig, *a, **k)))
     assert cli.main(["plot", str(csv), "-o", str(tmp_path / "f.png")]) == 0
     labels = [ln.get_label() for ax in saved[0].axes for ln in ax.get_lines()]
-    assert "tank.p [bar]" not in labels and "p [bar]" in labels
+    assert "tank.p [bar abs]" not in labels and "p [bar abs]" in labels
 
 
 def test_apply_effect_takes_its_options_by_keyword():

@@ -461,7 +461,7 @@ def _si_unit(written: str) -> str:
     from ..calibrate.data import si_conversion
     from ..units import named_unit_of, unit, unmarked
     if si_conversion(written) == (1.0, 0.0):
-        return written
+        return unmarked(written)                                     # Pa abs: Pa
     return named_unit_of(unit(unmarked(written)).dimensionality)   # barg, degC: Pa, K
 
 
