@@ -78,7 +78,7 @@ def test_no_module_reaches_into_private_attributes():
             for m in re.finditer(r"\b(\w+)\.(_[a-z]\w*)", line):
                 if m.group(1) not in OWN and not line.lstrip().startswith("#"):
                     found.append(f"{path.relative_to(ROOT)}:{n}: {m.group(0)}")
-    allowed = {"netlist.py"}               # the loader builds its Netlist (same module)
+    allowed = {"netlist/load.py"}         # the loader builds its Netlist (same package)
     found = [f for f in found if f.split(":")[0] not in allowed]
     assert found == []
 
