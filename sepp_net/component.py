@@ -160,11 +160,23 @@ class Param(Declaration):
     def __init__(self, unit: str = "1", default: Any = REQUIRED, min: float | None = None,
                  max: float | None = None, doc: str = "", structural: bool = False,
                  choices: tuple | None = None, min_open: bool = False,
-                 rule: str | None = None):
+                 rule: str | None = None, above: str | None = None,
+                 at_least: str | None = None):
         self.unit, self.default, self.min, self.max = unit, default, min, max
         self.rule = rule
         self.doc, self.structural, self.choices = doc, structural, choices
         self.min_open = min_open   # True: value must be > min, not >= min
+        # ordered with a sibling parameter, checked on every run's values
+        # (sepp_net/values.py): ``y_max = Param(..., above="y_min")`` (>),
+        # ``u_on = Param(..., at_least="u_off")`` (>=)
+        self.above, self.at_least = above, at_least
+
+    @property
+    def ordered(self) -> tuple[str, bool] | None:
+        """(sibling, strict) for a parameter ordered with another one, else None."""
+        if self.above is not None:
+            return self.above, True
+        return (self.at_least, False) if self.at_least is not None else None
 
     def check(self, value) -> str | None:
         """A message if a numeric ``value`` is NaN or infinite or breaks the bounds, else None."""
@@ -286,6 +298,19 @@ class Equations:
 REGISTRY: dict[str, type["Component"]] = {}
 
 
+def _check_orders(cls) -> None:
+    """A parameter ordered with a sibling (``above=``/``at_least=``) names a numeric
+    parameter of the same component: a TypeError of the component's author otherwise."""
+    for name, decl in cls.declarations.items():
+        order = getattr(decl, "ordered", None)
+        if order is None:
+            continue
+        other = cls.declarations.get(order[0])
+        if not isinstance(other, Param) or other.structural or other is decl:
+            raise TypeError(f"{cls.__name__}.{name}: above=/at_least= must name another "
+                            f"numeric parameter of the component, not {order[0]!r}")
+
+
 class Component:
     """Base class of every component, library or user-written."""
 
@@ -303,6 +328,7 @@ class Component:
         cls.declarations = decls
         cls.type_name = type_name
         check_rules(cls)
+        _check_orders(cls)
         if type_name is not None:
             if cls.equations is Component.equations and not cls.of_kind("part"):
                 raise TypeError(f"component {cls.__name__} ({type_name}) must define "

@@ -23,8 +23,22 @@ def smooth_max(a, b, eps):
 
 
 def smooth_sat(a, lo, hi, eps):
-    """Smooth saturation of ``a`` to ``[lo, hi]`` (softplus corners of width ``eps``)."""
-    return lo + softplus(a - lo, eps) - softplus(a - hi, eps)
+    """Smooth saturation of ``a`` to ``[lo, hi]`` (softplus corners of width ``eps``).
+
+    ``lo + softplus(a - lo) - softplus(a - hi)``, which by ``softplus(x) = x +
+    softplus(-x)`` is also ``hi - softplus(hi - a) + softplus(lo - a)``. The first form
+    cancels above ``hi`` (1e17 - (1e17 - 10) is 16 in floats), the second does not: it is
+    taken there, so the result is exact to rounding for inputs of any magnitude,
+    infinities included. The two forms are one function, so the switch adds no kink.
+    (Limits ~1e15 times larger than the signal lose its digits: leave such a signal
+    unlimited instead.)
+
+    >>> [float(smooth_sat(u, 0.0, 10.0, 0.01)) for u in (-1e300, 5.0, 1e17, float("inf"))]
+    [0.0, 5.0, 10.0, 10.0]
+    """
+    below = lo + softplus(a - lo, eps) - softplus(a - hi, eps)
+    above = hi - softplus(hi - a, eps) + softplus(lo - a, eps)
+    return ca.if_else(a > hi, above, below)
 
 
 def smooth_sign(x, eps):

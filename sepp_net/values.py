@@ -79,14 +79,21 @@ class Bindings:
         netp = [self.net.parameters[n] for n in self.net_names]
         self._q_bounds = _bounds([(p.min, p.max, False) for p in netp])
         self._p_bounds = _bounds([(d.min, d.max, d.min_open) for _, _, d in self._decls])
+        self._orders = _orders(self.comp_names, self._decls)
+        self._choices = [(j, d.choices) for j, (_, _, d) in enumerate(self._decls)
+                         if d.choices is not None and not d.structural]
 
     def _check(self, q, p, net_over, comp_over):
         """Every value that is not finite or breaks its bounds, each at its netlist line;
         a value set for this run (``*_over``) is not the netlist's mistake: no line."""
         bad_q, bad_p = _outside(q, *self._q_bounds), _outside(p, *self._p_bounds)
-        if not (bad_q.any() or bad_p.any()):
-            return
         problems = Problems()
+        if bad_q.any() or bad_p.any():
+            self._bound_problems(q, p, bad_q, bad_p, net_over, comp_over, problems)
+        self._order_problems(p, comp_over, problems)
+        problems.raise_if_any()
+
+    def _bound_problems(self, q, p, bad_q, bad_p, net_over, comp_over, problems):
         qv = dict(zip(self.net_names, q))
         for i in np.flatnonzero(bad_q):
             name, v = self.net_names[i], q[i]
@@ -110,11 +117,53 @@ class Bindings:
                 problems.add(f"parameter '{pname}' {msg}", spec.loc.file,
                              spec.lines.get(pname, spec.loc.line), spec.name,
                              decl.doc or None)
-        problems.raise_if_any()
+
+    def _order_problems(self, p, comp_over, problems):
+        """Parameters ordered with a sibling (``y_max > y_min``, ``u_on >= u_off``) and
+        numeric choices (a boolean start state is 0 or 1), on this run's values."""
+        if self._orders[0].size:
+            j, k, strict = self._orders
+            for i in np.flatnonzero((p[j] < p[k]) | (strict & (p[j] == p[k]))):
+                self._order_problem(j[i], k[i], strict[i], p, comp_over, problems)
+        for j, choices in self._choices:
+            if float(p[j]) not in choices:
+                self._add_at(j, f"is {p[j]:g}: must be one of "
+                             f"{', '.join(f'{c:g}' for c in choices)}", comp_over, problems)
+
+    def _order_problem(self, j, k, strict, p, comp_over, problems):
+        pname, other = self._decls[j][1], self._decls[k][1]
+        self._add_at(j, f"= {p[j]:g} must be {'>' if strict else '>='} '{other}' = "
+                     f"{p[k]:g}", comp_over, problems,
+                     hint=f"swap the values of '{pname}' and '{other}'?"
+                     if p[j] < p[k] else None)
+
+    def _add_at(self, j, text, comp_over, problems, hint=None):
+        """'parameter NAME TEXT' at the line of component parameter ``j`` (a value set
+        for this run is not the netlist's mistake: no line)."""
+        spec, pname, decl = self._decls[j]
+        hint = hint or decl.doc or None
+        if self.comp_names[j] in comp_over:
+            problems.add(f"parameter '{self.comp_names[j]}' (set for this run) {text}",
+                         spec.loc.file, None, hint=hint)
+        else:
+            problems.add(f"parameter '{pname}' {text}", spec.loc.file,
+                         spec.lines.get(pname, spec.loc.line), spec.name, hint)
 
 
 def _joined(*notes) -> str | None:
     return "; ".join(n for n in notes if n) or None
+
+
+def _orders(comp_names, decls):
+    """(j, k, strict) index arrays: component parameter j must be > (strict) or >= k."""
+    index = {full: i for i, full in enumerate(comp_names)}
+    rows = []
+    for j, (spec, _, decl) in enumerate(decls):
+        order = getattr(decl, "ordered", None)
+        if order and f"{spec.name}.{order[0]}" in index:
+            rows.append((j, index[f"{spec.name}.{order[0]}"], order[1]))
+    j, k, strict = zip(*rows) if rows else ((), (), ())
+    return np.array(j, dtype=int), np.array(k, dtype=int), np.array(strict, dtype=bool)
 
 
 def _bounds(triples):

@@ -66,7 +66,7 @@ class Saturation(SISO, type_name="signal.Saturation"):
     thesis §5.5 block 7 (erratum 11: a saturation, not a filter).
     """
     y_min = Param("*", default=-10.0, rule="u", doc="lower limit")
-    y_max = Param("*", default=10.0, rule="u", doc="upper limit (> y_min)")
+    y_max = Param("*", default=10.0, rule="u", doc="upper limit (> y_min)", above="y_min")
     eps = Param("*", default=0.0, min=0, rule="u",
                 doc="corner width; 0 = 1e-3·(y_max - y_min)")
     y = Output("*", rule="u", doc="saturated u")
@@ -84,7 +84,8 @@ class DeadZone(SISO, type_name="signal.DeadZone"):
     Modelica.Blocks.Nonlinear.DeadZone (smoothed); docs/physics.md §Valves (spool overlap).
     """
     u_min = Param("*", rule="u", doc="lower end of the dead band")
-    u_max = Param("*", rule="u", doc="upper end of the dead band (>= u_min)")
+    u_max = Param("*", rule="u", doc="upper end of the dead band (>= u_min)",
+                  at_least="u_min")
     eps = Param("*", default=0.0, min=0, rule="u",
                 doc="corner width; 0 = 1e-3·(u_max - u_min)")
     y = Output("*", rule="u", doc="u outside the band minus the band edge, 0 inside")

@@ -156,7 +156,7 @@ class LimIntegrator(Component, type_name="signal.LimIntegrator"):
     u = Input("*", doc="input")
     k = Param("*", default=1.0, doc="integrator gain")
     y_min = Param("*", default=-1.0, rule="y", doc="lower limit")
-    y_max = Param("*", default=1.0, rule="y", doc="upper limit (> y_min)")
+    y_max = Param("*", default=1.0, rule="y", doc="upper limit (> y_min)", above="y_min")
     y_eps = Param("*", default=0.0, min=0, rule="y",
                   doc="width of the gate before a limit; 0 = 1e-6·range")
     y0 = Param("*", default=0.0, rule="y", doc="initial output (inside the limits)")

@@ -26,7 +26,8 @@ class Relay(Component, type_name="signal.Relay"):
     ±h (tests/test_events.py).
     """
     u = Input("*", doc="input")
-    u_on = Param("*", default=1.0, rule="u", doc="switches on when u rises through it")
+    u_on = Param("*", default=1.0, rule="u", doc="switches on when u rises through it (>= u_off)",
+                 at_least="u_off")
     u_off = Param("*", default=-1.0, rule="u", doc="switches off when u falls through it")
     y_on = Param("*", default=1.0, rule="y", doc="output when on")
     y_off = Param("*", default=0.0, rule="y", doc="output when off")
@@ -85,7 +86,7 @@ class Latch(Component, type_name="signal.Latch"):
     """
     set = Input("1", doc="sets q to 1 on its rising edge (0/1)")
     reset = Input("1", default=0.0, doc="resets q to 0 on its rising edge (0 when open)")
-    q0 = Param("1", default=0.0, min=0, max=1, doc="start state")
+    q0 = Param("1", default=0.0, choices=(0.0, 1.0), doc="start state: 0 (reset) or 1 (set)")
     s = Discrete("1", start="q0", doc="stored bit")
     q = Output("*", rule="1", doc="stored bit")
     qn = Output("*", rule="1", doc="1 - q")
@@ -153,7 +154,8 @@ class SampledPI(Component, type_name="signal.SampledPI"):
     ki = Param("*", default=0.0, rule="y/(u*s)", doc="integral gain [1/s]")
     Ts = Param("s", default=0.01, min=0, min_open=True, doc="sample period")
     y_min = Param("*", default=-1e300, rule="y", doc="output lower limit")
-    y_max = Param("*", default=1e300, rule="y", doc="output upper limit")
+    y_max = Param("*", default=1e300, rule="y", doc="output upper limit (> y_min)",
+                  above="y_min")
     y0 = Param("*", default=0.0, rule="y", doc="output before the first sample (t < 0 only: "
                                                 "the first sample is at t = 0)")
     I = Discrete("*", start=0.0, rule="y", doc="integral part")

@@ -46,7 +46,8 @@ class LimPID(Component, type_name="signal.LimPID"):
     kd = Param("*", default=0.0, rule="y*s/u", doc="derivative gain K_D (modes PD, PID)")
     T_f = Param("s", default=0.01, min=0, min_open=True, doc="derivative filter time constant")
     y_min = Param("*", default=-10.0, rule="y", doc="output lower limit")
-    y_max = Param("*", default=10.0, rule="y", doc="output upper limit (> y_min)")
+    y_max = Param("*", default=10.0, rule="y", doc="output upper limit (> y_min)",
+                  above="y_min")
     k_aw = Param("1/s", default=10.0, min=0, doc="back-calculation gain 1/T_t")
     eps = Param("*", default=0.0, min=0, rule="y",
                 doc="clamp corner width; 0 = 1e-3·(y_max - y_min)")

@@ -38,7 +38,8 @@ class PID(SISO, type_name="signal.PID"):
     N = Param("1", default=10.0, min=0, min_open=True,
               doc="derivative filter: pole at N·|kp|/|kd|")
     y_min = Param("*", default=-10.0, rule="y", doc="output lower limit")
-    y_max = Param("*", default=10.0, rule="y", doc="output upper limit (> y_min)")
+    y_max = Param("*", default=10.0, rule="y", doc="output upper limit (> y_min)",
+                  above="y_min")
     k_aw = Param("1/s", default=10.0, min=0,
                  doc="back-calculation gain 1/T_t of the anti-windup (0: none)")
     eps = Param("*", default=0.0, min=0, rule="y",
