@@ -19,7 +19,10 @@ folder of its target, and only when every output of the command is complete are 
 renamed over their targets (``os.replace``, atomic per file). On any failure the
 temporaries are removed and every old output stays as it was. An existing output keeps
 its permission bits, and an output that is a symbolic link is written through the link
-(its target is replaced, the link stays); a new file gets the umask's default mode.
+(its target is replaced, the link stays); a new file gets the umask's default mode. An
+output onto the null device (``-o /dev/null``) is dropped; onto any other node that is
+not a regular file (a FIFO, a socket, a device) it is refused before the run, so the node
+is never replaced by a file.
 
 Messages name the target, never a temporary: ``-o out.csv: ...``.
 """
@@ -28,6 +31,7 @@ from __future__ import annotations
 import contextvars
 import os
 import secrets
+import stat
 from pathlib import Path
 
 from .errors import UserError
@@ -106,6 +110,8 @@ class Outputs:
         if figure:
             check_figure(path, flag)
         real = self._target(path, flag)
+        if _discards(real):
+            return
         other = self._claims.get(real)
         if other is not None and other[0] != flag:
             raise UserError(f"{flag} {path}: the same file as {other[0]} {other[1]} (give "
@@ -127,6 +133,8 @@ class Outputs:
         """Write ``data`` to a temporary beside ``path``; renamed by :meth:`commit`."""
         flag = self._claims.get(os.path.realpath(path), ("", ""))[0]
         real = self._target(path, flag)
+        if _discards(real):                 # -o /dev/null: the output is dropped
+            return
         if real in self._staged:            # written twice: the last version counts
             _unlink(self._staged.pop(real)[0])
         folder = os.path.dirname(real)
@@ -187,6 +195,9 @@ class Outputs:
         shown = f"{flag} {path}" if flag else str(path)
         if os.path.isdir(real):
             raise UserError(f"{shown}: is a folder (give a file name)")
+        if os.path.exists(real) and not os.path.isfile(real) and not _discards(real):
+            raise UserError(f"{shown}: is {_node_kind(real)}, not a regular file (give a "
+                            f"file name; {os.devnull} discards an output)")
         if os.path.exists(real) and not os.access(real, os.W_OK):
             raise UserError(f"{shown}: the file is read-only (make it writable or choose "
                             "another file name)")
@@ -220,6 +231,21 @@ class Outputs:
         for d in reversed(missing):
             os.mkdir(d)
             self._made_dirs.append(d)
+
+
+def _discards(real: str) -> bool:
+    """True for the null device: an output written there is dropped, never replaced."""
+    return same_file(real, os.devnull)
+
+
+def _node_kind(real: str) -> str:
+    """What a file-system node that is not a regular file is, in words."""
+    mode = os.stat(real).st_mode
+    for test, kind in ((stat.S_ISFIFO, "a FIFO (named pipe)"), (stat.S_ISSOCK, "a socket"),
+                       (stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device")):
+        if test(mode):
+            return kind
+    return "a special file"
 
 
 def _create_temporary(real: str) -> str:

@@ -114,7 +114,7 @@ def _effects_add(args, tx: Outputs) -> str:
     out = Path(args.output)
     # a runnable netlist, or nothing written
     net = fx.netlist_from_doc(fx.absolutize(new_doc, src.parent), src.parent, out.stem)
-    tx.protect(net.source_files, "subsystem or import file")
+    tx.protect(net.source_files, "file the netlist reads")
     model = compile_model(net)
     from ..calibrate.measure import readings
     from ..calibrate.report import fmt_param
@@ -167,7 +167,7 @@ def _claim_outputs(args, tx: Outputs) -> None:
         tx.claim(path, flag, figure=fig)
     tx.protect(args.netlist, "netlist")
     tx.protect(args.data, "measured data")
-    tx.protect(load(args.netlist).source_files[1:], "subsystem or import file")
+    tx.protect(load(args.netlist).source_files[1:], "file the netlist reads")
 
 
 def _diagnose(args, tx: Outputs) -> list[str]:

@@ -3,9 +3,12 @@ from __future__ import annotations
 
 
 def cmd_export(args) -> None:
-    from .. import compile, load
     from ..fmu import export_fmu
-    model = compile(load(args.netlist))
+    from ..outputs import Outputs
+    from .main import load_model
+    with Outputs() as out:          # refuses an FMU path that is a file the netlist reads
+        out.claim(args.fmu, "-o")
+        model = load_model(args.netlist, out)
     path = export_fmu(model, args.fmu)
     counts = model.dae.counts
     print(f"wrote {path}: FMI 2.0 Model Exchange and Co-Simulation, "

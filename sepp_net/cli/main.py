@@ -147,7 +147,7 @@ def load_model(path, out: Outputs | None = None):
         out.protect(path, "netlist")
     net = load(path)
     if out is not None:
-        out.protect(net.source_files[1:], "subsystem or import file")
+        out.protect(net.source_files[1:], "file the netlist reads")
     return compile(net)
 
 

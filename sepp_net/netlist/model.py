@@ -116,7 +116,8 @@ class Netlist:
         self.sim_lines: dict[str, int] = {}
         # relative file parameters (PathParam) are relative to this folder
         self.base_dir = Path(file).parent if file else Path.cwd()
-        self.source_files: list[Path] = []   # files read: netlist, subsystems, imports
+        self.source_files: list[Path] = []   # files read: netlist, subsystems, imports,
+        #                                     the files of file parameters (CSV sources, tables)
         self.imports: list[Import] = []   # Python files the netlist and its subsystems ran
 
     # -- building by hand ------------------------------------------------------------------
@@ -171,6 +172,7 @@ class Netlist:
                 value = _component_value(decl, plain(node))
                 if isinstance(decl, PathParam):
                     value = _existing_file(value, self.base_dir)
+                    self.source_files.append(Path(value))     # an input of every command
                 dims = _stated_dims(plain(node)) if decl.unit == ANY else None
             except (UnitError, ValueError) as exc:
                 problems.add(f"parameter '{key}': {exc}", loc.file, line, name)
