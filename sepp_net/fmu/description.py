@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import datetime
+import re
 import xml.etree.ElementTree as ET
 
 from .layout import Layout
@@ -90,5 +91,23 @@ def model_description(lay: Layout, *, model_name: str, identifier: str, guid: st
             el = ET.SubElement(ms, tag)
             for vr in vrs:          # 1-based index in ModelVariables = vr + 1
                 ET.SubElement(el, "Unknown", index=str(vr + 1))
+    for el in root.iter():          # names, descriptions, docs: any text of the user's
+        for key, value in el.attrib.items():
+            el.set(key, xml_text(value))
     ET.indent(root)
     return ET.tostring(root, encoding="UTF-8", xml_declaration=True)
+
+
+# the characters XML 1.0 admits (§2.2); ElementTree escapes & < > " but writes the rest raw
+_NOT_XML = re.compile("[^\t\n\r\x20-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]")
+
+
+def xml_text(text: str) -> str:
+    """``text`` with each character XML 1.0 cannot hold (a control character, a lone
+    surrogate) written as its escape ``\\x07``, so modelDescription.xml stays well-formed.
+
+    >>> xml_text("bell\\a & <tab>\\t")
+    'bell\\\\x07 & <tab>\\t'
+    """
+    return _NOT_XML.sub(lambda m: f"\\x{ord(m.group()):02x}" if ord(m.group()) < 256
+                        else f"\\u{ord(m.group()):04x}", text)

@@ -6,6 +6,7 @@ variables (the states first), state derivatives, outputs.
 """
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 
 import casadi as ca
@@ -112,9 +113,19 @@ def model_layout(model) -> Layout:
     return lay
 
 
+# FMI 2.0 §2.2.9, variableNamingConvention="structured": identifiers joined by dots
+# (q-names, quoted, are allowed too, but no netlist name needs one), or der(name)
+_BASE = r"[A-Za-z_][A-Za-z0-9_]*"
+_STRUCTURED = re.compile(rf"^(der\()?{_BASE}(\.{_BASE})*(?(1)\))$")
+
+
 def _check_names(variables):
     seen: dict[str, str] = {}
     for v in variables:
+        if not _STRUCTURED.match(v.name):
+            raise UserError(f"the FMU variable name {v.name!r} ({v.causality}) is not an "
+                            "FMI structured name (letters, digits and _, not starting with a "
+                            "digit, joined by dots); rename it in the netlist")
         if v.name in seen:
             raise UserError(f"the FMU would have two variables named '{v.name}' (a "
                             f"{seen[v.name]} and a {v.causality}); rename the output, input "

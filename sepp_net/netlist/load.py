@@ -184,8 +184,19 @@ def _read_inputs(net: Netlist, node, problems):
     if not isinstance(node.value, dict):
         problems.add("'inputs' must be a mapping alias: component.param", net.file, node.line)
         return
+    bound: dict[str, tuple[str, int]] = {}          # target -> (alias, line)
     for alias, item in node.value.items():
         target = str(item.value)
+        msg = guard.name_problem(alias, "input")     # an FMU variable name: FMI's rules
+        if msg:
+            problems.add(msg, net.file, item.line, hint="e.g. inputs: {u_ref: ref.k}")
+            continue
+        if target in bound:
+            problems.add(f"input '{alias}': '{target}' is already the input "
+                         f"'{bound[target][0]}' (line {bound[target][1]})", net.file,
+                         item.line, hint="one input drives one parameter; remove one")
+            continue
+        bound[target] = (alias, item.line)
         comp, _, pname = target.rpartition(".")
         decl = net.components[comp].cls.of_kind("param").get(pname) \
             if comp in net.components else None
