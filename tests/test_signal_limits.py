@@ -110,3 +110,27 @@ def test_a_custom_component_orders_its_parameters_the_same_way():
     with pytest.raises(TypeError, match="above=/at_least= must name another numeric"):
         class Bad(Component):                                           # noqa: F841
             hi = Param("1", default=1.0, above="nothing")
+
+
+@pytest.mark.parametrize("line, words", [
+    ("{type: signal.ZeroOrderHold, Ts: 5e-324 s}", "'Ts' 4.94066e-324 is below its lower "
+                                                   "bound >= 1e-06"),
+    ("{type: signal.SampledPI, Ts: 1e-9 s}", "'Ts' 1e-09 is below its lower bound"),
+])
+def test_a_denormal_or_sub_microsecond_sample_period_is_refused_at_its_line(tmp_path,
+                                                                           capsys, line,
+                                                                           words):
+    """Ts: 5e-324 s raised OverflowError (a traceback) turning 1/Ts into a sample count."""
+    path = _net(tmp_path, line)
+    assert main(["simulate", str(path), "-o", str(tmp_path / "o.csv")]) == 2
+    err = capsys.readouterr().err
+    assert f"{path}:4:" in err and words in err, err
+
+
+def test_a_square_wave_above_a_megahertz_is_refused(tmp_path, capsys):
+    """A breakpoint at every edge: 1 GHz over 10 ms would be 2e7 restarts."""
+    path = _net(tmp_path, "{type: signal.Gain}").with_name("sq.yaml")
+    path.write_text(_net(tmp_path, "{type: signal.Gain}").read_text().replace(
+        "signal.Constant, k: 1", "signal.Square, freq: 1 GHz"))
+    assert main(["check", str(path)]) == 2
+    assert "above its upper bound 1e+06" in capsys.readouterr().err

@@ -126,7 +126,7 @@ class ZeroOrderHold(Component, type_name="signal.ZeroOrderHold"):
     floor(t/Ts)·Ts (tests/test_events.py).
     """
     u = Input("*", doc="sampled signal")
-    Ts = Param("s", default=0.01, min=0, min_open=True, doc="sample period")
+    Ts = Param("s", default=0.01, min=1e-6, doc="sample period (at least 1 µs)")
     t0 = Param("s", default=0.0, min=0, doc="first sample time")
     y0 = Param("*", default=0.0, rule="u", doc="output before the first sample")
     held = Discrete("*", start="y0", rule="u", doc="the last sample")
@@ -152,7 +152,7 @@ class SampledPI(Component, type_name="signal.SampledPI"):
     u = Input("*", doc="control error (setpoint - measurement)")
     kp = Param("*", default=1.0, doc="proportional gain")
     ki = Param("*", default=0.0, rule="y/(u*s)", doc="integral gain [1/s]")
-    Ts = Param("s", default=0.01, min=0, min_open=True, doc="sample period")
+    Ts = Param("s", default=0.01, min=1e-6, doc="sample period (at least 1 µs)")
     y_min = Param("*", default=-1e300, rule="y", doc="output lower limit")
     y_max = Param("*", default=1e300, rule="y", doc="output upper limit (> y_min)",
                   above="y_min")

@@ -128,7 +128,8 @@ class Square(Component, type_name="signal.Square"):
     Table 5.1 (square command).
     """
     amplitude = Param("*", default=1.0, rule="y", doc="half the peak-to-peak swing")
-    freq = Param("Hz", default=1.0, min=0, min_open=True, doc="frequency")
+    freq = Param("Hz", default=1.0, min=0, min_open=True, max=1e6,
+                 doc="frequency (at most 1 MHz: a breakpoint at every edge)")
     offset = Param("*", default=0.0, rule="y", doc="mean value")
     duty = Param("1", default=0.5, min=0, max=1, doc="fraction of the period spent high")
     t_start = Param("s", default=0.0, doc="start time")
@@ -155,7 +156,8 @@ class Triangle(Component, type_name="signal.Triangle"):
     Fig. 5.4).
     """
     amplitude = Param("*", default=1.0, rule="y", doc="amplitude")
-    freq = Param("Hz", default=1.0, min=0, min_open=True, doc="frequency")
+    freq = Param("Hz", default=1.0, min=0, min_open=True, max=1e6,
+                 doc="frequency (at most 1 MHz: a breakpoint at every edge)")
     offset = Param("*", default=0.0, rule="y", doc="mean value")
     t_start = Param("s", default=0.0, doc="start time")
     y = Output("*", doc="triangle wave")
@@ -189,7 +191,7 @@ class Trapezoid(Component, type_name="signal.Trapezoid"):
     rising = Param("s", default=0.0, min=0, doc="rise time")
     width = Param("s", default=0.5, min=0, doc="time at high")
     falling = Param("s", default=0.0, min=0, doc="fall time")
-    period = Param("s", default=1.0, min=0, min_open=True, doc="period")
+    period = Param("s", default=1.0, min=1e-6, doc="period (at least 1 µs)")
     t_start = Param("s", default=0.0, doc="start of the first rise")
     y = Output("*", doc="trapezoid")
 
