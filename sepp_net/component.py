@@ -172,12 +172,17 @@ class Param(Declaration):
     def __init__(self, unit: str = "1", default: Any = REQUIRED, min: float | None = None,
                  max: float | None = None, doc: str = "", structural: bool = False,
                  choices: tuple | None = None, min_open: bool = False,
-                 rule: str | None = None, plausible: tuple | None = None,
+                 rule: str | None = None, above: str | None = None,
+                 at_least: str | None = None, plausible: tuple | None = None,
                  delta: bool = False):
         self.unit, self.min, self.max = unit, min, max
         self.rule, self.plausible, self.delta = rule, plausible, delta
         self.doc, self.structural, self.choices = doc, structural, choices
         self.min_open = min_open   # True: value must be > min, not >= min
+        # ordered with a sibling parameter, checked on every run's values
+        # (sepp_net/values.py): ``y_max = Param(..., above="y_min")`` (>),
+        # ``u_on = Param(..., at_least="u_off")`` (>=)
+        self.above, self.at_least = above, at_least
         self.default_text = default if _is_quantity(default) and not structural else None
         self.default = self.default_at() if self.default_text else default
 
@@ -187,16 +192,12 @@ class Param(Declaration):
             return self.default
         return to_si(self.default_text, self.unit, ambient=ambient, delta=self.delta)
 
-    def implausible(self, value) -> str | None:
-        """A note if a numeric ``value`` lies outside the plausible range, else None."""
-        lo, hi = self.plausible or (None, None)
-        if not isinstance(value, (int, float)) or isinstance(value, bool):
-            return None
-        if lo is not None and value < lo:
-            return f"below the plausible {lo:g}"
-        if hi is not None and value > hi:
-            return f"above the plausible {hi:g}"
-        return None
+    @property
+    def ordered(self) -> tuple[str, bool] | None:
+        """(sibling, strict) for a parameter ordered with another one, else None."""
+        if self.above is not None:
+            return self.above, True
+        return (self.at_least, False) if self.at_least is not None else None
 
     def check(self, value) -> str | None:
         """A message if a numeric ``value`` is NaN or infinite or breaks the bounds, else None."""
@@ -318,6 +319,19 @@ class Equations:
 REGISTRY: dict[str, type["Component"]] = {}
 
 
+def _check_orders(cls) -> None:
+    """A parameter ordered with a sibling (``above=``/``at_least=``) names a numeric
+    parameter of the same component: a TypeError of the component's author otherwise."""
+    for name, decl in cls.declarations.items():
+        order = getattr(decl, "ordered", None)
+        if order is None:
+            continue
+        other = cls.declarations.get(order[0])
+        if not isinstance(other, Param) or other.structural or other is decl:
+            raise TypeError(f"{cls.__name__}.{name}: above=/at_least= must name another "
+                            f"numeric parameter of the component, not {order[0]!r}")
+
+
 class Component:
     """Base class of every component, library or user-written."""
 
@@ -335,6 +349,7 @@ class Component:
         cls.declarations = decls
         cls.type_name = type_name
         check_rules(cls)
+        _check_orders(cls)
         if type_name is not None:
             if cls.equations is Component.equations and not cls.of_kind("part"):
                 raise TypeError(f"component {cls.__name__} ({type_name}) must define "
