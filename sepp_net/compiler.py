@@ -323,7 +323,8 @@ def _connection_set(members, net, inst, edge_loc, out: Assembled, problems) -> N
     if len(doms) > 1:
         kinds = ", ".join(f"{n} ({d.domain.name})" for n, d in zip(names, decls))
         problems.add(f"ports of different domains are connected: {kinds}", file, line,
-                     hint="connect pneumatic to pneumatic, translational to translational")
+                     hint=f"connect ports of one domain only; between {' and '.join(sorted(doms))}"
+                     " goes a component with a port of each")
         return
     if decls[0].domain.causal:        # units: signal_units.infer, after every set
         _signal_set(members, decls, names, inst.bound_of, net, out.residuals, out.owners,

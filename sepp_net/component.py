@@ -97,6 +97,7 @@ from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 from .domains import Domain, domain as _domain
+from .libraries import load_library
 from .guard import finite_problem
 from .unit_rules import check_rules, show
 
@@ -457,20 +458,3 @@ def storage_hint(domain: str | Domain) -> str:
     types = two_port_types(d)
     return d.storage_hint + (f"; two-port {d.name} elements: {', '.join(types)}"
                              if types else "")
-
-
-_library_loaded = False
-
-
-def load_library() -> None:
-    """Import every installed component library once.
-
-    Libraries announce themselves as entry points of the group ``sepp_net.libraries``
-    (the shipped one is ``sepp_net.components``), so the core never imports them by name.
-    """
-    global _library_loaded
-    if not _library_loaded:
-        from importlib.metadata import entry_points
-        for ep in entry_points(group="sepp_net.libraries"):
-            ep.load()
-        _library_loaded = True

@@ -3,9 +3,21 @@
 Through variables are positive *into* the component. In a connection set the across
 variables are equal and the through variables sum to zero. The signal domain is causal:
 every input equals the one output that drives it.
+
+The core defines only the signal domain. A library brings its physical domains and
+registers them when it is imported (the shipped one: pneumatic, translational,
+rotational, thermal); a port names its domain, ``Port("hydraulic")``, and the name is
+looked up here, loading the installed libraries first when it is not known yet::
+
+    HYDRAULIC = register_domain(Domain(
+        "hydraulic",
+        across=(Variable("p", "Pa", 1e5, "pressure", display="bar"),),
+        through=(Variable("q", "m^3/s", 1e-4, "volume flow rate"),),
+        storage_hint="insert a restriction between them or merge them into one volume"))
 """
 from __future__ import annotations
 
+import difflib
 from dataclasses import dataclass
 
 
@@ -13,8 +25,9 @@ from dataclasses import dataclass
 class Variable:
     name: str
     unit: str
-    nominal: float = 1.0
+    nominal: float = 1.0    # its scale: solver tolerances, plausibility of unlabelled data
     doc: str = ""           # what it is, in words (the hint of a misspelt cyl.A.pressure)
+    display: str = ""       # the unit it is shown in (plots, reports), e.g. "bar"; "": unit
 
 
 @dataclass(frozen=True)
@@ -30,38 +43,57 @@ class Domain:
         return self.across + self.through
 
 
-PNEUMATIC = Domain(
-    "pneumatic",
-    across=(Variable("p", "Pa", 1e5, "pressure"), Variable("T", "K", 300.0, "temperature")),
-    through=(Variable("m_flow", "kg/s", 1e-3, "mass flow rate"),
-             Variable("H_flow", "W", 300.0, "enthalpy flow rate")),
-    storage_hint="insert a restriction between them or merge them into one volume")
-TRANSLATIONAL = Domain(
-    "translational",
-    across=(Variable("x", "m", 0.1, "position"), Variable("v", "m/s", 0.1, "velocity speed")),
-    through=(Variable("f", "N", 100.0, "force"),),
-    storage_hint="insert a compliance between them or merge them into one mass")
-ROTATIONAL = Domain(
-    "rotational",
-    across=(Variable("phi", "rad", 1.0, "angle"),
-            Variable("w", "rad/s", 1.0, "angular velocity speed")),
-    through=(Variable("tau", "N*m", 10.0, "torque"),),
-    storage_hint="insert a torsional compliance between them or merge them into one inertia")
-THERMAL = Domain(
-    "thermal",
-    across=(Variable("T", "K", 300.0, "temperature"),),
-    through=(Variable("Q_flow", "W", 10.0, "heat flow rate"),),
-    storage_hint="insert a thermal conductance between them or merge them")
 SIGNAL = Domain("signal", across=(Variable("value", "1"),), through=(), causal=True)
 
-DOMAINS: dict[str, Domain] = {d.name: d for d in
-                              (PNEUMATIC, TRANSLATIONAL, ROTATIONAL, THERMAL, SIGNAL)}
+_DOMAINS: dict[str, Domain] = {SIGNAL.name: SIGNAL}
+
+
+def register_domain(d: Domain) -> Domain:
+    """Make ``d`` known by its name and its variables' display units known to the plots
+    (:func:`sepp_net.units.display_as`); returns ``d``. Registering an equal domain again
+    (a re-imported module) is harmless; another domain under a taken name is an error."""
+    old = _DOMAINS.get(d.name)
+    if old is not None and old != d:
+        raise ValueError(f"a different domain '{d.name}' is already registered "
+                         f"(variables {', '.join(v.name for v in old.variables)})")
+    from .units import display_as
+    for v in d.variables:
+        if v.display:
+            display_as(v.unit, v.display)
+    _DOMAINS[d.name] = d
+    return d
 
 
 def domain(name: str | Domain) -> Domain:
+    """The registered domain ``name`` (the installed libraries are loaded first when it is
+    not known); a Domain is returned as it is. ValueError with close matches otherwise."""
     if isinstance(name, Domain):
         return name
+    if name not in _DOMAINS:
+        from .libraries import load_library
+        load_library()
     try:
-        return DOMAINS[name]
+        return _DOMAINS[name]
     except KeyError:
-        raise ValueError(f"unknown domain '{name}' (known: {', '.join(DOMAINS)})") from None
+        close = difflib.get_close_matches(str(name), _DOMAINS, n=1)
+        hint = f"did you mean '{close[0]}'? " if close else ""
+        raise ValueError(f"unknown domain '{name}' ({hint}known: {', '.join(_DOMAINS)}; "
+                         "a library registers its own with register_domain)") from None
+
+
+def registered_domains() -> tuple[Domain, ...]:
+    """Every registered domain, the signal domain first, then in registration order
+    (after loading the installed libraries)."""
+    from .libraries import load_library
+    load_library()
+    return tuple(_DOMAINS.values())
+
+
+def port_variable(name: str) -> Variable | None:
+    """The variable of an acausal domain that the last part of ``name`` names
+    (``cylinder.A.p`` -> pneumatic p, ``x`` -> translational x), or None when no domain
+    has it or two domains give it different units."""
+    leaf = name.rsplit(".", 1)[-1]
+    found = {v.unit: v for d in registered_domains() if not d.causal
+             for v in d.variables if v.name == leaf}
+    return next(iter(found.values())) if len(found) == 1 else None

@@ -16,8 +16,9 @@ drive; the core knows no source type and no parameter name::
 * :class:`StepTime` -- the parameter that is the time of the source's step: the default
   ``t_step`` of :func:`sepp_net.analysis.sweep`'s step metrics.
 
-Like the accounting declarations (:mod:`sepp_net.accounting`) they have their own kind
-(``"excitation"``), which the compiler ignores; read them with :func:`declared`.
+They have their own kind (``"excitation"``), which the compiler ignores, as it ignores
+any declaration kind it does not know (a library's own, like the pneumatic library's
+accounts of the air report); read them with :func:`declared`.
 """
 from __future__ import annotations
 

@@ -81,14 +81,6 @@ class Result:
         except KeyError:
             raise unknown_name(name, self.names, "the result") from None
 
-    def air_consumption(self):
-        """Air drawn from each source, exhausted and stored, work, and the mass closure
-        (:func:`sepp_net.analysis.energy.air_consumption`); needs the result of a run."""
-        if self.model is None:
-            raise ValueError("air consumption needs the result of a model run")
-        from .analysis.energy import air_consumption
-        return air_consumption(self.model, self)
-
     def plot(self, path: str | Path | None = None, names: list[str] | None = None, *,
              title: str | None = None, panels: list[list[str]] | None = None):
         """The figure ``simulate --plot`` draws: ``names`` against time, one panel per unit

@@ -32,7 +32,6 @@ def _registry() -> pint.UnitRegistry:
 
 ureg = _registry()
 ureg.define("barA = bar")            # absolute bar: all sepp-net pressures are absolute
-ureg.define("normal_litre = 1.185e-3 kg = NL")   # ISO 8778 normal litre of air (rho0 = 1.185)
 
 _NUM = r"(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 _NUMBER = re.compile(rf"^\s*([-+]?{_NUM}(?:\s*/\s*{_NUM})?)\s*(.*?)\s*$")   # "1/60 Hz" too
@@ -52,7 +51,15 @@ def unit(spec: str) -> pint.Unit:
         return ureg.dimensionless
     try:
         return ureg.Unit(spec)
+    except pint.UndefinedUnitError:
+        pass
     except Exception as exc:  # pint raises several kinds (and arithmetic errors)
+        raise UnitError(f"unknown unit '{spec}'") from exc
+    from .libraries import load_library   # a library's own unit (define_unit): "30 NL"
+    load_library()
+    try:
+        return ureg.Unit(spec)
+    except Exception as exc:
         raise UnitError(f"unknown unit '{spec}'") from exc
 
 
@@ -136,19 +143,35 @@ def si_unit(expected: str) -> str:
     return f"{q.units:~}" or "1"
 
 
-# How results are shown (plots, reports): SI unit -> (factor, label). The one table.
-# Pressures are absolute everywhere in sepp-net, so "bar" is bar absolute.
-DISPLAY_UNITS = {"Pa": (1e-5, "bar"), "m": (1e3, "mm"), "m/s": (1.0, "m/s"),
-                 "kg/s": (1e3, "g/s"), "K": (1.0, "K"), "V": (1.0, "V"),
-                 "rad": (180 / 3.141592653589793, "deg"), "N": (1.0, "N"), "W": (1.0, "W"),
-                 "kg": (1e3, "g"), "m^3/s": (6e4, "l/min")}     # l/min: valve data sheets
+# How results are shown (plots, reports): SI unit -> (factor, label). The one table; the
+# libraries fill it (a domain variable's ``display``, or display_as): bar, mm, l/min ...
+DISPLAY_UNITS: dict[str, tuple[float, str]] = {}
+
+
+def define_unit(definition: str) -> None:
+    """Add a unit to the registry, in pint's syntax: a library's own units
+    (``define_unit("normal_litre = 1.185e-3 kg = NL")``); defining one again is harmless."""
+    name = definition.split("=", 1)[0].strip()
+    if name not in ureg:
+        ureg.define(definition)
+        unit.cache_clear()
+
+
+def display_as(si: str, label: str) -> None:
+    """Show values of SI unit ``si`` in ``label`` (``display_as("Pa", "bar")``): plots,
+    reports and diagnoses use it (:func:`display_unit`); the last call wins."""
+    factor = float(f"{1.0 / to_si(f'1 {label}', si):.15g}")      # 6e4 l/min, not 59999.99..
+    DISPLAY_UNITS[si] = (factor, label)
 
 
 def display_unit(unit: str) -> tuple[float, str]:
     """(factor, label) to show a value of SI ``unit``: ``display_unit("Pa") == (1e-5,
-    "bar")``; other units as they are, a pure number with the label ``""``."""
+    "bar")`` with the shipped library; units without a preference as they are, a pure
+    number with the label ``""``."""
     if unit in ("", "1", "-"):
         return 1.0, ""
+    from .libraries import load_library
+    load_library()
     return DISPLAY_UNITS.get(unit, (1.0, unit))
 
 

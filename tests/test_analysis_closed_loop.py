@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import sepp_net
-from sepp_net.analysis import air_consumption, bode_sweep, steady_state
+from sepp_net.analysis import bode_sweep, report, steady_state
 from sepp_net.cli import main
 
 NETLISTS = Path(__file__).resolve().parents[1] / "netlists"
@@ -59,7 +59,7 @@ def test_steady_state_holds_the_reference(sine_model):
 def test_air_consumption_of_the_step_closes():
     model = _model("closed_loop.yaml")
     res = model.simulate(t_end=4.0)
-    rep = air_consumption(model, res)
+    rep = report(res, "air")
     assert [s.name for s in rep.sources] == ["supply"]
     assert rep.sources[0].drawn_kg > 1e-3
     assert "exhaust" in rep.sinks and "cylinder" in rep.storages

@@ -12,7 +12,7 @@ import numpy as np
 
 import sepp_net
 from sepp_net import Component, Input, Output, Param, Port, State, Var
-from sepp_net.accounting import Exhaust, Stored, Supply
+from sepp_net.components.pneumatic.accounts import Exhaust, Stored, Supply
 from sepp_net.excitation import Harmonic, StepTime
 from sepp_net.netlist import Loc
 

@@ -30,8 +30,12 @@ def test_pressure_columns_are_plotted_in_bar(tmp_path):
 
 
 @pytest.mark.parametrize("name, values, unit", [
-    ("pA", [6e5], "Pa"), ("cylinder.A.p", [1e5], "Pa"), ("p", [0.5], "1"),
-    ("x", [0.1], "m"), ("mass.v", [0.0], "m/s"), ("valve.A.m_flow", [1e-3], "kg/s"),
-    ("u", [1.0], "V"), ("tank.T", [293.0], "K"), ("foo", [1.0], "1")])
-def test_units_guessed_from_column_names(name, values, unit):
+    ("cylinder.A.p", [1e5], "Pa"), ("p", [0.5], "1"), ("x", [0.1], "m"),
+    ("mass.v", [0.0], "m/s"), ("valve.A.m_flow", [1e-3], "kg/s"), ("tank.T", [293.0], "K"),
+    ("shaft.phi", [1.0], "rad"), ("pA", [6e5], "1"), ("u", [1.0], "1"), ("foo", [1.0], "1")])
+def test_units_guessed_from_the_domains_declarations(name, values, unit):
+    """A column without a unit whose last part names a variable of a registered domain
+    takes that variable's unit (pneumatic p, T, m_flow; translational x, v; rotational
+    phi), unless its values stay below 1e-3 of the variable's nominal (p = 0.5 is not
+    Pa); an alias (pA, u) or any other name is a pure number."""
     assert guess_unit(name, values) == unit

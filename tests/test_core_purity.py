@@ -1,8 +1,9 @@
 """The core (``sepp_net/``, the library excluded) names no library component type, no
 parameter name of a library component and no gas constant (issue 9): what the analyses
-need to know of a component, the component declares (``sepp_net.accounting``,
-``sepp_net.excitation``, the diagnosis's ``travel``), so a user's library is served like
-the shipped one.
+need to know of a component, the component declares (``sepp_net.excitation``, the
+diagnosis's ``travel``, the library's own accounts for its air report), so a user's
+library is served like the shipped one. Nor does the core name a physical domain: the
+library registers its domains (``sepp_net.domains.register_domain``).
 
 What counts as a name, and why (the grep reads every line of every core ``.py`` file,
 code, comments and docstrings alike):
@@ -40,7 +41,6 @@ import pytest
 
 import sepp_net
 import sepp_net.analysis
-import sepp_net.domains
 import sepp_net.values
 from sepp_net.component import REGISTRY, load_library
 from sepp_net.excitation import Harmonic, StepTime
@@ -161,6 +161,36 @@ def test_the_core_imports_nothing_from_the_library():
     assert found == []
 
 
+def _code_strings(path: Path):
+    """(line, text) of every string constant of a module's code, docstrings excluded."""
+    import ast
+    tree = ast.parse(path.read_text())
+    docs = {id(n.body[0].value) for n in ast.walk(tree)
+            if isinstance(n, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef))
+            and n.body and isinstance(n.body[0], ast.Expr)
+            and isinstance(n.body[0].value, ast.Constant)}
+    return [(n.lineno, n.value) for n in ast.walk(tree) if isinstance(n, ast.Constant)
+            and isinstance(n.value, str) and id(n) not in docs]
+
+
+def test_the_core_names_no_physical_domain():
+    """No string in the code of sepp_net/ (docstrings are prose and examples) names a
+    domain the library registers (pneumatic, translational, rotational, thermal) or one
+    of their variables with an underscore (m_flow, H_flow, Q_flow): the core asks the
+    Domain object. The signal domain is the core's own."""
+    from sepp_net.domains import registered_domains
+    library = [d for d in registered_domains() if d.name != "signal"]
+    assert {d.name for d in library} >= {"pneumatic", "translational", "rotational",
+                                         "thermal"}
+    words = {d.name for d in library} | {v.name for d in library for v in d.variables
+                                         if "_" in v.name}
+    pat = re.compile(r"(?<!\w)(" + "|".join(sorted(words)) + r")(?!\w)")
+    found = [f"{path.relative_to(ROOT)}:{line}: {text!r}"
+             for path in sorted(CORE.rglob("*.py")) for line, text in _code_strings(path)
+             if pat.search(text)]
+    assert found == []
+
+
 class Wobble(sepp_net.Component, type_name="purity.Wobble"):
     """y = mean + amp sin(2π f (t − t_on)) for t ≥ t_on: a sine source whose type and
     parameter names the core has never seen."""
@@ -243,10 +273,12 @@ def test_the_two_storage_hint_names_the_registered_two_port_elements():
     assert two_port_types("translational") == ["mechanical.Damper", "mechanical.Spring"]
     library = [t for t in two_port_types("pneumatic", most=100) if t.startswith("pneumatic.")]
     assert library[:2] == ["pneumatic.Pipe", "pneumatic.Orifice"]
-    assert storage_hint("pneumatic") == (sepp_net.domains.PNEUMATIC.storage_hint
+    from sepp_net.components.pneumatic.domain import PNEUMATIC
+    from sepp_net.components.thermal.domain import THERMAL
+    assert storage_hint("pneumatic") == (PNEUMATIC.storage_hint
                                          + "; two-port pneumatic elements: "
                                          + ", ".join(two_port_types("pneumatic")))
-    assert storage_hint("thermal") == sepp_net.domains.THERMAL.storage_hint
+    assert storage_hint("thermal") == THERMAL.storage_hint
 
 
 def test_a_declaration_naming_no_parameter_fails_when_the_class_is_defined():

@@ -271,8 +271,8 @@ def test_sweep_steady_and_air_figures(loop, saved, tmp_path):
     assert faults(sweep_fig, "closed_loop") == []
     assert sweep_fig.axes[0].get_legend_handles_labels()[1] == ["u_ref = 1 V", "u_ref = 10 V"]
     assert faults(poles, "closed_loop") == []
-    from sepp_net.analysis import air_consumption
-    air = air_consumption(loop, loop.simulate(t_end=0.5)).plot()
+    from sepp_net.analysis import report
+    air = report(loop.simulate(t_end=0.5), "air").plot()
     assert faults(air, "closed_loop", legend_units=True) == []
 
 

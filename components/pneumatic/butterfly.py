@@ -8,9 +8,9 @@ import casadi as ca
 import numpy as np
 
 from sepp_net import smooth
-from sepp_net.accounting import Work
 from sepp_net.component import Param, Port, Var
 
+from .accounts import Work
 from . import flow
 from .restrictions import Restriction
 

@@ -9,9 +9,9 @@ from __future__ import annotations
 
 import math
 
-from sepp_net.accounting import Exhaust, Heat, Stored, Work
 from sepp_net.component import Param, Port, State, Var
 
+from .accounts import Exhaust, Heat, Stored, Work
 from ..mechanical.laws import contact_force
 from ..mechanical.translational import StribeckParams
 from . import flow

@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import casadi as ca
 
-from sepp_net.accounting import Exhaust
 from sepp_net.component import Component, Param, Port, Var
 
+from .accounts import Exhaust
 from . import flow
 
 

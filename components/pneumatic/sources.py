@@ -7,9 +7,9 @@ from __future__ import annotations
 
 import casadi as ca
 
-from sepp_net.accounting import Exhaust, Supply
 from sepp_net.component import Component, Input, Param, Port, Var
 
+from .accounts import Exhaust, Supply
 from .flow import R_AIR
 
 

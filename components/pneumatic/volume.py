@@ -16,9 +16,9 @@ import math
 import casadi as ca
 
 from sepp_net import smooth
-from sepp_net.accounting import Heat, Stored
 from sepp_net.component import Component, Param, Port, State, Var
 
+from .accounts import Heat, Stored
 from . import flow
 
 K, R = flow.KAPPA, flow.R_AIR

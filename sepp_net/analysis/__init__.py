@@ -2,7 +2,7 @@
 
     from sepp_net.analysis import (sweep, step_metrics, steady_state, linearize,
                                    frequency_response, static_characteristic,
-                                   air_consumption)
+                                   report)
 
 * :func:`sweep` — parameter grids on serial / process / Dask backends, never recompiling;
 * :func:`step_metrics` — T63, T90, Td, Ts, overshoot, final, ss_error;
@@ -11,9 +11,10 @@
 * :func:`frequency_response` (:func:`bode_linear`, :func:`bode_sweep`) — Bode by
   linearisation or by sine simulations with first-harmonic extraction;
 * :func:`static_characteristic` — slow triangle of an input against an output;
-* :func:`air_consumption` — air drawn per source, work, mass closure.
+* :func:`report` — the reports the libraries register on a run: ``report(res, "air")``
+  (air drawn per source, work, mass closure), :func:`reports_for` a model.
 """
-from .energy import AirReport, air_consumption, air_consumption_report
+from ..reports import report, reports_for
 from .frequency import (BodeResult, bode_linear, bode_sweep, find_sine_source,
                         frequency_response, log_frequencies)
 from .linear import LinearModel, linearize
@@ -28,4 +29,4 @@ __all__ = ["sweep", "Table", "StepMetric", "expand_grid", "run_tasks", "step_met
            "METRIC_NAMES", "steady_state", "OperatingPoint", "linearize", "LinearModel",
            "frequency_response", "bode_linear", "bode_sweep", "BodeResult",
            "find_sine_source", "log_frequencies", "static_characteristic", "StaticResult",
-           "air_consumption", "air_consumption_report", "AirReport"]
+           "report", "reports_for"]

@@ -2,10 +2,9 @@
 legend entry, the model's name in the title, one curve per quantity)."""
 from __future__ import annotations
 
-import re
-
 import numpy as np
 
+from ..domains import port_variable
 from ..plot import display, figure, finish, labelled, plain_log_ticks, saved, titled
 from ..units import to_si
 
@@ -198,25 +197,14 @@ def _num(v):
 
 
 # -- units of CSV columns ----------------------------------------------------------------
-_RULES = [
-    (r"(^|\.)(p|p[A-Z0-9_].*|pressure)$", "Pa"),
-    (r"(^|\.)T$", "K"),
-    (r"(^|\.)(x|pos|position|s)$", "m"),
-    (r"(^|\.)(v|vel|velocity)$", "m/s"),
-    (r"(^|\.)m_flow$", "kg/s"),
-    (r"(^|\.)(f|F|force)$", "N"),
-    (r"(^|\.)(u|ref|y|e|error|cmd|u_ref)$", "V"),
-    (r"(^|\.)(phi|angle|theta)$", "rad"),
-    (r"(^|\.)m$", "kg"),
-]
-
-
 def guess_unit(name: str, values=None) -> str:
-    """A unit for a CSV column from its name (``pA`` -> Pa, ``x`` -> m ...): CSV files
-    carry no units. Pressures are only guessed when the values look like Pa (> 1000)."""
-    for pattern, unit in _RULES:
-        if re.search(pattern, name):
-            if unit == "Pa" and values is not None and np.nanmax(np.abs(values)) < 1e3:
-                continue
-            return unit
-    return "1"
+    """A unit for a CSV column that carries none, from the registered domains'
+    declarations (no netlist given): a column whose last part names a port variable of a
+    domain (``cylinder.A.p`` -> Pa, ``x`` -> m, ``valve.A.m_flow`` -> kg/s) takes its unit,
+    unless its values stay below 1e-3 of the variable's nominal scale (a ``p`` of 0.5 is
+    no pressure in Pa); any other column is a pure number ("1")."""
+    v = port_variable(name)
+    if v is None:
+        return "1"
+    peak = float(np.nanmax(np.abs(values))) if values is not None and len(values) else 0.0
+    return "1" if 0.0 < peak < 1e-3 * v.nominal else v.unit

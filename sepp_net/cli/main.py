@@ -189,8 +189,10 @@ def cmd_simulate(args):
               f"wall, {m['steps']} steps, {len(res.time)} points"
               + (f", {len(res.events)} events (in the CSV footer)" if res.events else ""))
         if args.summary:
-            from ..analysis.energy import air_consumption_report
-            print(air_consumption_report(model, res))
+            from ..reports import report, reports_for
+            names = reports_for(model)        # the libraries' reports: the air report ...
+            print("\n".join(str(report(res, n)) for n in names) if names
+                  else "--summary: no report applies to this model")
         if args.output:
             res.to_csv(args.output, units=args.units)
         if args.plot:
@@ -305,7 +307,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", help="figure file (PNG, PDF, SVG)")
     p.add_argument("--y", metavar="A,B,...", help="what --plot draws, one panel per "
                    "unit (default: the netlist's plot: panels, else its outputs by unit)")
-    p.add_argument("--summary", action="store_true", help="air consumption and energy")
+    p.add_argument("--summary", action="store_true",
+                   help="the reports that apply (air consumption and energy)")
     p.add_argument("--jit", action="store_true", help="compile the model to C (needs gcc)")
     p.set_defaults(func=cmd_simulate)
 

@@ -1,8 +1,8 @@
 """What a component contributes to the mass and energy accounts of a run.
 
 A component declares, next to its ports and parameters, what the air report
-(:func:`sepp_net.analysis.energy.air_consumption`) should sum for it; the core knows no
-component type and no gas constant::
+(:func:`.air.air_consumption`, ``report(res, "air")``) should sum for it; the report
+knows no component type and no gas constant::
 
     class Source(Component, type_name="example.Source"):
         port = Port("pneumatic", storage=True)
@@ -22,12 +22,13 @@ Declarations (each names variables of its own component, as the Result reads the
   (``Work("rod.f", "rod.v")``; rotational: ``Work("flange.tau", "flange.w")``);
 * :class:`Heat` -- a heat flow variable [W] into the component (``Heat("Q_flow")``).
 
-The compiler ignores these declarations (their kind is ``"account"``); they are read
-from the class with :func:`accounts`.
+The compiler ignores these declarations (their kind is ``"account"``, a kind of its
+own like the core's excitation declarations); they are read from the class with
+:func:`accounts`. A user's component imports them from here like the library's.
 """
 from __future__ import annotations
 
-from .component import Declaration
+from sepp_net.component import Declaration
 
 P_AMBIENT = 101325.0        # Pa: ambient pressure when no Exhaust declares the ambient
 

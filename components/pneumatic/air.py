@@ -1,11 +1,13 @@
-"""Air consumption, energy and a mass-closure check of a run, from what components declare.
+"""The air report: air consumption, energy and a mass-closure check of a run, from what
+components declare. Registered as the report ``"air"``: ``report(res, "air")``
+(:mod:`sepp_net.reports`) and ``sepp-net simulate --summary``.
 
-Each component says what it contributes (:mod:`sepp_net.accounting`): a
-:class:`~sepp_net.accounting.Supply` (mass drawn through a port), an
-:class:`~sepp_net.accounting.Exhaust` (mass leaving the network), a
-:class:`~sepp_net.accounting.Stored` gas mass, :class:`~sepp_net.accounting.Work` through
-a flange, a :class:`~sepp_net.accounting.Heat` flow. This module sums the declarations
-over the netlist; it knows no component type and no gas constant.
+Each component says what it contributes (:mod:`.accounts`): a :class:`~.accounts.Supply`
+(mass drawn through a port), an :class:`~.accounts.Exhaust` (mass leaving the network), a
+:class:`~.accounts.Stored` gas mass, :class:`~.accounts.Work` through a flange, a
+:class:`~.accounts.Heat` flow. This module sums the declarations over the netlist; it
+knows no component type and no gas constant. It also defines the normal litre, ``NL``
+(a mass of air), for values written in it (``30 NL``).
 
 * **sources** (Supply): mass drawn (kg and normal litres, ρN = 1.185 kg/m³, ANR
   ISO 8778), mass returned (reverse flow), peak flow, enthalpy delivered ``∫ −Ḣ dt`` and
@@ -26,10 +28,15 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 import numpy as np
 
-from ..accounting import Exhaust, Heat, Stored, Supply, Work, accounts
+from sepp_net.reports import register_report
+from sepp_net.units import define_unit
+
+from .accounts import Exhaust, Heat, Stored, Supply, Work, accounts
 
 RHO_N = 1.185          # kg/m³: normal density of air (ANR, ISO 8778: 20 °C, 1 atm, 65 % RH)
 MASS_FLOW = "m_flow"   # the through variable of a port that carries mass [kg/s]
+
+define_unit("normal_litre = 1.185e-3 kg = NL")    # ISO 8778 normal litre of air (RHO_N)
 
 
 def _cumtrapz(y, t):
@@ -69,7 +76,8 @@ class SourceUse:
 
 @dataclass
 class AirReport:
-    """What :func:`air_consumption` finds; ``str()`` is the printed summary."""
+    """What :func:`air_consumption` finds; ``str()`` is the printed summary
+    (``simulate --summary``)."""
     t0: float
     t1: float
     sources: list[SourceUse] = field(default_factory=list)
@@ -83,7 +91,7 @@ class AirReport:
 
     def plot(self, path=None, *, title: str = ""):
         """Cumulative mass drawn per source, exhausted per sink, and stored, in grams."""
-        from ..plot import figure, finish, saved, titled
+        from sepp_net.plot import figure, finish, saved, titled
         fig = figure()
         ax = fig.subplots()
         t = self.series.get("time", np.zeros(0))
@@ -197,11 +205,14 @@ def _undeclared_inflow(name, spec, res, scale):
     return None if not len(q) or np.max(np.abs(q)) <= 1e-9 * scale else q
 
 
-def air_consumption(model, res) -> AirReport:
-    """Air drawn, exhausted and stored, mechanical work and heat of the run ``res`` of the
-    compiled ``model`` (a :class:`sepp_net.simulate.Model`, not imported here: simulate
-    imports result, which calls this), summed from the components' accounting
-    declarations (module docstring)."""
+def air_consumption(res) -> AirReport:
+    """Air drawn, exhausted and stored, mechanical work and heat of the run ``res`` (a
+    :class:`sepp_net.Result` of a model run), summed from the accounting declarations of
+    its model's components (module docstring)."""
+    model = res.model
+    if model is None:
+        raise ValueError("the air report needs the result of a model run "
+                         "(a Result read from a CSV has no components)")
     t = np.asarray(res.time, dtype=float)
     rep = AirReport(float(t[0]) if len(t) else 0.0, float(t[-1]) if len(t) else 0.0,
                     model=model.netlist.name)
@@ -246,6 +257,12 @@ def air_consumption(model, res) -> AirReport:
     return rep
 
 
-def air_consumption_report(model, res) -> str:
-    """The printed summary of :func:`air_consumption` (``sepp-net simulate --summary``)."""
-    return str(air_consumption(model, res))
+def has_air(model) -> bool:
+    """Whether the air report says something of ``model``: one of its components declares
+    an account or has a port that carries mass."""
+    return any(accounts(spec.cls) or _mass_ports(spec.cls)
+               for spec in model.netlist.components.values())
+
+
+register_report("air", air_consumption, applies=has_air,
+                doc="air drawn per source (kg, NL), work, mass closure")
