@@ -42,6 +42,7 @@ from sepp_net.calibrate.diagnose import diagnose      # noqa: E402
 from sepp_net.calibrate.synth import synthesize       # noqa: E402
 
 STAND = ROOT / "netlists" / "test_stand.yaml"
+RECORDED = {"signals": ("x", "pA", "pB", "u", "ref"), "noiseless": ("ref",)}   # the stand's
 
 # hidden values: realistic, visible, across each effect's useful range
 CASES = {
@@ -98,7 +99,7 @@ def param_errors(case, added):
 def run_case(case, tmp, jobs):
     csv = Path(tmp) / "measured.csv"
     synthesize(STAND, csv, effect=case["effect"], values=case["values"], seed=case["seed"],
-               decoy=case["decoy"] or None)
+               decoy=case["decoy"] or None, **RECORDED)
     t0 = time.perf_counter()
     report, _ = diagnose(STAND, read_csv(csv), jobs=jobs)
     wall = time.perf_counter() - t0
@@ -228,7 +229,7 @@ def make_unshaped(name, folder, seed):
     truth.write_text(fx.dump_netlist(fx.absolutize(doc, STAND.parent)))
     csv = Path(folder) / "measured.csv"
     colour = opts.get("colour")
-    synthesize(truth, csv, seed=seed, decoy=decoy or None,
+    synthesize(truth, csv, seed=seed, decoy=decoy or None, **RECORDED,
                output_step=opts.get("output_step"),
                noise={"m": 0.0, "Pa": 0.0, "V": 0.0, "1": 0.0} if colour else None)
     if colour:

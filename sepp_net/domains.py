@@ -49,16 +49,17 @@ _DOMAINS: dict[str, Domain] = {SIGNAL.name: SIGNAL}
 
 
 def register_domain(d: Domain) -> Domain:
-    """Make ``d`` known by its name and its variables' display units known to the plots
-    (:func:`sepp_net.units.display_as`); returns ``d``. Registering an equal domain again
-    (a re-imported module) is harmless; another domain under a taken name is an error."""
+    """Make ``d`` known by its name, and its variables' display units to the plots where
+    their unit has none yet (:func:`sepp_net.units.display_as` replaces one); returns
+    ``d``. Registering an equal domain again (a re-imported module) is harmless; another
+    domain under a taken name is an error."""
     old = _DOMAINS.get(d.name)
     if old is not None and old != d:
         raise ValueError(f"a different domain '{d.name}' is already registered "
                          f"(variables {', '.join(v.name for v in old.variables)})")
-    from .units import display_as
+    from .units import DISPLAY_UNITS, display_as
     for v in d.variables:
-        if v.display:
+        if v.display and v.unit not in DISPLAY_UNITS:
             display_as(v.unit, v.display)
     _DOMAINS[d.name] = d
     return d

@@ -9,23 +9,22 @@
   (``ref`` and ``x_V`` in V) are read on one axis; a netlist says which panels it wants
   with ``plot:`` (docs/netlist_format.md).
 
-Units come from :meth:`Result.unit` and :meth:`Model.unit` only.
+Units come from :meth:`Result.unit` and :meth:`Model.unit` only. A ``res`` below is a
+:class:`sepp_net.Result`, read through its public face (``time``, ``res[name]``,
+``unit``, ``aliases``, ``model``); this module does not import it, since
+:meth:`Result.plot` calls :func:`plot_result`.
 """
 from __future__ import annotations
 
 import difflib
 import io
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .errors import NetlistError, UserError
 from .outputs import check_figure, figure_format, write_atomic
 from .units import display_unit
-
-if TYPE_CHECKING:                      # annotations only: result imports the analyses
-    from .result import Result
 
 SIZE = (8, 6)          # inches: a page-wide figure, readable at 120 dpi
 DPI = 120
@@ -100,7 +99,7 @@ def plain_log_ticks(ax) -> None:
 
 
 # -- results against time ----------------------------------------------------------------
-def plot_result(res: Result, names: list[str] | None = None, path: str | Path | None = None,
+def plot_result(res, names: list[str] | None = None, path: str | Path | None = None,
                 title: str = "", panels: list[list[str]] | None = None):
     """Variables against time, one panel per list of ``panels`` (default: ``names``, else
     :func:`default_panels`, grouped by unit). A panel's curves share its axis; a second
@@ -116,7 +115,7 @@ def plot_result(res: Result, names: list[str] | None = None, path: str | Path | 
     return saved(fig, path)
 
 
-def draw_panel(ax, res: Result, members: list[str]) -> None:
+def draw_panel(ax, res, members: list[str]) -> None:
     """The curves ``members`` against time on ``ax``, grouped by unit: the first unit on
     ``ax``, a second on a twin axis on the right (a UserError for a third)."""
     groups: dict[str, list[str]] = {}
@@ -140,7 +139,7 @@ def draw_panel(ax, res: Result, members: list[str]) -> None:
     ax.legend(handles=handles, loc="best", fontsize="small")
 
 
-def by_unit(res: Result, names) -> list[list[str]]:
+def by_unit(res, names) -> list[list[str]]:
     """``names`` (each variable once) in panels of one unit each, in order of appearance."""
     groups: dict[str, list[str]] = {}
     for n in distinct(res, names):
@@ -148,7 +147,7 @@ def by_unit(res: Result, names) -> list[list[str]]:
     return list(groups.values())
 
 
-def default_panels(res: Result) -> list[list[str]]:
+def default_panels(res) -> list[list[str]]:
     """What ``simulate --plot`` draws: the netlist's ``plot:`` panels when it has them,
     else :func:`default_plot_names` grouped by unit."""
     if res.model is not None and res.model.netlist.plot:
@@ -171,7 +170,7 @@ def check_panels(model) -> None:
                                "see the variables with sepp-net simulate -o and --y")
 
 
-def distinct(res: Result, names) -> list[str]:
+def distinct(res, names) -> list[str]:
     """``names`` without a second name of the same variable (an alias and its target are
     one curve, drawn under the first name given)."""
     seen, out = set(), []
@@ -183,7 +182,7 @@ def distinct(res: Result, names) -> list[str]:
     return out
 
 
-def default_plot_names(res: Result, max_panels: int = 4) -> list[str]:
+def default_plot_names(res, max_panels: int = 4) -> list[str]:
     """What the netlist declares: its ``outputs:`` aliases in their declared order, grouped
     by unit (one panel per quantity), keeping the first ``max_panels`` quantities; without
     aliases, the first recorded variables (states, or the ``record`` list) the same way."""

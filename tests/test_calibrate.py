@@ -16,7 +16,7 @@ import pytest
 import sepp_net
 from sepp_net.calibrate import effects as fx
 from sepp_net.calibrate.data import noise_sigma, read_csv
-from sepp_net.calibrate.synth import synthesize
+from stand_records import synthesize
 from sepp_net.cli import main
 
 ROOT = Path(__file__).parent.parent

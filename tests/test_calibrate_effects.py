@@ -18,7 +18,7 @@ import pytest
 import sepp_net
 from sepp_net.calibrate import Effect, EffectParam
 from sepp_net.calibrate import effects as fx
-from sepp_net.calibrate.synth import synthesize
+from stand_records import synthesize
 from sepp_net.cli import main
 
 ROOT = Path(__file__).parent.parent

@@ -15,7 +15,7 @@ import pytest
 
 from sepp_net.calibrate.data import read_csv, si_conversion
 from sepp_net.calibrate.diagnose import diagnose
-from sepp_net.calibrate.synth import synthesize
+from stand_records import synthesize
 from sepp_net.calibrate.verdict import NEGLIGIBLE, assess, lag1
 
 ROOT = Path(__file__).parent.parent

@@ -19,7 +19,7 @@ from sepp_net.calibrate.data import Measured, read_csv, si_conversion
 from sepp_net.calibrate.diagnose import Diagnosis, prepare
 from sepp_net.calibrate.fit import Chain, FitContext, run_fits
 from sepp_net.calibrate.measure import readings
-from sepp_net.calibrate.synth import synthesize
+from stand_records import synthesize
 from sepp_net.calibrate.verdict import (PEAK_POWER, PEAK_RATIO, assess, caveat_tail, flags,
                                         identified, lag1, residual_mode, whitened,
                                         writable)

@@ -17,7 +17,7 @@ from sepp_net.calibrate import effects as fx
 from sepp_net.calibrate.data import Measured, read_csv
 from sepp_net.calibrate.diagnose import diagnose, prepare
 from sepp_net.calibrate.measure import lattice_step, quantised_sigma, readings
-from sepp_net.calibrate.synth import synthesize
+from stand_records import synthesize
 from sepp_net.errors import UserError
 
 ROOT = Path(__file__).parent.parent

@@ -21,17 +21,20 @@ NOISE = {"m": 1e-4, "Pa": 2e3, "1": 5e-3, "V": 5e-3, "m/s": 5e-3}
 
 
 def synthesize(netlist, out_csv, effect: str | None = None, values: dict | None = None, *,
-               at: str | None = None, signals=("x", "pA", "pB", "u", "ref"), seed: int = 0,
+               at: str | None = None, signals=None, seed: int = 0,
                noise: dict | None = None, decoy: dict | None = None,
-               output_step: float | None = None, noiseless=("ref",),
+               output_step: float | None = None, noiseless=(),
                steps: dict | None = None) -> dict:
     """Write measured-like data of ``netlist`` with ``effect`` hidden in it.
 
+    ``signals``: the columns written (default: every output of the netlist, as
+    ``diagnose`` compares every output). Signals in ``noiseless`` (a reference a
+    controller computes) are written exactly; the others get white noise of the standard
+    deviation ``noise`` gives for their SI unit (default :data:`NOISE`).
     ``decoy``: parameter changes of the hidden model besides the effect (a small error
-    in a nominal parameter, e.g. ``{"supply.p": 6.9e5}``). Signals in ``noiseless``
-    (the reference) are written exactly. ``steps``: quantisation steps of columns
-    ({column: SI step}, an ADC), besides those of the netlist's ``measured:`` block;
-    a quantised column is rounded after the noise is added, as a converter rounds
+    in a nominal parameter, e.g. ``{"supply.p": 6.9e5}``). ``steps``: quantisation
+    steps of columns ({column: SI step}, an ADC), besides those of the netlist's
+    ``measured:`` block; a quantised column is rounded after the noise is added, as a converter rounds
     the noisy analogue value. Returns a description of the case.
     """
     from .. import compile as compile_model
@@ -49,7 +52,7 @@ def synthesize(netlist, out_csv, effect: str | None = None, values: dict | None 
     sd = {**NOISE, **(noise or {})}
     reads = readings(doc, str(src))
     cols = {}
-    for s in signals:
+    for s in model.netlist.outputs if signals is None else signals:
         y = reads[s].raw(res) if s in reads else np.asarray(res[s], float)
         if s not in noiseless:
             u = reads[s].unit if s in reads and reads[s].sensor else res.unit(s)
