@@ -168,8 +168,8 @@ class Param(Declaration):
         self.doc, self.structural, self.choices = doc, structural, choices
         self.min_open = min_open   # True: value must be > min, not >= min
         # ordered with a sibling parameter, checked on every run's values
-        # (sepp_net/values.py): ``y_max = Param(..., above="y_min")`` (>),
-        # ``u_on = Param(..., at_least="u_off")`` (>=)
+        # (sepp_net/values.py): ``hi = Param(..., above="lo")`` (>),
+        # ``on = Param(..., at_least="off")`` (>=)
         self.above, self.at_least = above, at_least
 
     @property

@@ -119,7 +119,7 @@ class Bindings:
                              decl.doc or None)
 
     def _order_problems(self, p, comp_over, problems):
-        """Parameters ordered with a sibling (``y_max > y_min``, ``u_on >= u_off``) and
+        """Parameters ordered with a sibling (``hi > lo``, ``on >= off``) and
         numeric choices (a boolean start state is 0 or 1), on this run's values."""
         if self._orders[0].size:
             j, k, strict = self._orders
