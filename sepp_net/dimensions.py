@@ -201,12 +201,19 @@ def _where_defined(net, refs) -> str | None:
 
 
 # -- a bare netlist parameter's dimension, from its uses -----------------------------------
+def bare_ref(value) -> str | None:
+    """The netlist parameter (internal name) a value is bound to alone (``$kp``), else
+    None (a number, an expression)."""
+    if hasattr(value, "refs") and len(value.refs) == 1 and _BARE_REF.fullmatch(value.text):
+        return next(iter(value.refs))
+    return None
+
+
 def direct_uses(net, name: str) -> list:
     """(spec, key) of every component parameter bound to netlist parameter ``name``
     (internal name) alone: ``kp: $kp``."""
     return [(spec, key) for spec in net.components.values()
-            for key, v in spec.values.items()
-            if hasattr(v, "refs") and v.refs == {name} and _BARE_REF.fullmatch(v.text)]
+            for key, v in spec.values.items() if bare_ref(v) == name]
 
 
 def use_dims(net, name: str, param_units: dict | None = None):

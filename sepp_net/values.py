@@ -24,10 +24,11 @@ import casadi as ca
 import numpy as np
 
 from .component import REQUIRED
-from .dimensions import Dim, check_bindings, direct_uses, parameter_dims, use_dims
+from .dimensions import (Dim, bare_ref, check_bindings, direct_uses, parameter_dims,
+                         use_dims)
 from .errors import NetlistError, Problem, Problems
 from .names import display_name, internal_name
-from .netlist import Expr, Netlist, PartRef
+from .netlist import Expr, Loc, Netlist, PartRef
 from .units import (ANY, UnitError, described, dimension_of, display_unit, named_unit_of,
                     to_si, unit)
 
@@ -481,17 +482,15 @@ def plausibility_notes(net: Netlist, param_units: dict | None = None) -> list[Pr
             decl = spec.cls.declarations[key]
             if decl.structural:
                 continue
-            line, bare = spec.lines.get(key, spec.loc.line), key in spec.bare
-            if isinstance(value, Expr) and len(value.refs) == 1 and \
-                    value.text.strip().lstrip("$").strip() in net.parameters:
-                p = net.parameters[next(iter(value.refs))]
-                if isinstance(p.value, Expr):
-                    continue
-                value, bare, line = p.value, p.dim is None, p.loc.line
+            loc = Loc(spec.loc.file, spec.lines.get(key, spec.loc.line))
+            bare = key in spec.bare
+            if bare_ref(value) in net.parameters:          # kp: $kp, at kp's line
+                p = net.parameters[bare_ref(value)]
+                value, bare, loc = p.value, p.dim is None, p.loc
             note = value_note(decl, _si_unit_of(spec, key, param_units), value, bare,
                               _scale(decl), net.ambient)
             if note:
-                notes.append(Problem(f"{name}.{key} = {note}", spec.loc.file, line,
+                notes.append(Problem(f"{name}.{key} = {note}", loc.file, loc.line,
                                      hint="write the value with its unit"))
     return notes
 
