@@ -29,7 +29,7 @@ from .dimensions import (Dim, bare_ref, check_bindings, direct_uses, parameter_d
 from .errors import NetlistError, Problem, Problems
 from .names import display_name, internal_name
 from .netlist import Expr, Loc, Netlist, PartRef
-from .units import (ANY, UnitError, described, dimension_of, display_unit, named_unit_of,
+from .units import (ANY, UnitError, described, dimension_of, display_level, named_unit_of,
                     to_si, unit)
 
 
@@ -420,7 +420,8 @@ def _beyond(value, rng, si_unit) -> str | None:
 
 
 def _shown(value, si_unit) -> str:
-    factor, label = display_unit(si_unit)
+    """A level in its display unit: ``0.5 bar abs``, ``500 mm``."""
+    factor, label = display_level(si_unit)
     return f"{value * factor:g} {label or si_unit}".strip()
 
 

@@ -65,10 +65,10 @@ def test_good_values_get_no_note(tmp_path):
     ({"T": "180"}, 5, "supply.T = 180 is read as 180 K (a bare number is SI), below the "
      "plausible 200 K; did you mean '180 degC'?"),
     ({"p": "8"}, 5, "supply.p = 8 is read as 8 Pa (a bare number is SI), below the "
-     "plausible 0.5 bar; did you mean '8 bar'?"),
+     "plausible 0.5 bar abs; did you mean '8 bar'?"),
     ({"p": "0.3 bar"}, 5, "supply.p = 30000 is read as 30000 Pa, below the plausible 0.5 "
-     "bar; did you mean '0.3 barg'?"),
-    ({"p": "200 bar"}, 5, "above the plausible 100 bar"),
+     "bar abs; did you mean '0.3 barg'?"),
+    ({"p": "200 bar"}, 5, "above the plausible 100 bar abs"),
     ({"m": "20000"}, 9, "mass.m = 20000 is read as 20000 kg (a bare number is SI), above "
      "the plausible 1e+07 g; did you mean '20000 g'?")])
 def test_each_mistake_gets_a_note_at_its_line(tmp_path, change, line, expected):
@@ -124,6 +124,16 @@ def test_cli_set_warns_naming_the_flag(tmp_path, capsys):
     err = capsys.readouterr().err
     assert code == 0
     assert "sepp-net: warning: --set supply.p=6:" in err and "did you mean '6 bar'?" in err
+
+
+def test_cli_vary_warns_naming_the_flag(tmp_path, capsys):
+    """sepp-net sweep --vary supply.p=6,7e5: the bare 6 (Pa) is named with its --vary
+    item before any run; the sweep still runs (exit 0)."""
+    code = cli.main(["sweep", str(netlist(tmp_path)), "--vary", "supply.p=6,7e5",
+                     "--metric", "sensor.p"])
+    err = capsys.readouterr().err
+    assert code == 0, err
+    assert "sepp-net: warning: --vary supply.p=6,7e5:" in err and "'6 bar'?" in err
 
 
 def test_cli_check_and_simulate_note_a_netlist_value(tmp_path, capsys):
