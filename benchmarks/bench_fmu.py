@@ -25,6 +25,7 @@ import fmpy  # noqa: E402
 from fmpy import read_model_description  # noqa: E402
 
 import sepp_net  # noqa: E402
+from sepp_net.fmu import export_fmu  # noqa: E402
 
 CASES = [("closed_loop", 10.0, 1e-3), ("test_stand", 28.5, 1e-2)]
 
@@ -38,7 +39,7 @@ def _worst(res, other, outputs) -> float:
 def run_case(name, t_end, dt, rounds, folder: Path):
     model = sepp_net.compile(sepp_net.load(NETLISTS / f"{name}.yaml"))
     path = folder / f"{name}.fmu"
-    t_export, _ = timed(model.export_fmu, path)
+    t_export, _ = timed(export_fmu, model, path)
     unzipped = fmpy.extract(str(path), unzipdir=str(folder / name))
     md = read_model_description(unzipped)
     outputs = list(model.dae.aliases)

@@ -59,7 +59,7 @@ class JitStepTask:
     def __call__(self, model, kp):
         from sepp_net.analysis.metrics import step_metrics
         res = model.simulate(params={"kp": kp}, jit=True)
-        return step_metrics(res.time, res["x"], t_step=0.0, y_ref=0.4)
+        return step_metrics(res.time, res["x"], t_step=0.0, y_ref=0.4).to_dict()
 
 
 def main():

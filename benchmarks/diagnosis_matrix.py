@@ -100,7 +100,7 @@ def run_case(case, tmp, jobs):
     synthesize(STAND, csv, effect=case["effect"], values=case["values"], seed=case["seed"],
                decoy=case["decoy"] or None)
     t0 = time.perf_counter()
-    report, _ = diagnose(STAND, read_csv(csv), jobs=jobs)
+    report = diagnose(STAND, read_csv(csv), jobs=jobs).report
     wall = time.perf_counter() - t0
     top = report["candidates"][0]["effect"] if report["candidates"] else None
     return {**case, "top": top, "added": [a["effect"] for a in report["added"]],
@@ -279,7 +279,7 @@ def run_unshaped(jobs, seed=1):
         for name, (_, _, _, _, right) in UNSHAPED.items():
             csv = make_unshaped(name, tmp, seed)
             t0 = time.perf_counter()
-            report, _ = diagnose(STAND, read_csv(csv), jobs=jobs)
+            report = diagnose(STAND, read_csv(csv), jobs=jobs).report
             wall = time.perf_counter() - t0
             named = [a["effect"] for a in report["added"]]
             verdict = report["verdict"]

@@ -86,7 +86,7 @@ def step_response(kp: float, step: float, t_end: float = 15.0, cd: float | None 
 def step_row(res, step: float, t_tail: float = 3.0) -> dict:
     """T63 / T90 / Ts (2 %) of x for a step of ``step`` volts, and whether it oscillates
     (peak-to-peak over the last ``t_tail`` s above 2 % of the step: no settling)."""
-    m = step_metrics(res.time, res["x"], t_step=0.0, y_ref=step / V_PER_M)
+    m = step_metrics(res.time, res["x"], t_step=0.0, y_ref=step / V_PER_M).to_dict()
     tail = res["x"][res.time >= res.time[-1] - t_tail]
     osc = float(np.ptp(tail)) / (step / V_PER_M)
     m["oscillating"] = osc > 0.02
@@ -107,7 +107,7 @@ def table_5_3() -> dict:
     out = {}
     for kind in ("symmetric", "asymmetric"):
         res = model(f"cylinder_{kind}.yaml").simulate()
-        m = step_metrics(res.time, res["x"], t_step=0.0, y_ref=0.04)
+        m = step_metrics(res.time, res["x"], t_step=0.0, y_ref=0.04).to_dict()
         m["error_mm"] = (0.04 - res["x"][-1]) * 1e3
         m["res"] = res
         out[kind] = m
@@ -376,7 +376,7 @@ def fig_bode(bodes, lib):
 
 def fig_step_10V():
     r = step_response(5, 10.0, t_end=8.0)
-    m = step_metrics(r.time, r["x"], t_step=0.0, y_ref=0.4)
+    m = step_metrics(r.time, r["x"], t_step=0.0, y_ref=0.4).to_dict()
     fig, ax = _figure(1, 1, (7, 4), "Thesis Fig. 5.7: SEPP response to a 10 V reference step, Kp = 5")
     a = ax[0, 0]
     a.plot(r.time, r["ref"], label="reference [V]")

@@ -28,7 +28,7 @@ class Sensitivity:
     jacobian: dict[str, np.ndarray]
 
 
-def output_sensitivity(model, outputs: list[str], wrt: list[str], params: dict | None,
+def output_sensitivity(model, outputs: list[str], wrt: list[str], *, params: dict | None,
                        rtol: float, atol: float, **sim) -> Sensitivity:
     """d(outputs)/d(wrt) along a run of ``model`` (``sim``: ``t_end``, ``output_step``
     or ``t_grid`` as for :meth:`Model.simulate`). Use :meth:`Model.output_sensitivity`."""
@@ -43,8 +43,8 @@ def output_sensitivity(model, outputs: list[str], wrt: list[str], params: dict |
                            hint="an output alias of the netlist or component.variable")
     res = model.simulate(params=params, rtol=rtol, atol=atol, **sim)   # grid and checks
     T = np.asarray(res.time)
-    pvec = model.param_vector(params)
-    sens = [model.parameter_sensitivity(w, params) for w in wrt]
+    pvec = model.param_vector(params=params)
+    sens = [model.parameter_sensitivity(w, params=params) for w in wrt]
     dp = np.column_stack([s for _, s in sens])
     _check_breakpoints(model, pvec, dp, wrt, float(T[-1]))
     # relative directions (dθ = |θ| per unit) keep the sensitivities of the size of the

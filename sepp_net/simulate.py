@@ -105,7 +105,7 @@ class Model:
         """Every parameter a run can change: netlist-level names, then 'component.param'."""
         return self.parameter_values()
 
-    def parameter_values(self, params: dict | None = None) -> dict[str, float]:
+    def parameter_values(self, *, params: dict | None = None) -> dict[str, float]:
         """The SI value of every parameter (names as in :attr:`parameters`) with the
         overrides ``params`` applied; NetlistError for unknown names, units or bounds."""
         q, p = self._values(params or {})
@@ -132,18 +132,18 @@ class Model:
                             self.netlist.file)
         return pvec
 
-    def param_vector(self, params: dict | None = None) -> np.ndarray:
+    def param_vector(self, *, params: dict | None = None) -> np.ndarray:
         """The numeric vector ``p`` for ``params`` (names as in :attr:`parameters`); a
         model with discrete states has their start values appended."""
         p = self._values(params)[1]
         return p if self.events is None else self.events.extend(p)
 
-    def parameter_sensitivity(self, name: str, params: dict | None = None):
+    def parameter_sensitivity(self, name: str, *, params: dict | None = None):
         """(value, dp/dvalue): the SI value of parameter ``name`` (a netlist parameter or
         'component.param') with the overrides ``params``, and the exact derivative of the
         parameter vector ``p`` with respect to it (CasADi, through every ``$expression``
         and default that uses it)."""
-        values = self.parameter_values(params)
+        values = self.parameter_values(params=params)
         if name not in values:
             raise NetlistError(f"unknown parameter '{name}'", file=self.netlist.file)
         net_over, comp_over = split_overrides(self.netlist, self.param_names, params)
@@ -152,8 +152,8 @@ class Model:
         over[key] = values[name]
         return values[name], self.dae.bindings.jacobian(key, net_over, comp_over)
 
-    def output_sensitivity(self, outputs: list[str], wrt: list[str],
-                           params: dict | None = None, *, rtol: float | None = None,
+    def output_sensitivity(self, outputs: list[str], wrt: list[str], *,
+                           params: dict | None = None, rtol: float | None = None,
                            atol: float | None = None, **sim):
         """d(outputs)(t)/d(wrt) along a run, from IDAS forward sensitivities: a
         :class:`~sepp_net.sensitivity.Sensitivity` with ``values[name]`` (n_t) and
@@ -161,9 +161,9 @@ class Model:
         'component.param'; ``sim`` as :meth:`simulate` (t_end, output_step, t_grid)."""
         from .sensitivity import output_sensitivity
         settings = {**DEFAULTS, **self.netlist.simulation}
-        return output_sensitivity(self, list(outputs), list(wrt), params,
-                                  settings["rtol"] if rtol is None else rtol,
-                                  settings["atol"] if atol is None else atol, **sim)
+        return output_sensitivity(self, list(outputs), list(wrt), params=params,
+                                  rtol=settings["rtol"] if rtol is None else rtol,
+                                  atol=settings["atol"] if atol is None else atol, **sim)
 
     def breakpoints(self, pvec: np.ndarray, t_end: float) -> list[float]:
         """Times in (0, t_end) where a source jumps, from each source's ``breakpoints()``."""
@@ -219,8 +219,8 @@ class Model:
             self._integrators[key] = F
         return F
 
-    def simulate(self, t_end: float | None = None, output_step: float | None = None,
-                 params: dict | None = None, *, rtol: float | None = None,
+    def simulate(self, t_end: float | None = None, output_step: float | None = None, *,
+                 params: dict | None = None, rtol: float | None = None,
                  atol: float | None = None, max_step: float | None = None,
                  t_grid=None, x0=None, p=None, jit: bool | str = False) -> Result:
         """Integrate from t = 0 and return a :class:`Result` on the output grid.
@@ -248,7 +248,7 @@ class Model:
             if t_end - grid[-1] > 1e-9 * t_end:
                 grid = np.append(grid, t_end)
         start = _time.perf_counter()
-        pvec = self.param_vector(params) if p is None else self._given_p(p)
+        pvec = self.param_vector(params=params) if p is None else self._given_p(p)
         x = self.initial_state(pvec) if x0 is None else np.asarray(x0, dtype=float)
         if grid[0] < 0 or np.any(np.diff(grid) <= 0):
             raise NetlistError("output times must start at t >= 0 and increase",
@@ -461,11 +461,6 @@ class Model:
         c = self.dae.counts
         return (f"<Model {self.netlist.name}: {c['states']} states, "
                 f"{c['algebraic variables']} algebraic, {len(self.param_names)} parameters>")
-
-    def export_fmu(self, path):
-        """Write an FMI 2.0 Model Exchange FMU of this model to ``path`` (docs/fmu.md)."""
-        from .fmu import export_fmu
-        return export_fmu(self, path)
 
 
 @contextlib.contextmanager

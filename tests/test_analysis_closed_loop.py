@@ -51,7 +51,7 @@ def test_bode_of_the_5_plus_minus_5_V_sine_cuts_off_near_0_2_Hz(sine_model):
 
 
 def test_steady_state_holds_the_reference(sine_model):
-    op = steady_state(sine_model, {"ref_amp": 0.0})
+    op = steady_state(sine_model, params={"ref_amp": 0.0})
     assert op["x"] == pytest.approx(0.2, abs=1e-3)
     assert abs(op["v"]) < 1e-9 and op.rate < 1e-7
 

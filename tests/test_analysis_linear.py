@@ -28,7 +28,7 @@ def msd_model():
 
 # -- steady state -----------------------------------------------------------------------
 def test_steady_state_of_a_spring_is_f_over_k(msd_model):
-    op = steady_state(msd_model, {"F0": 7.0})
+    op = steady_state(msd_model, params={"F0": 7.0})
     assert op["x"] == pytest.approx(0.07, rel=1e-10)
     assert op["mass.v"] == pytest.approx(0.0, abs=1e-12)
     assert op.method == "newton" and op.rate < 1e-9
@@ -37,7 +37,7 @@ def test_steady_state_of_a_spring_is_f_over_k(msd_model):
 
 def test_steady_state_solves_the_algebraic_variable_too():
     model = sepp_net.compile(implicit_spring(k=100.0, c=1e-3))
-    op = steady_state(model, {"F0": 10.0})
+    op = steady_state(model, params={"F0": 10.0})
     g = 10.0                                               # spring force = applied force
     assert op["spring.g"] == pytest.approx(g, rel=1e-9)
     assert op["x"] == pytest.approx((g + 1e-3 * g ** 3) / 100.0, rel=1e-9)
@@ -66,7 +66,7 @@ def test_no_equilibrium_names_the_states_that_keep_moving():
 
 # -- linearisation -----------------------------------------------------------------------
 def test_linearised_msd_is_exact(msd_model):
-    lin = linearize(msd_model, "F0", ["x", "v"], {"F0": 7.0})
+    lin = linearize(msd_model, "F0", ["x", "v"], params={"F0": 7.0})
     np.testing.assert_allclose(lin.A, [[0, 1], [-100, -2]], atol=1e-12)
     np.testing.assert_allclose(lin.B, [[0], [1]], atol=1e-12)
     np.testing.assert_allclose(lin.C, np.eye(2), atol=1e-12)
@@ -75,11 +75,12 @@ def test_linearised_msd_is_exact(msd_model):
     np.testing.assert_allclose(sorted(ev.imag), [-math.sqrt(99), math.sqrt(99)], rtol=1e-10)
     np.testing.assert_allclose(ev.real, -1.0, rtol=1e-10)
     f = np.logspace(-1, 1, 7)
-    np.testing.assert_allclose(lin.frequency_response(f, "F0", "x"), msd_G(f), rtol=1e-9)
-    num, den = lin.transfer_function("F0", "x")
+    np.testing.assert_allclose(lin.frequency_response(f, input="F0", output="x"), msd_G(f),
+                               rtol=1e-9)
+    num, den = lin.transfer_function(input="F0", output="x")
     np.testing.assert_allclose(den / den[0], [1, 2, 100], rtol=1e-9)
     np.testing.assert_allclose(num[-1] / den[0], 1.0, rtol=1e-9)
-    assert lin.dc_gain("F0", "x") == pytest.approx(0.01, rel=1e-6)
+    assert lin.dc_gain(input="F0", output="x") == pytest.approx(0.01, rel=1e-6)
     assert lin.y0[0] == pytest.approx(0.07)
 
 
@@ -94,11 +95,11 @@ def test_dae_linearisation_eliminates_the_algebraic_variable():
     k, c, m, d, F0 = 100.0, 1e-3, 1.0, 2.0, 10.0
     model = sepp_net.compile(implicit_spring(m=m, k=k, c=c, d=d))
     assert model.nz >= 1
-    lin = linearize(model, "F0", ["x", "spring.g"], {"F0": F0})
+    lin = linearize(model, "F0", ["x", "spring.g"], params={"F0": F0})
     k_eff = k / (1 + 3 * c * F0 ** 2)
     np.testing.assert_allclose(lin.A, [[0, 1], [-k_eff / m, -d / m]], rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(lin.C[1], [k_eff, 0], rtol=1e-9, atol=1e-12)    # dg/dx
-    assert lin.dc_gain("F0", "x") == pytest.approx(1 / k_eff, rel=1e-6)
+    assert lin.dc_gain(input="F0", output="x") == pytest.approx(1 / k_eff, rel=1e-6)
 
 
 def test_rc_tank_linearised_about_a_pressure():
@@ -106,7 +107,7 @@ def test_rc_tank_linearised_about_a_pressure():
     with a vent G_v to ambient: τ = V / (R T (G + G_v)), gain G / (G + G_v)."""
     V, G, Gv = 1e-3, 1e-8, 2e-9
     model = sepp_net.compile(tank(V=V, G=G, vent=Gv))
-    op = steady_state(model, {"supply.p": 5e5})
+    op = steady_state(model, params={"supply.p": 5e5})
     assert op["p"] == pytest.approx((G * 5e5 + Gv * 1e5) / (G + Gv), rel=1e-9)
     lin = linearize(model, "supply.p", "p", op=op)
     tau = V / (R_AIR * T_AIR * (G + Gv))
@@ -224,8 +225,8 @@ def test_injected_sine_on_a_dae_matches_its_linearisation():
     """The sine is substituted into the algebraic equation too (g + c g³ = k x)."""
     model = sepp_net.compile(implicit_spring(k=100.0, c=1e-3, d=20.0))
     f = np.array([0.5, 2.0])
-    lin = bode_linear(model, "F0", "x", f, {"F0": 10.0})
-    sw = bode_sweep(model, "F0", "x", f, {"F0": 10.0}, amplitude=0.01, points_per_period=64,
-                    measure_periods=1, progress=False)
+    lin = bode_linear(model, "F0", "x", f, params={"F0": 10.0})
+    sw = bode_sweep(model, "F0", "x", f, params={"F0": 10.0}, amplitude=0.01,
+                    points_per_period=64, measure_periods=1, progress=False)
     np.testing.assert_allclose(sw.gain_dB, lin.gain_dB, atol=0.01)
     np.testing.assert_allclose(sw.phase_deg, lin.phase_deg, atol=0.1)

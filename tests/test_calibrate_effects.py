@@ -200,10 +200,10 @@ def test_fits_in_worker_processes_equal_fits_in_process(tmp_path, capsys):
     """run_fits with 2 forked workers (set up by the pool initializer) gives the same
     results as in-process fits: the workers see the same experiment and models."""
     from sepp_net.calibrate.data import read_csv
-    from sepp_net.calibrate.diagnose import Diagnosis
+    from sepp_net.calibrate.diagnose import Diagnoser
     from sepp_net.calibrate.fit import Chain, FitOptions, run_fits
     csv = make_tank_data(tmp_path, capsys, fraction="0.5", seed=2)
-    d = Diagnosis(TANK, read_csv(csv), jobs=2, jit=False)
+    d = Diagnoser(TANK, read_csv(csv), jobs=2, jit=False)
     key = d.model_for(d.exp.doc)
     chains = []
     for eid in ("custom.clogged_orifice", "nominal.recalibrate"):

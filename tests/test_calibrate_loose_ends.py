@@ -73,8 +73,8 @@ def test_diagnosis_of_an_exactly_quantised_reading_is_explained(tmp_path):
     unexplained, by the round-off's lag-1 of 0.88)."""
     csv = tmp_path / "m.csv"
     synthesize(STAND, csv, seed=11, noise={"m": 0.0}, steps={"x": ENCODER})
-    rep, _ = diagnose(STAND, read_csv(csv), jobs=1, max_effects=0, jit=False,
-                      effects=["sensor.quantisation"])
+    rep = diagnose(STAND, read_csv(csv), jobs=1, max_effects=0, jit=False,
+                   effects=["sensor.quantisation"]).report
     assert [(a["effect"], a["at"]) for a in rep["added"]] == [("sensor.quantisation", "x")]
     assert rep["final"]["rmse"]["x"] < NEGLIGIBLE * rep["sigma"]["x"]
     assert rep["verdict"] == "explained", rep["assessment"]["message"]

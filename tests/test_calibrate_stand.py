@@ -16,7 +16,7 @@ import pytest
 import sepp_net
 from sepp_net.calibrate import effects as fx
 from sepp_net.calibrate.data import Measured, read_csv, si_conversion
-from sepp_net.calibrate.diagnose import Diagnosis, prepare
+from sepp_net.calibrate.diagnose import Diagnoser, prepare
 from sepp_net.calibrate.fit import Chain, FitContext, run_fits
 from sepp_net.calibrate.measure import readings
 from sepp_net.calibrate.synth import synthesize
@@ -336,7 +336,7 @@ def test_data_in_mm_without_a_unit_warns(tmp_path):
     d = read_csv(csv)
     d.columns["x"] = d.columns["x"] * 1e3
     d.columns["pA"] = d.columns["pA"] - ATM
-    diag = Diagnosis(STAND, d, jobs=1, jit=False)
+    diag = Diagnoser(STAND, d, jobs=1, jit=False)
     diag.compare()
     text = " ".join(diag.warnings)
     assert "is x in mm?" in text and "is pA gauge?" in text
@@ -395,8 +395,8 @@ def test_a_refused_netlist_leaves_every_file_byte_identical(gain_spring_csv, tmp
 def quick(csv, effects, max_effects=1, **kw):
     """A diagnosis of the stand with only ``effects`` as candidates (the slow tests below
     run the whole library)."""
-    return Diagnosis(STAND, read_csv(csv), jobs=2, effects=effects,
-                     max_effects=max_effects, **kw).run()
+    return Diagnoser(STAND, read_csv(csv), jobs=2, effects=effects,
+                     max_effects=max_effects, **kw).run().report
 
 
 def test_fast_a_transducer_offset_is_sensor_offset(tmp_path):

@@ -60,7 +60,7 @@ def test_the_model_asks_breakpoints_through_the_contract():
     net.add("p", "contract.Probe", t_step=0.25)
     model = sepp_net.compile(net)
     assert model.breakpoints(model.param_vector(), 1.0) == [0.25]
-    assert model.breakpoints(model.param_vector({"p.t_step": 0.75}), 1.0) == [0.75]
+    assert model.breakpoints(model.param_vector(params={"p.t_step": 0.75}), 1.0) == [0.75]
 
 
 ROOT = Path(sepp_net.__file__).resolve().parent

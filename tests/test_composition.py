@@ -59,12 +59,12 @@ def test_free_response_of_a_composite_matches_the_closed_form():
 def test_parts_take_the_parents_parameters_in_every_run():
     model = sepp_net.compile(free_oscillator())
     assert model.parameters["osc.spring.k"] == 100.0
-    p = model.param_vector({"osc.k": 400.0})
+    p = model.param_vector(params={"osc.k": 400.0})
     assert p[model.param_names.index("osc.spring.k")] == 400.0
     _, dp = model.parameter_sensitivity("osc.k")
     assert dp[model.param_names.index("osc.spring.k")] == 1.0
     # the part's own parameter can still be set on its own
-    p = model.param_vector({"osc.spring.k": 9.0})
+    p = model.param_vector(params={"osc.spring.k": 9.0})
     assert p[model.param_names.index("osc.spring.k")] == 9.0
     assert p[model.param_names.index("osc.k")] == 100.0
 

@@ -249,8 +249,9 @@ def test_sample_period_must_be_positive():
 
 def test_fmu_export_refuses_events(tmp_path):
     """The FMU exporter refuses a model with events (a user error, exit 2)."""
+    from sepp_net.fmu import export_fmu
     with pytest.raises(UserError, match="events not yet supported by the exporter"):
-        _relay_integrator().export_fmu(tmp_path / "m.fmu")
+        export_fmu(_relay_integrator(), tmp_path / "m.fmu")
 
 
 def test_events_with_the_jit(tmp_path, monkeypatch):

@@ -22,6 +22,7 @@ from fmpy.validation import validate_fmu
 
 import sepp_net
 from sepp_net.cli import main
+from sepp_net.fmu import export_fmu
 from sepp_net.jit import find_compiler
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -60,7 +61,7 @@ simulation: {t_end: 1 s, output_step: 1 ms}
 def _export(tmp_path_factory, netlist: Path):
     model = sepp_net.compile(sepp_net.load(netlist))
     path = tmp_path_factory.mktemp("fmu") / f"{netlist.stem}.fmu"
-    assert model.export_fmu(path) == path
+    assert export_fmu(model, path) == path
     return model, path
 
 
@@ -335,7 +336,7 @@ def test_every_shipped_netlist_exports_validates_and_matches(netlist, tmp_path):
     """Every shipped netlist (subsystems, square waves, tables, the butterfly valve):
     validate_fmu() == [] and the first 2 s in FMPy within 1e-4 of sepp-net's outputs."""
     model = sepp_net.compile(sepp_net.load(netlist))
-    path = model.export_fmu(tmp_path / f"{netlist.stem}.fmu")
+    path = export_fmu(model, tmp_path / f"{netlist.stem}.fmu")
     assert validate_fmu(str(path)) == []
     t_end = min(model.netlist.simulation.get("t_end", 1.0), 2.0)
     res = model.simulate(t_end=t_end, rtol=1e-8, atol=1e-8)

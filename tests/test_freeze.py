@@ -64,7 +64,7 @@ def test_a_run_cannot_change_a_frozen_parameter(frozen):
     p[frozen.param_names.index("ctrl.ki")] = 1.0
     with pytest.raises(NetlistError, match="ctrl.ki' was frozen"):
         frozen.simulate(p=p)
-    p = frozen.param_vector({"kp": 2})          # a tunable one through p is fine
+    p = frozen.param_vector(params={"kp": 2})          # a tunable one through p is fine
     assert frozen.simulate(p=p, t_end=0.1).meta["params"]["ctrl.kp"] == 2.0
 
 

@@ -19,10 +19,10 @@ def test_against_the_reference_a_short_response_never_reaches_90_percent():
     value (the default) T63 is the plain time constant 1 s."""
     y = 0.9 * (1 - np.exp(-T))
     ref = step_metrics(T, y, y_ref=1.0, relative_to="ref")
-    assert ref["T63"] == pytest.approx(-math.log(1 - 0.632 / 0.9), rel=1e-4)
-    assert math.isnan(ref["T90"]) and math.isnan(ref["Ts"])
-    assert ref["ss_error"] == pytest.approx(0.1, abs=1e-4)
-    assert step_metrics(T, y, y_ref=1.0)["T63"] == pytest.approx(1.0, rel=1e-3)
+    assert ref.T63 == pytest.approx(-math.log(1 - 0.632 / 0.9), rel=1e-4)
+    assert math.isnan(ref.T90) and math.isnan(ref.Ts)
+    assert ref.ss_error == pytest.approx(0.1, abs=1e-4)
+    assert step_metrics(T, y, y_ref=1.0).T63 == pytest.approx(1.0, rel=1e-3)
     assert any(w.startswith("off target") for w in step_warnings(T, y, y_ref=1.0))
 
 
@@ -37,7 +37,7 @@ def test_a_sine_is_not_a_step_response():
     times the change, and the warning says so."""
     y = np.sin(2 * np.pi * 0.505 * T)
     expected = (1 - math.sin(0.1 * math.pi)) / math.sin(0.1 * math.pi) * 100
-    assert step_metrics(T, y)["overshoot"] == pytest.approx(expected, rel=1e-3)
+    assert step_metrics(T, y).overshoot == pytest.approx(expected, rel=1e-3)
     assert any(w.startswith("not a step response") for w in step_warnings(T, y))
 
 
@@ -69,9 +69,9 @@ def test_a_square_wave_record_gets_a_huge_overshoot_and_the_reason():
     warning says it is not a step response; against the commanded 1 the overshoot is 0."""
     y, y_off = square_pulse()
     m = step_metrics(T, y)
-    assert m["overshoot"] == pytest.approx(100 * (math.exp(10) - 1), rel=1e-3)
+    assert m.overshoot == pytest.approx(100 * (math.exp(10) - 1), rel=1e-3)
     assert any(w.startswith("not a step response") for w in step_warnings(T, y))
-    assert step_metrics(T, y, y_ref=1.0, relative_to="ref")["overshoot"] == 0.0
+    assert step_metrics(T, y, y_ref=1.0, relative_to="ref").overshoot == 0.0
 
 
 def test_a_limit_cycle_t63_against_the_reference():
@@ -81,9 +81,9 @@ def test_a_limit_cycle_t63_against_the_reference():
     −ln(1 − 0.632 final) = 0.927 s, 7 % short, and the record is "not settled"."""
     y = 1 - np.exp(-T) + np.where(T > 5, 0.05 * np.sin(20 * (T - 5)), 0.0)
     final = 1 - math.exp(-10) + 0.05 * math.sin(100)
-    assert step_metrics(T, y, y_ref=1.0, relative_to="ref")["T63"] == pytest.approx(
+    assert step_metrics(T, y, y_ref=1.0, relative_to="ref").T63 == pytest.approx(
         -math.log(1 - 0.632), rel=1e-4)
-    assert step_metrics(T, y)["T63"] == pytest.approx(-math.log(1 - 0.632 * final),
+    assert step_metrics(T, y).T63 == pytest.approx(-math.log(1 - 0.632 * final),
                                                       rel=1e-4)
     assert any(w.startswith("not settled") for w in step_warnings(T, y, y_ref=1.0))
 
@@ -131,10 +131,10 @@ def test_an_ideal_step_gives_no_negative_times_and_says_why_its_times_are_nan():
     t = np.round(np.arange(0.0, 0.5 + 1e-9, 1e-3), 9)
     y = (t >= 0.1).astype(float)
     m = step_metrics(t, y, t_step=0.0995)
-    assert m["Td"] == 0.0 and m["overshoot"] == 0.0
-    assert m["T63"] == pytest.approx(0.099 + 0.632e-3 - 0.0995, abs=1e-12)
+    assert m.Td == 0.0 and m.overshoot == 0.0
+    assert m.T63 == pytest.approx(0.099 + 0.632e-3 - 0.0995, abs=1e-12)
     assert step_warnings(t, y, t_step=0.0995) == []
     at = step_metrics(t, y, t_step=0.1)
-    assert math.isnan(at["T63"])
+    assert math.isnan(at.T63)
     (warning,) = step_warnings(t, y, t_step=0.1)
     assert warning.startswith("no change after the step") and "just before the jump" in warning

@@ -64,7 +64,7 @@ def test_a_bound_expression_is_one_sx_expression_of_the_netlist_symbol(tmp_path)
     f = ca.Function("f", [dae.q], [dae.p_of_q])
     assert float(f([3.0, 6e5, 0.5, 7.0])[k]) == 7.0
     # a run sets a vector: two_kp = 2 kp follows kp
-    assert model.param_vector({"kp": 3})[k] == 6.0
+    assert model.param_vector(params={"kp": 3})[k] == 6.0
     assert model.parameters["two_kp"] == 10.0
     assert dae.netlist_params[names.index("p_s")].unit == "kg / m / s ** 2"
     assert dae.netlist_params[names.index("p_s")].start == 6e5
@@ -73,7 +73,7 @@ def test_a_bound_expression_is_one_sx_expression_of_the_netlist_symbol(tmp_path)
 def test_parameter_sensitivity_is_exact(tmp_path):
     """d(lag.k)/d(kp) = 2 through two_kp = $kp * 2; d(a²)/da = 2a = 6 at a = 3."""
     model = sepp_net.compile(sepp_net.load(write(tmp_path)))
-    value, dp = model.parameter_sensitivity("kp", {"kp": 4})
+    value, dp = model.parameter_sensitivity("kp", params={"kp": 4})
     assert value == 4.0
     assert dp[model.param_names.index("lag.k")] == 2.0
     assert np.count_nonzero(dp) == 1
@@ -93,7 +93,7 @@ def test_mapping_form_bounds_and_doc(tmp_path, capsys):
     assert net.parameters["p_s"].min == 1e5
     model = sepp_net.compile(net)
     with pytest.raises(NetlistError) as exc:
-        model.param_vector({"p_s": "0.5 bar"})
+        model.param_vector(params={"p_s": "0.5 bar"})
     msg = str(exc.value)       # a run's value: not the netlist's mistake, but where it is declared
     assert "set for this run" in msg and f"declared on line {LINE['p_s']}" in msg
     assert "lower bound" in msg
@@ -141,9 +141,9 @@ def test_params_of_the_wrong_dimension_in_python(tmp_path):
     msg = str(exc.value)
     assert f"net.yaml:{LINE['lag']}:" in msg and "dimension [length]" in msg
     with pytest.raises(NetlistError) as exc:
-        model.param_vector({"lag.tau": "3 kg"})
+        model.param_vector(params={"lag.tau": "3 kg"})
     assert f"net.yaml:{LINE['lag']}:" in str(exc.value)
-    assert model.param_vector({"kp": "2"})[model.param_names.index("lag.k")] == 4.0
+    assert model.param_vector(params={"kp": "2"})[model.param_names.index("lag.k")] == 4.0
 
 
 def test_vary_of_the_wrong_dimension(tmp_path, capsys):
@@ -168,7 +168,7 @@ def test_subsystem_parameter_of_the_wrong_dimension(tmp_path, capsys):
     ok = sepp_net.compile(sepp_net.load(write(tmp_path, parent.replace("6 m", "5 bar"))))
     assert ok.parameters["axis.p_s"] == 5e5
     with pytest.raises(NetlistError) as exc:
-        ok.param_vector({"axis.kp": "1 m"})
+        ok.param_vector(params={"axis.kp": "1 m"})
     assert f"sub.yaml:{LINE['lag']}:" in str(exc.value)
 
 

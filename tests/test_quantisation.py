@@ -139,17 +139,18 @@ def test_diagnosis_names_the_quantisation_of_each_reading(quantised_csv):
     (0.1 mm, 244.140625 Pa, to 1e-8); the noise of x is at least q/sqrt(12);
     the progress callback sees the readings stage; the verdict is explained."""
     seen = []
-    rep, diag = diagnose(STAND, read_csv(quantised_csv), jobs=1, max_effects=0,
-                         effects=["sensor.quantisation"], jit=False,
-                         progress=lambda stage, done, total: seen.append((stage, done, total)))
-    steps = {a["at"]: a["params"]["step"] for a in rep["added"]}
+    diag = diagnose(STAND, read_csv(quantised_csv), jobs=1, max_effects=0,
+                    effects=["sensor.quantisation"], jit=False,
+                    progress=lambda stage, done, total: seen.append((stage, done, total)))
+    rep = diag.report
+    steps = {a["at"]: a["params"]["step"] for a in diag.added}
     assert set(steps) == {"x", "pA", "pB"}
     assert steps["x"] == pytest.approx(ENCODER, rel=1e-8)
     assert steps["pA"] == pytest.approx(ADC12, rel=1e-8)
     assert rep["lattice"]["pB"] == pytest.approx(ADC12, rel=1e-8)
     assert rep["sigma"]["x"] >= ENCODER / np.sqrt(12) * (1 - 1e-12)
     assert ("readings", 3, 3) in seen
-    assert rep["verdict"] == "explained" and rep["final"]["cost"] < 0.5
+    assert diag.verdict == "explained" and rep["final"]["cost"] < 0.5
     text = diag.repaired_netlist()
     assert "step: 0.0001" in text and "quantizer" not in text
 
@@ -162,8 +163,8 @@ def test_an_encoder_the_loop_reads_too_is_named_with_its_step(tmp_path):
     csv = tmp_path / "m.csv"
     synthesize(STAND, csv, "sensor.quantisation", {"step": "0.1 mm"}, at="x", seed=9,
                noise={"m": 0.0, "Pa": 2e3})
-    rep, _ = diagnose(STAND, read_csv(csv), jobs=1, max_effects=0,
-                      effects=["sensor.quantisation"], jit=False)
+    rep = diagnose(STAND, read_csv(csv), jobs=1, max_effects=0,
+                   effects=["sensor.quantisation"], jit=False).report
     assert set(rep["lattice"]) == {"x"}          # the noisy pressures are not quantised
     [a] = rep["added"]
     assert (a["effect"], a["at"]) == ("sensor.quantisation", "x")
@@ -179,8 +180,8 @@ def test_quantisation_is_named_after_the_missing_effect(tmp_path):
     synthesize(STAND, csv, "friction.coulomb", {"f_c": "150 N"}, seed=4,
                noise={"m": ENCODER / 20, "Pa": ADC12 / 20},
                steps={"x": ENCODER, "pA": ADC12, "pB": ADC12})
-    rep, _ = diagnose(STAND, read_csv(csv), jobs=1, max_effects=1, jit=False,
-                      effects=["friction.coulomb", "load.force", "sensor.quantisation"])
+    rep = diagnose(STAND, read_csv(csv), jobs=1, max_effects=1, jit=False,
+                   effects=["friction.coulomb", "load.force", "sensor.quantisation"]).report
     added = [(a["effect"], a["at"]) for a in rep["added"]]
     assert added[0] == ("friction.coulomb", "cylinder")
     assert rep["added"][0]["params"]["f_c"] == pytest.approx(150.0, rel=0.01)
@@ -198,8 +199,8 @@ def test_unquantised_data_give_no_quantisation_candidate(tmp_path):
     synthesize(STAND, csv, seed=6)
     exp, _ = prepare(STAND, read_csv(csv))
     assert exp.lattice == {}
-    rep, _ = diagnose(STAND, read_csv(csv), jobs=1, max_effects=0,
-                      effects=["sensor.quantisation"], jit=False)
+    rep = diagnose(STAND, read_csv(csv), jobs=1, max_effects=0,
+                   effects=["sensor.quantisation"], jit=False).report
     assert rep["readings"] == [] and rep["added"] == []
 
 
@@ -214,8 +215,8 @@ def test_diagnosis_on_a_dask_local_cluster_equals_the_serial_one(tmp_path):
     synthesize(STAND, csv, "friction.coulomb", {"f_c": "150 N"}, seed=8)
     kw = dict(max_effects=1, effects=["friction.coulomb", "load.force"], jit=False,
               fit_points=300)
-    ser, _ = diagnose(STAND, read_csv(csv), jobs=1, **kw)
-    par, _ = diagnose(STAND, read_csv(csv), jobs=2, backend="dask", **kw)
+    ser = diagnose(STAND, read_csv(csv), jobs=1, **kw).report
+    par = diagnose(STAND, read_csv(csv), jobs=2, backend="dask", **kw).report
     assert par["backend"] == "dask" and ser["backend"] == "serial"
     assert [a["effect"] for a in par["added"]] == [a["effect"] for a in ser["added"]] \
         == ["friction.coulomb"]

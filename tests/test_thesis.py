@@ -247,8 +247,9 @@ def test_subsystem_parameters_from_parent_and_per_run(tmp_path):
     assert model.parameters["axis.kp"] == 3.0                     # from the parent's $k
     assert model.parameters["axis.ctrl.kp"] == 3.0
     res = model.simulate(params={"k": 4.0, "axis.u_ref": 1.25})
-    assert model.param_vector({"k": 4.0})[model.param_names.index("axis.ctrl.kp")] == 4.0
-    assert model.param_vector({"axis.kp": 6.0})[model.param_names.index("axis.ctrl.kp")] == 6.0
+    k = model.param_names.index("axis.ctrl.kp")
+    assert model.param_vector(params={"k": 4.0})[k] == 4.0
+    assert model.param_vector(params={"axis.kp": 6.0})[k] == 6.0
     assert res["x"][-1] > 1e-3                                    # the internal step moved it
 
 

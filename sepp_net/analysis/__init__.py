@@ -17,14 +17,14 @@ from .energy import AirReport, air_consumption, air_consumption_report
 from .frequency import (BodeResult, bode_linear, bode_sweep, find_sine_source,
                         frequency_response, log_frequencies)
 from .linear import LinearModel, linearize
-from .metrics import METRIC_NAMES, step_metrics, step_warnings
+from .metrics import METRIC_NAMES, StepMetrics, step_metrics, step_warnings
 from .parallel import run_tasks
 from .static import StaticResult, static_characteristic
 from .steady import OperatingPoint, steady_state
 from .sweep import StepMetric, Table, expand_grid, sweep
 
 __all__ = ["sweep", "Table", "StepMetric", "expand_grid", "run_tasks", "step_metrics",
-           "step_warnings",
+           "StepMetrics", "step_warnings",
            "METRIC_NAMES", "steady_state", "OperatingPoint", "linearize", "LinearModel",
            "frequency_response", "bode_linear", "bode_sweep", "BodeResult",
            "find_sine_source", "log_frequencies", "static_characteristic", "StaticResult",

@@ -50,19 +50,19 @@ def check_param(model: Model, name: str) -> None:
                                  if close else "see 'sepp-net check' or model.parameters"))
 
 
-def param_value(model: Model, name: str, params: dict | None) -> float:
+def param_value(model: Model, name: str, *, params: dict | None) -> float:
     """The SI value that parameter ``name`` takes with the overrides ``params``."""
     check_param(model, name)
-    return float(model.parameter_values(params)[name])
+    return float(model.parameter_values(params=params)[name])
 
 
-def sensitivity(model: Model, name: str, params: dict | None) -> tuple[float, np.ndarray]:
+def sensitivity(model: Model, name: str, *, params: dict | None) -> tuple[float, np.ndarray]:
     """(θ0, dp/dθ): the value of parameter ``name`` and how the parameter vector ``p``
     changes with it: exact, from CasADi (:meth:`Model.parameter_sensitivity`). A
     component parameter moves its own entry; a netlist-level parameter every component
     parameter whose expression or default uses it."""
     check_param(model, name)
-    return model.parameter_sensitivity(name, params)
+    return model.parameter_sensitivity(name, params=params)
 
 
 def operating_time(model: Model, t: float | None) -> float:
@@ -136,10 +136,10 @@ class InjectedModel(Model):
         self._extra = ["~" + e for e in wave.extra]
         super().__init__(base.netlist, d2)
 
-    def param_vector(self, params=None):
+    def param_vector(self, *, params=None):
         params = dict(params or {})
         extra = [float(params.pop(k)) for k in self._extra]
-        return np.concatenate([self.base.param_vector(params), extra])
+        return np.concatenate([self.base.param_vector(params=params), extra])
 
     def breakpoints(self, pvec, t_end):
         n = len(self._extra)

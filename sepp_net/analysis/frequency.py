@@ -30,7 +30,7 @@ import numpy as np
 
 from ..errors import NetlistError, SolverError
 from ..excitation import Harmonic, declared
-from ..result import write_atomic
+from ..result import pandas, write_atomic
 from ..simulate import Model
 from ._common import InjectedModel, SineWave, output_name, param_value, sensitivity
 from .linear import linearize
@@ -108,6 +108,13 @@ class BodeResult:
             write_atomic(path, text)
         return text
 
+    def to_dataframe(self):
+        """The columns of :meth:`to_csv` (gain_dB, phase_deg) indexed by f_Hz; needs the
+        ``pandas`` extra."""
+        pd = pandas()
+        return pd.DataFrame({"gain_dB": self.gain_dB, "phase_deg": self.phase_deg},
+                            index=pd.Index(self.f_Hz, name="f_Hz"))
+
     def plot(self, path=None, *, title: str = "", others=()):
         """Gain and phase against log frequency; ``others``: more BodeResults to overlay."""
         from .plots import plot_bode
@@ -121,7 +128,7 @@ def log_frequencies(f_min: float, f_max: float, points: int) -> np.ndarray:
     return np.logspace(math.log10(f_min), math.log10(f_max), int(points))
 
 
-def find_sine_source(model: Model, name: str, params: dict | None = None):
+def find_sine_source(model: Model, name: str, *, params: dict | None = None):
     """``(component, d offset/d input, output variable)`` of the sine source (a
     component declaring a :class:`~sepp_net.excitation.Harmonic`) whose offset the input
     ``name`` sets, or None."""
@@ -134,7 +141,7 @@ def find_sine_source(model: Model, name: str, params: dict | None = None):
         if comp in sines and pname == sines[comp].offset:
             return comp, 1.0, _first_output(model, comp)
         return None
-    _, s = sensitivity(model, name, params)
+    _, s = sensitivity(model, name, params=params)
     found = []
     for c, h in sines.items():
         ds = s[model.param_names.index(f"{c}.{h.offset}")]
@@ -158,26 +165,26 @@ def _first_output(model, comp):
     return f"{comp}.{outs[0]}"
 
 
-def ideal_gain(model: Model, ideal, input: str, params: dict | None = None) -> float:
+def ideal_gain(model: Model, ideal, input: str, *, params: dict | None = None) -> float:
     """d(ideal output)/d(input) at the input's value: the gain the input commands
     (``"$ref_offset / 25"`` -> 0.04 m/V), by a central difference (exact for a line)."""
-    u0 = param_value(model, input, params)
+    u0 = param_value(model, input, params=params)
     du = 1e-3 * max(abs(u0), 1.0)
-    lo, hi = commanded(model, ideal, input, [u0 - du, u0 + du], params)
+    lo, hi = commanded(model, ideal, input, [u0 - du, u0 + du], params=params)
     return float((hi - lo) / (2 * du))
 
 
-def bode_linear(model: Model, input: str, output: str, f_Hz, params: dict | None = None,
-                *, t: float | None = None, op=None, ideal=None) -> BodeResult:
+def bode_linear(model: Model, input: str, output: str, f_Hz, *, params: dict | None = None,
+                t: float | None = None, op=None, ideal=None) -> BodeResult:
     """Small-signal frequency response from the linearisation (module docstring). A sine
     source driven by ``input`` is set to amplitude 0 for the operating point. ``ideal``:
     the output the input commands (``"$ref_offset / 25"``), to which the figure
     normalises the gain (:func:`ideal_gain`)."""
     params = dict(params or {})
-    src = find_sine_source(model, input, params)
+    src = find_sine_source(model, input, params=params)
     if src is not None:
         params[f"{src[0]}.{wave_of(model, src[0]).amplitude}"] = 0.0
-    lin = linearize(model, input, output, params, op=op, t=t)
+    lin = linearize(model, input, output, params=params, op=op, t=t)
     f = np.asarray(f_Hz, dtype=float)
     G = lin.frequency_response(f)
     return BodeResult(f, G, input, output, "linear",
@@ -192,7 +199,7 @@ def _ideal_meta(model, ideal, input, params) -> dict:
     if ideal is None:
         return {}
     return {"ideal": getattr(ideal, "__name__", str(ideal)),
-            "ideal_gain": ideal_gain(model, ideal, input, params)}
+            "ideal_gain": ideal_gain(model, ideal, input, params=params)}
 
 
 class _SinePoint:
@@ -280,7 +287,7 @@ def settle_times(lin, f_Hz, eps: float = 1e-3, cap: float = 120.0) -> np.ndarray
     return np.minimum(out, cap)
 
 
-def bode_sweep(model: Model, input: str, output: str, f_Hz, params: dict | None = None, *,
+def bode_sweep(model: Model, input: str, output: str, f_Hz, *, params: dict | None = None,
                amplitude: float | None = None, settle_periods: int = 3,
                measure_periods: int = 2, points_per_period: int = 200,
                t_settle: float | None = None, jobs: int = 1, backend: str | None = None,
@@ -302,7 +309,7 @@ def bode_sweep(model: Model, input: str, output: str, f_Hz, params: dict | None 
     meta = _ideal_meta(model, ideal, input, params)
     f = np.atleast_1d(np.asarray(f_Hz, dtype=float))
     out_var = output_name(model, output)
-    src = None if excitation == "inject" else find_sine_source(model, input, params)
+    src = None if excitation == "inject" else find_sine_source(model, input, params=params)
     if excitation == "source" and src is None:
         raise NetlistError(f"no sine source has its offset set by '{input}'",
                            file=model.netlist.file,
@@ -312,19 +319,19 @@ def bode_sweep(model: Model, input: str, output: str, f_Hz, params: dict | None 
         wave = wave_of(model, comp)
         op_params = {**params, f"{comp}.{wave.amplitude}": 0.0}
         start = wave.start and f"{comp}.{wave.start}"
-        t_start = param_value(model, start, params) if start in model.param_names else 0.0
+        t_start = param_value(model, start, params=params) if start in model.param_names else 0.0
         inject_s = None
         amp_used = amplitude if amplitude is not None else \
-            param_value(model, f"{comp}.{wave.amplitude}", params)
+            param_value(model, f"{comp}.{wave.amplitude}", params=params)
     else:
         comp, ds, src_out, wave = None, 1.0, None, None
-        value, inject_s = sensitivity(model, input, params)
+        value, inject_s = sensitivity(model, input, params=params)
         op_params = params
         t_start = 0.0
         amp_used = amplitude if amplitude is not None else \
             (0.1 * abs(value) if value != 0 else 1.0)
     try:
-        op = steady_state(model, op_params, t=0.0)
+        op = steady_state(model, params=op_params, t=0.0)
         x0 = op.x if len(op.x) == model.nx else None
     except SolverError:
         op, x0 = None, None
@@ -332,7 +339,7 @@ def bode_sweep(model: Model, input: str, output: str, f_Hz, params: dict | None 
         t_settle = np.zeros(len(f))
         if op is not None:
             try:
-                lin = linearize(model, input, output, op_params, op=op)
+                lin = linearize(model, input, output, params=op_params, op=op)
                 t_settle = settle_times(lin, f)
             except (ValueError, NetlistError, np.linalg.LinAlgError):
                 pass
@@ -363,7 +370,7 @@ def frequency_response(model: Model, input: str, output: str, *, method: str = "
     f = np.asarray(f_Hz, dtype=float) if f_Hz is not None else \
         log_frequencies(f_min, f_max, points)
     if method == "linear":
-        return bode_linear(model, input, output, f, params, **kw)
+        return bode_linear(model, input, output, f, params=params, **kw)
     if method == "sweep":
-        return bode_sweep(model, input, output, f, params, **kw)
+        return bode_sweep(model, input, output, f, params=params, **kw)
     raise ValueError(f"method must be 'linear' or 'sweep', got {method!r}")

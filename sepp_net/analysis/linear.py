@@ -48,7 +48,6 @@ class LinearModel:
         ev = np.linalg.eigvals(self.scaled()[0]) if self.A.size else np.zeros(0, complex)
         return ev[np.argsort(-ev.real)]
 
-    poles = eigenvalues
 
     def scaled(self):
         """(A, B, C, D) in states divided by their nominal values (better conditioned)."""
@@ -67,7 +66,7 @@ class LinearModel:
             raise KeyError(f"unknown {kind} '{which}' (have {', '.join(names)})")
         return pick(input, self.input_names, "input"), pick(output, self.output_names, "output")
 
-    def frequency_response(self, f_Hz, input=0, output=0) -> np.ndarray:
+    def frequency_response(self, f_Hz, *, input=0, output=0) -> np.ndarray:
         """Complex ``G(j 2π f)`` from ``input`` to ``output`` (names or indices)."""
         i, o = self._io(input, output)
         A, B, C, D = self.scaled()
@@ -83,7 +82,7 @@ class LinearModel:
                 out[k] = D[o, i]
         return out
 
-    def dc_gain(self, input=0, output=0) -> float:
+    def dc_gain(self, *, input=0, output=0) -> float:
         """``G(0)``, evaluated at s = 1e-9 rad/s so that a mode that the input does not
         excite (a zero eigenvalue of an unused integrator) does not make it undefined;
         a true integrator on the path gives a huge value."""
@@ -95,7 +94,7 @@ class LinearModel:
         return float(np.real(C[o] @ np.linalg.solve(s * np.eye(len(A)) - A, B[:, i])
                              + D[o, i]))
 
-    def transfer_function(self, input=0, output=0) -> tuple[np.ndarray, np.ndarray]:
+    def transfer_function(self, *, input=0, output=0) -> tuple[np.ndarray, np.ndarray]:
         """``(num, den)``: polynomial coefficients in s (highest power first) of the
         transfer function from ``input`` to ``output`` (scipy.signal.ss2tf)."""
         from scipy.signal import ss2tf
@@ -109,7 +108,7 @@ class LinearModel:
                 f"outputs {self.output_names}>")
 
 
-def linearize(model: Model, inputs, outputs, params: dict | None = None, *,
+def linearize(model: Model, inputs, outputs, *, params: dict | None = None,
               op: OperatingPoint | None = None, t: float | None = None, x=None,
               z=None) -> LinearModel:
     """Linearise ``model`` from parameter ``inputs`` to variable ``outputs``.
@@ -123,12 +122,12 @@ def linearize(model: Model, inputs, outputs, params: dict | None = None, *,
     inputs = [inputs] if isinstance(inputs, str) else list(inputs or [])
     outputs = [outputs] if isinstance(outputs, str) else list(outputs or [])
     targets = [output_name(model, o) for o in outputs]
-    sens = [sensitivity(model, u, params) for u in inputs]
+    sens = [sensitivity(model, u, params=params) for u in inputs]
     if op is None:
         if x is not None:
             op = _point_at(model, params, t, x, z)
         else:
-            op = steady_state(model, params, t=t)
+            op = steady_state(model, params=params, t=t)
     dae = model.dae
     idx = [dae.var_names.index(n) for n in targets]
     h = ca.vertcat(*[dae.var_exprs[k] for k in idx]) if idx else ca.SX(0, 1)
@@ -169,7 +168,7 @@ def _point_at(model, params, t, x, z):
     from ._common import operating_time
     from .steady import _point, _solver
     s = _solver(model)
-    pvec = model.param_vector(params)
+    pvec = model.param_vector(params=params)
     t_op = operating_time(model, t)
     x = np.asarray(x, dtype=float).ravel()[:s.nx]
     from .steady import model_x

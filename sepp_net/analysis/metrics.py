@@ -23,11 +23,32 @@ NaN times and zero overshoot. Use a record long enough for the response to settl
 """
 from __future__ import annotations
 
+import dataclasses
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
-METRIC_NAMES = ("T63", "T90", "Td", "Ts", "overshoot", "final", "ss_error")
+
+@dataclass(frozen=True)
+class StepMetrics:
+    """The step metrics of one response (module docstring): times in s from the step,
+    ``overshoot`` in %, ``final`` and ``ss_error`` in the units of y; NaN where a level is
+    never reached."""
+    T63: float
+    T90: float
+    Td: float
+    Ts: float
+    overshoot: float
+    final: float
+    ss_error: float
+
+    def to_dict(self) -> dict[str, float]:
+        """{name: value} in the order of :data:`METRIC_NAMES` (a row of a sweep table)."""
+        return dataclasses.asdict(self)
+
+
+METRIC_NAMES = tuple(f.name for f in dataclasses.fields(StepMetrics))
 
 
 def _first_crossing(t, d, level):
@@ -47,20 +68,21 @@ def _first_crossing(t, d, level):
 def step_metrics(t, y, *, t_step: float = 0.0, y_ref: float | None = None,
                  y0: float | None = None, settle: float = 0.02, delay: float = 0.05,
                  t63: float = 0.632, t90: float = 0.90,
-                 relative_to: str = "final") -> dict[str, float]:
+                 relative_to: str = "final") -> StepMetrics:
     """Step metrics of the response ``y(t)`` to a step at ``t_step``.
 
     ``y_ref`` is the commanded final value in the units of ``y`` (for ``ss_error``);
     ``y0`` overrides the value at the step. ``settle`` (0.02), ``delay`` (0.05), ``t63``
     and ``t90`` are the fractions of the change used for Ts, Td, T63 and T90. Returns a
-    dict with the keys of :data:`METRIC_NAMES` (module docstring for the definitions).
+    :class:`StepMetrics` (attributes :data:`METRIC_NAMES`; module docstring for the
+    definitions).
     ``relative_to="ref"`` measures the change, the bands and the overshoot against the
     commanded ``y_ref`` instead of the last sample (``Δ = y_ref − y0``; a level never
     reached is NaN): honest for a record that has not settled or settles off target.
     :func:`step_warnings` says when the numbers should not be trusted.
 
     >>> t = np.linspace(0, 10, 10001); m = step_metrics(t, 1 - np.exp(-t))
-    >>> round(m["T63"], 3), round(m["T90"], 3)    # 0.632 and 0.9 of the reached 1 − e⁻¹⁰
+    >>> round(m.T63, 3), round(m.T90, 3)    # 0.632 and 0.9 of the reached 1 − e⁻¹⁰
     (1.0, 2.302)
     """
     t = np.asarray(t, dtype=float).ravel()
@@ -88,7 +110,7 @@ def step_metrics(t, y, *, t_step: float = 0.0, y_ref: float | None = None,
     scale = max(abs(target), abs(y0), 1e-300)
     if not np.isfinite(change) or abs(change) <= 1e-12 * scale:
         out["overshoot"] = 0.0
-        return out
+        return StepMetrics(**out)
     sign = 1.0 if change > 0 else -1.0
     d = sign * (yy - y0)              # rises from ~0 to |change|
     mag = abs(change)
@@ -110,7 +132,7 @@ def step_metrics(t, y, *, t_step: float = 0.0, y_ref: float | None = None,
             out["Ts"] = float(tt[k] + frac * (tt[k + 1] - tt[k])) - t_step
         else:
             out["Ts"] = math.nan if relative_to == "ref" else float(tt[k]) - t_step
-    return out
+    return StepMetrics(**out)
 
 
 def step_warnings(t, y, *, t_step: float = 0.0, y_ref: float | None = None,

@@ -38,7 +38,8 @@ _DASK_COMPILES = {"n": 0}
 
 
 def _compile_payload(mode: str, payload):
-    from .. import compile as compile_model, load
+    from ..netlist import load
+    from ..simulate import compile as compile_model
     if mode == "path":
         return compile_model(load(payload))
     if mode == "pickle":

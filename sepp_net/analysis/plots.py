@@ -134,32 +134,33 @@ def plot_sweep(table, varied: list[str], path=None, title: str = "", units=None)
     return saved(fig, path)
 
 
-def plot_step(t, y, metrics: dict, t_step: float = 0.0, path=None, title: str = "",
+def plot_step(t, y, metrics, *, t_step: float = 0.0, path=None, title: str = "",
               name: str = "y", unit: str = "1"):
-    """A step response with its T63, T90, Td and Ts marked (metrics from step_metrics)."""
+    """A step response with its T63, T90, Td and Ts marked (``metrics``: the
+    :class:`~sepp_net.analysis.metrics.StepMetrics` of ``y``)."""
     f, label = display(unit)
     t, y = np.asarray(t), np.asarray(y) * f
     fig = figure()
     ax = fig.subplots()
     ax.plot(t, y, color="C2", label=labelled(name, unit))
-    final = metrics["final"] * f
+    final = metrics.final * f
     before = np.nonzero(t <= t_step)[0]
     y0 = y[before[-1]] if len(before) else y[0]
     change = final - y0
     for key, frac in [("Td", 0.05), ("T63", 0.632), ("T90", 0.90)]:
-        tk = metrics.get(key)
-        if tk is not None and np.isfinite(tk):
+        tk = getattr(metrics, key)
+        if np.isfinite(tk):
             ax.plot([t_step + tk], [y0 + frac * change], "ko", ms=4)
             ax.annotate(f"{key} = {tk:.3g} s", (t_step + tk, y0 + frac * change),
                         textcoords="offset points", xytext=(6, -10), fontsize="small")
-    ts = metrics.get("Ts")
-    if ts is not None and np.isfinite(ts):
+    ts = metrics.Ts
+    if np.isfinite(ts):
         ax.axvline(t_step + ts, ls=":", lw=1, color="gray")
         ax.axhspan(final - 0.02 * abs(change), final + 0.02 * abs(change), color="gray",
                    alpha=0.15, label="2 % band")
         ax.annotate(f"Ts = {ts:.3g} s", (t_step + ts, y0 + 0.3 * change),
                     textcoords="offset points", xytext=(4, 0), fontsize="small")
-    over = metrics.get("overshoot", 0)
+    over = metrics.overshoot
     ax.set_title((title or f"step response of {name}")
                  + (f", overshoot {over:.3g} %" if over > 0.05 else ""))
     finish(ax, "time [s]", labelled(name, unit))

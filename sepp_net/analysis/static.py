@@ -20,7 +20,7 @@ import numpy as np
 
 from ..errors import NetlistError, SolverError
 from ..netlist import Expr
-from ..result import write_atomic
+from ..result import pandas, write_atomic
 from ..simulate import Model
 from ._common import InjectedModel, TriangleWave, output_name, sensitivity
 from .steady import steady_state
@@ -81,12 +81,20 @@ class StaticResult:
             write_atomic(path, text)
         return text
 
+    def to_dataframe(self):
+        """The columns of :meth:`to_csv` (input, output, direction) indexed by time;
+        needs the ``pandas`` extra."""
+        pd = pandas()
+        return pd.DataFrame({self.input: self.u, self.output: self.y,
+                             "direction": np.where(self.rising, 1, -1)},
+                            index=pd.Index(self.time, name="time"))
+
     def plot(self, path=None, *, title: str = ""):
         from .plots import plot_static
         return plot_static(self, path, title)
 
 
-def commanded(model: Model, ideal, input: str, values, params: dict | None = None
+def commanded(model: Model, ideal, input: str, values, *, params: dict | None = None
               ) -> np.ndarray:
     """The ideal response: the output the input commands at each of ``values`` (SI), from
     ``ideal``: a ``$expression`` of netlist parameters that uses the input
@@ -104,7 +112,7 @@ def commanded(model: Model, ideal, input: str, values, params: dict | None = Non
                            "the input is a component parameter: give the ideal as a "
                            "Python function")
     params = dict(params or {})
-    return np.array([float(resolve_spec(model, text, {**params, input: float(v)}))
+    return np.array([float(resolve_spec(model, text, params={**params, input: float(v)}))
                      for v in values])
 
 
@@ -125,14 +133,14 @@ def static_characteristic(model: Model, input: str, output: str, lo: float, hi: 
     params = dict(params or {})
     out_var = output_name(model, output)
     u_ideal = np.linspace(lo, hi, 51)
-    y_ideal = None if ideal is None else commanded(model, ideal, input, u_ideal, params)
+    y_ideal = None if ideal is None else commanded(model, ideal, input, u_ideal, params=params)
     base = {**params, input: lo}
-    _, s = sensitivity(model, input, base)
+    _, s = sensitivity(model, input, params=base)
     injected = InjectedModel(model, input, s, TriangleWave())
     x0 = None
     if start_steady:
         try:
-            x0 = steady_state(model, base, t=0.0).x
+            x0 = steady_state(model, params=base, t=0.0).x
             x0 = x0 if len(x0) == model.nx else None
         except SolverError:
             x0 = None

@@ -30,6 +30,7 @@ import casadi as ca
 import numpy as np
 
 from ..errors import SolverError, unknown_name
+from ..result import pandas
 from ..simulate import Model
 from ._common import operating_time
 
@@ -70,6 +71,14 @@ class OperatingPoint:
         w = max((len(n) for n in names), default=4)
         return "\n".join(f"  {n:{w}s} = {self.values[n]:.8g} {self.units.get(n, '')}".rstrip()
                          for n in names)
+
+    def to_dataframe(self, names: list[str] | None = None):
+        """The rows of :meth:`table` (value, unit) indexed by name: the states, or
+        ``names``; needs the ``pandas`` extra."""
+        names = list(names or self.state_names)
+        return pandas().DataFrame({"value": [self[n] for n in names],
+                                   "unit": [self.units.get(n, "1") for n in names]},
+                                  index=pandas().Index(names, name="name"))
 
 
 class _Solver:
@@ -203,7 +212,7 @@ def _solver(model: Model) -> _Solver:
     return s
 
 
-def steady_state(model: Model, params: dict | None = None, *, t: float | None = None,
+def steady_state(model: Model, *, params: dict | None = None, t: float | None = None,
                  x0=None, z0=None, tol: float = 1e-7, horizon: float = 1e4,
                  rtol: float = 1e-8, atol: float = 1e-10) -> OperatingPoint:
     """A consistent equilibrium of ``model`` with ``params`` (module docstring).
@@ -214,7 +223,7 @@ def steady_state(model: Model, params: dict | None = None, *, t: float | None = 
     ``horizon``: longest pseudo-transient [s]; ``rtol``/``atol``: its tolerances.
     """
     s = _solver(model)
-    pvec = model.param_vector(params)
+    pvec = model.param_vector(params=params)
     t_op = operating_time(model, t)
     x = model.initial_state(pvec)[:s.nx] if x0 is None else \
         np.asarray(x0, dtype=float).ravel()

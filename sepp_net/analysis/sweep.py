@@ -73,6 +73,7 @@ class Table(list):
         return text
 
     def to_dataframe(self):
+        """The rows as a pandas DataFrame, columns in order; needs the ``pandas`` extra."""
         return pandas().DataFrame(list(self), columns=self.columns)
 
     def plot(self, path=None, *, title: str = ""):
@@ -119,7 +120,7 @@ def expand_grid(grid) -> list[dict]:
     return runs
 
 
-def resolve_spec(model, spec, params: dict, res=None):
+def resolve_spec(model, spec, *, params: dict, res=None):
     """A number; ``"$expr"`` of netlist parameters; a parameter name (its value in this
     run); or a variable name (its final value in ``res``)."""
     if spec is None or isinstance(spec, (int, float)):
@@ -130,10 +131,10 @@ def resolve_spec(model, spec, params: dict, res=None):
     except ValueError:
         pass
     if "$" in text:
-        values = model.parameter_values(params)
+        values = model.parameter_values(params=params)
         return Expr(text).evaluate({internal_name(k): v for k, v in values.items()})
     if text in model.parameters:
-        return param_value(model, text, params)
+        return param_value(model, text, params=params)
     if res is not None and text in res:
         return float(res[text][-1])
     raise NetlistError(f"'{spec}' is not a number, a $expression, a parameter or a variable",
@@ -194,12 +195,13 @@ class StepMetric:
             out.append(self.y_ref)
         return out
 
-    def __call__(self, res, model=None, params=None):
+    def __call__(self, res, *, model=None, params=None):
         params = params or {}
-        t_step = resolve_spec(model, self.t_step, params, res) if model else self.t_step
-        y_ref = resolve_spec(model, self.y_ref, params, res) if model else self.y_ref
+        t_step = resolve_spec(model, self.t_step, params=params, res=res) if model else self.t_step
+        y_ref = resolve_spec(model, self.y_ref, params=params, res=res) if model else self.y_ref
         t, y, t_step = res.time, res[self.output], float(t_step or 0.0)
-        out = step_metrics(t, y, t_step=t_step, y_ref=y_ref, relative_to=self.relative_to)
+        out = step_metrics(t, y, t_step=t_step, y_ref=y_ref,
+                           relative_to=self.relative_to).to_dict()
         doubts = step_warnings(t, y, t_step=t_step, y_ref=y_ref)
         if doubts:
             out["warning"] = " | ".join(doubts)
@@ -230,7 +232,7 @@ class SweepTask:
         try:
             res = model.simulate(params=params, **self.sim)
             for m in self.metrics:
-                row.update(_call_metric(m, res, model, params))
+                row.update(_call_metric(m, res, model=model, params=params))
         except (SolverError, NetlistError, RuntimeError, ValueError, ArithmeticError,
                 KeyError) as exc:
             row.update({n: math.nan for n in self.names if n not in row})
@@ -239,9 +241,9 @@ class SweepTask:
         return row
 
 
-def _call_metric(m, res, model, params):
+def _call_metric(m, res, *, model, params):
     if isinstance(m, StepMetric):
-        return m(res, model, params)
+        return m(res, model=model, params=params)
     out = m(res)
     if not isinstance(out, dict):
         raise TypeError(f"a metric returns a dict of values, {m!r} returned {type(out)}")
@@ -324,6 +326,7 @@ def sweep(model, grid, *, metrics=None, output: str | None = None, jobs: int = 1
 
 def _as_model(model):
     if isinstance(model, (str, Path)):
-        from .. import compile as compile_model, load
+        from ..netlist import load
+        from ..simulate import compile as compile_model
         return compile_model(load(model))
     return model

@@ -74,7 +74,36 @@ def read_csv(path: str | Path, *, from_zero: bool = True, units: dict | None = N
     if len(body) < 2:
         raise DataError(f"{file}: need at least 2 data rows, found {len(body)}")
     values = _numbers(file, header, body, lines[1:])
-    rowlines = np.array(lines[1:])
+    return _measured(file, header, written, values, np.array(lines[1:]), hline, from_zero)
+
+
+def from_columns(columns: dict, *, file: str = "<data>", from_zero: bool = True,
+                 units: dict | None = None, rename: dict | None = None) -> Measured:
+    """Measured data from arrays: ``columns`` {name: values} with a ``time`` column,
+    checked and converted as :func:`read_csv` does a file (names may carry their unit,
+    ``"x [mm]"``; row k is called line k + 1 in messages)."""
+    header, written = _names_and_units(file, list(columns), 1, dict(rename or {}))
+    written.update(_checked_units(file, 1, header, units or {}, dict(rename or {})))
+    _check_header(file, header, 1)
+    try:
+        values = np.column_stack([np.asarray(v, dtype=float).ravel()
+                                  for v in columns.values()])
+    except ValueError as exc:
+        raise DataError(f"{file}: the columns are not numbers of one length ({exc})") from None
+    if len(values) < 2:
+        raise DataError(f"{file}: need at least 2 data rows, found {len(values)}")
+    bad = np.argwhere(~np.isfinite(values))
+    if len(bad):
+        raise DataError(f"{file}:{bad[0][0] + 1}: column '{header[bad[0][1]]}' is "
+                        f"{values[tuple(bad[0])]} (NaN or infinite values are not allowed: "
+                        "drop or interpolate the sample)")
+    return _measured(file, header, written, values, np.arange(1, len(values) + 1), 1,
+                     from_zero)
+
+
+def _measured(file, header, written, values, rowlines, hline, from_zero) -> Measured:
+    """The checked table as :class:`Measured`: units converted to SI, time checked and,
+    with ``from_zero``, a logger's clock shifted to start at 0 (:func:`read_csv`)."""
     for k, name in enumerate(header):
         if written.get(name):
             try:

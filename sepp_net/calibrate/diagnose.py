@@ -1,8 +1,8 @@
 """Model-vs-measurement diagnosis: compare, localise, hypothesise and fit, add, show.
 
-Given a netlist and measured data (:mod:`.data`), :func:`diagnose`
+Given a netlist and measured data (:mod:`.data`), :func:`diagnose` (``sepp_net.diagnose``)
 
-1. **compares** (:meth:`Diagnosis.compare`): simulates the nominal model on the data's
+1. **compares** (:meth:`Diagnoser.compare`): simulates the nominal model on the data's
    time base; the cost is the mean squared residual in noise standard deviations
    (:mod:`.experiment`): about 1 when the model explains the data to within the noise.
 2. **localises**: finds time windows, regimes and patterns where the residuals are
@@ -10,25 +10,26 @@ Given a netlist and measured data (:mod:`.data`), :func:`diagnose`
 3. **hypothesises and tests**: every applicable (effect, component) of the effects the
    component libraries declare (:mod:`.effect`) is placed in the netlist, compiled once
    per distinct structure (to C when a C compiler is found) and fitted by bounded least
-   squares (:mod:`.fit`): a short fit of every candidate (:meth:`Diagnosis.screen`), then
+   squares (:mod:`.fit`): a short fit of every candidate (:meth:`Diagnoser.screen`), then
    the best few (and the best one's extensions, e.g. Stribeck friction for Coulomb
-   friction) fitted to convergence (:meth:`Diagnosis.refine`). Scores are a quasi-BIC,
+   friction) fitted to convergence (:meth:`Diagnoser.refine`). Scores are a quasi-BIC,
    chi^2 / phi + k ln N (:func:`.experiment.bic`), so a candidate with more parameters
    must earn them. The findings order the queue (most plausible first); no candidate
    is skipped. The fits run in parallel worker processes (``jobs``).
-4. **adds** (:meth:`Diagnosis.accept`): keeps the best candidate if it lowers BIC by
+4. **adds** (:meth:`Diagnoser.accept`): keeps the best candidate if it lowers BIC by
    more than ``significance`` (default 10, "very strong" evidence) *and* the cost by at
    least ``min_gain`` (10 %), refits all added parameters jointly, and repeats up to
    ``max_effects``.
-   Then the *readings* (:meth:`Diagnosis.measurement`): a column whose data lie on a
+   Then the *readings* (:meth:`Diagnoser.measurement`): a column whose data lie on a
    lattice (a quantised sensor, :func:`.measure.lattice_step`) is rounded to that step
    where this lowers the score significantly (``sensor.quantisation``: estimated from
    the data, not fitted; not counted in ``max_effects``).
-5. **shows** (:meth:`Diagnosis.make_report`): before/after cost and RMSE per signal,
+5. **shows** (:meth:`Diagnoser.make_report`): before/after cost and RMSE per signal,
    fitted values with standard errors from the Jacobian of the final fit, the ranking
    (:mod:`.report` writes JSON, markdown and figures), and the verdict
    (:mod:`.verdict`): explained (the residual is noise), partly explained or
-   unexplained, with the windows left unexplained and flagged effects.
+   unexplained, with the windows left unexplained and flagged effects; all of it in one
+   :class:`~.diagnosis.Diagnosis`.
 
 ``progress(stage, done, total)`` (optional) is called after every fit, e.g. to drive a
 progress bar; ``stage`` is "round 1: screen", "round 1: refine", ...
@@ -51,6 +52,7 @@ from ..jit import find_compiler
 from ..simulate import compile as compile_model
 from . import effects as fx
 from .data import Measured
+from .diagnosis import Diagnosis
 from .effect import Placement
 from .experiment import (FIT_POINTS, Experiment, bic, evaluate, prepare,  # noqa: F401
                          simulate_signals, unit_warnings)
@@ -163,10 +165,11 @@ def _structure_key(doc) -> str:
     return fx.dump_netlist(doc)
 
 
-class Diagnosis:
-    """One diagnosis run; :meth:`run` returns the report dict (docs/diagnosis.md)."""
+class Diagnoser:
+    """The stages of one diagnosis; :meth:`run` chains them and returns the
+    :class:`~.diagnosis.Diagnosis` (docs/diagnosis.md)."""
 
-    def __init__(self, netlist, data: Measured, signals=None, drive=None, jobs=None,
+    def __init__(self, netlist, data: Measured, *, signals=None, drive=None, jobs=None,
                  max_effects: int = 2, fit_points: int = FIT_POINTS, log=None,
                  significance: float = SIGNIFICANCE, min_gain: float = MIN_GAIN,
                  effects: list[str] | None = None, jit: bool | None = None,
@@ -456,17 +459,19 @@ class Diagnosis:
         new.score = bic(self.exp, r.ms, new.k, self.n_fit)
         return new, cands
 
-    def run(self) -> dict:
+    def run(self) -> Diagnosis:
         """compare, rounds of screen / refine / accept, the readings, then the report
         (on the dask backend, every fit on one cluster)."""
         if self.backend != "dask":
-            return self._run()
-        with dask_cluster(self.jobs, self.scheduler) as address:
-            given, self.scheduler = self.scheduler, address
-            try:
-                return self._run()
-            finally:
-                self.scheduler = given
+            report = self._run()
+        else:
+            with dask_cluster(self.jobs, self.scheduler) as address:
+                given, self.scheduler = self.scheduler, address
+                try:
+                    report = self._run()
+                finally:
+                    self.scheduler = given
+        return Diagnosis(report, self.series, self.exp.data, self.repaired_netlist)
 
     def _run(self) -> dict:
         t0 = _time.perf_counter()
@@ -614,7 +619,19 @@ class Diagnosis:
                                "\n".join(header))
 
 
-def diagnose(netlist, data: Measured, **kw) -> tuple[dict, Diagnosis]:
-    """Run a diagnosis; returns (report, the Diagnosis object with figures' data)."""
-    d = Diagnosis(netlist, data, **kw)
-    return d.run(), d
+def diagnose(model_or_netlist, data, *, signals: list[str] | None = None,
+             drive: list[str] | None = None, units: dict | None = None,
+             rename: dict | None = None, **options) -> Diagnosis:
+    """Diagnose a netlist against measured data (module docstring, docs/diagnosis.md).
+
+    ``model_or_netlist``: a netlist path, a Netlist or a Model (:mod:`.inputs`); ``data``:
+    a CSV path, a Result or a pandas DataFrame, with ``units`` ({column: unit}) and
+    ``rename`` ({file column: netlist name}) as for :func:`.data.read_csv`. ``signals``
+    the compared columns (default: every measured response), ``drive`` the outputs
+    replaced by their measured column. ``options`` are :class:`Diagnoser`'s (``jobs``,
+    ``max_effects``, ``effects``, ``backend``, ``progress`` ...). Returns one
+    :class:`~.diagnosis.Diagnosis`."""
+    from .inputs import measured, netlist_file
+    path = netlist_file(model_or_netlist)
+    return Diagnoser(path, measured(data, units=units, rename=rename), signals=signals,
+                     drive=drive, **options).run()

@@ -611,8 +611,9 @@ def _time_axes(fig, spec, n, sharex=None):
     return axes
 
 
-def plot_report(report, series, data, path) -> None:
-    """One figure: measured vs nominal vs repaired, residuals, the ranking of each round."""
+def plot_report(report, series, data, path=None):
+    """One figure: measured vs nominal vs repaired, residuals, the ranking of each round;
+    saved to ``path`` when given. Returns the Figure."""
     nsig, nrounds = len(report["signals"]), max(len(rounds(report)), 1)
     fig = _fig(18, max(7.5, 2.3 * nsig + 1.0))
     gs = fig.add_gridspec(1, 3, width_ratios=[2.3, 2.3, 2.0])
@@ -624,7 +625,9 @@ def plot_report(report, series, data, path) -> None:
     spec = gs[2].subgridspec(nrounds, 1)
     plot_ranking([fig.add_subplot(spec[k]) for k in range(nrounds)], report)
     fig.suptitle(figure_title(report, "diagnosis"))
-    _save(fig, path)
+    if path is not None:
+        _save(fig, path)
+    return fig
 
 
 def plot_parts(report, series, data, prefix) -> list[str]:

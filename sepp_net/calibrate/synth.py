@@ -34,7 +34,7 @@ def synthesize(netlist, out_csv, effect: str | None = None, values: dict | None 
     a quantised column is rounded after the noise is added, as a converter rounds
     the noisy analogue value. Returns a description of the case.
     """
-    from .. import compile as compile_model
+    from ..simulate import compile as compile_model
     src = Path(netlist)
     doc = fx.read_doc(src)
     over = {}

@@ -199,9 +199,9 @@ def cmd_bode(args):
         if args.method == "linear":
             if args.amplitude is not None:
                 print("note: --amplitude is ignored by the linear method")
-            res = bode_linear(model, args.input, args.output, f, params, ideal=ideal)
+            res = bode_linear(model, args.input, args.output, f, params=params, ideal=ideal)
         else:
-            res = bode_sweep(model, args.input, args.output, f, params,
+            res = bode_sweep(model, args.input, args.output, f, params=params,
                              amplitude=args.amplitude, jobs=args.jobs, backend=args.backend,
                              progress=False if args.no_progress else None, ideal=ideal)
         fc = res.cutoff()
@@ -306,7 +306,7 @@ def _steady_report(model, params, t):
     """Solve and print the steady state and its eigenvalues: (op, names shown, ev)."""
     from ..analysis.linear import linearize
     from ..analysis.steady import steady_state
-    op = steady_state(model, params, t=t)
+    op = steady_state(model, params=params, t=t)
     print(f"{model.netlist.name}: steady state at t = {op.t:g} s ({op.method}); largest "
           f"rate {op.rate:.2g} nominal/s, algebraic residual {op.residual:.2g}")
     shown = list(dict.fromkeys(list(model.dae.aliases) + list(op.state_names)))
@@ -314,7 +314,7 @@ def _steady_report(model, params, t):
     ev = None
     if model.dae.states:
         try:
-            ev = linearize(model, [], [], params, op=op).eigenvalues
+            ev = linearize(model, [], [], params=params, op=op).eigenvalues
         except Exception as exc:  # the operating point is the result; eigenvalues extra
             print(f"  (no eigenvalues: {exc})")
     if ev is not None:
@@ -446,10 +446,10 @@ def _plot_step(res, name: str, args, title: str) -> None:
     m = step_metrics(res.time, res[name], t_step=args.t_step)
     units = {"overshoot": " %", "final": "" if res.unit(name) == "1" else f" {res.unit(name)}"}
     print(f"{name}: " + ", ".join(f"{k} {v:.4g}{units.get(k, ' s')}"
-                                  for k, v in m.items() if k != "ss_error"))
+                                  for k, v in m.to_dict().items() if k != "ss_error"))
     for text in step_warnings(res.time, res[name], t_step=args.t_step):
         print(f"  warning: {name}: {text}")
-    plot_step(res.time, res[name], m, args.t_step, args.output,
+    plot_step(res.time, res[name], m, t_step=args.t_step, path=args.output,
               title=args.title or f"{title}: step response of {name}", name=name,
               unit=res.unit(name))
 

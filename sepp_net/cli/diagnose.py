@@ -171,13 +171,8 @@ def _claim_outputs(args, tx: Outputs) -> None:
 
 
 def _diagnose(args, tx: Outputs) -> list[str]:
-    from ..calibrate.data import read_csv
-    from ..calibrate.diagnose import Diagnosis
-    from ..calibrate.report import plot_parts, plot_report, summary, to_markdown, write_json
-    from ..calibrate.verdict import writable
+    from ..calibrate.diagnose import diagnose
     _claim_outputs(args, tx)
-    data = read_csv(args.data, units=_pairs(args.units, "--units"),
-                    rename=_pairs(args.map, "--map"))
     written = []
     bar = _ProgressBar() if not args.quiet else None
 
@@ -185,37 +180,35 @@ def _diagnose(args, tx: Outputs) -> list[str]:
         if bar is not None:
             bar.close()
             print(msg, file=sys.stderr, flush=True)
-    diag = Diagnosis(args.netlist, data, signals=_split(args.signals),
-                     drive=_split(args.drive), jobs=args.jobs, max_effects=args.max_effects,
-                     log=log, effects=_split(args.effects), progress=bar,
-                     backend=args.backend, scheduler=args.scheduler)
     try:
-        report = diag.run()
+        diag = diagnose(args.netlist, args.data, units=_pairs(args.units, "--units"),
+                        rename=_pairs(args.map, "--map"), signals=_split(args.signals),
+                        drive=_split(args.drive), jobs=args.jobs,
+                        max_effects=args.max_effects, log=log, effects=_split(args.effects),
+                        progress=bar, backend=args.backend, scheduler=args.scheduler)
     finally:
         if bar is not None:
             bar.close()
-    print(summary(report))
+    print(diag.summary())
     if args.json:
-        write_json(report, args.json)
+        diag.to_json(args.json)
         written.append(args.json)
     if args.plot:
-        plot_report(report, diag.series, data, args.plot)
+        diag.plot(args.plot)
         written.append(args.plot)
     if args.figures:
-        written += plot_parts(report, diag.series, data, args.figures)
+        written += diag.plot_parts(args.figures)
     if args.report:
         fig = None
         if args.plot:
             import os
             fig = os.path.relpath(Path(args.plot).resolve(), Path(args.report).resolve().parent)
-        write_atomic(args.report, to_markdown(report, fig))
+        diag.to_markdown(args.report, figure=fig)
         written.append(args.report)
     if args.write_netlist:
-        why = writable(report["assessment"])
-        if why and not args.force:
-            raise RefusedNetlist(args.write_netlist, why, written)
-        text = diag.repaired_netlist(args.write_netlist)
-        write_atomic(args.write_netlist, text)
+        if diag.refusal and not args.force:
+            raise RefusedNetlist(args.write_netlist, diag.refusal, written)
+        diag.repaired_netlist(args.write_netlist)
         written.append(args.write_netlist)
     return written
 

@@ -110,11 +110,11 @@ def parse_set(items: list[str] | None) -> dict:
     return out
 
 
-def blame(what: str, check, *args):
-    """``check(*args)``; its NetlistError becomes one UserError line ``what: message``:
+def blame(what: str, check, *args, **kw):
+    """``check(*args, **kw)``; its NetlistError becomes one UserError line ``what: message``:
     a value given on the command line is not a mistake on a line of the netlist."""
     try:
-        return check(*args)
+        return check(*args, **kw)
     except NetlistError as exc:
         prob = exc.problems[0]
         notes = [prob.hint] if prob.hint else []
@@ -131,7 +131,7 @@ def checked_sets(model, items: list[str] | None) -> dict:
     model.parameter_values()
     for name, value in sets.items():
         shown = f"--set {name}={value:g}" if isinstance(value, float) else f"--set {name}={value}"
-        values = blame(shown, model.parameter_values, {name: value})
+        values = blame(shown, model.parameter_values, params={name: value})
         bad = [k for k, v in values.items() if not math.isfinite(v)]
         if bad:
             raise UserError(f"{shown}: gives {bad[0]} = {values[bad[0]]} (a finite value is "

@@ -1,9 +1,8 @@
 """FMI 2.0 export of a compiled model: Model Exchange and Co-Simulation (docs/fmu.md).
 
-``export_fmu(model, "model.fmu")`` (or ``model.export_fmu(...)``, or ``sepp-net export
-NETLIST --fmu model.fmu``) writes an FMU whose binary is compiled from the CasADi C code
-of the model's DAE, its outputs and its initial values, with a C wrapper implementing the
-FMI 2.0 Model Exchange and Co-Simulation interfaces and the embedded solver of
+``export_fmu(model, "model.fmu")`` (or ``sepp-net export NETLIST --fmu model.fmu``) writes
+an FMU whose binary is compiled from the CasADi C code of the model's DAE, its outputs and
+its initial values, with a C wrapper implementing the FMI 2.0 Model Exchange and Co-Simulation interfaces and the embedded solver of
 Co-Simulation (``c/fmu.c``). Modules:
 
 * :mod:`.params` -- which parameters are tunable, calculated, or inputs;
@@ -16,6 +15,6 @@ stated in each of them), copied unchanged.
 """
 from __future__ import annotations
 
-from .build import write_fmu as export_fmu
+from .build import export_fmu
 
 __all__ = ["export_fmu"]

@@ -87,7 +87,7 @@ def _compile(compiler: list[str], folder: Path, lib: Path) -> None:
                         f"{(proc.stderr or proc.stdout).strip()[:800]}")
 
 
-def write_fmu(model, path: str | Path) -> Path:
+def export_fmu(model, path: str | Path) -> Path:
     """Build the FMI 2.0 FMU (Model Exchange and Co-Simulation) of ``model`` at ``path``;
     returns the path."""
     from ..jit import find_compiler
