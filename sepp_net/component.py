@@ -125,7 +125,7 @@ class Declaration:
 class Port(Declaration):
     kind = "port"
 
-    def __init__(self, domain: str | Domain, doc: str = "", required: bool = True,
+    def __init__(self, domain: str | Domain, doc: str = "", *, required: bool = True,
                  storage: bool = False):
         self.domain = _domain(domain)
         self.doc, self.required, self.storage = doc, required, storage
@@ -134,7 +134,7 @@ class Port(Declaration):
 class Input(Declaration):
     kind = "input"
 
-    def __init__(self, unit: str = "1", doc: str = "", default: Any = REQUIRED,
+    def __init__(self, unit: str = "1", doc: str = "", *, default: Any = REQUIRED,
                  rule: str | None = None):
         self.unit, self.doc, self.default, self.rule = unit, doc, default, rule
         self.domain = _domain("signal")
@@ -147,7 +147,7 @@ class Input(Declaration):
 class Output(Declaration):
     kind = "output"
 
-    def __init__(self, unit: str = "1", doc: str = "", nominal: float = 1.0,
+    def __init__(self, unit: str = "1", doc: str = "", *, nominal: float = 1.0,
                  rule: str | None = None):
         self.unit, self.doc, self.nominal, self.rule = unit, doc, nominal, rule
         self.domain = _domain("signal")
@@ -157,7 +157,7 @@ class Output(Declaration):
 class Param(Declaration):
     kind = "param"
 
-    def __init__(self, unit: str = "1", default: Any = REQUIRED, min: float | None = None,
+    def __init__(self, unit: str = "1", default: Any = REQUIRED, *, min: float | None = None,
                  max: float | None = None, doc: str = "", structural: bool = False,
                  choices: tuple | None = None, min_open: bool = False,
                  rule: str | None = None):
@@ -213,7 +213,7 @@ class Part(Declaration):
 class State(Declaration):
     kind = "state"
 
-    def __init__(self, unit: str = "1", start: float | str = 0.0, nominal: float = 1.0,
+    def __init__(self, unit: str = "1", start: float | str = 0.0, *, nominal: float = 1.0,
                  doc: str = "", rule: str | None = None):
         self.unit, self.start, self.nominal, self.doc = unit, start, nominal, doc
         self.rule = rule
@@ -222,7 +222,7 @@ class State(Declaration):
 class Var(Declaration):
     kind = "var"
 
-    def __init__(self, unit: str = "1", nominal: float = 1.0, start: float | None = None,
+    def __init__(self, unit: str = "1", nominal: float = 1.0, *, start: float | None = None,
                  doc: str = "", rule: str | None = None):
         self.unit, self.nominal, self.doc, self.rule = unit, nominal, doc, rule
         self.start = nominal if start is None else start
@@ -233,7 +233,7 @@ class Discrete(Declaration):
     ``start`` is a number or the name of a Param."""
     kind = "discrete"
 
-    def __init__(self, unit: str = "1", start: float | str = 0.0, doc: str = "",
+    def __init__(self, unit: str = "1", start: float | str = 0.0, *, doc: str = "",
                  rule: str | None = None):
         self.unit, self.start, self.doc, self.nominal = unit, start, doc, 1.0
         self.rule = rule

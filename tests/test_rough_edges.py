@@ -17,7 +17,7 @@ variable                                               test_ux::test_bode_old_ou
                                                        test_output_means_a_file_in_every_command,
                                                        test_static_output_with_y_is_the_table (here)
 ``apply_effect(doc, "netlists", eff, None, {...})``    test_ux::test_apply_effect_takes_its_options_by_keyword,
-bare positional arguments                              test_public_options_are_keyword_only (here)
+bare positional arguments                              test_api_style::test_every_option_is_keyword_only
 ``sepp_net.analysis.linearize`` hides the module       test_the_linearisation_module_is_not_hidden (here)
 ``check`` reports "4 connection sets" for 2            test_ux::test_check_explains_its_connection_sets
 ``components --import parts.py``                       test_ux::test_components_import_lists_a_custom_type,
@@ -250,94 +250,6 @@ def test_every_library_component_counts_within_its_ports(type_name, tmp_path):
     assert not any(scan.instruction_id(k) == ca.OP_CONST
                    and math.isnan(scan.instruction_constant(k))
                    for k in range(scan.n_instructions()))
-
-
-# -- "effects.apply_effect(doc, "netlists", eff, None, {...}) takes bare positional
-#    arguments": every public function's options are keyword-only --------------------
-POSITIONAL = {   # option: why it may be given by position (the rest must be keywords)
-    "params": "a run's parameters: the argument after the data in every analysis and "
-              "Model method (steady_state(model, params))",
-    "Model.simulate.t_end": "model.simulate(1.0): the run's length, the documented form",
-    "Model.simulate.output_step": "with t_end, the run's grid",
-    "path": "where a writer writes (to_csv(path), plot(path))",
-    "names": "which columns a writer writes or draws, after the path",
-    "input": "the channel of a linear model, G[output, input]",
-    "output": "the channel of a linear model, G[output, input]",
-    "Component.eq.rhs": "eq(lhs, rhs): the equation's two sides",
-    "Component.when.direction": "when(condition, updates, 'up'), the documented form",
-    "BodeResult.cutoff.drop": "the one option of a one-number query",
-    "StaticResult.hysteresis.points": "the one option of a one-number query",
-    "load_document.name": "(doc, base_dir, name): the document, its folder, its name",
-    "netlist_from_doc.name": "as load_document",
-    "absolutize.out_dir": "(doc, base_dir, out_dir): from where to where",
-    "dump_netlist.header": "the one option of a writer",
-    "synthesize.effect": "synthesize(netlist, csv, effect, values), as `effects add`",
-    "synthesize.values": "the effect's values, with the effect",
-}
-
-
-def public_callables():
-    """(qualified name, callable) of the documented Python API: sepp_net, analysis,
-    calibrate (and its effects, data, synth, diagnose modules) and the methods of their
-    classes."""
-    import inspect
-
-    import sepp_net.calibrate
-    from sepp_net.calibrate import data, diagnose, effects, synth
-    out = []
-    for mod in (sepp_net, sepp_net.analysis, sepp_net.calibrate, effects):
-        names = getattr(mod, "__all__", None) or [n for n in vars(mod) if not n.startswith("_")]
-        for n in names:
-            obj = getattr(mod, n)
-            if inspect.isfunction(obj) and obj.__module__.startswith("sepp_net"):
-                out.append((n, obj))
-            elif inspect.isclass(obj) and obj.__module__.startswith("sepp_net"):
-                out += [(f"{n}.{m}", f) for m, f in vars(obj).items()
-                        if inspect.isfunction(f) and not m.startswith("_")]
-    out += [("read_csv", data.read_csv), ("synthesize", synth.synthesize),
-            ("diagnose", diagnose.diagnose)]
-    return out
-
-
-def test_public_options_are_keyword_only():
-    """Every option (a parameter with a default) of a public function or method is
-    keyword-only, unless POSITIONAL says why its position is its meaning: so
-    step_metrics(t, y, 0.1, 0.4) or sweep(model, grid, None, "x") is a TypeError, not
-    a silent guess."""
-    import inspect
-    loose = []
-    for qual, f in public_callables():
-        for p in inspect.signature(f).parameters.values():
-            if p.kind is not p.POSITIONAL_OR_KEYWORD or p.default is p.empty:
-                continue
-            short = qual.rsplit(".", 1)[-1]
-            if not {p.name, f"{qual}.{p.name}", f"{short}.{p.name}"} & set(POSITIONAL):
-                loose.append(f"{qual}({p.name}=...)")
-    assert loose == [], loose
-
-
-def test_the_listed_positional_options_exist():
-    """POSITIONAL names only options that exist, so it cannot hide a rename."""
-    import inspect
-    seen = set()
-    for qual, f in public_callables():
-        short = qual.rsplit(".", 1)[-1]
-        for p in inspect.signature(f).parameters.values():
-            seen |= {p.name, f"{qual}.{p.name}", f"{short}.{p.name}"}
-    assert set(POSITIONAL) <= seen, set(POSITIONAL) - seen
-
-
-def test_step_metrics_and_sweep_refuse_positional_options():
-    """The two the issue names: a bare t_step and a bare output are TypeErrors."""
-    import numpy as np
-    from sepp_net.analysis import step_metrics, step_warnings, sweep
-    t = np.linspace(0.0, 1.0, 11)
-    with pytest.raises(TypeError):
-        step_metrics(t, t, 0.5)
-    with pytest.raises(TypeError):
-        step_warnings(t, t, 0.5)
-    with pytest.raises(TypeError):
-        sweep(None, {"k": [1.0]}, None, "x")
 
 
 # -- "cyl.position suggests cyl.F_friction rather than cyl.x" -----------------------------

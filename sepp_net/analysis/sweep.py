@@ -181,7 +181,7 @@ class StepMetric:
 
     names = METRIC_NAMES
 
-    def __init__(self, output: str, t_step=0.0, y_ref=None, relative_to: str = "final"):
+    def __init__(self, output: str, *, t_step=0.0, y_ref=None, relative_to: str = "final"):
         if relative_to == "ref" and y_ref is None:
             raise ValueError("relative_to='ref' needs y_ref, the commanded final value")
         self.output, self.t_step, self.y_ref = output, t_step, y_ref
@@ -306,8 +306,8 @@ def sweep(model, grid, *, metrics=None, output: str | None = None, jobs: int = 1
         output_name(model, out)                  # NetlistError if unknown
         check_spec(model, t_step, "t_step")
         check_spec(model, y_ref, "y_ref")
-        mlist: list = [StepMetric(out, default_t_step(model) if t_step is None else t_step,
-                                  y_ref, relative_to)]
+        mlist: list = [StepMetric(out, t_step=default_t_step(model) if t_step is None
+                                  else t_step, y_ref=y_ref, relative_to=relative_to)]
         mnames = list(METRIC_NAMES)
     else:
         mlist = list(metrics) if isinstance(metrics, (list, tuple)) else [metrics]

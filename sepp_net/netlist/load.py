@@ -72,7 +72,7 @@ def _load_text(text: str, path: Path, file: str, _stack: tuple) -> Netlist:
                          f"allowed: {', '.join(_TOP_KEYS)}")
     net = Netlist(_text(top.get("name", Node(path.stem, 1)), "'name'", file, problems) or "",
                   _text(top.get("description", Node("", 1)), "'description'", file, problems)
-                  or "", file)
+                  or "", file=file)
     net.base_dir = path.parent
     _read_imports(net, top.get("imports"), path, problems)
     _check_names(top.get("parameters"), "netlist parameter", file, problems)

@@ -100,7 +100,8 @@ class Netlist:
         net.connect("src.port", "orf.a")
     """
 
-    def __init__(self, name: str = "netlist", description: str = "", file: str | None = None):
+    def __init__(self, name: str = "netlist", description: str = "", *,
+                 file: str | None = None):
         self.name, self.description, self.file = name, description, file
         self.parameters: dict[str, NetParam] = {}
         self.components: dict[str, ComponentSpec] = {}
