@@ -1,6 +1,10 @@
-"""Discrete events of a run: zero crossings of ``when()`` conditions and ``every()`` samples.
+"""The run loop of every model, and its discrete events: zero crossings of ``when()``
+conditions and ``every()`` samples.
 
-Between events the discrete states are parameters of the continuous DAE (the last entries
+:meth:`EventRunner.run` integrates from breakpoint to breakpoint (the sources' jumps and
+the sample times), re-solving the algebraic variables after each, and records the output
+grid. A model without ``when()`` makes one integrator call per segment over its whole
+output grid; one without samples has only the sources' breakpoints. Between events the discrete states are parameters of the continuous DAE (the last entries
 of ``p``), so IDAS integrates the same compiled functions. The run integrates in chunks of
 the output grid, with the midpoint of every output interval as an extra (unrecorded)
 detection point. At each detection point the conditions g and their time derivatives
@@ -76,7 +80,7 @@ class EventRunner:
         self.timing = ca.Function("timing", [p], [ca.vertcat(*[ca.vertcat(e.period, e.start)
                                                               for _, e in self.samples])
                                                  if self.samples else ca.SX(0, 1)])
-        self.d0 = ca.Function("d0", [p], [dae.d0])
+        self.d0 = ca.Function("d0", [p], [dae.d0 if dae.d0 is not None else ca.SX(0, 1)])
 
     def extend(self, p: np.ndarray) -> np.ndarray:
         """The parameter vector with the discrete states' start values appended."""
@@ -88,30 +92,45 @@ class EventRunner:
 
     # -- the run ---------------------------------------------------------------------------
     def run(self, grid, cuts, x, z, p, integrate, consistent_z):
-        """Integrate over ``grid`` through every event. ``integrate(t0, times, x, z, p)``
-        -> (xf, zf) on ``times``; ``consistent_z(t, x, p, guess)`` -> z. Returns the
-        recorded (T, X, Z, P) and the list of :class:`Event`."""
+        """Integrate over ``grid`` from t = 0 through every breakpoint (``cuts``) and
+        event. ``integrate(t0, times, x, z, p)`` -> (xf, zf) on ``times``;
+        ``consistent_z(t, x, p, guess)`` -> z. Returns the :class:`Record` and the list
+        of :class:`Event`. A SolverError on the way carries the record up to it
+        (``exc.record``), with the points its integrator call reached (``exc.points``)."""
         self.integrate, self.consistent_z = integrate, consistent_z
+        rec = Record(len(x), len(z))
+        events: list[Event] = []
+        try:
+            self._run(grid, cuts, x, z, p, rec, events)
+        except SolverError as exc:
+            times, xf, zf, p_fail = getattr(exc, "points", None) or ((), None, None, None)
+            on_grid = _GridTest(grid)
+            keep = np.array([t in on_grid and (not rec.T or t > rec.T[-1][-1])
+                             for t in times], dtype=bool)
+            if keep.any():
+                rec.add(np.asarray(times)[keep], xf[:, keep], zf[:, keep], p_fail)
+            exc.record = rec
+            raise
+        return rec, events
+
+    def _run(self, grid, cuts, x, z, p, rec, events):
         t_end = float(grid[-1]) if len(cuts) > 1 else 0.0
         samples = self._sample_times(p, t_end)
         on_grid = _GridTest(grid)
-        rec = ([], [], [], [])
-        events: list[Event] = []
         t = 0.0
         if 0.0 in samples:
             z, p = self._fire(0.0, x, z, p, [], samples[0.0], events)
         if grid[0] <= 1e-12:
-            _record(rec, 0.0, x, z, p)
+            rec.point(0.0, x, z, p)
         stops = sorted(set(cuts[1:]) | {s for s in samples if s > 0})
         for tb in stops:
             if t > 0:                             # a source jumped: re-solve z
-                z = consistent_z(t, x, p, z)
+                z = self.consistent_z(t, x, p, z)
             t, x, z, p = self._interval(t, tb, x, z, p, grid, on_grid, rec, events)
             if tb in samples:
                 z, p = self._fire(tb, x, z, p, [], samples[tb], events)
                 if tb in on_grid:                 # record the values after the samples
-                    _record_after(rec, tb, x, z, p)
-        return rec, events
+                    rec.point_after(tb, x, z, p)
 
     def _interval(self, t, tb, x, z, p, grid, on_grid, rec, events):
         """Integrate from t to the stop tb, firing the crossings on the way."""
@@ -119,7 +138,7 @@ class EventRunner:
         while t < tb:
             if tb - t <= tolerance(tb):           # an event fired within tolerance of tb
                 if tb in on_grid:
-                    _record(rec, tb, x, z, p)
+                    rec.point(tb, x, z, p)
                 return tb, x, z, p
             inner = grid[(grid > t + 1e-12) & (grid < tb - 1e-12)]
             if self.whens:
@@ -130,9 +149,8 @@ class EventRunner:
             found = self._scan(self._point(t, x, z, p, crossed), seg, xf, zf, p) \
                 if self.whens else None
             t_rec = seg[-1] if found is None else found[0][0]
-            for i in range(len(seg)):             # the midpoints are never output times
-                if seg[i] <= t_rec and seg[i] in on_grid:
-                    _record(rec, seg[i], xf[:, i], zf[:, i], p)
+            keep = (seg <= t_rec) & on_grid.mask(seg)   # the midpoints are never output times
+            rec.add(seg[keep], xf[:, keep], zf[:, keep], p)
             if found is None:
                 t, x, z, crossed = seg[-1], xf[:, -1], zf[:, -1], {}
                 continue
@@ -141,7 +159,7 @@ class EventRunner:
             crossed = {j: _FAR if a[5][j] <= 0 else 0.0 for j in fired}
             z, p = self._fire(t, x, z, p, fired, [], events)
             if t in on_grid:                      # the crossing is on an output time
-                _record_after(rec, t, x, z, p)
+                rec.point_after(t, x, z, p)
         return t, x, z, p
 
     def _point(self, t, x, z, p, crossed):
@@ -351,26 +369,63 @@ def _first_crossing(g0, G, direction):
 
 
 class _GridTest:
-    """``t in on_grid``: t is within 1e-12 s of an output time (as the plain run keeps a
-    breakpoint that falls on the grid)."""
+    """``t in on_grid``: t is within 1e-12 s of an output time (a breakpoint that falls on
+    the grid is recorded)."""
 
     def __init__(self, grid):
         self.grid = np.asarray(grid, dtype=float)
 
     def __contains__(self, t) -> bool:
-        k = np.searchsorted(self.grid, t)
-        return any(0 <= i < len(self.grid) and abs(self.grid[i] - t) <= 1e-12
-                   for i in (k - 1, k))
+        return bool(self.mask(np.array([t]))[0])
+
+    def mask(self, times: np.ndarray) -> np.ndarray:
+        """``t in self`` for each of ``times``."""
+        n = len(self.grid)
+        k = np.searchsorted(self.grid, times)
+        near = np.zeros(len(times), dtype=bool)
+        for i in (k - 1, k):
+            inside = (i >= 0) & (i < n)
+            near |= inside & (np.abs(self.grid[np.clip(i, 0, n - 1)] - times) <= 1e-12)
+        return near
 
 
-def _record_after(rec, t, x, z, p) -> None:
-    """Record the values just after an event at t (replacing those before it)."""
-    if rec[0] and abs(rec[0][-1] - t) <= 1e-12:
-        for lst in rec:
-            lst.pop()
-    _record(rec, t, x, z, p)
+class Record:
+    """The recorded points of a run, in blocks of (times, states, algebraics) with the
+    parameter vector of each block (it changes only at events)."""
 
+    def __init__(self, nx: int, nz: int):
+        self.nx, self.nz = nx, nz
+        self.T, self.X, self.Z, self.P = [], [], [], []
 
-def _record(rec, t, x, z, p) -> None:
-    for lst, v in zip(rec, (t, x, z, p)):
-        lst.append(v)
+    def add(self, times, X, Z, p) -> None:
+        if len(times):
+            self.T.append(np.asarray(times, dtype=float))
+            self.X.append(X)
+            self.Z.append(Z)
+            self.P.append(p)
+
+    def point(self, t, x, z, p) -> None:
+        self.add(np.array([t]), np.asarray(x)[:, None], np.asarray(z)[:, None], p)
+
+    def point_after(self, t, x, z, p) -> None:
+        """Record the values just after an event at t (replacing those before it)."""
+        if self.T and abs(self.T[-1][-1] - t) <= 1e-12:
+            if len(self.T[-1]) == 1:
+                for blocks in (self.T, self.X, self.Z, self.P):
+                    blocks.pop()
+            else:
+                self.T[-1], self.X[-1], self.Z[-1] = (self.T[-1][:-1], self.X[-1][:, :-1],
+                                                      self.Z[-1][:, :-1])
+        self.point(t, x, z, p)
+
+    def arrays(self, p):
+        """(T, X, Z, P): P is the parameter vector when one held for the whole run (``p``
+        when nothing was recorded), else one column per point."""
+        if not self.T:
+            return np.zeros(0), np.zeros((self.nx, 0)), np.zeros((self.nz, 0)), p
+        T, X, Z = np.concatenate(self.T), np.hstack(self.X), np.hstack(self.Z)
+        first = self.P[0]
+        if all(q is first or np.array_equal(q, first) for q in self.P):
+            return T, X, Z, first
+        return T, X, Z, np.hstack([np.repeat(np.asarray(q)[:, None], len(t), axis=1)
+                                   for q, t in zip(self.P, self.T)])

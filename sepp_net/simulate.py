@@ -22,6 +22,7 @@ from . import guard
 from .compiler import DAE, compile_netlist
 from .component import Component
 from .errors import NetlistError, SolverError
+from .events import EventRunner
 from .netlist import SIM_DEFAULTS, Expr, Netlist
 from .result import Result
 from .names import internal_name
@@ -80,10 +81,9 @@ class Model:
         self.nominal = np.array([s.nominal for s in dae.states] + [1.0] * (not dae.states)
                                 + [s.nominal for s in dae.algebraics], dtype=float)
         self._integrators: dict[Any, ca.Function] = {}
-        self.events = None        # the event functions, for a model with discrete states
-        if dae.discretes or dae.events:
-            from .events import EventRunner
-            self.events = EventRunner(dae, x, net.file)
+        # the run loop of every model; its event functions, for one with discrete states
+        self._runner = EventRunner(dae, x, net.file)
+        self.events = self._runner if dae.discretes or dae.events else None
         self._breakpoint_sources = [(n, i) for n, i in dae.instances.items()
                                     if type(i).breakpoints is not Component.breakpoints]
         self._var_index = {n: k for k, n in enumerate(dae.var_names)}
@@ -234,7 +234,41 @@ class Model:
         given = {"t_end": t_end, "output_step": output_step, "rtol": rtol, "atol": atol,
                  "max_step": max_step}
         sim = self._settings(given, with_grid=t_grid is None)
-        rtol, atol, max_step = sim["rtol"], sim["atol"], sim["max_step"]
+        grid, t_end = self._grid(t_grid, sim)
+        start = _time.perf_counter()
+        pvec = self.param_vector(params=params) if p is None else self._given_p(p)
+        x = self.initial_state(pvec) if x0 is None else np.asarray(x0, dtype=float)
+        z = self.consistent_z(0.0, x, pvec)     # runs start at t = 0; the grid may not
+        cuts = [0.0] + [b for b in self.breakpoints(pvec, t_end) if b > 0.0] + [t_end]
+        if t_end <= 0.0:                        # only the initial point was asked for
+            cuts = [0.0]
+        steps, opts = [0], (sim["rtol"], sim["atol"], sim["max_step"], jit)
+
+        def integrate(ta, times, x, z, p):
+            return self._integrate(ta, np.asarray(times, float), x, z, p, opts, steps)
+
+        def consistent(t, x, p, guess):
+            return self.consistent_z(t, x, p, guess=guess)
+
+        full = pvec if self.events is None else self.events.extend(pvec)
+        try:
+            rec, events = self._runner.run(grid, cuts, x, z, full, integrate, consistent)
+        except SolverError as exc:
+            if getattr(exc, "record", None) is not None:
+                exc.partial = self._result(*exc.record.arrays(full), {})
+            raise
+        meta = {"wall_time": _time.perf_counter() - start, "steps": steps[0], "t_end": t_end,
+                "segments": len(cuts) - 1, "rtol": sim["rtol"]}
+        if self.events is not None:
+            meta["events"] = len(events)
+        meta["params"] = dict(zip(self.param_names, pvec.tolist()))
+        res = self._result(*rec.arrays(full), meta)
+        res.events = events
+        return res
+
+    def _grid(self, t_grid, sim) -> tuple[np.ndarray, float]:
+        """(output times, t_end): ``t_grid`` checked, or the netlist's grid of
+        ``output_step`` to ``t_end`` (t_end itself the last point)."""
         if t_grid is not None:
             grid = np.asarray(t_grid, dtype=float).ravel()
             if not grid.size or not np.isfinite(grid).all():
@@ -247,76 +281,21 @@ class Model:
             grid = np.arange(n + 1) * dt
             if t_end - grid[-1] > 1e-9 * t_end:
                 grid = np.append(grid, t_end)
-        start = _time.perf_counter()
-        pvec = self.param_vector(params=params) if p is None else self._given_p(p)
-        x = self.initial_state(pvec) if x0 is None else np.asarray(x0, dtype=float)
         if grid[0] < 0 or np.any(np.diff(grid) <= 0):
             raise NetlistError("output times must start at t >= 0 and increase",
                                file=self.netlist.file)
-        t0 = 0.0                 # runs always start at t = 0; the grid may start later
-        z = self.consistent_z(t0, x, pvec)
-        cuts = [t0] + [b for b in self.breakpoints(pvec, t_end) if b > t0] + [t_end]
-        if t_end <= t0:                         # only the initial point was asked for
-            cuts = [t0]
-        if self.events is not None:
-            return self._simulate_events(grid, cuts, x, z, self.events.extend(pvec),
-                                         (rtol, atol, max_step, jit), start, t_end)
-        first = int(grid[0] <= 1e-12)
-        X, Z, T = [x[:, None][:, :first]], [z[:, None][:, :first]], [t0] if first else []
-        steps = 0
-        for ta, tb in zip(cuts[:-1], cuts[1:]):
-            inner = grid[(grid > ta + 1e-12) & (grid < tb - 1e-12)]
-            seg = np.append(inner, tb)
-            keep = np.ones(len(seg), bool)
-            keep[-1] = np.any(np.isclose(grid, tb, rtol=0, atol=1e-12))
-            opts = (rtol, atol, max_step, jit)
-            F = self._integrator(ta, seg, *opts)
-            if ta > t0:   # a source jumped: re-solve the algebraic variables
-                z = self._restart_z(ta, x, z, pvec, T, X, Z, grid)
-            try:
-                xf, zf, stats = _call_integrator(F, x, z, pvec, len(seg))
-            except RuntimeError as exc:
-                raise self._failure(exc, ta, tb, seg, keep, x, z, pvec, T, X, Z, opts) from None
-            steps += int(stats.get("nsteps", 0))
-            X.append(xf[:, keep]); Z.append(zf[:, keep]); T.extend(seg[keep])
-            x, z = xf[:, -1], zf[:, -1]
-        return self._result(np.array(T), np.hstack(X), np.hstack(Z), pvec,
-                            {"wall_time": _time.perf_counter() - start, "steps": steps,
-                             "t_end": t_end, "segments": len(cuts) - 1, "rtol": rtol,
-                             "params": dict(zip(self.param_names, pvec.tolist()))})
+        return grid, t_end
 
-    def _simulate_events(self, grid, cuts, x, z, pvec, opts, start, t_end) -> Result:
-        """The run of a model with discrete events (sepp_net/events.py): the recorded
-        points carry the parameter vector of their instant (the discrete states)."""
-        steps = [0]
-
-        def integrate(ta, times, x, z, p):
-            F = self._integrator(ta, np.asarray(times, float), *opts)
-            try:
-                xf, zf, stats = _call_integrator(F, x, z, p, len(times))
-            except RuntimeError as exc:
-                found = re.findall(r"IDA_[A-Z_]+", str(exc))
-                flag = " with " + found[-1] if found else ""
-                raise SolverError(f"the integrator (IDAS) failed{flag} after t = {ta:g} s",
-                                  time=ta,
-                                  hint="tighter rtol, a smaller max_step, or check the "
-                                       "parameters") from None
-            steps[0] += int(stats.get("nsteps", 0))
-            return xf, zf
-
-        def consistent(t, x, p, guess):
-            return self.consistent_z(t, x, p, guess=guess)
-
-        (T, X, Z, P), events = self.events.run(grid, cuts, x, z, pvec, integrate, consistent)
-        cols = [np.column_stack(a) if a else np.zeros((n, 0))
-                for a, n in ((X, self.nx), (Z, self.nz), (P, len(pvec)))]
-        res = self._result(np.array(T), *cols[:2], cols[2],
-                           {"wall_time": _time.perf_counter() - start, "steps": steps[0],
-                            "t_end": t_end, "segments": len(cuts) - 1, "rtol": opts[0],
-                            "events": len(events),
-                            "params": dict(zip(self.param_names, pvec.tolist()))})
-        res.events = events
-        return res
+    def _integrate(self, ta, times, x, z, p, opts, steps):
+        """One integrator call from ta over ``times`` -> (xf, zf); a failure is a
+        SolverError that says where, with the points reached (:meth:`_failure`)."""
+        F = self._integrator(ta, times, *opts)
+        try:
+            xf, zf, stats = _call_integrator(F, x, z, p, len(times))
+        except RuntimeError as exc:
+            raise self._failure(exc, ta, times, x, z, p, opts) from None
+        steps[0] += int(stats.get("nsteps", 0))
+        return xf, zf
 
     def _settings(self, given: dict, with_grid: bool) -> dict[str, float]:
         """The run's settings: arguments, else the netlist's, else DEFAULTS; each finite and
@@ -342,44 +321,39 @@ class Model:
                                hint="a larger output_step or a shorter t_end")
         return sim
 
-    def _restart_z(self, ta, x, z, pvec, T, X, Z, grid):
-        try:
-            return self.consistent_z(ta, x, pvec, guess=z)
-        except SolverError as exc:
-            exc.partial = self._result(np.array(T), np.hstack(X), np.hstack(Z), pvec, {})
-            raise
-
-    def _failure(self, exc, ta, tb, seg, keep, x, z, pvec, T, X, Z, opts) -> SolverError:
-        """Say where and what: re-run the failed segment in chunks to keep every point up
-        to the failure, then name the states changing fastest there."""
+    def _failure(self, exc, ta, times, x, z, p, opts) -> SolverError:
+        """Say where and what: re-run the failed call in chunks to reach every point up to
+        the failure (``points`` of the error: times, xf, zf, p), then name the states
+        changing fastest there."""
         found = re.findall(r"IDA_[A-Z_]+", str(exc))
         flag = found[-1] if found else ""
-        t_last = ta
-        chunks = np.array_split(np.arange(len(seg)), min(20, len(seg)))
-        for idx in chunks:
+        t_last, done = ta, [[], [], []]
+        for idx in np.array_split(np.arange(len(times)), min(20, len(times))):
             if not len(idx):
                 continue
             try:
-                F = self._integrator(t_last, seg[idx], *opts)
+                F = self._integrator(t_last, times[idx], *opts)
                 with quiet_solver():
-                    r = F(x0=x, z0=z, p=pvec)
+                    r = F(x0=x, z0=z, p=p)
             except RuntimeError:
                 break
             xf, zf = np.array(r["xf"]), np.array(r["zf"])
-            k = keep[idx]
-            X.append(xf[:, k]); Z.append(zf[:, k]); T.extend(seg[idx][k])
-            x, z, t_last = xf[:, -1], zf[:, -1], float(seg[idx][-1])
+            for lst, v in zip(done, (times[idx], xf, zf)):
+                lst.append(v)
+            x, z, t_last = xf[:, -1], zf[:, -1], float(times[idx][-1])
         culprits = []
         if self.dae.states:
             f = ca.Function("f", [self.dae.t, self._x, self.dae.z, self.dae.p], [self._ode])
-            rate = np.abs(np.array(f(t_last, x, z, pvec)).ravel()) / self.nominal[:self.nx]
+            rate = np.abs(np.array(f(t_last, x, z, p)).ravel()) / self.nominal[:self.nx]
             bad = np.where(~np.isfinite(rate))[0].tolist() or np.argsort(-rate)[:3].tolist()
             culprits = [f"{self.dae.states[k].name} = {x[k]:.4g}" for k in bad]
-        partial = self._result(np.array(T), np.hstack(X), np.hstack(Z), pvec, {})
-        return SolverError(f"the integrator (IDAS) failed{' with ' + flag if flag else ''} in "
-                           f"[{ta:g}, {tb:g}] s", time=t_last, culprits=culprits,
-                           hint="tighter rtol, a smaller max_step, or check the parameters of "
-                                "the components named", partial=partial)
+        error = SolverError(f"the integrator (IDAS) failed{' with ' + flag if flag else ''} "
+                            f"in [{ta:g}, {times[-1]:g}] s", time=t_last, culprits=culprits,
+                            hint="tighter rtol, a smaller max_step, or check the parameters "
+                                 "of the components named")
+        if done[0]:
+            error.points = (np.concatenate(done[0]), np.hstack(done[1]), np.hstack(done[2]), p)
+        return error
 
     def _result(self, T, X, Z, pvec, meta) -> Result:
         """A Result whose variables are evaluated on demand (states are copied)."""

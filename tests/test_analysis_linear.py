@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 import sepp_net
-from sepp_net.analysis import (bode_linear, bode_sweep, find_sine_source,
-                               frequency_response, linearize, steady_state)
+from sepp_net.analysis import (bode_linear, bode_sweep, find_sine_source, linearize,
+                               log_frequencies, steady_state)
 from sepp_net.cli import main
 
 from test_analysis_parts import (MSD_YAML, R_AIR, T_AIR, TANK_YAML, implicit_spring, msd,
@@ -173,15 +173,13 @@ def test_sine_sweep_sets_the_netlists_sine_source():
 def test_cutoff_of_a_first_order_response():
     model = sepp_net.compile(tank(V=1e-3, G=1e-8))
     tau = 1e-3 / (R_AIR * T_AIR * 1e-8)
-    res = frequency_response(model, "supply.p", "p", f_min=0.01, f_max=10.0, points=40,
-                             params={"supply.p": 5e5})
+    res = bode_linear(model, "supply.p", "p", log_frequencies(0.01, 10.0, 40),
+                      params={"supply.p": 5e5})
     assert res.cutoff() == pytest.approx(1 / (2 * np.pi * tau), rel=1e-2)
     assert res.phase_deg[0] == pytest.approx(-np.degrees(np.arctan(2 * np.pi * 0.01 * tau)),
                                              abs=1e-6)
     head = res.to_csv().splitlines()[0]
     assert head == "f_Hz,gain_dB,phase_deg"
-    with pytest.raises(ValueError):
-        frequency_response(model, "supply.p", "p", method="fft")
 
 
 def test_cli_bode_both_methods(tmp_path, capsys):

@@ -97,7 +97,7 @@ def test_the_walk_covers_the_api_and_its_exceptions_exist():
     walked = dict(public_callables())
     for name in ("Model.simulate", "Model.param_vector", "Model.parameter_sensitivity",
                  "Model.output_sensitivity", "Result.to_csv", "sweep", "steady_state",
-                 "linearize", "frequency_response", "bode_linear", "bode_sweep",
+                 "linearize", "bode_linear", "bode_sweep",
                  "static_characteristic", "step_metrics", "StepMetrics.to_dict",
                  "LinearModel.dc_gain", "BodeResult.to_dataframe", "diagnose",
                  "Diagnosis.to_json", "Diagnosis.plot", "Diagnoser.__init__", "export_fmu"):
@@ -168,10 +168,10 @@ def test_tabular_results_are_dataframes(tmp_path):
     of the quasi-static triangle is F/k to 1 %)."""
     pytest.importorskip("pandas")
     from test_analysis_parts import msd
-    from sepp_net.analysis import frequency_response, static_characteristic, steady_state
+    from sepp_net.analysis import bode_linear, static_characteristic, steady_state
     model = sepp_net.compile(msd(step=False))
     f = np.array([0.3, 1.59, 5.0])
-    df = frequency_response(model, "F0", "x", f_Hz=f).to_dataframe()
+    df = bode_linear(model, "F0", "x", f).to_dataframe()
     w = 2 * np.pi * f
     np.testing.assert_allclose(df["gain_dB"].to_numpy(),
                                20 * np.log10(np.abs(1 / (100 - w ** 2 + 2j * w))), rtol=1e-9)

@@ -68,8 +68,8 @@ CORE_WORDS = {
                and _keyword(sepp_net.analysis.sweep, "t_step")),
     "t_start": ("a finding's window in the diagnosis JSON report (docs/diagnosis.md)",
                 lambda: "t_start" in (ROOT / "docs" / "diagnosis.md").read_text()),
-    "f_max": ("keyword of analysis.frequency_response and `--f-max`",
-              lambda: _keyword(sepp_net.analysis.frequency_response, "f_max")),
+    "f_max": ("keyword of analysis.log_frequencies and `--f-max`",
+              lambda: _keyword(sepp_net.analysis.log_frequencies, "f_max")),
     "p_set": ("input of the values.Bindings function (q_value, q_set, p_value, p_set)",
               lambda: "p_set" in inspect.getsource(sepp_net.values.Bindings)),
     "hysteresis": ("method of the static characteristic, StaticResult.hysteresis() "

@@ -1,6 +1,9 @@
-"""A solver failure exits with 3 and says when, which state, and what to try."""
+"""A solver failure exits with 3 and says when, which state, and what to try; a model with
+events fails the same way (one run loop).
+"""
 import textwrap
 
+import numpy as np
 import pytest
 
 import sepp_net
@@ -53,3 +56,37 @@ def test_solver_error_keeps_the_partial_result(netlist):
     part = err.value.partial
     assert part is not None and part.time[-1] == pytest.approx(err.value.time)
     assert part["b.x"][-1] == pytest.approx(1.0 / (1.0 - part.time[-1]), rel=1e-3)
+
+
+EVENT_PARTS = PARTS + '''
+
+class CountedBlowup(Component, type_name="failtest.CountedBlowup"):
+    """Blowup with a when() that counts x crossing 2 (at t = 0.5 s from x0 = 1)."""
+    x0 = Param("1", default=1.0)
+    x = State("1", start="x0", nominal=1.0)
+    n = Discrete("1", start=0.0)
+
+    def equations(self):
+        self.der(self.x, self.x ** 2)
+        self.when(self.x - 2.0, {self.n: self.n + 1.0}, "up", name="two")
+'''
+
+
+def test_a_model_with_events_fails_the_same_way(tmp_path):
+    """The run loop is one for models with and without events: with a when() clause the
+    failure also names the state and keeps the partial result, x = 1/(1 - t) up to the
+    failure, and the counter it fired at t = 0.5 s (x = 2)."""
+    (tmp_path / "parts.py").write_text(textwrap.dedent(EVENT_PARTS.replace(
+        "from sepp_net import Component, Param, State",
+        "from sepp_net import Component, Discrete, Param, State")))
+    path = tmp_path / "net.yaml"
+    path.write_text(NET.replace("failtest.Blowup", "failtest.CountedBlowup"))
+    model = sepp_net.compile(sepp_net.load(path))
+    with pytest.raises(sepp_net.SolverError) as err:
+        model.simulate()
+    assert 0.5 < err.value.time <= 1.0 and "b.x" in str(err.value)
+    part = err.value.partial
+    assert part is not None and part.time[-1] == pytest.approx(err.value.time)
+    k = int(np.searchsorted(part.time, 0.9))            # x = 10, before the blow-up
+    assert part["b.x"][k] == pytest.approx(1.0 / (1.0 - part.time[k]), rel=1e-3)
+    assert part["b.n"][part.time < 0.49].max() == 0.0 and part["b.n"][-1] == 1.0

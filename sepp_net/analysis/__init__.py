@@ -1,21 +1,21 @@
 """Engineering analyses on one compiled model (docs/analyses.md).
 
     from sepp_net.analysis import (sweep, step_metrics, steady_state, linearize,
-                                   frequency_response, static_characteristic,
+                                   bode_linear, bode_sweep, static_characteristic,
                                    air_consumption)
 
 * :func:`sweep` — parameter grids on serial / process / Dask backends, never recompiling;
 * :func:`step_metrics` — T63, T90, Td, Ts, overshoot, final, ss_error;
 * :func:`steady_state` — a consistent equilibrium (Newton, pseudo-transient fallback);
 * :func:`linearize` — DAE-correct A, B, C, D, eigenvalues, transfer functions;
-* :func:`frequency_response` (:func:`bode_linear`, :func:`bode_sweep`) — Bode by
-  linearisation or by sine simulations with first-harmonic extraction;
+* :func:`bode_linear`, :func:`bode_sweep` — Bode by linearisation or by sine
+  simulations with first-harmonic extraction (on :func:`log_frequencies`);
 * :func:`static_characteristic` — slow triangle of an input against an output;
 * :func:`air_consumption` — air drawn per source, work, mass closure.
 """
 from .energy import AirReport, air_consumption, air_consumption_report
 from .frequency import (BodeResult, bode_linear, bode_sweep, find_sine_source,
-                        frequency_response, log_frequencies)
+                        log_frequencies)
 from .linear import LinearModel, linearize
 from .metrics import METRIC_NAMES, StepMetrics, step_metrics, step_warnings
 from .parallel import run_tasks
@@ -26,6 +26,6 @@ from .sweep import StepMetric, Table, expand_grid, sweep
 __all__ = ["sweep", "Table", "StepMetric", "expand_grid", "run_tasks", "step_metrics",
            "StepMetrics", "step_warnings",
            "METRIC_NAMES", "steady_state", "OperatingPoint", "linearize", "LinearModel",
-           "frequency_response", "bode_linear", "bode_sweep", "BodeResult",
+           "bode_linear", "bode_sweep", "BodeResult",
            "find_sine_source", "log_frequencies", "static_characteristic", "StaticResult",
            "air_consumption", "air_consumption_report", "AirReport"]

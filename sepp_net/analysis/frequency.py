@@ -1,9 +1,9 @@
 """Frequency response from a parameter input to an output, two ways.
 
-``method="linear"``: the DAE linearised at the operating point (:func:`linearize`),
+:func:`bode_linear`: the DAE linearised at the operating point (:func:`linearize`),
 ``G(j2πf) = C (j2πf I − A)⁻¹ B + D``. Small-signal, exact, fast.
 
-``method="sweep"``: one simulation per frequency with a sine on the input, and the first
+:func:`bode_sweep`: one simulation per frequency with a sine on the input, and the first
 harmonic of the output over whole periods after settling (large-signal Bode: gain and
 phase depend on the amplitude, as the thesis's §5.4 cutoff does). The sine comes from
 the netlist when the input is the offset of a source that declares a
@@ -16,7 +16,8 @@ output's first harmonic to the sine's, both taken on the same samples.
 
 Gains are in dB of (output unit)/(input unit); ``BodeResult.cutoff()`` is the frequency
 where the gain has dropped ``drop`` dB (3) below the DC gain of the linearisation
-(linear method) or below the gain at the lowest frequency of the sweep (sweep method).
+(bode_linear) or below the gain at the lowest frequency of the sweep (bode_sweep).
+:func:`log_frequencies` gives a log-spaced grid of frequencies.
 """
 from __future__ import annotations
 
@@ -361,16 +362,3 @@ def bode_sweep(model: Model, input: str, output: str, f_Hz, *, params: dict | No
                       {"amplitude": amp_used, "source": comp, "errors": errors,
                        "t_settle": np.array(t_settle), "backend": info["backend"],
                        "wall_time": info["wall_time"], "model": model.netlist.name, **meta})
-
-
-def frequency_response(model: Model, input: str, output: str, *, method: str = "linear",
-                       f_min: float = 0.01, f_max: float = 10.0, points: int = 30,
-                       f_Hz=None, params: dict | None = None, **kw) -> BodeResult:
-    """:func:`bode_linear` or :func:`bode_sweep` on ``points`` log-spaced frequencies."""
-    f = np.asarray(f_Hz, dtype=float) if f_Hz is not None else \
-        log_frequencies(f_min, f_max, points)
-    if method == "linear":
-        return bode_linear(model, input, output, f, params=params, **kw)
-    if method == "sweep":
-        return bode_sweep(model, input, output, f, params=params, **kw)
-    raise ValueError(f"method must be 'linear' or 'sweep', got {method!r}")
