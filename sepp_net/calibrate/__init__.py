@@ -1,5 +1,7 @@
 """Model-vs-measurement diagnosis (docs/diagnosis.md).
 
+A diagnosis is run by ``sepp_net.diagnose(model_or_netlist, data, ...)``, which returns a
+:class:`~.diagnosis.Diagnosis` (not imported here: the effect API below stays light).
 The effect declaration API, for component libraries and users' own effects::
 
     from sepp_net.calibrate import Effect, EffectParam
