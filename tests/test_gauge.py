@@ -82,8 +82,8 @@ def test_ambient_key_moves_the_zero_of_gauge_values(tmp_path):
     net = sepp_net.load(path)
     assert net.ambient == 1e5 and net.parameters["ps"].value == 7e5
     model = sepp_net.compile(net)
-    assert model.parameter_values({"supply.p": "6 barg"})["supply.p"] == 7e5
-    assert model.parameter_values({"ps": "2 barg"})["supply.p"] == 3e5
+    assert model.parameter_values(params={"supply.p": "6 barg"})["supply.p"] == 7e5
+    assert model.parameter_values(params={"ps": "2 barg"})["supply.p"] == 3e5
 
 
 @pytest.mark.parametrize("ambient, message", [

@@ -85,7 +85,7 @@ def test_set_kp_bare_is_noted_with_the_unit_of_its_use(tmp_path):
     netlist's value: the note names kp, the gain it feeds and '20 V/bar'."""
     model = sepp_net.compile(sepp_net.load(netlist(tmp_path)))
     with pytest.warns(PlausibilityWarning) as caught:
-        model.parameter_values({"kp": 20})
+        model.parameter_values(params={"kp": 20})
     assert str(caught[0].message) == (
         f"{tmp_path / 'n.yaml'}: parameter 'kp' (set for this run; feeds gain.k on line 11)"
         " = 20 is read as 20 V/Pa (a bare number is SI), 1e+06 times 2e-05 V/Pa; did you "
@@ -109,12 +109,12 @@ def test_api_override_warns_once_and_runs(tmp_path):
     refuses (p > 0)."""
     model = sepp_net.compile(sepp_net.load(netlist(tmp_path)))
     with pytest.warns(PlausibilityWarning, match="'supply.p' .* = 6 is read as 6 Pa.*'6 bar'"):
-        assert model.parameter_values({"supply.p": 6})["supply.p"] == 6.0
+        assert model.parameter_values(params={"supply.p": 6})["supply.p"] == 6.0
     with warnings.catch_warnings():
         warnings.simplefilter("error", PlausibilityWarning)
-        model.parameter_values({"supply.p": 6})
+        model.parameter_values(params={"supply.p": 6})
     with pytest.raises(NetlistError, match="lower bound"):
-        model.parameter_values({"supply.p": -1})
+        model.parameter_values(params={"supply.p": -1})
 
 
 def test_cli_set_warns_naming_the_flag(tmp_path, capsys):
@@ -167,10 +167,10 @@ def test_a_bare_parameter_takes_the_dimension_of_its_use(tmp_path):
     model = sepp_net.compile(sepp_net.load(netlist(tmp_path, kp="5")))
     with warnings.catch_warnings():
         warnings.simplefilter("error", PlausibilityWarning)
-        assert model.parameter_values({"kp": "2 V/V"})["gain.k"] == 2.0
-        assert model.parameter_values({"kp": 5e4})["gain.k"] == 5e4
+        assert model.parameter_values(params={"kp": "2 V/V"})["gain.k"] == 2.0
+        assert model.parameter_values(params={"kp": 5e4})["gain.k"] == 5e4
     with pytest.raises(NetlistError, match="'2 V/bar' has the dimension.*feeds a pure"):
-        model.parameter_values({"kp": "2 V/bar"})
+        model.parameter_values(params={"kp": "2 V/bar"})
 
 
 def test_a_declared_plausible_range_warns_and_hard_bounds_refuse():
