@@ -32,7 +32,6 @@ def _registry() -> pint.UnitRegistry:
 
 ureg = _registry()
 ureg.define("barA = bar")            # absolute bar: all sepp-net pressures are absolute
-ureg.define("normal_litre = 1.185e-3 kg = NL")   # ISO 8778 normal litre of air (rho0 = 1.185)
 
 _NUM = r"(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 _NUMBER = re.compile(rf"^\s*([-+]?{_NUM}(?:\s*/\s*{_NUM})?)\s*(.*?)\s*$")   # "1/60 Hz" too
@@ -52,7 +51,15 @@ def unit(spec: str) -> pint.Unit:
         return ureg.dimensionless
     try:
         return ureg.Unit(spec)
+    except pint.UndefinedUnitError:
+        pass
     except Exception as exc:  # pint raises several kinds (and arithmetic errors)
+        raise UnitError(f"unknown unit '{spec}'") from exc
+    from .libraries import load_library   # a library's own unit (define_unit): "30 NL"
+    load_library()
+    try:
+        return ureg.Unit(spec)
+    except Exception as exc:
         raise UnitError(f"unknown unit '{spec}'") from exc
 
 
@@ -65,11 +72,58 @@ def signal_units_agree(a: str, b: str) -> bool:
     return unit(a).dimensionality == unit(b).dimensionality
 
 
-def to_si(value, expected: str = "1") -> float:
+# -- gauge and absolute pressures (docs/netlist_format.md, Pressures: absolute and gauge) --
+P_ATM = 101325.0     # Pa: the default ambient, the zero of a gauge pressure (ISO 2533)
+_MARK = re.compile(r"^(.+?)\s*(?:\(\s*(g|gauge|a|abs|absolute)\s*\)|\s(gauge|abs|absolute)"
+                   r"|(g|a))$")
+
+
+@lru_cache(maxsize=None)
+def pressure_mark(ustr: str) -> tuple[str, bool] | None:
+    """``(pressure unit, gauge)`` for a pressure unit marked gauge or absolute: ``barg``,
+    ``bar(g)``, ``psig``, ``kPag``, ``bar gauge`` -> (.., True); ``bara``, ``psia``,
+    ``bar(a)``, ``bar abs`` -> (.., False). None for any other unit: one pint reads as it
+    is (``mmHg``, ``kg``, ``Pa``) is never split."""
+    m = _MARK.match(ustr.strip())
+    if not m or _is_pressure(ustr):
+        return None
+    base, mark = m.group(1), next(g for g in m.groups()[1:] if g)
+    return (base, mark in ("g", "gauge")) if _is_pressure(base) else None
+
+
+def unmarked(ustr: str) -> str:
+    """The unit without its gauge or absolute mark (``barg`` -> ``bar``), else as it is."""
+    mark = pressure_mark(ustr)
+    return mark[0] if mark else ustr.strip()
+
+
+def si_conversion(unit_text: str, ambient: float = P_ATM) -> tuple[float, float]:
+    """(factor, offset): SI value = written value * factor + offset, for a unit as written
+    in a data header or ``--units`` ("mm", "bar", "barg", "bar(g)", "psig", "degC"): a
+    gauge pressure is offset by ``ambient``, a temperature in degC or degF by the SI value
+    of its 0 (the factor: one degree, 1 K or 5/9 K). UnitError if unknown."""
+    text = unit_text.strip()
+    return to_si(f"1 {text}", ANY, delta=True), to_si(f"0 {text}", ANY, ambient=ambient)
+
+
+def _is_pressure(ustr: str) -> bool:
+    try:
+        return unit(ustr).dimensionality == unit("Pa").dimensionality
+    except UnitError:
+        return False
+
+
+def to_si(value, expected: str = "1", *, ambient: float = P_ATM, delta: bool = False) -> float:
     """Convert ``value`` (number or string with unit) to an SI float of unit ``expected``.
+
+    A gauge pressure (``7 barg``, ``101.5 psig``) is ``ambient`` plus the value; ``delta``
+    (a difference: a pressure band, an amplitude, a temperature rise) takes no offset:
+    ``0.5 barg`` and ``0.5 bar`` are the same difference, ``5 degC`` is 5 K.
 
     >>> to_si("7 bar", "Pa")
     700000.0
+    >>> to_si("7 barg", "Pa")
+    801325.0
     >>> to_si(0.5, "m")
     0.5
     """
@@ -95,7 +149,7 @@ def to_si(value, expected: str = "1") -> float:
     if not ustr:
         return number
     try:
-        si = _convert(value, number, ustr, expected)
+        si = _marked(value, number, ustr, expected, ambient, delta)
     except UnitError:
         raise
     except Exception as exc:  # pint's arithmetic on odd units (offsets, overflow)
@@ -103,6 +157,27 @@ def to_si(value, expected: str = "1") -> float:
     if finite_problem(si):
         raise UnitError(f"{quote(value)} is out of range in SI units")
     return si
+
+
+def _marked(value: str, number: float, ustr: str, expected: str, ambient: float,
+            delta: bool) -> float:
+    """:func:`_convert`, with the offset of a gauge pressure or of ``degC`` where the
+    value is not a difference."""
+    mark = pressure_mark(ustr)
+    if mark:
+        base, gauge = mark
+        si = _convert(value, number, base, expected)
+        return si + ambient if gauge and not delta else si
+    if delta and _has_offset(ustr):                     # 5 degC of rise: 5 K
+        step = ureg.Quantity(number, unit(ustr)) - ureg.Quantity(0.0, unit(ustr))
+        return _convert(value, 1.0, f"{step.units}", expected) * step.magnitude
+    return _convert(value, number, ustr, expected)
+
+
+@lru_cache(maxsize=None)
+def _has_offset(ustr: str) -> bool:
+    """Whether 0 of the unit is not 0 in SI (degC, degF)."""
+    return ureg.Quantity(0.0, unit(ustr)).to_base_units().magnitude != 0.0
 
 
 def _convert(value: str, number: float, ustr: str, expected: str) -> float:
@@ -136,19 +211,50 @@ def si_unit(expected: str) -> str:
     return f"{q.units:~}" or "1"
 
 
-# How results are shown (plots, reports): SI unit -> (factor, label). The one table.
-# Pressures are absolute everywhere in sepp-net, so "bar" is bar absolute.
-DISPLAY_UNITS = {"Pa": (1e-5, "bar"), "m": (1e3, "mm"), "m/s": (1.0, "m/s"),
-                 "kg/s": (1e3, "g/s"), "K": (1.0, "K"), "V": (1.0, "V"),
-                 "rad": (180 / 3.141592653589793, "deg"), "N": (1.0, "N"), "W": (1.0, "W"),
-                 "kg": (1e3, "g"), "m^3/s": (6e4, "l/min")}     # l/min: valve data sheets
+# How results are shown (plots, reports): SI unit -> (factor, label). The one table; the
+# libraries fill it (a domain variable's ``display``, or display_as): bar, mm, l/min ...
+# Pressures are absolute everywhere; a level is labelled "bar abs" (display_level), a
+# difference "bar".
+DISPLAY_UNITS: dict[str, tuple[float, str]] = {}
+
+
+def define_unit(definition: str) -> None:
+    """Add a unit to the registry, in pint's syntax: a library's own units
+    (``define_unit("normal_litre = 1.185e-3 kg = NL")``); defining one again is harmless."""
+    name = definition.split("=", 1)[0].strip()
+    if name not in ureg:
+        ureg.define(definition)
+        unit.cache_clear()
+
+
+def display_as(si: str, label: str) -> None:
+    """Show values of SI unit ``si`` in ``label`` (``display_as("Pa", "bar")``): plots,
+    reports and diagnoses use it (:func:`display_unit`); the last call wins."""
+    factor = float(f"{1.0 / to_si(f'1 {label}', si):.15g}")      # 6e4 l/min, not 59999.99..
+    DISPLAY_UNITS[si] = (factor, label)
+
+
+def display_level(unit: str) -> tuple[float, str]:
+    """(factor, label) to show a *level* of SI ``unit`` (an axis, a CSV column): as
+    :func:`display_unit`, a pressure marked absolute, ``(1e-5, "bar abs")``; a difference
+    (an error, a band, an RMSE) is shown by :func:`display_unit`, ``bar``."""
+    factor, label = display_unit(unit)
+    return (factor, f"{label} abs") if unit == "Pa" else (factor, label)
+
+
+def level_unit(unit: str) -> str:
+    """The SI unit of a level as a CSV header says it: ``Pa abs`` for a pressure."""
+    return "Pa abs" if unit == "Pa" else unit
 
 
 def display_unit(unit: str) -> tuple[float, str]:
     """(factor, label) to show a value of SI ``unit``: ``display_unit("Pa") == (1e-5,
-    "bar")``; other units as they are, a pure number with the label ``""``."""
+    "bar")`` with the shipped library; units without a preference as they are, a pure
+    number with the label ``""``."""
     if unit in ("", "1", "-"):
         return 1.0, ""
+    from .libraries import load_library
+    load_library()
     return DISPLAY_UNITS.get(unit, (1.0, unit))
 
 
@@ -205,10 +311,37 @@ _BASE = {"[length]": "m", "[mass]": "kg", "[time]": "s", "[current]": "A",
 
 
 def dimension_of(value):
-    """The pint dimensionality of a quantity string (``"6 bar"`` -> [mass] / [length] /
-    [time] ** 2); None for a bare number, which means SI of whatever it is used for."""
+    """The pint dimensionality of a quantity string (``"6 bar"``, ``"5 barg"`` -> [mass] /
+    [length] / [time] ** 2); None for a bare number, which means SI of whatever it is
+    used for."""
     if isinstance(value, str):
         m = _NUMBER.match(value)
         if m and m.group(2):
-            return unit(m.group(2)).dimensionality
+            return unit(unmarked(m.group(2))).dimensionality
     return None
+
+
+def written_unit(values) -> str | None:
+    """The unit every value of ``values`` is written in, if all are quantity strings of
+    one unit (``["2 V/bar", "5 V/bar"]`` -> ``"V/bar"``), else None: a sweep's axis keeps
+    the unit its user wrote."""
+    found = set()
+    for v in values:
+        m = _NUMBER.match(v) if isinstance(v, str) else None
+        if not m or not m.group(2):
+            return None
+        found.add(m.group(2))
+    return found.pop() if len(found) == 1 else None
+
+
+def number_of(value) -> float:
+    """The number a quantity string is written with (``"2 V/bar"`` -> 2.0)."""
+    num, _, den = _NUMBER.match(value).group(1).partition("/")
+    return float(num) / (float(den) if den else 1.0)
+
+
+def is_gauge(value) -> bool:
+    """Whether a quantity string is a gauge pressure (``"4 barg"``)."""
+    m = _NUMBER.match(value) if isinstance(value, str) else None
+    mark = pressure_mark(m.group(2)) if m and m.group(2) else None
+    return bool(mark and mark[1])

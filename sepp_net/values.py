@@ -16,6 +16,7 @@ parameter is defined (or bound).
 from __future__ import annotations
 
 import difflib
+import re
 from dataclasses import dataclass
 from typing import Any
 
@@ -23,11 +24,13 @@ import casadi as ca
 import numpy as np
 
 from .component import REQUIRED
-from .dimensions import Dim, check_bindings, parameter_dims
+from .dimensions import (Dim, bare_ref, check_bindings, direct_uses, parameter_dims,
+                         use_dims)
 from .errors import NetlistError, Problem, Problems
 from .names import display_name, internal_name
-from .netlist import Expr, Netlist, PartRef
-from .units import ANY, UnitError, described, dimension_of, to_si
+from .netlist import Expr, Loc, Netlist, PartRef
+from .units import (ANY, UnitError, described, dimension_of, display_level, named_unit_of,
+                    to_si, unit)
 
 
 @dataclass
@@ -79,14 +82,21 @@ class Bindings:
         netp = [self.net.parameters[n] for n in self.net_names]
         self._q_bounds = _bounds([(p.min, p.max, False) for p in netp])
         self._p_bounds = _bounds([(d.min, d.max, d.min_open) for _, _, d in self._decls])
+        self._orders = _orders(self.comp_names, self._decls)
+        self._choices = [(j, d.choices) for j, (_, _, d) in enumerate(self._decls)
+                         if d.choices is not None and not d.structural]
 
     def _check(self, q, p, net_over, comp_over):
         """Every value that is not finite or breaks its bounds, each at its netlist line;
         a value set for this run (``*_over``) is not the netlist's mistake: no line."""
         bad_q, bad_p = _outside(q, *self._q_bounds), _outside(p, *self._p_bounds)
-        if not (bad_q.any() or bad_p.any()):
-            return
         problems = Problems()
+        if bad_q.any() or bad_p.any():
+            self._bound_problems(q, p, bad_q, bad_p, net_over, comp_over, problems)
+        self._order_problems(p, comp_over, problems)
+        problems.raise_if_any()
+
+    def _bound_problems(self, q, p, bad_q, bad_p, net_over, comp_over, problems):
         qv = dict(zip(self.net_names, q))
         for i in np.flatnonzero(bad_q):
             name, v = self.net_names[i], q[i]
@@ -110,11 +120,53 @@ class Bindings:
                 problems.add(f"parameter '{pname}' {msg}", spec.loc.file,
                              spec.lines.get(pname, spec.loc.line), spec.name,
                              decl.doc or None)
-        problems.raise_if_any()
+
+    def _order_problems(self, p, comp_over, problems):
+        """Parameters ordered with a sibling (``hi > lo``, ``on >= off``) and
+        numeric choices (a boolean start state is 0 or 1), on this run's values."""
+        if self._orders[0].size:
+            j, k, strict = self._orders
+            for i in np.flatnonzero((p[j] < p[k]) | (strict & (p[j] == p[k]))):
+                self._order_problem(j[i], k[i], strict[i], p, comp_over, problems)
+        for j, choices in self._choices:
+            if float(p[j]) not in choices:
+                self._add_at(j, f"is {p[j]:g}: must be one of "
+                             f"{', '.join(f'{c:g}' for c in choices)}", comp_over, problems)
+
+    def _order_problem(self, j, k, strict, p, comp_over, problems):
+        pname, other = self._decls[j][1], self._decls[k][1]
+        self._add_at(j, f"= {p[j]:g} must be {'>' if strict else '>='} '{other}' = "
+                     f"{p[k]:g}", comp_over, problems,
+                     hint=f"swap the values of '{pname}' and '{other}'?"
+                     if p[j] < p[k] else None)
+
+    def _add_at(self, j, text, comp_over, problems, hint=None):
+        """'parameter NAME TEXT' at the line of component parameter ``j`` (a value set
+        for this run is not the netlist's mistake: no line)."""
+        spec, pname, decl = self._decls[j]
+        hint = hint or decl.doc or None
+        if self.comp_names[j] in comp_over:
+            problems.add(f"parameter '{self.comp_names[j]}' (set for this run) {text}",
+                         spec.loc.file, None, hint=hint)
+        else:
+            problems.add(f"parameter '{pname}' {text}", spec.loc.file,
+                         spec.lines.get(pname, spec.loc.line), spec.name, hint)
 
 
 def _joined(*notes) -> str | None:
     return "; ".join(n for n in notes if n) or None
+
+
+def _orders(comp_names, decls):
+    """(j, k, strict) index arrays: component parameter j must be > (strict) or >= k."""
+    index = {full: i for i, full in enumerate(comp_names)}
+    rows = []
+    for j, (spec, _, decl) in enumerate(decls):
+        order = getattr(decl, "ordered", None)
+        if order and f"{spec.name}.{order[0]}" in index:
+            rows.append((j, index[f"{spec.name}.{order[0]}"], order[1]))
+    j, k, strict = zip(*rows) if rows else ((), (), ())
+    return np.array(j, dtype=int), np.array(k, dtype=int), np.array(strict, dtype=bool)
 
 
 def _bounds(triples):
@@ -212,7 +264,7 @@ def _component_exprs(net, names, symbols, override, index=None) -> list:
         cname, pname = full.rsplit(".", 1)
         spec = net.components[cname]
         decl = spec.cls.declarations[pname]
-        raw = spec.values.get(pname, decl.default)
+        raw = spec.values.get(pname, decl.default_at(net.ambient))
         if isinstance(raw, PartRef):                   # the value of the parent's parameter
             raw = raw.target
         elif pname not in spec.values and isinstance(raw, str):
@@ -233,9 +285,15 @@ def _component_exprs(net, names, symbols, override, index=None) -> list:
 
 
 # -- overrides ---------------------------------------------------------------------------
-def split_overrides(net: Netlist, component_params: list[str], params: dict | None):
-    """Sort user overrides into netlist-level and component-level, converting units; a
-    quantity of the wrong dimension is a NetlistError at the parameter's line."""
+def split_overrides(net: Netlist, component_params: list[str], params: dict | None,
+                    param_units: dict[str, str] | None = None):
+    """Sort user overrides into netlist-level and component-level, converting units (a
+    gauge pressure with the netlist's ambient); a quantity of the wrong dimension is a
+    NetlistError at the parameter's line: for a netlist parameter written as a bare
+    number, the dimension of the component parameters it feeds (``param_units``: the
+    compiled model's, '*' parameters inferred). A value that runs but looks wrong (a bare
+    number far from the value it replaces, outside the plausible range) is a
+    :class:`PlausibilityWarning`, once."""
     net_over: dict[str, float] = {}
     comp_over: dict[str, float] = {}
     dims: dict[str, Dim] = {}
@@ -246,7 +304,7 @@ def split_overrides(net: Netlist, component_params: list[str], params: dict | No
         if internal in net.parameters:
             p = net.parameters[internal]
             try:
-                net_over[internal] = _si(raw, ANY)
+                net_over[internal] = _si(raw, ANY, net.ambient)
                 dim = dimension_of(raw)
             except UnitError as exc:
                 problems.add(f"parameter '{name}': {exc}", p.loc.file, p.loc.line)
@@ -257,11 +315,18 @@ def split_overrides(net: Netlist, component_params: list[str], params: dict | No
                              f"({described(p.dim)})", p.loc.file, p.loc.line)
             elif dim is not None:
                 dims[internal] = Dim(dim)
+                used = use_dims(net, internal, param_units)
+                if used is not None and used != dim:
+                    problems.add(f"parameter '{name}': '{raw}' has the dimension of "
+                                 f"{described(dim)}, but '{name}' feeds "
+                                 f"{described(used)}", p.loc.file, p.loc.line,
+                                 hint="give it in that unit or as a bare number")
         elif name in comp_set:
             cname, pname = name.rsplit(".", 1)
             spec = net.components[cname]
+            decl = spec.cls.declarations[pname]
             try:
-                comp_over[name] = _si(raw, spec.cls.declarations[pname].unit)
+                comp_over[name] = _si(raw, decl.unit, net.ambient, decl.delta)
             except UnitError as exc:
                 problems.add(f"parameter '{name}': {exc}", spec.loc.file,
                              spec.lines.get(pname, spec.loc.line), cname)
@@ -274,12 +339,13 @@ def split_overrides(net: Netlist, component_params: list[str], params: dict | No
     if dims:                  # a quantity given for a bare-number parameter: check its uses
         check_bindings(net, parameter_dims(net, dims), problems)
     problems.raise_if_any()
+    warn_once(net, override_notes(net, params or {}, net_over, comp_over, param_units))
     return net_over, comp_over
 
 
-def _si(raw, unit: str) -> float:
+def _si(raw, unit: str, ambient: float, delta: bool = False) -> float:
     return float(raw) if isinstance(raw, (int, float)) and not isinstance(raw, bool) \
-        else to_si(raw, unit)
+        else to_si(raw, unit, ambient=ambient, delta=delta)
 
 
 # -- plain values (for code that has a netlist but no compiled model) --------------------
@@ -296,34 +362,94 @@ def component_values(net: Netlist, names: list[str], net_values: dict[str, float
     return dict(zip(names, p.tolist()))
 
 
-# -- plausibility (sepp-net check) -------------------------------------------------------
-FAR = 1e3      # a bare number this many times from its parameter's default is suspicious
+# -- plausibility: values that run but were probably not meant ----------------------------
+class PlausibilityWarning(UserWarning):
+    """A value that runs but is probably not what was meant (``T: 20`` is 20 K)."""
 
 
-def bare_number_notes(net: Netlist) -> list[Problem]:
-    """Values written as bare numbers (read as SI) that lie more than :data:`FAR` times
-    from their parameter's default: ``p: 7`` is 7 Pa, 10^5 times below a 6 bar default,
-    and probably meant 7 bar. Each note has the value's line and, where the display unit
-    of its dimension brings it near the default, the quantity probably meant."""
-    from .units import display_unit, named_unit_of, unit as unit_of
-    notes = []
-    for name, spec in net.components.items():
-        for key in sorted(spec.bare):
-            decl = spec.cls.declarations[key]
-            value, default = spec.values.get(key), decl.default
-            if decl.unit in ("1", "", "-", ANY) or not _far(value, default):
-                continue
-            unit = named_unit_of(unit_of(decl.unit).dimensionality)
-            factor, label = display_unit(unit)
-            meant = (f"; did you mean '{value:g} {label}'?"
-                     if label and label != unit and not _far(value / factor, default) else "")
-            notes.append(Problem(
-                f"{key} = {value:g} is read as {value:g} {unit} (a bare number is SI), "
-                f"{abs(value / default):.3g} times its default {default * factor:g} "
-                f"{label or unit}{meant}",
-                spec.loc.file, spec.lines.get(key, spec.loc.line), name,
-                "write the value with its unit"))
-    return notes
+FAR = 1e3      # a bare number this many times from the value it replaces is suspicious
+KELVIN, PASCAL = unit("K").dimensionality, unit("Pa").dimensionality
+# where a parameter declares no plausible range: the range of its dimension (SI)
+GENERIC = {KELVIN: (150.0, None), PASCAL: (0.5e5, 100e5), unit("m").dimensionality: (None, 2.0),
+           unit("kg").dimensionality: (None, 1e4)}
+# the units a bare number was probably meant in, by the SI unit written in its place
+_MEANT = {"Pa": ("bar", "barg"), "m": ("mm",), "m^2": ("mm^2",), "m^3": ("L", "cm^3"),
+          "kg": ("g",), "K": ("degC",), "m^3/s": ("l/min",), "kg/s": ("g/s",)}
+
+
+def plausible_range(decl) -> tuple | None:
+    """The declared plausible range, else that of the parameter's dimension (none for a
+    difference: a band or a rise may be small)."""
+    if decl.plausible:
+        return decl.plausible
+    if decl.delta or decl.unit in ("1", "", "-", ANY) or decl.structural:
+        return None
+    return GENERIC.get(unit(decl.unit).dimensionality)
+
+
+def value_note(decl, si_unit: str, value: float, bare: bool, reference, ambient: float):
+    """Why an SI ``value`` of a parameter looks wrong and what was probably meant, or
+    None: a bare number more than :data:`FAR` times from ``reference`` (the default or
+    the value it replaces), a bare temperature between -50 and 200 where ~293 K is
+    expected (20 is 20 K, not 20 degC), a value outside the plausible range."""
+    if not isinstance(value, (int, float)) or isinstance(value, bool):
+        return None
+    bare = bare and si_unit not in ("1", "", "-", ANY)     # a pure number has no unit
+    rng = plausible_range(decl) if decl is not None else None
+    why = _beyond(value, rng, si_unit)
+    if bare and not why and _far(value, reference):
+        why = f"{abs(value / reference):.3g} times {_shown(reference, si_unit)}"
+    if bare and not why and si_unit == "K" and -50 <= value <= 200 and \
+            isinstance(reference, float) and 250 <= reference <= 350:
+        why = "not an air temperature in K"
+    if not why:
+        return None
+    text = f"{value:g} is read as {value:g} {si_unit}" + \
+        (" (a bare number is SI)" if bare else "") + f", {why}"
+    meant = _meant(value, si_unit, bare, rng, reference, ambient)
+    return text + (f"; did you mean '{meant}'?" if meant else "")
+
+
+def _beyond(value, rng, si_unit) -> str | None:
+    lo, hi = rng or (None, None)
+    if lo is not None and value < lo:
+        return f"below the plausible {_shown(lo, si_unit)}"
+    if hi is not None and value > hi:
+        return f"above the plausible {_shown(hi, si_unit)}"
+    return None
+
+
+def _shown(value, si_unit) -> str:
+    """A level in its display unit: ``0.5 bar abs``, ``500 mm``."""
+    factor, label = display_level(si_unit)
+    return f"{value * factor:g} {label or si_unit}".strip()
+
+
+def _meant(value, si_unit, bare, rng, reference, ambient) -> str | None:
+    """The first way of writing ``value`` that lands in the range and near ``reference``:
+    for a bare number its display units (32 -> '32 mm'); for a low absolute pressure
+    the same number as gauge ('0.3 bar' -> '0.3 barg')."""
+    if bare:
+        candidates = [f"{value:g} {u}" for u in _MEANT.get(si_unit) or _swapped(si_unit)]
+    elif si_unit == "Pa":
+        candidates = [f"{value / 1e5:g} barg"]
+    else:
+        candidates = []
+    for text in candidates:
+        si = to_si(text, si_unit, ambient=ambient)
+        if not _beyond(si, rng, si_unit) and not _far(si, reference):
+            return text
+    return None
+
+
+def _swapped(si_unit: str) -> list[str]:
+    """A compound unit with Pa written in bar, or m in mm: ``V/Pa`` -> ``V/bar``."""
+    out = []
+    for si, shown in (("Pa", "bar"), ("m", "mm")):
+        swapped = re.sub(rf"(?<![A-Za-z]){si}(?![A-Za-z])", shown, si_unit)
+        if swapped != si_unit:
+            out.append(swapped)
+    return out
 
 
 def _far(value, default) -> bool:
@@ -332,3 +458,92 @@ def _far(value, default) -> bool:
         return False
     ratio = abs(value / default)
     return ratio > FAR or ratio < 1 / FAR
+
+
+def _scale(decl):
+    """The default as the scale of a parameter's values; none for a ``*`` parameter,
+    whose default (a step's height of 1) is 1 of whatever unit it carries."""
+    return None if decl.unit == ANY else decl.default
+
+
+def _si_unit_of(spec, key, param_units) -> str:
+    decl = spec.cls.declarations[key]
+    if decl.unit == ANY:
+        return (param_units or {}).get(f"{spec.name}.{key}") or spec.written_unit(key)
+    return named_unit_of(unit(decl.unit).dimensionality)
+
+
+def plausibility_notes(net: Netlist, param_units: dict | None = None) -> list[Problem]:
+    """The values of the netlist that run but look wrong (:func:`value_note`), each at its
+    line: a component value written as a number, or a netlist parameter bound to it as
+    ``$name`` (the note at the parameter's line)."""
+    notes = []
+    for name, spec in net.components.items():
+        for key, value in spec.values.items():
+            decl = spec.cls.declarations[key]
+            if decl.structural:
+                continue
+            loc = Loc(spec.loc.file, spec.lines.get(key, spec.loc.line))
+            bare = key in spec.bare
+            if bare_ref(value) in net.parameters:          # kp: $kp, at kp's line
+                p = net.parameters[bare_ref(value)]
+                value, bare, loc = p.value, p.dim is None, p.loc
+            note = value_note(decl, _si_unit_of(spec, key, param_units), value, bare,
+                              _scale(decl), net.ambient)
+            if note:
+                notes.append(Problem(f"{name}.{key} = {note}", loc.file, loc.line,
+                                     hint="write the value with its unit"))
+    return notes
+
+
+bare_number_notes = plausibility_notes      # the name sepp-net check used first
+
+
+def override_notes(net: Netlist, params: dict, net_over: dict, comp_over: dict,
+                   param_units: dict | None = None) -> list[Problem]:
+    """:func:`value_note` of each override (``params`` as given, ``*_over`` in SI): a
+    component parameter against its netlist value or default, a netlist parameter for
+    every component parameter it is bound to as ``$name``, against its netlist value."""
+    notes = []
+    for name, raw in params.items():
+        bare = isinstance(raw, (int, float)) and not isinstance(raw, bool)
+        internal = internal_name(name)
+        if name in comp_over:
+            cname, pname = name.rsplit(".", 1)
+            spec = net.components[cname]
+            decl = spec.cls.declarations[pname]
+            ref = spec.values.get(pname, decl.default)
+            uses = [(spec, pname, comp_over[name], ref if isinstance(ref, float) else
+                     _scale(decl))]
+        elif internal in net_over:
+            p = net.parameters[internal]
+            ref = p.value if isinstance(p.value, float) else None
+            uses = [(spec, key, net_over[internal], ref) for spec, key in
+                    direct_uses(net, internal)]
+        else:
+            continue
+        for spec, key, value, ref in uses:
+            decl = spec.cls.declarations[key]
+            if decl.check(value):                    # refused by its bounds: no note
+                continue
+            note = value_note(decl, _si_unit_of(spec, key, param_units), value, bare, ref,
+                              net.ambient)
+            if note:
+                where = spec.lines.get(key, spec.loc.line)
+                uses = f"component on line {where}" if name in comp_over else \
+                    f"feeds {spec.name}.{key} on line {where}"
+                notes.append(Problem(f"parameter '{name}' (set for this run; {uses}) = "
+                                     f"{note}", net.file, None))
+                break
+    return notes
+
+
+def warn_once(net: Netlist, notes: list[Problem]) -> None:
+    """Each note as a :class:`PlausibilityWarning`, once per netlist."""
+    import warnings
+    seen = net.notes_given
+    for note in notes:
+        text = str(note)
+        if text not in seen:
+            seen.add(text)
+            warnings.warn(text, PlausibilityWarning, stacklevel=3)

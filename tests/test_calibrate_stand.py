@@ -16,14 +16,16 @@ import pytest
 import sepp_net
 from sepp_net.calibrate import effects as fx
 from sepp_net.calibrate.data import Measured, read_csv, si_conversion
-from sepp_net.calibrate.diagnose import Diagnosis, prepare
+from sepp_net.calibrate.diagnose import Diagnoser, prepare
 from sepp_net.calibrate.fit import Chain, FitContext, run_fits
 from sepp_net.calibrate.measure import readings
-from sepp_net.calibrate.synth import synthesize
+from stand_records import synthesize
 from sepp_net.calibrate.verdict import (PEAK_POWER, PEAK_RATIO, assess, caveat_tail, flags,
                                         identified, lag1, residual_mode, whitened,
                                         writable)
 from sepp_net.cli import main
+
+from records import cut_record
 
 ROOT = Path(__file__).parent.parent
 STAND = ROOT / "netlists" / "test_stand.yaml"
@@ -41,6 +43,16 @@ def gain_spring_csv(tmp_path_factory):
     """Transducer 26 instead of 25 V/m and a spring 3 x stiffer, hidden."""
     csv = tmp_path_factory.mktemp("gs") / "measured.csv"
     synthesize(STAND, csv, seed=3, decoy={"transducer.k": 26.0, "spring.k": 3000.0})
+    return csv
+
+
+@pytest.fixture(scope="module")
+def gain_spring_short(tmp_path_factory, stand_until):
+    """The same hidden transducer gain and spring, on the first 9.5 s of the stand (the
+    steps to 2, 6 and 5.5 V): the record of the default run's diagnoses."""
+    csv = tmp_path_factory.mktemp("gs_short") / "measured.csv"
+    synthesize(stand_until(9.5), csv, seed=3, decoy={"transducer.k": 26.0,
+                                                     "spring.k": 3000.0})
     return csv
 
 
@@ -336,7 +348,7 @@ def test_data_in_mm_without_a_unit_warns(tmp_path):
     d = read_csv(csv)
     d.columns["x"] = d.columns["x"] * 1e3
     d.columns["pA"] = d.columns["pA"] - ATM
-    diag = Diagnosis(STAND, d, jobs=1, jit=False)
+    diag = Diagnoser(STAND, d, jobs=1, jit=False)
     diag.compare()
     text = " ".join(diag.warnings)
     assert "is x in mm?" in text and "is pA gauge?" in text
@@ -355,12 +367,12 @@ def test_run_fits_reports_each_fit():
         assert seen == [1, 2, 3] and all(r.ok for r in out)
 
 
-def test_cli_progress_bar_verdict_and_refused_netlist(gain_spring_csv, tmp_path, capsys):
+def test_cli_progress_bar_verdict_and_refused_netlist(gain_spring_short, tmp_path, capsys):
     """With the spring and gain effects left out, the diagnosis is not 'explained': the
     verdict and the unexplained windows are printed, the progress bar is on stderr, the
     JSON and report are written and the repaired netlist is not (exit 2) unless --force."""
     rep, fixed = tmp_path / "r.json", tmp_path / "fixed.yaml"
-    args = ["diagnose", STAND, "--data", gain_spring_csv, "--effects",
+    args = ["diagnose", STAND, "--data", gain_spring_short, "--effects",
             "friction.coulomb,valve.lag,load.mass", "--max-effects", "1", "--jobs", "2",
             "--json", rep, "--write-netlist", fixed]
     code, out, err = run(capsys, *args)
@@ -376,14 +388,14 @@ def test_cli_progress_bar_verdict_and_refused_netlist(gain_spring_csv, tmp_path,
     assert code == 0 and fixed.is_file(), err
 
 
-def test_a_refused_netlist_leaves_every_file_byte_identical(gain_spring_csv, tmp_path,
+def test_a_refused_netlist_leaves_every_file_byte_identical(gain_spring_short, tmp_path,
                                                             capsys):
     """--write-netlist onto an existing file, refused (not explained): that file and the
     input netlist keep every byte; the other outputs are written."""
     old, rep = tmp_path / "old.yaml", tmp_path / "r.json"
     old.write_bytes(b"# an earlier repair\ncomponents: {}\n")
     before, stand = old.read_bytes(), STAND.read_bytes()
-    code, _, err = run(capsys, "diagnose", STAND, "--data", gain_spring_csv, "--effects",
+    code, _, err = run(capsys, "diagnose", STAND, "--data", gain_spring_short, "--effects",
                        "valve.lag", "--max-effects", "1", "--jobs", "1", "--quiet",
                        "--json", rep, "--write-netlist", old)
     assert code == 2 and "not writing" in err, err
@@ -391,31 +403,31 @@ def test_a_refused_netlist_leaves_every_file_byte_identical(gain_spring_csv, tmp
     assert json.loads(rep.read_text())["verdict"] != "explained"
 
 
-# -- the cases of the issue, fast: a few candidates each ----------------------------------
+# -- the cases of the issue, fast: a few candidates each, the first 9.5 s -----------------
 def quick(csv, effects, max_effects=1, **kw):
     """A diagnosis of the stand with only ``effects`` as candidates (the slow tests below
-    run the whole library)."""
-    return Diagnosis(STAND, read_csv(csv), jobs=2, effects=effects,
-                     max_effects=max_effects, **kw).run()
+    run the whole library on the whole record)."""
+    return Diagnoser(STAND, read_csv(csv), jobs=2, effects=effects,
+                     max_effects=max_effects, **kw).run().report
 
 
-def test_fast_a_transducer_offset_is_sensor_offset(tmp_path):
+def test_fast_a_transducer_offset_is_sensor_offset(tmp_path, stand_until):
     """3 mm transducer offset: among sensor.offset, valve.offset and load.force (all
     three leave a position error at rest) sensor.offset is named, 3 mm within 2 %,
-    explained."""
+    explained (9.5 s record)."""
     csv = tmp_path / "m.csv"
-    synthesize(STAND, csv, "sensor.offset", {"offset": "3 mm"}, seed=11)
+    synthesize(stand_until(9.5), csv, "sensor.offset", {"offset": "3 mm"}, seed=11)
     rep = quick(csv, ["valve.offset", "load.force", "sensor.offset"])
     assert list(added(rep)) == ["sensor.offset"]
     assert added(rep)["sensor.offset"]["offset"] == pytest.approx(3e-3, rel=0.02)
     assert rep["verdict"] == "explained"
 
 
-def test_fast_gain_and_spring_named_with_the_closed_loop_note(gain_spring_csv):
+def test_fast_gain_and_spring_named_with_the_closed_loop_note(gain_spring_short):
     """26 V/m and k x 3, candidates spring.rate, sensor.gain, load.force: spring.rate
     (x 3) first, then sensor.gain (+4 %), explained; the note says that the loop reads
-    the transducer and that its gain was identified here."""
-    rep = quick(gain_spring_csv, ["spring.rate", "sensor.gain", "load.force"], 2)
+    the transducer and that its gain was identified here (9.5 s record)."""
+    rep = quick(gain_spring_short, ["spring.rate", "sensor.gain", "load.force"], 2)
     found = added(rep)
     assert list(found) == ["spring.rate", "sensor.gain"], found
     assert found["spring.rate"]["scale"] == pytest.approx(3.0, rel=0.02)
@@ -439,13 +451,15 @@ def test_caveat_says_when_an_effect_cannot_be_identified():
     assert not identified({"params": {"error": 0.04}, "stderr": {"error": float("nan")}})
 
 
-def test_fast_coulomb_and_leak_are_named_both(tmp_path):
+def test_fast_coulomb_and_leak_are_named_both(tmp_path, stand_until):
     """150 N Coulomb friction and a 3e-10 kg/(s Pa) piston leak, candidates Coulomb
     friction, piston leak and dead band (Stribeck, whose stick-slip fits take a minute,
     is in the slow test below; its bound f_s >= f_c in test_stribeck_cannot_fall_below_
-    coulomb): friction.coulomb + leakage.piston, values within 5 %, explained."""
+    coulomb): friction.coulomb + leakage.piston, values within 5 %, explained. The first
+    13 s of the stand: the large step down at 9.5 s is needed (on the first 9.5 s the
+    dead band takes the friction's place)."""
     csv = tmp_path / "m.csv"
-    synthesize(STAND, csv, "friction.coulomb", {"f_c": 150.0},
+    synthesize(stand_until(13.0), csv, "friction.coulomb", {"f_c": 150.0},
                decoy={"cylinder.K_leak": 3e-10}, seed=7)
     rep = quick(csv, ["friction.coulomb", "leakage.piston", "valve.dead_band"], 2)
     found = added(rep)
@@ -455,12 +469,13 @@ def test_fast_coulomb_and_leak_are_named_both(tmp_path):
     assert rep["verdict"] == "explained" and not rep["assessment"]["flags"]
 
 
-def test_fast_data_in_mm_and_barg_diagnose_as_si(tmp_path, capsys):
+def test_fast_data_in_mm_and_barg_diagnose_as_si(tmp_path, capsys, stand_until):
     """The SI file and the same data as Zeit [s] from 100 s, Pos_mm (--units x=mm),
     pA [barg], pB [bar(g)], --map: the same effect, the same value (to 0.5 %), the same
-    verdict, the same baseline cost (to 1e-3: the user file holds 7-8 digits)."""
+    verdict, the same baseline cost (to 1e-3: the user file holds 7-8 digits); 9.5 s
+    record."""
     si, user = tmp_path / "si.csv", tmp_path / "user.csv"
-    synthesize(STAND, si, "friction.coulomb", {"f_c": 120.0}, seed=12)
+    synthesize(stand_until(9.5), si, "friction.coulomb", {"f_c": 120.0}, seed=12)
     _user_file(si, user)
     fx_ = ["--effects", "friction.coulomb", "--max-effects", "1", "--jobs", "2"]
     code, ref, _, err = diagnose_cli(capsys, tmp_path, si, *fx_)
@@ -494,19 +509,25 @@ matrix = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(matrix)
 
 
-def unshaped(name, tmp_path, effects, max_effects=2):
+def unshaped(name, tmp_path, effects, max_effects=2, t_end=None):
     """A truth of benchmarks/diagnosis_matrix.py --unshaped (seed 1), diagnosed with
-    only ``effects`` as candidates: the effects the whole library adds for it there."""
-    return quick(matrix.make_unshaped(name, tmp_path, 1), effects, max_effects)
+    only ``effects`` as candidates: the effects the whole library adds for it there;
+    ``t_end``: only the record's first ``t_end`` seconds (records.cut_record)."""
+    csv = matrix.make_unshaped(name, tmp_path, 1)
+    return quick(csv if t_end is None else cut_record(csv, t_end), effects, max_effects)
 
 
-def test_fast_a_payload_on_a_spring_is_unexplained(tmp_path):
+@pytest.mark.parametrize("t_end", [13.0, pytest.param(None, id="whole",
+                                                       marks=pytest.mark.slow)])
+def test_fast_a_payload_on_a_spring_is_unexplained(t_end, tmp_path):
     """A 15 kg payload on a 6e4 N/m mount (outside the library): load.mass and
     chamber.heat_transfer take part of it (cost ~10 left, gap ~0.19, which the rule of
     cost and gap alone called partly explained), but the residual holds an oscillation
     at the stand's and mount's modes (4-7 Hz) and pB is fitted worse than nominal:
-    unexplained, and the message says both."""
-    rep = unshaped("payload on a spring", tmp_path, ["load.mass", "chamber.heat_transfer"])
+    unexplained, and the message says both. On the first 13 s (the steps and the step
+    down: on 9.5 s pB is not yet fitted worse) and, slow, on the whole record."""
+    rep = unshaped("payload on a spring", tmp_path, ["load.mass", "chamber.heat_transfer"],
+                   t_end=t_end)
     a = rep["assessment"]
     assert list(added(rep)) == ["load.mass", "chamber.heat_transfer"]
     assert a["cost"] < 100 and a["gap_ratio"] < 0.5           # the old rule: partly
@@ -516,12 +537,16 @@ def test_fast_a_payload_on_a_spring_is_unexplained(tmp_path):
     assert "oscillation" in a["message"] and "pB fitted worse" in a["message"]
 
 
-def test_fast_coloured_noise_is_not_unexplained(tmp_path):
+@pytest.mark.parametrize("t_end", [9.5, pytest.param(None, id="whole",
+                                                      marks=pytest.mark.slow)])
+def test_fast_coloured_noise_is_not_unexplained(t_end, tmp_path):
     """A 3 mm transducer offset with AR(1) sensor noise (rho 0.9): sensor.offset, 3 mm
     within 2 %; the cost left is the coloured noise's, about 6 / (6 - 8 rho + 2 rho^2)
     = 14 with the neighbour-based noise estimate: partly explained (never
-    unexplained), no structure left, and said to be consistent with coloured noise."""
-    rep = unshaped("offset + coloured noise", tmp_path, ["sensor.offset", "valve.offset"], 1)
+    unexplained), no structure left, and said to be consistent with coloured noise. On
+    the first 9.5 s and, slow, on the whole record."""
+    rep = unshaped("offset + coloured noise", tmp_path, ["sensor.offset", "valve.offset"], 1,
+                   t_end=t_end)
     a = rep["assessment"]
     assert added(rep)["sensor.offset"]["offset"] == pytest.approx(3e-3, rel=0.02)
     assert rep["verdict"] == "partly explained", a["message"]

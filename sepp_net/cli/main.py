@@ -7,11 +7,13 @@ No traceback unless ``--debug``.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import difflib
 import importlib
 import math
 import sys
 import traceback
+import warnings
 
 from ..errors import NetlistError, SolverError, UserError
 from ..outputs import Outputs
@@ -110,11 +112,11 @@ def parse_set(items: list[str] | None) -> dict:
     return out
 
 
-def blame(what: str, check, *args):
-    """``check(*args)``; its NetlistError becomes one UserError line ``what: message``:
+def blame(what: str, check, *args, **kw):
+    """``check(*args, **kw)``; its NetlistError becomes one UserError line ``what: message``:
     a value given on the command line is not a mistake on a line of the netlist."""
     try:
-        return check(*args)
+        return check(*args, **kw)
     except NetlistError as exc:
         prob = exc.problems[0]
         notes = [prob.hint] if prob.hint else []
@@ -124,6 +126,33 @@ def blame(what: str, check, *args):
         raise UserError(f"{what}: {prob.message}{hint}") from None
 
 
+@contextlib.contextmanager
+def flagged(what: str):
+    """Plausibility warnings of the values of a flag (``--set supply.p=6``: 6 Pa) printed
+    as ``sepp-net: warning: --set supply.p=6: ...``; other warnings pass on."""
+    from ..values import PlausibilityWarning
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", PlausibilityWarning)
+        yield
+    for w in caught:
+        if issubclass(w.category, PlausibilityWarning):
+            print(f"sepp-net: warning: {what}: {w.message}", file=sys.stderr)
+        else:
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    """A plausibility warning as one line, ``sepp-net: warning: FILE:LINE: ...``."""
+    from ..values import PlausibilityWarning
+    if issubclass(category, PlausibilityWarning):
+        print(f"sepp-net: warning: {message}", file=sys.stderr)
+    else:
+        _SHOW_WARNING(message, category, filename, lineno, file, line)
+
+
+_SHOW_WARNING = warnings.showwarning
+
+
 def checked_sets(model, items: list[str] | None) -> dict:
     """The ``--set`` overrides, each tried on the model: a mistake names the --set item,
     not a netlist line (the netlist itself is checked first, without overrides)."""
@@ -131,7 +160,8 @@ def checked_sets(model, items: list[str] | None) -> dict:
     model.parameter_values()
     for name, value in sets.items():
         shown = f"--set {name}={value:g}" if isinstance(value, float) else f"--set {name}={value}"
-        values = blame(shown, model.parameter_values, {name: value})
+        with flagged(shown):
+            values = blame(shown, model.parameter_values, params={name: value})
         bad = [k for k, v in values.items() if not math.isfinite(v)]
         if bad:
             raise UserError(f"{shown}: gives {bad[0]} = {values[bad[0]]} (a finite value is "
@@ -147,7 +177,7 @@ def load_model(path, out: Outputs | None = None):
         out.protect(path, "netlist")
     net = load(path)
     if out is not None:
-        out.protect(net.source_files[1:], "subsystem or import file")
+        out.protect(net.source_files[1:], "file the netlist reads")
     return compile(net)
 
 
@@ -189,8 +219,10 @@ def cmd_simulate(args):
               f"wall, {m['steps']} steps, {len(res.time)} points"
               + (f", {len(res.events)} events (in the CSV footer)" if res.events else ""))
         if args.summary:
-            from ..analysis.energy import air_consumption_report
-            print(air_consumption_report(model, res))
+            from ..reports import report, reports_for
+            names = reports_for(model)        # the libraries' reports: the air report ...
+            print("\n".join(str(report(res, n)) for n in names) if names
+                  else "--summary: no report applies to this model")
         if args.output:
             res.to_csv(args.output, units=args.units)
         if args.plot:
@@ -199,7 +231,10 @@ def cmd_simulate(args):
 
 
 def cmd_check(args):
-    model = load_model(args.netlist)
+    from ..values import PlausibilityWarning
+    with warnings.catch_warnings():      # check lists them below, as notes
+        warnings.simplefilter("ignore", PlausibilityWarning)
+        model = load_model(args.netlist)
     model.param_vector()          # every parameter value resolves and is within its bounds
     c = model.dae.counts
     print(f"{args.netlist}: ok: " + ", ".join(f"{v} {k}" for k, v in c.items())
@@ -211,19 +246,18 @@ def cmd_check(args):
     for imp in model.netlist.imports:    # imports run code: say which (docs/reliability.md)
         outside = " (outside the netlist's folder)" if imp.outside else ""
         print(f"{imp.loc.file}:{imp.loc.line}: runs code from {imp.path}{outside}")
-    from ..values import bare_number_notes
-    for note in bare_number_notes(model.netlist):   # p: 7 is 7 Pa: probably meant 7 bar
+    from ..values import plausibility_notes
+    for note in plausibility_notes(model.netlist, model.dae.param_units):   # p: 7 is 7 Pa
         print(f"{note} [note]")
 
 
 def joined_sets(net) -> int:
     """How many connection sets the netlist's ``connections:`` make (entries sharing a
     port are one set)."""
-    import networkx as nx
-    graph = nx.Graph()
-    for conn in net.connections:
-        nx.add_path(graph, conn.ends)
-    return nx.number_connected_components(graph)
+    from ..graphs import connected_sets     # not networkx: ~0.1 s of a check's start-up
+    ends = [conn.ends for conn in net.connections]
+    return len(connected_sets([e for es in ends for e in es],
+                              [pair for es in ends for pair in zip(es, es[1:])]))
 
 
 def cmd_components(args):
@@ -256,6 +290,9 @@ def cmd_components(args):
         if p["min"] is not None or p["max"] is not None:
             bounds = f" [{'' if p['min'] is None else p['min']}..{'' if p['max'] is None else p['max']}]"
         default = "required" if p["default"] is None else repr(p["default"])
+        if p.get("plausible"):
+            bounds += " plausible " + "..".join("" if v is None else f"{v:g}"
+                                                for v in p["plausible"])
         print(f"  {k:14s} [{p.get('rule', p['unit'])}] default {default}{bounds}  {p['doc']}")
     if d["states"]:
         print("states:")
@@ -305,7 +342,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", help="figure file (PNG, PDF, SVG)")
     p.add_argument("--y", metavar="A,B,...", help="what --plot draws, one panel per "
                    "unit (default: the netlist's plot: panels, else its outputs by unit)")
-    p.add_argument("--summary", action="store_true", help="air consumption and energy")
+    p.add_argument("--summary", action="store_true",
+                   help="the reports that apply (air consumption and energy)")
     p.add_argument("--jit", action="store_true", help="compile the model to C (needs gcc)")
     p.set_defaults(func=cmd_simulate)
 
@@ -333,6 +371,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     parser = build_parser()
+    warnings.showwarning = _show_warning
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:          # --help (0) or a one-line argument error (2)
