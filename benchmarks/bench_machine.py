@@ -12,7 +12,8 @@ stations; ``--stagger`` spreads them so that every station's events are separate
 instants). Every N runs in a fresh process: load, compile, simulate time, states,
 algebraic variables, events, steps, peak memory, the air per cycle of one station (ANR
 litres, from the flow into its valves' P ports over the cycle), the IDAS linear solver
-(``--solvers``: CasADi's ``qr``, the default; ``csparse``, sparse LU) and log-log
+(``--solvers``: CasADi's ``qr``, the default; ``csparse``, sparse LU; ``mumps``;
+``gmres``) and log-log
 exponents of time vs N. Asserts nothing; ``--check`` runs one size and prints its numbers
 as JSON (the test uses it).
 
@@ -112,6 +113,7 @@ simulation: {{t_end: {t_end} s, output_step: 1 ms, rtol: 1e-6}}
 SOLVERS = {                                 # name -> IDAS options (CasADi 3.8 idas plugin)
     "qr": {},                               # CasADi's default: its sparse QR
     "csparse": {"linear_solver": "csparse"},     # CSparse sparse LU
+    "mumps": {"linear_solver": "mumps"},         # MUMPS multifrontal sparse LU
     "gmres": {"newton_scheme": "gmres"},         # iterative, no preconditioner
 }
 RHO_ANR = 101325.0 / (287.058 * 293.15)     # kg/m^3 of air at 1 atm, 20 degC (ISO 8778)

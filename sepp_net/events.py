@@ -39,6 +39,7 @@ from .errors import NetlistError, SolverError
 from .result import Event
 
 CHUNK = 50            # output points per integrator call while conditions are watched
+CHUNKS = (1, 2, 4, 5, 8, 10, 16, 20, 25, 40, 50)    # lengths of those calls: 2 m | 800
 SUBPOINTS = 16        # points per bracketing re-integration (intervals per refinement)
 SAFETY = 4.0          # margin of the root-pair test, in midpoint mismatches of the cubic
 MAX_ITERATIONS = 100  # event iteration rounds at one instant
@@ -174,11 +175,10 @@ class EventRunner:
                     rec.point(tb, x, z, p)
                 return tb, x, z, p
             inner = grid[(grid > t + 1e-12) & (grid < tb - 1e-12)]
-            # from an event: to the next output time alone, so that chunks are alike in τ
-            limit = CHUNK if t in on_grid else 1
             if self.whens:
-                inner = inner[:limit]
-            out = inner if self.whens and len(inner) == limit else np.append(inner, tb)
+                inner, out = _chunk(inner, tb, t in on_grid)
+            else:
+                out = np.append(inner, tb)
             seg = _with_midpoints(t, out) if self.whens else out
             xf, zf = self.integrate(t, seg, x, z, p)
             found, S = self._scan(self._point(t, x, z, p, self.held), seg, xf, zf, p,
@@ -369,6 +369,24 @@ def _rate_function(dae, x, g) -> ca.Function:
     args = [ca.MX.sym(n, s.sparsity()) for n, s in (("t", t), ("x", x), ("z", z), ("p", p))]
     d, gz, r, hz = parts(*args)
     return ca.Function("rates", args, [d - ca.mtimes(gz, ca.solve(hz, r, "csparse"))])
+
+
+def _chunk(inner, tb, from_grid):
+    """(inner, out): the output times of the next integrator call from an output time
+    (``from_grid``) towards the stop tb, given the output times ``inner`` before tb. Its
+    length is one of CHUNKS, so that the calls are alike in normalised time (one IDAS
+    integrator serves them, sepp_net/simulate.py); from an event, to the next output
+    time alone."""
+    n = len(inner) + 1                       # the outputs up to and including tb
+    if not from_grid:
+        m = 1
+    elif n in CHUNKS:
+        m = n
+    else:
+        m = max(c for c in CHUNKS if c < n)
+    if m >= n:
+        return inner, np.append(inner, tb)
+    return inner[:m], inner[:m]
 
 
 def _with_midpoints(t, times):
