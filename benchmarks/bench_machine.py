@@ -100,7 +100,8 @@ name: machine_{n}
 description: bench_machine, {n} stations on one supply line and regulator.
 components:
   supply:   {{type: pneumatic.PressureSource, p: 8.01325 bar, T: 293.15 K}}
-  reg:      {{type: pneumatic.PressureRegulator, qn: {qn} l/min, p_set: 6 bar, dp_band: 0.5 bar}}
+  reg:      {{type: pneumatic.PressureRegulator, qn: {qn} l/min, p_set: 6 barg,
+              dp_band: 0.5 bar}}
   hose:     {{type: pneumatic.Line, length: 5 m, diameter: {d} mm, N: 2, p0: 7.01325 bar}}
   manifold: {{type: pneumatic.Volume, V: 1 L, p0: 7.01325 bar}}
 {stations}connections:
@@ -168,7 +169,8 @@ def _fresh(n, t_end, stagger, solver) -> dict:
                          capture_output=True, text=True, cwd=ROOT, timeout=3600)
     if out.returncode:
         return {"n": n, "solver": solver, "error": (out.stderr or out.stdout).strip()[-300:]}
-    return json.loads(out.stdout.strip().splitlines()[-1])
+    lines = [ln for ln in out.stdout.splitlines() if ln.startswith("{")]  # MUMPS prints too
+    return json.loads(lines[-1])
 
 
 def exponent(rows, key) -> float:

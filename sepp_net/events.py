@@ -22,6 +22,14 @@ variables are re-solved, and a condition that the update itself makes cross fire
 same instant (event iteration, at most 100 rounds). Sample times are known in advance and
 are cut points of the integration like the sources' breakpoints.
 
+A crossing is one event wherever it lands (on an output time, a midpoint, a sample, at
+t = 0): the run carries every condition's side from point to point, a clause that fired
+is held on its far side until g leaves its integration noise (:func:`_sides`), and at a
+stop the conditions are taken at its left limit, so that a source's jump there is an
+event at the stop itself (:meth:`EventRunner._jumped`). With when-clauses, the calls are
+chunks whose lengths divide one normalised-time grid, so one IDAS integrator serves the
+whole run (sepp_net/simulate.py, ``Model._scaled_integrator``).
+
 Limits (docs/design_notes.md, "Discrete events" and "Event detection"): a root pair is
 found when g over each half output step is resolved by its cubic Hermite interpolant to
 within the midpoint mismatch; a pulse of g that leaves no trace in g and ġ at the
@@ -175,10 +183,7 @@ class EventRunner:
                     rec.point(tb, x, z, p)
                 return tb, x, z, p
             inner = grid[(grid > t + 1e-12) & (grid < tb - 1e-12)]
-            if self.whens:
-                inner, out = _chunk(inner, tb, t in on_grid)
-            else:
-                out = np.append(inner, tb)
+            out = _chunk(inner, tb, t in on_grid) if self.whens else np.append(inner, tb)
             seg = _with_midpoints(t, out) if self.whens else out
             xf, zf = self.integrate(t, seg, x, z, p)
             found, S = self._scan(self._point(t, x, z, p, self.held), seg, xf, zf, p,
@@ -372,8 +377,8 @@ def _rate_function(dae, x, g) -> ca.Function:
 
 
 def _chunk(inner, tb, from_grid):
-    """(inner, out): the output times of the next integrator call from an output time
-    (``from_grid``) towards the stop tb, given the output times ``inner`` before tb. Its
+    """The output times of the next integrator call from an output time (``from_grid``)
+    towards the stop tb, given the output times ``inner`` before tb. Its
     length is one of CHUNKS, so that the calls are alike in normalised time (one IDAS
     integrator serves them, sepp_net/simulate.py); from an event, to the next output
     time alone."""
@@ -384,9 +389,7 @@ def _chunk(inner, tb, from_grid):
         m = n
     else:
         m = max(c for c in CHUNKS if c < n)
-    if m >= n:
-        return inner, np.append(inner, tb)
-    return inner[:m], inner[:m]
+    return np.append(inner, tb) if m >= n else inner[:m]
 
 
 def _with_midpoints(t, times):
