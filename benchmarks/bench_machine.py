@@ -112,7 +112,7 @@ components:
 simulation: {{t_end: {t_end} s, output_step: 1 ms, rtol: 1e-6}}
 """
 SOLVERS = {                                 # name -> IDAS options (CasADi 3.8 idas plugin)
-    "qr": {},                               # CasADi's default: its sparse QR
+    "qr": {"linear_solver": "qr"},          # CasADi's default: its sparse QR
     "csparse": {"linear_solver": "csparse"},     # CSparse sparse LU
     "mumps": {"linear_solver": "mumps"},         # MUMPS multifrontal sparse LU
     "gmres": {"newton_scheme": "gmres"},         # iterative, no preconditioner

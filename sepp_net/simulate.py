@@ -31,6 +31,7 @@ from .values import plausibility_notes, split_overrides, warn_once
 
 DEFAULTS = SIM_DEFAULTS          # the settings a netlist leaves out (owned by netlist.py)
 CANON = 800                      # the τ grid k/CANON of an event run's integrator (below)
+LARGE = 500                      # unknowns from which IDAS solves with sparse LU (csparse)
 
 
 def compile(net: Netlist, *, frozen=None) -> "Model":  # noqa: A001 - the public name of the API
@@ -87,9 +88,11 @@ class Model:
                                 + [s.nominal for s in dae.algebraics], dtype=float)
         self._integrators: dict[Any, ca.Function] = {}
         self._dae_scaled = None   # the DAE in normalised time, for event runs (built on use)
-        # extra IDAS options of every run, e.g. {"linear_solver": "csparse"} (CasADi's sparse
-        # LU) for large models: benchmarks/README.md, "bench_machine"
-        self.idas_options: dict[str, Any] = {}
+        # extra IDAS options of every run; from LARGE unknowns on CasADi's sparse LU, which
+        # keeps the Newton matrix of a machine sparser than its default QR (1.24x faster at
+        # 909 states; {"linear_solver": "mumps"}: 2x): benchmarks/README.md, bench_machine
+        self.idas_options: dict[str, Any] = (
+            {"linear_solver": "csparse"} if x.numel() + dae.z.numel() >= LARGE else {})
         # the run loop of every model; its event functions, for one with discrete states
         self._runner = EventRunner(dae, x, net.file)
         self.events = self._runner if dae.discretes or dae.events else None
