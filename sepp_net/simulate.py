@@ -31,7 +31,7 @@ from .values import plausibility_notes, split_overrides, warn_once
 
 DEFAULTS = SIM_DEFAULTS          # the settings a netlist leaves out (owned by netlist.py)
 CANON = 800                      # the τ grid k/CANON of an event run's integrator (below)
-LARGE = 500                      # unknowns from which IDAS solves with sparse LU (csparse)
+LARGE = 800                      # unknowns from which IDAS solves with sparse LU (csparse)
 
 
 def compile(net: Netlist, *, frozen=None) -> "Model":  # noqa: A001 - the public name of the API
@@ -88,9 +88,9 @@ class Model:
                                 + [s.nominal for s in dae.algebraics], dtype=float)
         self._integrators: dict[Any, ca.Function] = {}
         self._dae_scaled = None   # the DAE in normalised time, for event runs (built on use)
-        # extra IDAS options of every run; from LARGE unknowns on CasADi's sparse LU, which
-        # keeps the Newton matrix of a machine sparser than its default QR (1.24x faster at
-        # 909 states; {"linear_solver": "mumps"}: 2x): benchmarks/README.md, bench_machine
+        # extra IDAS options of every run; from LARGE unknowns on CasADi's sparse LU (1.24x
+        # its default QR on a 909-state machine, 0.95x on 500 states of independent axes;
+        # {"linear_solver": "mumps"}: 2x on the machine): benchmarks/README.md
         self.idas_options: dict[str, Any] = (
             {"linear_solver": "csparse"} if x.numel() + dae.z.numel() >= LARGE else {})
         # the run loop of every model; its event functions, for one with discrete states
