@@ -129,8 +129,9 @@ class EventRunner:
         except SolverError as exc:
             times, xf, zf, p_fail = getattr(exc, "points", None) or ((), None, None, None)
             on_grid = _GridTest(grid)
-            keep = np.array([t in on_grid and (not rec.T or t > rec.T[-1][-1])
-                             for t in times], dtype=bool)
+            keep = np.array([(t in on_grid or k == len(times) - 1)     # and the last
+                             and (not rec.T or t > rec.T[-1][-1])       # good point
+                             for k, t in enumerate(times)], dtype=bool)
             if keep.any():
                 rec.add(np.asarray(times)[keep], xf[:, keep], zf[:, keep], p_fail)
             exc.record = rec
