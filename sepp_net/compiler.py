@@ -8,7 +8,8 @@ Stages (each a function returning a dataclass):
 2. :func:`assemble` -> :class:`Assembled`: every component's ``equations()``
    (:meth:`Component.build`), then the connection sets (connected components of
    the port graph): across variables equal, through variables sum to zero; signal inputs
-   equal their one driving output. Two storage ports of one domain in a set are an error.
+   equal their one driving output. Two storage ports of one domain in a set are an error
+   (unless the node rule of :mod:`sepp_net.nodes`, applied first, merged them).
 3. :func:`causalize` -> :class:`Causalized`: a full bipartite matching of equations to unknowns (preferring
    equations that are linear with a constant coefficient in their variable), block
    ordering (strongly connected components) and tearing. Explicit assignments are
@@ -37,6 +38,7 @@ from .errors import NetlistError, Problems, nearest
 from .graphs import condensation, connected_sets, strongly_connected, topological_order
 from .matching import min_weight_full_matching
 from .names import display_name
+from .nodes import apply as node_rule
 from .netlist import Expr, Netlist
 from .signal_units import LENIENT, infer
 from .units import ANY, si_unit_of
@@ -87,6 +89,10 @@ class DAE:
     discretes: list[Symbol] = field(default_factory=list)
     events: list = field(default_factory=list)
     d0: Any = None
+    # the node rule (sepp_net/nodes.py): the netlist compiled (the given one, or a copy
+    # with node storages added and storages merged) and what it did at each node
+    netlist: Any = None
+    node_notes: list = field(default_factory=list)
 
 
 def _loc(spec):
@@ -400,9 +406,12 @@ def compile_netlist(net: Netlist) -> DAE:
     problems = Problems()
     check_bindings(net, parameter_dims(net), problems)     # netlists built in Python too
     problems.raise_if_any()
+    net, notes = node_rule(net)
     inst = instantiate(net)
     system = assemble(net, inst)
-    return build_dae(net, inst, system, causalize(net, system))
+    dae = build_dae(net, inst, system, causalize(net, system))
+    dae.netlist, dae.node_notes = net, notes
+    return dae
 
 
 def build_dae(net: Netlist, inst: Instantiated, system: Assembled, causal: Causalized) -> DAE:

@@ -52,8 +52,12 @@ Declarations (class attributes, in order):
 * :class:`Port` -- an acausal port of a domain (``pneumatic``, ``translational``, ...).
   ``storage=True`` says the component sets the port's across variables from its own
   states (a volume, a mass); two storage ports of one domain in a connection set are an
-  error. ``required=False`` ports may be left open: an open port has zero through
-  variables (a plugged pneumatic port, a free flange).
+  error unless one of them can absorb the others (the node rule, :mod:`sepp_net.nodes`).
+  ``capacity="V_port"`` names the Param holding the capacity the port brings to its node:
+  a restriction's port volume (a fitting), or a storage's own volume (its chamber's dead
+  volume, which a merged storage adds to); ``probe=True`` says the port draws no flow (a
+  sensor, a pilot port). ``required=False`` ports may be left open: an open port has zero
+  through variables (a plugged pneumatic port, a free flange).
 * :class:`Input` / :class:`Output` -- causal signal ports with a unit. An open input
   takes its ``default`` (a number or the name of a Param) or is an error. A generic
   block's port has the unit ``"*"`` and a ``rule`` saying which (``Output("*",
@@ -126,9 +130,10 @@ class Port(Declaration):
     kind = "port"
 
     def __init__(self, domain: str | Domain, doc: str = "", required: bool = True,
-                 storage: bool = False):
+                 storage: bool = False, capacity: str | None = None, probe: bool = False):
         self.domain = _domain(domain)
         self.doc, self.required, self.storage = doc, required, storage
+        self.capacity, self.probe = capacity, probe
 
 
 class Input(Declaration):
@@ -396,7 +401,8 @@ class Component:
             rule = {"rule": show(d.rule)} if getattr(d, "rule", None) else {}
             if d.kind == "port":
                 out["ports"][k] = {"domain": d.domain.name, "doc": d.doc,
-                                   "required": d.required, "storage": d.storage}
+                                   "required": d.required, "storage": d.storage,
+                                   "capacity": d.capacity, "probe": d.probe}
             elif d.kind in ("input", "output"):
                 out["ports"][k] = {"domain": "signal " + d.kind, "unit": d.unit, "doc": d.doc,
                                    "required": d.required,

@@ -34,7 +34,8 @@ DEFAULTS = SIM_DEFAULTS          # the settings a netlist leaves out (owned by n
 def compile(net: Netlist, *, frozen=None) -> "Model":  # noqa: A001 - the public name of the API
     """Compile a netlist once into a :class:`Model`. ``frozen`` (True, or parameter names)
     folds parameters a run never changes into the equations (sepp_net/freeze.py)."""
-    return Model(net, compile_netlist(net), frozen=frozen)
+    dae = compile_netlist(net)
+    return Model(dae.netlist or net, dae, frozen=frozen)   # with the node rule's volumes
 
 
 def _frozen_dae(dae: DAE, frozen):

@@ -91,7 +91,7 @@ class SingleActingCylinder(Chambers, LinearStops, type_name="pneumatic.SingleAct
     vs a quasi-static hand computation (tests/test_pneumatic_actuators.py,
     tests/test_textbook_circuits.py).
     """
-    A = Port("pneumatic", storage=True, doc="chamber port")
+    A = Port("pneumatic", storage=True, capacity="V0", doc="chamber port")
     rod = Port("translational", doc="rod (x = 0 retracted, + = extension)")
     kind = Param(default="push", structural=True, choices=("push", "pull"),
                  doc="push: pressure extends, spring retracts; pull: the reverse")
@@ -142,8 +142,8 @@ class RodlessCylinder(TwoChambers, LinearStops, type_name="pneumatic.RodlessCyli
     Reference test: a carriage held by a spring settles at x = (pA − pB) A/k
     (tests/test_pneumatic_actuators.py).
     """
-    A = Port("pneumatic", storage=True, doc="chamber A port (pushes the carriage to +x)")
-    B = Port("pneumatic", storage=True, doc="chamber B port")
+    A = Port("pneumatic", storage=True, capacity="V0_A", doc="chamber A port (pushes the carriage to +x)")
+    B = Port("pneumatic", storage=True, capacity="V0_B", doc="chamber B port")
     carriage = Port("translational", doc="carriage (x = 0 at the A end)")
     bore = Param("m", default=0.025, min=0, min_open=True, doc="piston diameter D")
     stroke = Param("m", default=0.5, min=0, min_open=True, doc="stroke")
@@ -177,8 +177,8 @@ class RotaryActuator(TwoChambers, type_name="pneumatic.RotaryActuator"):
     Reference test: a shaft held by a torsion spring settles at φ = (pA − pB) D_v/k
     (tests/test_pneumatic_actuators.py).
     """
-    A = Port("pneumatic", storage=True, doc="chamber A port (turns the shaft to +phi)")
-    B = Port("pneumatic", storage=True, doc="chamber B port")
+    A = Port("pneumatic", storage=True, capacity="V0_A", doc="chamber A port (turns the shaft to +phi)")
+    B = Port("pneumatic", storage=True, capacity="V0_B", doc="chamber B port")
     shaft = Port("rotational", doc="output shaft (phi = 0 at the A end)")
     vane_width = Param("m", default=0.03, min=0, min_open=True, doc="vane width w (axial)")
     radius = Param("m", default=0.03, min=0, min_open=True, doc="outer radius R of the vane")
@@ -223,8 +223,8 @@ class Gripper(TwoChambers, LinearStops, type_name="pneumatic.Gripper"):
     Source: Festo/Schunk gripper data sheets (grip force per jaw vs pressure). Reference
     test: grip force on a part = η ((p − p_atm) A_A)/(jaws·ratio) (tests/test_pneumatic_actuators.py).
     """
-    A = Port("pneumatic", storage=True, doc="closing chamber port (chamber A)")
-    B = Port("pneumatic", storage=True, doc="opening chamber port (chamber B)")
+    A = Port("pneumatic", storage=True, capacity="V0_A", doc="closing chamber port (chamber A)")
+    B = Port("pneumatic", storage=True, capacity="V0_B", doc="opening chamber port (chamber B)")
     jaw = Port("translational", doc="one jaw (x = 0 fully open, + = closing)")
     bore = Param("m", default=0.016, min=0, min_open=True, doc="piston diameter D")
     rod_diameter = Param("m", default=0.006, min=0, doc="piston rod diameter d")

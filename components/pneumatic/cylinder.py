@@ -45,8 +45,8 @@ class Cylinder(LinearStops, ChamberGas, StribeckParams, type_name="pneumatic.Cyl
     rest position L + F/k_stop, the friction coast-down) and tests/test_pneumatic_audit.py
     (energy balance of a 20 m/s impact, no stop force at x = 0).
     """
-    A = Port("pneumatic", doc="cap-side chamber port", storage=True)
-    B = Port("pneumatic", doc="rod-side chamber port", storage=True)
+    A = Port("pneumatic", doc="cap-side chamber port", storage=True, capacity="V0_A")
+    B = Port("pneumatic", doc="rod-side chamber port", storage=True, capacity="V0_B")
     rod = Port("translational", doc="rod (x = 0 at the cap end, + = extension)")
     travel = "stroke"     # geometry: the rod runs from 0 to stroke (read by the diagnosis)
     kind = Param(default="asymmetric", structural=True, choices=("asymmetric", "symmetric"),

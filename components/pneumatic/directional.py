@@ -28,8 +28,8 @@ class Actuated(Component):
     """Partial base: solenoid and pilot actuation of both valve sides (14 and 12)."""
     u = Input("1", default=0.0, doc="solenoid 14 command (switches at u_on/2)")
     u12 = Input("1", default=0.0, doc="solenoid 12 command (bistable reset; 5/3: − side)")
-    X = Port("pneumatic", required=False, doc="pilot port 14 (draws no flow)")
-    Y = Port("pneumatic", required=False, doc="pilot port 12 (draws no flow)")
+    X = Port("pneumatic", probe=True, required=False, doc="pilot port 14 (draws no flow)")
+    Y = Port("pneumatic", probe=True, required=False, doc="pilot port 12 (draws no flow)")
     u_on = Param("*", default=1.0, min=0, min_open=True,
                  doc="nominal solenoid command (1 for 0/1 signals, 24 V for a 24 V coil)")
     p_pilot = Param("Pa", default=2e5, min=0, min_open=True,
@@ -99,8 +99,8 @@ class Valve22(TwoPosition, type_name="pneumatic.Valve22"):
     Reference test: steady flow of the open path vs the ISO 6358 formula by hand, incl. the
     qn point itself (tests/test_pneumatic_valves.py).
     """
-    P = Port("pneumatic", doc="port 1")
-    A = Port("pneumatic", doc="port 2")
+    P = Port("pneumatic", capacity="V_port", doc="port 1")
+    A = Port("pneumatic", capacity="V_port", doc="port 2")
     normal = Param(default="closed", structural=True, choices=("closed", "open"),
                    doc="normally closed or normally open")
     m_flow = Var("kg/s", nominal=1e-3, start=0.0, doc="mass flow P -> A")
@@ -126,9 +126,9 @@ class Valve32(TwoPosition, ExhaustPaths, type_name="pneumatic.Valve32"):
     Reference test: steady flow of each path in each position vs the ISO 6358 formula by
     hand; spool response, bistable latch, pilot switching (tests/test_pneumatic_valves.py).
     """
-    P = Port("pneumatic", doc="supply 1")
-    A = Port("pneumatic", doc="working port 2")
-    R = Port("pneumatic", doc="exhaust 3")
+    P = Port("pneumatic", capacity="V_port", doc="supply 1")
+    A = Port("pneumatic", capacity="V_port", doc="working port 2")
+    R = Port("pneumatic", capacity="V_port", doc="exhaust 3")
     normal = Param(default="closed", structural=True, choices=("closed", "open"),
                    doc="normally closed (A vented at rest) or normally open")
     m_flow_A = Var("kg/s", nominal=1e-3, start=0.0, doc="mass flow out of the valve into A")
@@ -145,11 +145,11 @@ class Valve32(TwoPosition, ExhaustPaths, type_name="pneumatic.Valve32"):
 
 class FiveWay(ExhaustPaths):
     """Partial base of the 5-port valves: ports, paths and the A/B flow outputs."""
-    P = Port("pneumatic", doc="supply 1")
-    A = Port("pneumatic", doc="working port 4 (pressurised by solenoid / pilot 14)")
-    B = Port("pneumatic", doc="working port 2 (pressurised at rest / by 12)")
-    EA = Port("pneumatic", doc="exhaust 5 (of A)")
-    EB = Port("pneumatic", doc="exhaust 3 (of B)")
+    P = Port("pneumatic", capacity="V_port", doc="supply 1")
+    A = Port("pneumatic", capacity="V_port", doc="working port 4 (pressurised by solenoid / pilot 14)")
+    B = Port("pneumatic", capacity="V_port", doc="working port 2 (pressurised at rest / by 12)")
+    EA = Port("pneumatic", capacity="V_port", doc="exhaust 5 (of A)")
+    EB = Port("pneumatic", capacity="V_port", doc="exhaust 3 (of B)")
     m_flow_A = Var("kg/s", nominal=1e-3, start=0.0, doc="mass flow out of the valve into A")
     m_flow_B = Var("kg/s", nominal=1e-3, start=0.0, doc="mass flow out of the valve into B")
 

@@ -28,7 +28,7 @@ from sepp_net.component import Component, Input, Param, Port, State, Var
 
 from . import flow
 from .valve_laws import ramp
-from .volume import Volume, chamber_rates
+from .volume import PortVolume, Volume, chamber_rates
 
 N_MAX = 20                           # cells a line may have (states beyond N are dropped)
 RE_TURB = 2300.0                     # Haaland is evaluated at Re ≥ RE_TURB (smooth floor)
@@ -56,7 +56,7 @@ def _cell_states(cls_dict):
                                   doc=f"mass flow of segment {i} (cell {i} -> {i + 1} or b)")
 
 
-class Line(Component, type_name="pneumatic.Line"):
+class Line(PortVolume, type_name="pneumatic.Line"):
     """Pneumatic hose or pipe with wave dynamics: N lumped cells and N segments.
 
     Staggered grid, ΔL = L/(N − 1/2): cell 1 (port a) holds A ΔL/2, cells 2..N hold A ΔL,
@@ -69,7 +69,8 @@ class Line(Component, type_name="pneumatic.Line"):
     and fed at b resonates at c/(4 L) (to the factor (4N/π) sin(π/4N)).
     Port a is the first cell (a storage: connect a valve, an orifice or a regulator to
     it; left open it is a closed end); port b is the end of the last segment (a flow
-    port: connect a storage, e.g. a cylinder chamber, a tank or a source). The
+    port: connect a storage, e.g. a cylinder chamber, a tank or a source; ended on a
+    restriction, the node gets the fittings' port volumes V_port, docs/physics.md §Nodes). The
     declarations go to N_MAX = 20 cells; the unused ones are dropped. Source: Beater
     "Pneumatic Drives" §3 (lines); Amesim's C-IR lumped line.
     Reference tests: front delay L/c and quarter-wave resonance c/(4 L) of a closed line,
@@ -78,7 +79,8 @@ class Line(Component, type_name="pneumatic.Line"):
     """
     a = Port("pneumatic", storage=True, required=False,
              doc="end a: the first cell (open: a closed end)")
-    b = Port("pneumatic", doc="end b: the last segment's outlet (connect a storage)")
+    b = Port("pneumatic", capacity="V_port",
+             doc="end b: the last segment's outlet (a storage, or a fitting's V_port)")
     length = Param("m", default=5.0, min=0, min_open=True, doc="length L")
     diameter = Param("m", default=0.006, min=0, min_open=True, doc="inner diameter D")
     N = Param(default=10, structural=True, choices=tuple(range(1, N_MAX + 1)),
@@ -151,7 +153,7 @@ class Tank(Volume, type_name="pneumatic.Tank"):
     """
 
 
-class Compressor(Component, type_name="pneumatic.Compressor"):
+class Compressor(PortVolume, type_name="pneumatic.Compressor"):
     """Compressor (or flow source) with a linear flow–pressure characteristic.
 
     Delivered mass flow ṁ = n ρ0 q_fad y, y = max(0, (p_max − p)/(p_max − p_atm)) (a C¹
@@ -162,7 +164,7 @@ class Compressor(Component, type_name="pneumatic.Compressor"):
     flow source. Reference test: charging an isothermal tank, p(t) = p_max − (p_max − p0)
     exp(−t/τ), τ = V (p_max − p_atm)/(R T ρ0 q_fad) (tests/test_pneumatic_lines.py).
     """
-    port = Port("pneumatic", doc="outlet (connect a storage: a tank or volume)")
+    port = Port("pneumatic", capacity="V_port", doc="outlet (connect a storage: a tank or volume)")
     q_fad = Param("m^3/s", default=200 / 60000, min=0, doc="free-air delivery (ANR)")
     p_max = Param("Pa", default=11e5, min=0, min_open=True, doc="shut-off pressure (absolute)")
     p_atm = Param("Pa", default=101325.0, min=0, min_open=True, doc="ambient (suction) pressure")

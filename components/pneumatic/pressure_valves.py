@@ -42,8 +42,8 @@ class CheckValve(PressureOperated, type_name="pneumatic.CheckValve"):
     is a -> b. Reference test: no flow below the cracking pressure, ISO 6358 flow when
     open (hand computation, tests/test_pneumatic_valves.py).
     """
-    a = Port("pneumatic", doc="inlet")
-    b = Port("pneumatic", doc="outlet (flow a → b only)")
+    a = Port("pneumatic", capacity="V_port", doc="inlet")
+    b = Port("pneumatic", capacity="V_port", doc="outlet (flow a → b only)")
     p_crack = Param("Pa", default=0.1e5, min=0, doc="cracking pressure pa − pb")
     dp_open = Param("Pa", default=0.1e5, min=0, min_open=True,
                     doc="pressure rise above cracking to full opening")
@@ -62,8 +62,8 @@ class ReliefValve(PressureOperated, type_name="pneumatic.ReliefValve"):
     settles at the pressure where the ISO flow of C y equals the feed (hand computation,
     tests/test_pneumatic_valves.py).
     """
-    P = Port("pneumatic", doc="protected side")
-    R = Port("pneumatic", doc="relief outlet (atmosphere)")
+    P = Port("pneumatic", capacity="V_port", doc="protected side")
+    R = Port("pneumatic", capacity="V_port", doc="relief outlet (atmosphere)")
     p_set = Param("Pa", default=6e5, min=0, doc="set (cracking) pressure pP − pR")
     dp_band = Param("Pa", default=0.5e5, min=0, min_open=True,
                     doc="override: pressure rise above p_set to full opening")
@@ -82,8 +82,8 @@ class FlowControl(FlowPath, type_name="pneumatic.FlowControl"):
     6358-1:2013 or thesis eq. (4.4) (S_thr). Reference test: throttled and free flows vs
     the ISO 6358 formula by hand (tests/test_pneumatic_valves.py).
     """
-    a = Port("pneumatic", doc="free-flow inlet (valve side for meter-out)")
-    b = Port("pneumatic", doc="throttled-return side (cylinder side for meter-out)")
+    a = Port("pneumatic", capacity="V_port", doc="free-flow inlet (valve side for meter-out)")
+    b = Port("pneumatic", capacity="V_port", doc="throttled-return side (cylinder side for meter-out)")
     throttle = Param("1", default=0.5, min=0, max=1, doc="needle opening (0 shut, 1 full)")
     qn_thr = Param("m^3/s", default=50 / 60000, min=0, min_open=True,
                    doc="standard nominal flow of the fully open throttle")
@@ -114,9 +114,9 @@ class QuickExhaust(ExhaustPaths, FlowPath, type_name="pneumatic.QuickExhaust"):
     Laws: ISO 6358-1:2013 or thesis eq. (4.4). Reference test: filling through P→A and
     venting through A→R vs the ISO 6358 formula (tests/test_pneumatic_valves.py).
     """
-    P = Port("pneumatic", doc="inlet from the directional valve")
-    A = Port("pneumatic", doc="working port (cylinder)")
-    R = Port("pneumatic", doc="exhaust")
+    P = Port("pneumatic", capacity="V_port", doc="inlet from the directional valve")
+    A = Port("pneumatic", capacity="V_port", doc="working port (cylinder)")
+    R = Port("pneumatic", capacity="V_port", doc="exhaust")
     p_crack = Param("Pa", default=0.1e5, min=0, doc="pressure difference that moves the lip")
     dp_open = Param("Pa", default=0.1e5, min=0, min_open=True,
                     doc="pressure rise above p_crack to a fully open path")
@@ -138,9 +138,9 @@ class LogicValve(FlowPath):
     The ball position s = sat((pX − pY)/dp_switch + 1/2) ∈ [0, 1] (C¹): s = 1 seats the
     ball on Y, s = 0 on X.
     """
-    X = Port("pneumatic", doc="inlet 1")
-    Y = Port("pneumatic", doc="inlet 1 (second)")
-    A = Port("pneumatic", doc="outlet 2")
+    X = Port("pneumatic", capacity="V_port", doc="inlet 1")
+    Y = Port("pneumatic", capacity="V_port", doc="inlet 1 (second)")
+    A = Port("pneumatic", capacity="V_port", doc="outlet 2")
     dp_switch = Param("Pa", default=0.05e5, min=0, min_open=True,
                       doc="pressure difference that moves the ball across")
     s = Var("1", nominal=1.0, doc="ball position (1: Y closed, 0: X closed)")
@@ -199,9 +199,9 @@ class PressureRegulator(ExhaustPaths, FlowPath, type_name="pneumatic.PressureReg
     thesis eq. (4.4). Reference test: steady outlet pressure under a consumer vs the
     balance C y ρ0 pP f(pA/pP) = consumer flow solved by hand (tests/test_pneumatic_valves.py).
     """
-    P = Port("pneumatic", doc="inlet 1")
-    A = Port("pneumatic", doc="regulated outlet 2")
-    R = Port("pneumatic", required=False, doc="relief exhaust 3 (open: non-relieving)")
+    P = Port("pneumatic", capacity="V_port", doc="inlet 1")
+    A = Port("pneumatic", capacity="V_port", doc="regulated outlet 2")
+    R = Port("pneumatic", capacity="V_port", required=False, doc="relief exhaust 3 (open: non-relieving)")
     p_set = Param("Pa", default=4e5, min=0, min_open=True, doc="set pressure (gauge)")
     dp_band = Param("Pa", default=0.3e5, min=0, min_open=True,
                     doc="proportional band: droop from no flow to full opening")
@@ -241,7 +241,7 @@ class Silencer(FlowPath, type_name="pneumatic.Silencer"):
     ambient air at T_atm. Reference test: the blow-down flow vs the ISO 6358 formula by hand
     (tests/test_pneumatic_valves.py).
     """
-    a = Port("pneumatic", doc="inlet (from an exhaust port)")
+    a = Port("pneumatic", capacity="V_port", doc="inlet (from an exhaust port)")
     p_atm = Param("Pa", default=P_ATM_QN, min=0, min_open=True, doc="ambient pressure")
     T_atm = Param("K", default=flow.T0_ISO, min=0, min_open=True, doc="ambient temperature")
     m_flow = Var("kg/s", nominal=1e-3, start=0.0, doc="mass flow exhausted through a")

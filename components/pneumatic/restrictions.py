@@ -14,9 +14,10 @@ from sepp_net.accounting import Exhaust
 from sepp_net.component import Component, Param, Port, Var
 
 from . import flow
+from .volume import PortVolume
 
 
-class Restriction(Component):
+class Restriction(PortVolume):
     """Base of a storage-less two-port pneumatic element a <-> b (MSL ``PartialTwoPort``).
 
     What enters at a leaves at b: ``a.m_flow = ṁ``, ``b.m_flow = -ṁ``, ``a.H_flow = Ḣ``,
@@ -24,8 +25,8 @@ class Restriction(Component):
     :meth:`upwind`. Subclasses compute ṁ from
     ``self.a`` and ``self.b`` in their ``equations()``.
     """
-    a = Port("pneumatic", doc="port a")
-    b = Port("pneumatic", doc="port b")
+    a = Port("pneumatic", capacity="V_port", doc="port a")
+    b = Port("pneumatic", capacity="V_port", doc="port b")
 
     def upwind(self, m_flow, area):
         """Ḣ a -> b carried by ``m_flow`` (ṁ cp T_up) plus the conduction floor of ``area``."""
@@ -90,7 +91,7 @@ class Orifice(Restriction, type_name="pneumatic.Orifice"):
         self.pass_through(m, H)
 
 
-class Diffuser(Component, type_name="pneumatic.Diffuser"):
+class Diffuser(PortVolume, type_name="pneumatic.Diffuser"):
     """Orifice from port a to a fixed back-pressure (an aeration diffuser).
 
     ṁ = Cd A pu/sqrt(R Tu) ψ_reg(r) of thesis eq. (4.4) between (a.p, a.T) and
@@ -99,7 +100,7 @@ class Diffuser(Component, type_name="pneumatic.Diffuser"):
    . ``m_flow`` is positive out of the node into the
     diffuser [kg/s]. Reference test: tests/test_pneumatic_components.py (eq. 4.4 flow).
     """
-    a = Port("pneumatic", doc="inlet")
+    a = Port("pneumatic", capacity="V_port", doc="inlet")
     area = Param("m^2", default=325e-6, min=0, doc="orifice area")
     cd = Param("1", default=0.7, min=0, max=1, doc="discharge coefficient")
     p_back = Param("Pa", default=101325.0, min=0, min_open=True,

@@ -34,7 +34,7 @@ class PressureSensor(Component, type_name="pneumatic.PressureSensor"):
 
     Add a signal lag (e.g. signal.FirstOrder) for transducer dynamics.
     """
-    a = Port("pneumatic", doc="measured node")
+    a = Port("pneumatic", probe=True, doc="measured node")
     p = Output("Pa", doc="absolute pressure", nominal=1e5)
 
     def equations(self):

@@ -25,6 +25,7 @@ import casadi as ca
 from sepp_net.component import Component, Param
 
 from . import flow
+from .volume import PortVolume
 
 P_ATM_QN = 101325.0                 # Pa: the atmosphere the gauge pressures refer to
 QN_P1 = 6e5 + P_ATM_QN              # Pa abs: inlet of the standard nominal flow (6 bar g)
@@ -59,7 +60,7 @@ def pressure_opening(dp, dp_open, dp_band):
     return clip01((dp - dp_open) / dp_band)
 
 
-class FlowPath(Component):
+class FlowPath(PortVolume):
     """Partial base: the data-sheet flow parameters of a valve path and its flow law.
 
     Subclasses call :meth:`path` for every path with its opening fraction and

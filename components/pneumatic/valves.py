@@ -9,9 +9,10 @@ from sepp_net import smooth
 from sepp_net.component import Component, Input, Param, Port, State, Var
 
 from . import flow
+from .volume import PortVolume
 
 
-class ProportionalValve43(Component, type_name="pneumatic.ProportionalValve43"):
+class ProportionalValve43(PortVolume, type_name="pneumatic.ProportionalValve43"):
     """Proportional 4/3 valve (MPYE-type 5/3 with merged exhausts), ports P, T, A, B.
 
     Command (docs/physics.md §Valves, Amesim convention): s_cmd = u/u_max, u in ±u_max (±10 V);
@@ -30,10 +31,10 @@ class ProportionalValve43(Component, type_name="pneumatic.ProportionalValve43"):
     Units: areas m², flows kg/s; m_flow_A / m_flow_B are the flows out of the valve into
     the A / B lines.
     """
-    P = Port("pneumatic", doc="supply port (1)")
-    T = Port("pneumatic", doc="exhaust port (3/5 merged)")
-    A = Port("pneumatic", doc="working port A (opens from P for u > 0)")
-    B = Port("pneumatic", doc="working port B (opens from P for u < 0)")
+    P = Port("pneumatic", capacity="V_port", doc="supply port (1)")
+    T = Port("pneumatic", capacity="V_port", doc="exhaust port (3/5 merged)")
+    A = Port("pneumatic", capacity="V_port", doc="working port A (opens from P for u > 0)")
+    B = Port("pneumatic", capacity="V_port", doc="working port B (opens from P for u < 0)")
     u = Input("V", doc="command voltage (±u_max)")
     u_max = Param("V", default=10.0, min=0, min_open=True, doc="command for full stroke")
     area = Param("m^2", default=7e-6, min=0, doc="max opening area of each edge")

@@ -23,6 +23,7 @@ from . import flow
 
 K, R = flow.KAPPA, flow.R_AIR
 V_MIN_FRACTION = 1e-3           # volumes are kept above this fraction of their dead volume
+V_PORT = 1e-6                   # m³: a port's fitting (push-in fitting and port bore, G1/8)
 
 
 def chamber_rates(p, T, V, dV, m_in, H_in, Q):
@@ -54,6 +55,18 @@ def sphere_area(V):
     return (36.0 * math.pi) ** (1.0 / 3.0) * ca.fmax(V, 0.0) ** (2.0 / 3.0)
 
 
+class PortVolume(Component):
+    """Partial base of a restriction: the volume ``V_port`` of each of its ports' fittings.
+
+    A restriction's port that declares ``capacity="V_port"`` brings this volume to its
+    node: a node that no storage sets and only restrictions join gets a pneumatic.Volume
+    of the sum of its ports' V_port (the node rule, docs/physics.md §Nodes). 1 cm³ is a
+    push-in fitting with its port bore (G1/8, 4-6 mm tube); 0 leaves the node algebraic.
+    """
+    V_port = Param("m^3", default=V_PORT, min=0,
+                   doc="volume of each port's fitting, given to a node without storage")
+
+
 class Volume(Component, type_name="pneumatic.Volume"):
     """Rigid pneumatic volume (tank, hose, manifold) with one or two ports.
 
@@ -62,12 +75,14 @@ class Volume(Component, type_name="pneumatic.Volume"):
     area of a sphere of volume V; ``"adiabatic"`` Q̇ = 0; ``"isothermal"`` the gas stays at
     T_wall: ṗ = R T_wall Σṁ / V (T is then a variable equal to T_wall; ports carry
     T_wall). Both ports see the same p and T (a well-mixed volume); b may stay open
-    (plugged). Var ``m`` = p V/(R T) is the gas mass [kg].
+    (plugged). Var ``m`` = p V/(R T) is the gas mass [kg]. A Volume connected at another
+    storage's port (a cylinder chamber) merges with it: its V adds to the chamber's dead
+    volume (the node rule, docs/physics.md §Nodes).
     Source: docs/physics.md §Volume, §2.4; thesis §5.4 (h = 50 W/(m² K), T_wall = 293.15 K).
     """
-    a = Port("pneumatic", doc="port a", storage=True)
+    a = Port("pneumatic", doc="port a", storage=True, capacity="V")
     b = Port("pneumatic", doc="optional second port (plugged when open)", storage=True,
-             required=False)
+             required=False, capacity="V")
     V = Param("m^3", default=1e-3, min=0, min_open=True, doc="volume")
     p0 = Param("Pa", default=101325.0, min=0, min_open=True, doc="initial pressure")
     T0 = Param("K", default=293.15, min=0, min_open=True, doc="initial temperature")

@@ -208,6 +208,8 @@ def cmd_check(args):
     print(f"  {c['connection sets']} connection sets: {joined} joined by connections:, "
           f"{c['connection sets'] - joined} other (a port left open, or joined inside a "
           "composite, is a set of its own)")
+    for note in model.dae.node_notes:    # port volumes added, storages merged (nodes.py)
+        print(note)
     for imp in model.netlist.imports:    # imports run code: say which (docs/reliability.md)
         outside = " (outside the netlist's folder)" if imp.outside else ""
         print(f"{imp.loc.file}:{imp.loc.line}: runs code from {imp.path}{outside}")

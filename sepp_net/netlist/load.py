@@ -21,7 +21,7 @@ from .read import Node, parse_yaml, plain
 
 # -- loading ------------------------------------------------------------------------------
 _TOP_KEYS = ("name", "description", "imports", "parameters", "components", "connections",
-             "outputs", "inputs", "record", "simulation", "ports", "plot",
+             "outputs", "inputs", "record", "simulation", "ports", "plot", "nodes",
              "measured")        # read by the diagnosis: sepp_net/calibrate/measure.py
 _SIM_KEYS = {"t_end": "s", "output_step": "s", "rtol": "1", "atol": "1", "max_step": "s"}
 # the values of the settings a netlist leaves out (docs/netlist_format.md, simulation)
@@ -141,6 +141,7 @@ def _load_text(text: str, path: Path, file: str, _stack: tuple) -> Netlist:
     _read_record(net, top.get("record"), problems)
     _read_ports(net, top.get("ports"), problems)
     _read_simulation(net, top.get("simulation"), problems)
+    _read_nodes(net, top.get("nodes"), problems)
     check_bindings(net, parameter_dims(net), problems)
     problems.raise_if_any()
     return net
@@ -308,6 +309,28 @@ def _read_simulation(net: Netlist, node, problems):
         if msg:
             problems.add(msg, file, net.sim_lines["output_step"],
                          hint="a larger output_step or a shorter t_end")
+
+
+def _read_nodes(net: Netlist, node, problems):
+    """``nodes: {algebraic: all}`` or ``{algebraic: [valve.A, ...]}`` (one port of each
+    node): nodes the node rule leaves without a port volume (sepp_net/nodes.py)."""
+    nodes = _section(node, dict, "'nodes' must be a mapping, e.g. nodes: {algebraic: all}",
+                     net.file, problems, "nodes: {algebraic: all} or {algebraic: [valve.A]}")
+    for key, item in (nodes or {}).items():
+        if key != "algebraic":
+            problems.add(f"unknown nodes setting '{key}'", net.file, item.line,
+                         hint="allowed: algebraic (all, or a list of one port per node)")
+            continue
+        value = plain(item)
+        net.nodes_line = item.line
+        if value == "all":
+            net.algebraic_nodes = True
+        elif isinstance(value, list):
+            loc = Loc(net.file, item.line)
+            net.algebraic_nodes = {net._resolve_ref(v, loc, problems) for v in value}
+        else:
+            problems.add(f"nodes: algebraic must be 'all' or a list of ports, not {value!r}",
+                         net.file, item.line, hint="nodes: {algebraic: [valve.A]}")
 
 
 def _read_imports(net: Netlist, node, path: Path, problems):

@@ -114,6 +114,10 @@ class Netlist:
         self.simulation: dict[str, float] = {}
         self.ports: dict[str, tuple[str, str]] = {}      # exposed ports of a subsystem
         self.sim_lines: dict[str, int] = {}
+        # nodes the node rule keeps algebraic (``nodes: {algebraic: ...}``, sepp_net/nodes.py):
+        # None (none), True (all) or a set of (component, port), one port of each node
+        self.algebraic_nodes: bool | set | None = None
+        self.nodes_line: int | None = None
         # relative file parameters (PathParam) are relative to this folder
         self.base_dir = Path(file).parent if file else Path.cwd()
         self.source_files: list[Path] = []   # files read: netlist, subsystems, imports
