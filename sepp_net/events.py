@@ -103,14 +103,18 @@ class EventRunner:
         if grid[0] <= 1e-12:
             _record(rec, 0.0, x, z, p)
         stops = sorted(set(cuts[1:]) | {s for s in samples if s > 0})
-        for tb in stops:
-            if t > 0:                             # a source jumped: re-solve z
-                z = consistent_z(t, x, p, z)
-            t, x, z, p = self._interval(t, tb, x, z, p, grid, on_grid, rec, events)
-            if tb in samples:
-                z, p = self._fire(tb, x, z, p, [], samples[tb], events)
-                if tb in on_grid:                 # record the values after the samples
-                    _record_after(rec, tb, x, z, p)
+        try:
+            for tb in stops:
+                if t > 0:                             # a source jumped: re-solve z
+                    z = consistent_z(t, x, p, z)
+                t, x, z, p = self._interval(t, tb, x, z, p, grid, on_grid, rec, events)
+                if tb in samples:
+                    z, p = self._fire(tb, x, z, p, [], samples[tb], events)
+                    if tb in on_grid:                 # record the values after the samples
+                        _record_after(rec, tb, x, z, p)
+        except SolverError as exc:        # what was recorded, for the partial result
+            exc.recorded = (rec, list(events))
+            raise
         return rec, events
 
     def _interval(self, t, tb, x, z, p, grid, on_grid, rec, events):

@@ -111,6 +111,13 @@ def plot_result(res: Result, names: list[str] | None = None, path: str | Path | 
     axes = fig.subplots(len(panels), 1, sharex=True, squeeze=False)[:, 0]
     for ax, members in zip(axes, panels):
         draw_panel(ax, res, members)
+    failure = getattr(res, "failure", None)
+    if failure:                      # a partial result: where the run stopped
+        for ax in axes:
+            ax.axvline(failure["time"], color="red", linestyle=":", linewidth=1.2)
+        axes[0].annotate(f"run failed at t = {failure['time']:.4g} s",
+                         (failure["time"], 1.0), xycoords=("data", "axes fraction"),
+                         color="red", fontsize="small", ha="right", va="bottom")
     axes[-1].set_xlabel("time [s]")
     axes[0].set_title(title)
     return saved(fig, path)

@@ -54,6 +54,7 @@ class Result:
         self.units = dict(units or {})
         self.meta = dict(meta or {})
         self.events: list[Event] = []  # discrete events of the run, in order of time
+        self.failure: dict | None = None   # a failed run's {"time", "message"} (partial)
 
     @property
     def names(self) -> list[str]:
@@ -110,7 +111,8 @@ class Result:
         """CSV with header ``time,`` + names (SI units); written atomically if ``path``.
         ``units=True`` writes each header as ``name [unit]`` (``time [s],x [m],...``);
         :meth:`from_csv` reads both forms. A run with discrete events ends with a commented
-        footer, one line per event: ``# event,TIME,COMPONENT,NAME``."""
+        footer, one line per event: ``# event,TIME,COMPONENT,NAME``; the partial result of a
+        failed run ends with ``# failed: the run stopped at t = ... s; ...``."""
         names = list(names or self.recorded)
         self.load(names)
         cols = [self.time] + [self[n] for n in names]
@@ -124,6 +126,11 @@ class Result:
             buf.write("# events: time [s], component, event\n")
             buf.writelines(f"# event,{e.time:.12g},{e.component},{e.name}\n"
                            for e in self.events)
+        if self.failure:
+            last = f"{self.time[-1]:.12g}" if len(self.time) else "none"
+            buf.write(f"# failed: the run stopped at t = {self.failure['time']:.12g} s; the "
+                      f"last point written is t = {last} s; "
+                      f"{self.failure['message'].replace(chr(10), ' ')}\n")
         text = buf.getvalue()
         if path is not None:
             write_atomic(path, text)

@@ -29,6 +29,8 @@ from .units import named_unit_of
 from .values import split_overrides
 
 DEFAULTS = SIM_DEFAULTS          # the settings a netlist leaves out (owned by netlist.py)
+FAILURE_HINT = ("check the parameters of the components named first (a value in the wrong "
+                "unit: a bare number is SI); then tighter rtol or a smaller max_step")
 
 
 def compile(net: Netlist, *, frozen=None) -> "Model":  # noqa: A001 - the public name of the API
@@ -299,25 +301,38 @@ class Model:
                 found = re.findall(r"IDA_[A-Z_]+", str(exc))
                 flag = " with " + found[-1] if found else ""
                 raise SolverError(f"the integrator (IDAS) failed{flag} after t = {ta:g} s",
-                                  time=ta,
-                                  hint="tighter rtol, a smaller max_step, or check the "
-                                       "parameters") from None
+                                  time=ta, culprits=self.dominant(ta, x, z, p, *opts[:2]),
+                                  hint=FAILURE_HINT) from None
             steps[0] += int(stats.get("nsteps", 0))
             return xf, zf
 
         def consistent(t, x, p, guess):
             return self.consistent_z(t, x, p, guess=guess)
 
-        (T, X, Z, P), events = self.events.run(grid, cuts, x, z, pvec, integrate, consistent)
-        cols = [np.column_stack(a) if a else np.zeros((n, 0))
-                for a, n in ((X, self.nx), (Z, self.nz), (P, len(pvec)))]
-        res = self._result(np.array(T), *cols[:2], cols[2],
-                           {"wall_time": _time.perf_counter() - start, "steps": steps[0],
-                            "t_end": t_end, "segments": len(cuts) - 1, "rtol": opts[0],
-                            "events": len(events),
-                            "params": dict(zip(self.param_names, pvec.tolist()))})
+        try:
+            (T, X, Z, P), events = self.events.run(grid, cuts, x, z, pvec, integrate,
+                                                   consistent)
+        except SolverError as exc:       # keep what was recorded up to the failure
+            if getattr(exc, "recorded", None) is not None and exc.partial is None:
+                (T, X, Z, P), events = exc.recorded
+                exc.partial = self._recorded_result(T, X, Z, P, pvec)
+                exc.partial.events = list(events)
+                _mark_failure(exc)
+            raise
+        res = self._recorded_result(T, X, Z, P, pvec,
+                                    {"wall_time": _time.perf_counter() - start,
+                                     "steps": steps[0], "t_end": t_end,
+                                     "segments": len(cuts) - 1, "rtol": opts[0],
+                                     "events": len(events),
+                                     "params": dict(zip(self.param_names, pvec.tolist()))})
         res.events = events
         return res
+
+    def _recorded_result(self, T, X, Z, P, pvec, meta=None) -> Result:
+        """The Result of the points an event run recorded (each with its own p)."""
+        cols = [np.column_stack(a) if a else np.zeros((n, 0))
+                for a, n in ((X, self.nx), (Z, self.nz), (P, len(pvec)))]
+        return self._result(np.array(T), *cols, meta or {})
 
     def _settings(self, given: dict, with_grid: bool) -> dict[str, float]:
         """The run's settings: arguments, else the netlist's, else DEFAULTS; each finite and
@@ -348,6 +363,7 @@ class Model:
             return self.consistent_z(ta, x, pvec, guess=z)
         except SolverError as exc:
             exc.partial = self._result(np.array(T), np.hstack(X), np.hstack(Z), pvec, {})
+            _mark_failure(exc)
             raise
 
     def _failure(self, exc, ta, tb, seg, keep, x, z, pvec, T, X, Z, opts) -> SolverError:
@@ -370,17 +386,100 @@ class Model:
             k = keep[idx]
             X.append(xf[:, k]); Z.append(zf[:, k]); T.extend(seg[idx][k])
             x, z, t_last = xf[:, -1], zf[:, -1], float(seg[idx][-1])
-        culprits = []
-        if self.dae.states:
-            f = ca.Function("f", [self.dae.t, self._x, self.dae.z, self.dae.p], [self._ode])
-            rate = np.abs(np.array(f(t_last, x, z, pvec)).ravel()) / self.nominal[:self.nx]
-            bad = np.where(~np.isfinite(rate))[0].tolist() or np.argsort(-rate)[:3].tolist()
-            culprits = [f"{self.dae.states[k].name} = {x[k]:.4g}" for k in bad]
         partial = self._result(np.array(T), np.hstack(X), np.hstack(Z), pvec, {})
-        return SolverError(f"the integrator (IDAS) failed{' with ' + flag if flag else ''} in "
-                           f"[{ta:g}, {tb:g}] s", time=t_last, culprits=culprits,
-                           hint="tighter rtol, a smaller max_step, or check the parameters of "
-                                "the components named", partial=partial)
+        err = SolverError(f"the integrator (IDAS) failed{' with ' + flag if flag else ''} in "
+                          f"[{ta:g}, {tb:g}] s", time=t_last,
+                          culprits=self.dominant(t_last, x, z, pvec, *opts[:2]),
+                          hint=FAILURE_HINT, partial=partial)
+        return _mark_failure(err)
+
+    def dominant(self, t, x, z, pvec, rtol, atol, most: int = 3) -> list[str]:
+        """The variables that dominate a failing step at the last good point (t, x, z),
+        each with its component and type: those with a non-finite derivative; else, when
+        the algebraic Jacobian dg/dz is (nearly) singular, the algebraic variables of its
+        null direction; else the states of the fastest mode, the eigenvector of the
+        largest eigenvalue of the scaled Jacobian d(dx/dt)/dx (z eliminated), which sets
+        the step IDAS can take (a stiff contact, a chamber of a wrong size)."""
+        fx, fz, gx, gz, rate = self._jacobians(t, x, z, pvec)
+        syms = list(self.dae.states)
+        values = np.asarray(x[:len(syms)], float)
+        bad = [k for k in range(len(syms)) if not np.isfinite(rate[k])]
+        if bad or not syms or not np.all(np.isfinite(fx)):
+            bad = bad or [k for k in range(len(syms)) if not np.all(np.isfinite(fx[k]))]
+            return [self._described(syms[k], values[k], "its derivative is not finite")
+                    for k in bad[:most]]
+        J = fx
+        if self.nz:
+            zs = np.array([s.nominal for s in self.dae.algebraics])
+            u, sv, vt = np.linalg.svd(gz * zs[None, :]) if np.all(np.isfinite(gz)) else \
+                (None, np.array([0.0]), None)
+            if sv[-1] <= 1e-9 * max(sv[0], 1e-300):       # cond > 1e9: Newton is lost
+                if vt is None:
+                    return []
+                w = np.abs(vt[-1])
+                order = np.argsort(-w)[:most]
+                return [self._described(self.dae.algebraics[k], z[k],
+                                        "the algebraic equations barely fix it")
+                        for k in order]
+            J = fx - fz @ np.linalg.solve(gz, gx)
+        scale = np.abs(values) + np.array([s.nominal for s in syms])
+        Js = J * scale[None, :] / scale[:, None]
+        lam, vec = np.linalg.eig(Js)
+        k = int(np.argmax(np.abs(lam)))
+        w = np.abs(vec[:, k])
+        order = [int(i) for i in np.argsort(-w)[:most] if w[i] > 1e-3 * w.max()]
+        tau = 1.0 / abs(lam[k]) if abs(lam[k]) > 0 else math.inf
+        return [self._described(syms[i], values[i], f"fastest mode, time constant {tau:.2g} s"
+                                if n == 0 else "same mode") for n, i in enumerate(order)]
+
+    def _jacobians(self, t, x, z, pvec):
+        """(df/dx, df/dz, dg/dx, dg/dz, f) at (t, x, z) as numpy arrays."""
+        if getattr(self, "_jac_function", None) is None:
+            d = self.dae
+            self._jac_function = ca.Function(
+                "jacobians", [d.t, self._x, d.z, d.p],
+                [ca.jacobian(self._ode, self._x), ca.jacobian(self._ode, d.z),
+                 ca.jacobian(d.alg, self._x), ca.jacobian(d.alg, d.z), self._ode])
+        with np.errstate(all="ignore"):
+            out = self._jac_function(t, x, z, pvec)
+        return [np.array(ca.DM(m).full(), float) for m in out[:4]] + \
+            [np.array(out[4]).ravel()]
+
+    def _described(self, sym, value, why: str) -> str:
+        """``cyl.p = 4.96e+05 Pa (pneumatic.SingleActingCylinder 'cyl'; why)``."""
+        spec = self.netlist.components.get(sym.owner)
+        kind = f"{spec.type} '{sym.owner}'; " if spec is not None else ""
+        unit = f" {sym.unit}" if sym.unit not in ("1", "", "*") else ""
+        return f"{sym.name} = {value:.4g}{unit} ({kind}{why})"
+
+    def initialise(self, params: dict | None = None, *, rtol: float | None = None,
+                   atol: float | None = None, max_step: float | None = None) -> float:
+        """A consistent initialisation at t = 0 and IDAS's first steps (to 1e-6 s, or
+        the end time if shorter), as ``check`` runs it before any run: raises the
+        SolverError a run would, naming the dominating variables. Returns the time
+        reached."""
+        sim = self._settings({"rtol": rtol, "atol": atol, "max_step": max_step}, False)
+        pvec = self.param_vector(params)
+        x = self.initial_state(pvec)
+        z = self.consistent_z(0.0, x, pvec)
+        rate = self._jacobians(0.0, x, z, pvec)[4]
+        if not np.all(np.isfinite(rate[:len(self.dae.states)])):
+            raise SolverError("the derivatives at t = 0 are not finite", time=0.0,
+                              culprits=self.dominant(0.0, x, z, pvec, 1.0, 1.0),
+                              hint=FAILURE_HINT)
+        t1 = min(1e-6, sim["t_end"])
+        F = self._integrator(0.0, np.array([t1]), sim["rtol"], sim["atol"], sim["max_step"],
+                             False)
+        try:
+            _call_integrator(F, x, z, pvec, 1)
+        except RuntimeError as exc:
+            found = re.findall(r"IDA_[A-Z_]+", str(exc))
+            raise SolverError(f"the integrator (IDAS) fails at the start"
+                              f"{' with ' + found[-1] if found else ''}", time=0.0,
+                              culprits=self.dominant(0.0, x, z, pvec, sim["rtol"],
+                                                     sim["atol"]),
+                              hint=FAILURE_HINT) from None
+        return t1
 
     def _result(self, T, X, Z, pvec, meta) -> Result:
         """A Result whose variables are evaluated on demand (states are copied)."""
@@ -467,6 +566,16 @@ class Model:
         """Write an FMI 2.0 Model Exchange FMU of this model to ``path`` (docs/fmu.md)."""
         from .fmu import export_fmu
         return export_fmu(self, path)
+
+
+def _mark_failure(err: SolverError) -> SolverError:
+    """The partial result of a failed run says where and why it stopped (CSV footer,
+    a line on the figure)."""
+    if err.partial is not None:
+        t = err.time if err.time is not None else (err.partial.time[-1]
+                                                    if len(err.partial.time) else 0.0)
+        err.partial.failure = {"time": float(t), "message": str(err)}
+    return err
 
 
 @contextlib.contextmanager

@@ -139,15 +139,18 @@ def checked_sets(model, items: list[str] | None) -> dict:
     return sets
 
 
-def load_model(path, out: Outputs | None = None):
+def load_model(path, out: Outputs | None = None, settings: dict | None = None):
     """Load and compile a netlist; ``out`` learns its files (netlist, subsystems,
-    imports) as inputs, so that no output can overwrite one of them."""
+    imports) as inputs, so that no output can overwrite one of them. ``settings``
+    (``--rtol``, ``--atol``, ``--max-step``: :func:`solver_settings`) replace the
+    netlist's ``simulation:`` values for every run of the command."""
     from .. import compile, load
     if out is not None:
         out.protect(path, "netlist")
     net = load(path)
     if out is not None:
         out.protect(net.source_files[1:], "subsystem or import file")
+    net.simulation.update(settings or {})
     return compile(net)
 
 
@@ -173,34 +176,66 @@ def wrote(*paths) -> None:
 
 # -- commands ---------------------------------------------------------------------------
 def cmd_simulate(args):
+    failed = None
     with Outputs() as out:
         out.claim(args.output, "-o")
         out.claim(args.plot, "--plot", figure=True)
-        model = load_model(args.netlist, out)
+        model = load_model(args.netlist, out, solver_settings(args))
         params = checked_sets(model, args.set)
         if args.plot and not args.y:
             from ..plot import check_panels
             check_panels(model)              # a wrong plot: entry stops before the run
         y = plot_names(model, args.y) if args.plot else []    # and so does a wrong --y
-        res = model.simulate(t_end=args.t_end, output_step=args.output_step, params=params,
-                             jit=args.jit)
-        m = res.meta
-        print(f"{model.netlist.name}: simulated {m['t_end']:g} s in {m['wall_time']:.3f} s "
-              f"wall, {m['steps']} steps, {len(res.time)} points"
-              + (f", {len(res.events)} events (in the CSV footer)" if res.events else ""))
-        if args.summary:
-            from ..analysis.energy import air_consumption_report
-            print(air_consumption_report(model, res))
+        try:
+            res = model.simulate(t_end=args.t_end, output_step=args.output_step,
+                                 params=params, jit=args.jit)
+        except SolverError as exc:       # keep what was computed up to it, then exit 3
+            if exc.partial is None:
+                raise
+            failed, res = exc, exc.partial
+        if failed is None:
+            _say_run(model, res, args)
         if args.output:
             res.to_csv(args.output, units=args.units)
-        if args.plot:
+        if args.plot and len(res.time) > 1:
             res.plot(args.plot, names=y or None)
-    wrote(args.output, args.plot)
+    until = f" (up to t = {res.time[-1]:.6g} s, where the run failed)" if failed else ""
+    wrote(*(f"{p}{until}" for p in (args.output, args.plot) if p))
+    if failed is not None:
+        raise failed
+
+
+def _say_run(model, res, args) -> None:
+    m = res.meta
+    print(f"{model.netlist.name}: simulated {m['t_end']:g} s in {m['wall_time']:.3f} s "
+          f"wall, {m['steps']} steps, {len(res.time)} points"
+          + (f", {len(res.events)} events (in the CSV footer)" if res.events else ""))
+    if args.summary:
+        from ..analysis.energy import air_consumption_report
+        print(air_consumption_report(model, res))
+
+
+def solver_settings(args) -> dict:
+    """``--rtol``, ``--atol``, ``--max-step`` of a command that integrates (None: the
+    netlist's ``simulation:`` value)."""
+    return {k: getattr(args, k, None) for k in ("rtol", "atol", "max_step")
+            if getattr(args, k, None) is not None}
+
+
+def solver_flags(p) -> None:
+    """Add ``--rtol``, ``--atol``, ``--max-step`` to a command that integrates."""
+    p.add_argument("--rtol", type=positive, help="relative tolerance (default: the "
+                   "netlist's simulation: rtol, else 1e-6)")
+    p.add_argument("--atol", type=positive, help="absolute tolerance, scaled by each "
+                   "state's nominal value (default: simulation: atol, else 1e-6)")
+    p.add_argument("--max-step", type=non_negative, help="largest integrator step [s] "
+                   "(0: no limit; default: simulation: max_step)")
 
 
 def cmd_check(args):
-    model = load_model(args.netlist)
+    model = load_model(args.netlist, settings=solver_settings(args))
     model.param_vector()          # every parameter value resolves and is within its bounds
+    model.initialise()            # consistent values at t = 0 and IDAS's first steps
     c = model.dae.counts
     print(f"{args.netlist}: ok: " + ", ".join(f"{v} {k}" for k, v in c.items())
           + f", {len(model.param_names)} parameters")
@@ -309,10 +344,13 @@ def build_parser() -> argparse.ArgumentParser:
                    "unit (default: the netlist's plot: panels, else its outputs by unit)")
     p.add_argument("--summary", action="store_true", help="air consumption and energy")
     p.add_argument("--jit", action="store_true", help="compile the model to C (needs gcc)")
+    solver_flags(p)
     p.set_defaults(func=cmd_simulate)
 
-    p = sub.add_parser("check", help="validate a netlist and print its size")
+    p = sub.add_parser("check", help="validate a netlist, print its size and the node rule's "
+                       "decisions, and start it at t = 0")
     p.add_argument("netlist")
+    solver_flags(p)
     p.set_defaults(func=cmd_check)
 
     p = sub.add_parser("components", help="list component types, or describe one")
