@@ -51,6 +51,7 @@ class Note:
     text: str                  # "algebraic": kept algebraic by choice (a warning)
     file: str | None = None
     line: int | None = None
+    component: str = ""        # the node storage added ("volume")
 
     def __str__(self):
         where = f"{self.file}:{self.line}: " if self.file and self.line else ""
@@ -265,7 +266,7 @@ def _add_node_storages(work: _Work, notes: list[Note]) -> None:
         unit = cls.declarations[cap].unit
         notes.append(Note("volume", f"node {_label(members)}: no storage; a "
                           f"{_shown(total, unit)} port volume is added as '{name}' ({kind}; "
-                          f"ports: {ports})", file, line))
+                          f"ports: {ports})", file, line, name))
     for c, p in sorted(named - used):
         problems.add(f"nodes: algebraic names '{c}.{p}', whose node has a storage or is "
                      "not joined only by restrictions: there is no port volume to leave out",

@@ -522,10 +522,12 @@ class Model:
         return out
 
     def recorded(self) -> list[str]:
-        """What the CSV holds: outputs aliases, then the record list or the states."""
+        """What the CSV holds: outputs aliases, then the record list or the states (but
+        those of the node storages the node rule added: record them by name)."""
         names = list(self.dae.aliases)
-        rest = self.netlist.record if self.netlist.record is not None else list(
-            self._state_names)
+        added = tuple(f"{n.component}." for n in self.dae.node_notes if n.component)
+        rest = self.netlist.record if self.netlist.record is not None else [
+            n for n in self._state_names if not (added and n.startswith(added))]
         return names + [n for n in rest if n not in names]
 
     @property

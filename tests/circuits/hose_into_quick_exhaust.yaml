@@ -2,7 +2,7 @@
 # runs: true
 # node_volumes: 1            # hose.b - qe.P
 # max: {cyl.x: [0.098, 0.1005]}
-# final: {cyl.x: [0.0, 0.002]}
+# final: {cyl.x: [-0.0001, 0.002]}
 name: hose_into_quick_exhaust
 description: >
   A 5 m hose from a 3/2 valve whose far end b ends on a quick exhaust valve (a

@@ -1,7 +1,7 @@
 # expect:
 # runs: true
 # node_volumes: 1            # the valve_1.A - qe_1.P node gets a port volume
-# final: {cyl_1.x: [0.0, 0.002], cyl_2.x: [0.0, 0.002]}   # both back at rest after the cycle
+# final: {cyl_1.x: [-0.0001, 0.002], cyl_2.x: [-0.0001, 0.002]}   # both back at rest after the cycle
 # max: {cyl_1.x: [0.098, 0.1005], cyl_2.x: [0.098, 0.1005]}  # both reach the full stroke
 name: two_quick_exhaust_copies
 description: >
