@@ -1,4 +1,7 @@
-"""A solver failure exits with 3 and says when, which state, and what to try."""
+"""A solver failure exits with 3, says when, which component and variable dominate the
+failing step and what to try, and keeps what was computed (the CSV up to the failure,
+with a footer; the figure marks it); ``check`` starts the model at t = 0 and reports a
+failure there the same way."""
 import textwrap
 
 import pytest
@@ -34,15 +37,35 @@ def netlist(tmp_path):
     return path
 
 
-def test_solver_failure_exit_3_names_time_and_state(netlist, tmp_path, capsys):
-    out = tmp_path / "out.csv"
+def test_solver_failure_exit_3_writes_the_points_up_to_it(netlist, tmp_path, capsys):
+    """Exit 3 naming b.x (failtest.Blowup 'b'); the CSV ends at the last good time, each
+    point on the closed form x = 1/(1 - t), and its footer says where the run stopped;
+    the figure is written too."""
+    out, fig = tmp_path / "out.csv", tmp_path / "out.png"
     out.write_text("previous\n")
-    code = main(["simulate", str(netlist), "-o", str(out)])
-    err = capsys.readouterr().err
+    code = main(["simulate", str(netlist), "-o", str(out), "--plot", str(fig)])
+    captured = capsys.readouterr()
     assert code == 3
-    assert "Traceback" not in err
-    assert "b.x" in err and "t = " in err and "try" in err
-    assert out.read_text() == "previous\n"          # nothing overwritten
+    assert "Traceback" not in captured.err
+    assert "b.x" in captured.err and "failtest.Blowup 'b'" in captured.err
+    assert "t = " in captured.err and "try" in captured.err
+    assert "where the run failed" in captured.out and fig.stat().st_size > 1000
+    lines = out.read_text().splitlines()
+    assert lines[0] == "time,b.x" and lines[-1].startswith("# failed: the run stopped at t = ")
+    rows = [tuple(map(float, r.split(","))) for r in lines[1:-1]]
+    assert 0.5 < rows[-1][0] < 1.0
+    assert all(x == pytest.approx(1.0 / (1.0 - t), rel=1e-3) for t, x in rows)
+
+
+def test_tolerance_flags_reach_the_run(netlist, tmp_path, capsys):
+    """--rtol/--atol/--max-step are accepted by simulate and check; a bad value is exit 2."""
+    out = tmp_path / "out.csv"
+    assert main(["simulate", str(netlist), "-o", str(out), "--rtol", "1e-9", "--atol",
+                 "1e-10", "--max-step", "1 ms"]) == 2          # '1 ms' is not a number
+    assert main(["simulate", str(netlist), "-o", str(out), "--rtol", "1e-9",
+                 "--max-step", "0.001"]) == 3
+    assert main(["check", str(netlist), "--rtol", "1e-8"]) == 0
+    capsys.readouterr()
 
 
 def test_solver_error_keeps_the_partial_result(netlist):
@@ -53,3 +76,41 @@ def test_solver_error_keeps_the_partial_result(netlist):
     part = err.value.partial
     assert part is not None and part.time[-1] == pytest.approx(err.value.time)
     assert part["b.x"][-1] == pytest.approx(1.0 / (1.0 - part.time[-1]), rel=1e-3)
+
+
+def test_check_reports_a_failure_at_t0_naming_the_component(tmp_path, capsys):
+    """A component whose derivative is NaN at t = 0 (sqrt of a negative start): ``check``
+    exits 3 at t = 0 naming its state and component, before any run."""
+    (tmp_path / "parts.py").write_text(textwrap.dedent('''
+        import casadi as ca
+        from sepp_net import Component, Param, State
+
+        class Root(Component, type_name="failtest.Root"):
+            """der(x) = sqrt(x): NaN for a negative start."""
+            x0 = Param("1", default=-1.0)
+            x = State("1", start="x0", nominal=1.0)
+
+            def equations(self):
+                self.der(self.x, ca.sqrt(self.x))
+        '''))
+    path = tmp_path / "net.yaml"
+    path.write_text("imports: [parts.py]\ncomponents:\n  r: {type: failtest.Root}\n")
+    assert main(["check", str(path)]) == 3
+    err = capsys.readouterr().err
+    assert "t = 0 s" in err and "r.x" in err and "failtest.Root 'r'" in err
+
+
+def test_failed_run_with_events_keeps_its_points(tmp_path):
+    """A run with a discrete event (a counter of a square wave) that then blows up keeps
+    the points and the events recorded before the failure."""
+    (tmp_path / "parts.py").write_text(textwrap.dedent(PARTS))
+    path = tmp_path / "net.yaml"
+    path.write_text(NET.replace("components:\n", "components:\n  sq: {type: signal.Square, "
+                                "freq: 5 Hz}\n  n: {type: signal.Counter}\n")
+                    + "connections:\n  - [sq.y, n.u]\nrecord: [b.x]\n")
+    model = sepp_net.compile(sepp_net.load(path))
+    with pytest.raises(sepp_net.SolverError) as err:
+        model.simulate()
+    part = err.value.partial
+    assert part is not None and part.failure["time"] == pytest.approx(err.value.time)
+    assert 0.5 < part.time[-1] <= 1.0 and part.events

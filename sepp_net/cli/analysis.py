@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from .main import (MAX_JOBS, blame, checked_sets, count, duration, finite, load_model,
-                   non_negative, positive, wrote)
+                   non_negative, positive, solver_flags, solver_settings, wrote)
 from ..errors import UserError
 from ..outputs import Outputs
 from ..analysis._common import check_param, output_name
@@ -124,7 +124,7 @@ def cmd_sweep(args):
     if not grid:
         raise _user_error("sweep needs at least one --vary NAME=V1,V2,...")
     with _outputs(args) as out:
-        model = load_model(args.netlist, out)
+        model = load_model(args.netlist, out, solver_settings(args))
         params = checked_sets(model, args.set)
         _check_grid(model, grid, params, args.vary)
         if args.metric:
@@ -191,7 +191,7 @@ def cmd_bode(args):
         raise _user_error(f"--f-min {args.f_min:g} must be below --f-max {args.f_max:g}")
     _table_flag(args)
     with _outputs(args, table="output_file") as out:
-        model = load_model(args.netlist, out)
+        model = load_model(args.netlist, out, solver_settings(args))
         f = log_frequencies(args.f_min, args.f_max, args.points)
         params = checked_sets(model, args.set)
         _check_io(model, args)
@@ -285,9 +285,9 @@ def _save(args, result) -> None:
 # -- steady ---------------------------------------------------------------------------
 def cmd_steady(args):
     with _outputs(args) as out:
-        model = load_model(args.netlist, out)
+        model = load_model(args.netlist, out, solver_settings(args))
         params = checked_sets(model, args.set)
-        op, shown, ev = _steady_report(model, params, args.t)
+        op, shown, ev = _steady_report(model, params, args.t, args)
         if args.output:
             from ..result import write_atomic
             lines = ["name,value,unit"] + [f"{n},{op.values[n]:.12g},{op.units.get(n, '')}"
@@ -302,11 +302,13 @@ def cmd_steady(args):
     wrote(args.output, args.plot)
 
 
-def _steady_report(model, params, t):
-    """Solve and print the steady state and its eigenvalues: (op, names shown, ev)."""
+def _steady_report(model, params, t, args):
+    """Solve and print the steady state and its eigenvalues: (op, names shown, ev);
+    --rtol/--atol set the pseudo-transient's tolerances."""
     from ..analysis.linear import linearize
     from ..analysis.steady import steady_state
-    op = steady_state(model, params, t=t)
+    tol = {k: v for k, v in solver_settings(args).items() if k != "max_step"}
+    op = steady_state(model, params, t=t, **tol)
     print(f"{model.netlist.name}: steady state at t = {op.t:g} s ({op.method}); largest "
           f"rate {op.rate:.2g} nominal/s, algebraic residual {op.residual:.2g}")
     shown = list(dict.fromkeys(list(model.dae.aliases) + list(op.state_names)))
@@ -337,7 +339,7 @@ def cmd_static(args):
     lo, hi = parse_range(args.range)
     _table_flag(args)
     with _outputs(args, table="output_file") as out:
-        model = load_model(args.netlist, out)
+        model = load_model(args.netlist, out, solver_settings(args))
         _check_io(model, args)
         params = checked_sets(model, args.set)
         sr = static_characteristic(model, args.input, args.output, lo, hi, period=args.period,
@@ -470,6 +472,7 @@ def register(sub) -> None:
                        help="change a parameter for every run (units allowed)")
         if plot:
             p.add_argument("--plot", metavar="FIG.png", help="figure file (PNG, PDF, SVG)")
+        solver_flags(p)
 
     def backends(p):
         p.add_argument("--jobs", type=count(1, MAX_JOBS), default=1,
