@@ -53,7 +53,7 @@ Declarations (class attributes, in order):
   ``storage=True`` says the component sets the port's across variables from its own
   states (a volume, a mass); two storage ports of one domain in a connection set are an
   error unless one of them can absorb the others (the node rule, :mod:`sepp_net.nodes`).
-  ``capacity="V_port"`` names the Param holding the capacity the port brings to its node:
+  ``capacity=NAME`` names the Param holding the capacity the port brings to its node:
   a restriction's port volume (a fitting), or a storage's own volume (its chamber's dead
   volume, which a merged storage adds to); ``probe=True`` says the port draws no flow (a
   sensor, a pilot port). ``required=False`` ports may be left open: an open port has zero
@@ -455,6 +455,18 @@ def two_port_types(domain: str | Domain, most: int = 2) -> list[str]:
                                    for d in ports):
             found.append((len(cls.of_kind("param")), type_name))
     return [t for _, t in sorted(found)[:most]]
+
+
+def node_storage(domain: str | Domain) -> type[Component] | None:
+    """The registered type that declares itself (``node_storage_of = "domain"``, in its
+    own class body) the storage the node rule adds at a node of ``domain`` without one
+    (sepp_net/nodes.py); None when no library declares one (force-only nodes stay
+    algebraic)."""
+    load_library()
+    name = _domain(domain).name
+    found = [cls for _, cls in sorted(REGISTRY.items())
+             if cls.__dict__.get("node_storage_of") == name]
+    return found[0] if found else None
 
 
 def storage_hint(domain: str | Domain) -> str:

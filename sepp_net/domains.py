@@ -24,10 +24,6 @@ class Domain:
     through: tuple[Variable, ...]
     storage_hint: str = ""      # what to insert between two storages of this domain
     causal: bool = False
-    # the component type the node rule puts at a node without storage joined only by
-    # restrictions (sepp_net/nodes.py): its first storage port joins the node and the
-    # Param that port names as its ``capacity`` gets the sum of the ports' capacities
-    node_storage: str = ""
 
     @property
     def variables(self) -> tuple[Variable, ...]:
@@ -39,8 +35,7 @@ PNEUMATIC = Domain(
     across=(Variable("p", "Pa", 1e5, "pressure"), Variable("T", "K", 300.0, "temperature")),
     through=(Variable("m_flow", "kg/s", 1e-3, "mass flow rate"),
              Variable("H_flow", "W", 300.0, "enthalpy flow rate")),
-    storage_hint="insert a restriction between them or merge them into one volume",
-    node_storage="pneumatic.Volume")
+    storage_hint="insert a restriction between them or merge them into one volume")
 TRANSLATIONAL = Domain(
     "translational",
     across=(Variable("x", "m", 0.1, "position"), Variable("v", "m/s", 0.1, "velocity speed")),

@@ -5,16 +5,17 @@ The rule reads only declarations, so it knows no physical domain:
 
 * a port declared ``storage=True`` sets its node's across variables from its component's
   states (a volume, a chamber, a source);
-* a port declared ``capacity="V_port"`` is a restriction whose fitting brings that
-  Param's capacity (a port volume) to its node; a storage port's ``capacity`` names the
+* a port declared ``capacity=NAME`` is a restriction whose fitting brings that Param's
+  capacity (a port volume) to its node; a storage port's ``capacity`` names the
   storage's own (dead) volume;
 * a port declared ``probe=True`` draws no flow (a sensor, a pilot port).
 
 Two rules follow:
 
 1. **A node without storage joined only by restrictions** (probes aside) gets a storage:
-   the component its domain names (:attr:`Domain.node_storage`), connected through its
-   first storage port, whose ``capacity`` Param is the sum of the ports' capacities. Its
+   the component type the library declares the node storage of that domain
+   (:func:`~sepp_net.component.node_storage`), connected through its first storage port,
+   whose ``capacity`` Param is the sum of the ports' capacities. Its
    other parameters (initial state, heat exchange) keep the library's defaults. The
    netlist's ``nodes: {algebraic: all}`` (or a list of one port per node) keeps such
    nodes algebraic; each then gets a warning, for all its flows can vanish together.
@@ -33,7 +34,7 @@ from __future__ import annotations
 import copy
 from dataclasses import dataclass, replace
 
-from .component import lookup
+from .component import node_storage
 from .errors import Problems
 from .graphs import connected_sets
 from .netlist import Expr
@@ -237,9 +238,9 @@ def _add_node_storages(work: _Work, notes: list[Note]) -> None:
     used = set()
     for members, (file, line) in _sets(net):
         decls = [_decl(net, m) for m in members]
-        kind = decls[0].domain.node_storage
+        cls = node_storage(decls[0].domain)
         flows = [(m, d) for m, d in zip(members, decls) if not d.probe]
-        if (not kind or len(members) < 2 or not flows or any(d.storage for d in decls)
+        if (cls is None or len(members) < 2 or not flows or any(d.storage for d in decls)
                 or any(d.capacity is None for _, d in flows)):
             continue
         ports = ", ".join(f"{c}.{p} {d.capacity}" for (c, p), d in flows)
@@ -255,7 +256,7 @@ def _add_node_storages(work: _Work, notes: list[Note]) -> None:
                               "leakage fixes its across variables: the solver may fail "
                               "there", file, line))
             continue
-        cls = lookup(kind)
+        kind = cls.type_name
         port, cap = next((k, d.capacity) for k, d in cls.declarations.items()
                          if d.kind == "port" and d.storage)
         name = _free_name(work.net, "node_" + "_".join(members[0]).replace(".", "_"))

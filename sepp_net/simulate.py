@@ -393,7 +393,7 @@ class Model:
                           hint=FAILURE_HINT, partial=partial)
         return _mark_failure(err)
 
-    def dominant(self, t, x, z, pvec, rtol, atol, most: int = 3) -> list[str]:
+    def dominant(self, t, x, z, pvec, rtol, atol, *, most: int = 3) -> list[str]:
         """The variables that dominate a failing step at the last good point (t, x, z),
         each with its component and type: those with a non-finite derivative; else, when
         the algebraic Jacobian dg/dz is (nearly) singular, the algebraic variables of its
@@ -446,7 +446,7 @@ class Model:
             [np.array(out[4]).ravel()]
 
     def _described(self, sym, value, why: str) -> str:
-        """``cyl.p = 4.96e+05 Pa (pneumatic.SingleActingCylinder 'cyl'; why)``."""
+        """``mass.v = 0.1 m/s (example.Mass 'mass'; why)``: value, component, type."""
         spec = self.netlist.components.get(sym.owner)
         kind = f"{spec.type} '{sym.owner}'; " if spec is not None else ""
         unit = f" {sym.unit}" if sym.unit not in ("1", "", "*") else ""

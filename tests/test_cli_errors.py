@@ -66,15 +66,28 @@ def test_bad_input(tmp_path, capsys, old, new, line, words):
         assert w in err, err
 
 
-def test_two_volumes_in_one_node(tmp_path, capsys):
+def test_two_volumes_in_one_node_merge(tmp_path, capsys):
+    """Two Volumes in one node are one well-mixed volume (the node rule): check says so."""
     text = GOOD.replace("  - [orifice.b, tank.a]",
                         "  - [orifice.b, tank.a, tank2.a]").replace(
         "  tank:    {type: pneumatic.Volume, V: 1 L}",
         "  tank:    {type: pneumatic.Volume, V: 1 L}\n  tank2:   {type: pneumatic.Volume, V: 1 L}")
+    code, out, _, path = run(tmp_path, text, capsys)
+    assert code == 0
+    assert f"{path}:9: node orifice.b–tank.a–tank2.a: two storages; tank2" in out
+    assert "merged into tank.a" in out
+
+
+def test_a_volume_at_a_source_is_two_storages(tmp_path, capsys):
+    """A source and a Volume in one node cannot merge: an error naming both, with a hint."""
+    text = GOOD.replace("  - [supply.port, orifice.a]",
+                        "  - [supply.port, orifice.a, tank2.a]").replace(
+        "  tank:    {type: pneumatic.Volume, V: 1 L}",
+        "  tank:    {type: pneumatic.Volume, V: 1 L}\n  tank2:   {type: pneumatic.Volume, V: 1 L}")
     code, _, err, path = run(tmp_path, text, capsys)
     assert code == 2
-    assert "two storages" in err and "tank.a" in err and "tank2.a" in err
-    assert "restriction" in err and f"{path}:9:" in err
+    assert "two storages" in err and "supply.port" in err and "tank2.a" in err
+    assert "restriction" in err and f"{path}:8:" in err
 
 
 def test_ports_of_different_domains(tmp_path, capsys):

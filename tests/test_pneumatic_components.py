@@ -265,8 +265,10 @@ def test_valve_full_opening_reproduces_case_a():
 
 def test_valve_with_volume_less_junctions():
     """Exhaust through a silencer orifice and A through a hose orifice: the junctions have
-    no volume (algebraic p, T); closed centre first (leakage only), then a 10 V step."""
+    no volume (algebraic p, T: kept so by choice, ``algebraic_nodes``, against the node
+    rule); closed centre first (leakage only), then a 10 V step."""
     net = sepp_net.Netlist(name="junctions")
+    net.algebraic_nodes = True
     net.add("cmd", "signal.Step", height=10.0, t_step=0.5)
     net.add("src", "pneumatic.PressureSource", p="7 bar")
     net.add("atm", "pneumatic.Atmosphere")

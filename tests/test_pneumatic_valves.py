@@ -386,8 +386,10 @@ def test_bad_parameters_fail_cleanly(tmp_path, capsys):
 def test_exhaust_through_a_silencer_is_two_iso_restrictions_in_series():
     """A 3/2 valve venting a tank through a silencer on R: the volume-less junction R
     satisfies ISO(C_ex, pA, pR) = ISO(C_sil, pR, p_atm) at every instant (T_R = T_A: an
-    isothermal tank, isenthalpic throttling); solved by hand at three times."""
+    isothermal tank, isenthalpic throttling); solved by hand at three times. The junction
+    is kept algebraic by choice (the node rule would give it the fittings' 2 cm³)."""
     net = sepp_net.Netlist(name="silenced")
+    net.algebraic_nodes = True
     net.add("tank", "pneumatic.Tank", V="0.2 L", p0="6 bar", heat="isothermal")
     net.add("v", "pneumatic.Valve32", qn="100 l/min", x0=0.0)
     net.add("src", "pneumatic.PressureSource", p="7 bar")

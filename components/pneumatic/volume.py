@@ -97,6 +97,7 @@ class Volume(Component, type_name="pneumatic.Volume"):
     Q_flow = Var("W", nominal=10.0, start=0.0, doc="wall heat flow into the gas")
     stored = Stored("m")
     heat_in = Heat("Q_flow")
+    node_storage_of = "pneumatic"     # what the node rule adds at a node of restrictions
 
     def equations(self):
         a, b = self.a, self.b
