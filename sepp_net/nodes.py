@@ -216,9 +216,9 @@ def _rename(net, comp: str, primary) -> None:
     target = f"{primary[0]}.{primary[1]}"
 
     def moved(name: str) -> str:
-        head, _, rest = name.partition(".")
-        if head != comp:
+        if not name.startswith(comp + "."):
             return name
+        rest = name[len(comp) + 1:]
         port, _, var = rest.partition(".")
         if port in ports and var:
             return f"{target}.{var}"
@@ -232,43 +232,59 @@ def _rename(net, comp: str, primary) -> None:
 # -- rule 1: node storages ------------------------------------------------------------------
 def _add_node_storages(work: _Work, notes: list[Note]) -> None:
     net = work.net
-    problems = Problems()
     keep = getattr(net, "algebraic_nodes", None)
     named = set(keep) if isinstance(keep, (set, list, tuple)) else set()
     used = set()
+    kinds: dict = {}                       # domain -> its node storage type (or None)
     for members, (file, line) in _sets(net):
         decls = [_decl(net, m) for m in members]
-        cls = node_storage(decls[0].domain)
         flows = [(m, d) for m, d in zip(members, decls) if not d.probe]
-        if (cls is None or len(members) < 2 or not flows or any(d.storage for d in decls)
+        if (len(members) < 2 or not flows or any(d.storage for d in decls)
                 or any(d.capacity is None for _, d in flows)):
             continue
-        ports = ", ".join(f"{c}.{p} {d.capacity}" for (c, p), d in flows)
-        caps = [_value(net, c, d.capacity) for (c, _), d in flows]
-        total = _total(caps)
+        domain = decls[0].domain.name
+        cls = kinds[domain] if domain in kinds else kinds.setdefault(domain,
+                                                                     node_storage(domain))
+        if cls is None:
+            continue
+        total = _total([_value(net, c, d.capacity) for (c, _), d in flows])
         chosen = keep is True or bool(named & set(members))
         used |= named & set(members)
         if chosen or total == 0.0:
-            why = "nodes: algebraic" if chosen else "its port volumes are 0"
-            notes.append(Note("algebraic", f"node {_label(members)}: no storage, kept "
-                              f"algebraic ({why}); every flow at it ({', '.join(f'{c}.{p}' for (c, p), _ in flows)}) "
-                              "can vanish together (all are restrictions), and then only "
-                              "leakage fixes its across variables: the solver may fail "
-                              "there", file, line))
-            continue
-        kind = cls.type_name
-        port, cap = next((k, d.capacity) for k, d in cls.declarations.items()
-                         if d.kind == "port" and d.storage)
-        name = _free_name(work.net, "node_" + "_".join(members[0]).replace(".", "_"))
-        new = work.edit()
-        new.add(name, kind, _loc=Loc(file, line),
-                **{cap: total if isinstance(total, float) else total.text})
-        new.connections.append(Connection([(name, port), members[0]], Loc(file, line)))
-        unit = cls.declarations[cap].unit
-        notes.append(Note("volume", f"node {_label(members)}: no storage; a "
-                          f"{_shown(total, unit)} port volume is added as '{name}' ({kind}; "
-                          f"ports: {ports})", file, line, name))
-    for c, p in sorted(named - used):
+            notes.append(_kept_algebraic(members, flows, "nodes: algebraic" if chosen else
+                                         "its port volumes are 0", file, line))
+        else:
+            notes.append(_add_storage(work, cls, members, flows, total, file, line))
+    _no_unused_names(net, named - used)
+
+
+def _kept_algebraic(members, flows, why: str, file, line) -> Note:
+    ports = ", ".join(f"{c}.{p}" for (c, p), _ in flows)
+    return Note("algebraic", f"node {_label(members)}: no storage, kept algebraic ({why}); "
+                f"every flow at it ({ports}) can vanish together (all are restrictions), and "
+                "then only leakage fixes its across variables: the solver may fail there",
+                file, line)
+
+
+def _add_storage(work: _Work, cls, members, flows, total, file, line) -> Note:
+    """Add the node storage ``cls`` of capacity ``total`` at the node ``members``."""
+    port, cap = next((k, d.capacity) for k, d in cls.declarations.items()
+                     if d.kind == "port" and d.storage)
+    name = _free_name(work.net, "node_" + "_".join(members[0]).replace(".", "_"))
+    net = work.edit()
+    net.add(name, cls.type_name, _loc=Loc(file, line),
+            **{cap: total if isinstance(total, float) else total.text})
+    net.connections.append(Connection([(name, port), members[0]], Loc(file, line)))
+    ports = ", ".join(f"{c}.{p} {d.capacity}" for (c, p), d in flows)
+    return Note("volume", f"node {_label(members)}: no storage; a "
+                f"{_shown(total, cls.declarations[cap].unit)} port volume is added as "
+                f"'{name}' ({cls.type_name}; ports: {ports})", file, line, name)
+
+
+def _no_unused_names(net, unused) -> None:
+    """``nodes: algebraic`` names only nodes the rule would give a storage."""
+    problems = Problems()
+    for c, p in sorted(unused):
         problems.add(f"nodes: algebraic names '{c}.{p}', whose node has a storage or is "
                      "not joined only by restrictions: there is no port volume to leave out",
                      net.file, getattr(net, "nodes_line", None), f"{c}.{p}",

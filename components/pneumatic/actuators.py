@@ -142,7 +142,8 @@ class RodlessCylinder(TwoChambers, LinearStops, type_name="pneumatic.RodlessCyli
     Reference test: a carriage held by a spring settles at x = (pA − pB) A/k
     (tests/test_pneumatic_actuators.py).
     """
-    A = Port("pneumatic", storage=True, capacity="V0_A", doc="chamber A port (pushes the carriage to +x)")
+    A = Port("pneumatic", storage=True, capacity="V0_A",
+             doc="chamber A port (pushes the carriage to +x)")
     B = Port("pneumatic", storage=True, capacity="V0_B", doc="chamber B port")
     carriage = Port("translational", doc="carriage (x = 0 at the A end)")
     bore = Param("m", default=0.025, min=0, min_open=True, doc="piston diameter D")
@@ -177,7 +178,8 @@ class RotaryActuator(TwoChambers, type_name="pneumatic.RotaryActuator"):
     Reference test: a shaft held by a torsion spring settles at φ = (pA − pB) D_v/k
     (tests/test_pneumatic_actuators.py).
     """
-    A = Port("pneumatic", storage=True, capacity="V0_A", doc="chamber A port (turns the shaft to +phi)")
+    A = Port("pneumatic", storage=True, capacity="V0_A",
+             doc="chamber A port (turns the shaft to +phi)")
     B = Port("pneumatic", storage=True, capacity="V0_B", doc="chamber B port")
     shaft = Port("rotational", doc="output shaft (phi = 0 at the A end)")
     vane_width = Param("m", default=0.03, min=0, min_open=True, doc="vane width w (axial)")

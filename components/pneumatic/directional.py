@@ -146,7 +146,8 @@ class Valve32(TwoPosition, ExhaustPaths, type_name="pneumatic.Valve32"):
 class FiveWay(ExhaustPaths):
     """Partial base of the 5-port valves: ports, paths and the A/B flow outputs."""
     P = Port("pneumatic", capacity="V_port", doc="supply 1")
-    A = Port("pneumatic", capacity="V_port", doc="working port 4 (pressurised by solenoid / pilot 14)")
+    A = Port("pneumatic", capacity="V_port",
+             doc="working port 4 (pressurised by solenoid / pilot 14)")
     B = Port("pneumatic", capacity="V_port", doc="working port 2 (pressurised at rest / by 12)")
     EA = Port("pneumatic", capacity="V_port", doc="exhaust 5 (of A)")
     EB = Port("pneumatic", capacity="V_port", doc="exhaust 3 (of B)")

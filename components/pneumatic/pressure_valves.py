@@ -83,7 +83,8 @@ class FlowControl(FlowPath, type_name="pneumatic.FlowControl"):
     the ISO 6358 formula by hand (tests/test_pneumatic_valves.py).
     """
     a = Port("pneumatic", capacity="V_port", doc="free-flow inlet (valve side for meter-out)")
-    b = Port("pneumatic", capacity="V_port", doc="throttled-return side (cylinder side for meter-out)")
+    b = Port("pneumatic", capacity="V_port",
+             doc="throttled-return side (cylinder side for meter-out)")
     throttle = Param("1", default=0.5, min=0, max=1, doc="needle opening (0 shut, 1 full)")
     qn_thr = Param("m^3/s", default=50 / 60000, min=0, min_open=True,
                    doc="standard nominal flow of the fully open throttle")
@@ -201,7 +202,8 @@ class PressureRegulator(ExhaustPaths, FlowPath, type_name="pneumatic.PressureReg
     """
     P = Port("pneumatic", capacity="V_port", doc="inlet 1")
     A = Port("pneumatic", capacity="V_port", doc="regulated outlet 2")
-    R = Port("pneumatic", capacity="V_port", required=False, doc="relief exhaust 3 (open: non-relieving)")
+    R = Port("pneumatic", capacity="V_port", required=False,
+             doc="relief exhaust 3 (open: non-relieving)")
     p_set = Param("Pa", default=4e5, min=0, min_open=True, doc="set pressure (gauge)")
     dp_band = Param("Pa", default=0.3e5, min=0, min_open=True,
                     doc="proportional band: droop from no flow to full opening")
