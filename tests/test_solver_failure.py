@@ -114,3 +114,48 @@ def test_failed_run_with_events_keeps_its_points(tmp_path):
     part = err.value.partial
     assert part is not None and part.failure["time"] == pytest.approx(err.value.time)
     assert 0.5 < part.time[-1] <= 1.0 and part.events
+
+
+BORE = """\
+components:
+  supply:   {type: pneumatic.PressureSource, p: 7.01325 bar}
+  exhaust:  {type: pneumatic.Atmosphere}
+  coil:     {type: signal.Step, height: 1, t_step: 0.05 s}
+  valve:    {type: pneumatic.Valve32, qn: 60 l/min, qn_ex: 60 l/min}
+  cylinder: {type: pneumatic.SingleActingCylinder, bore: 32, stroke: 50 mm, V0: 10 cm^3}
+  mass:     {type: mechanical.Mass, m: 0.5 kg}
+connections:
+  - [supply.port, valve.P]
+  - [valve.A, cylinder.A]
+  - [valve.R, exhaust.port]
+  - [coil.y, valve.u]
+  - [cylinder.rod, mass.flange]
+simulation: {t_end: 0.5 s, output_step: 1 ms}
+"""
+
+
+def test_a_32_m_bore_names_the_cylinder(tmp_path):
+    """bore: 32 (a bare number is SI: 32 m) on a 10 cm³ dead volume: the chamber's
+    air spring against the mass has a time constant of nanoseconds, and the failure names
+    the cylinder's chamber pressure and the mass of that fastest mode."""
+    path = tmp_path / "net.yaml"
+    path.write_text(BORE)
+    with pytest.raises(sepp_net.SolverError) as err:
+        sepp_net.compile(sepp_net.load(path)).simulate()
+    text = str(err.value)
+    assert "cylinder.p" in text and "pneumatic.SingleActingCylinder 'cylinder'" in text
+    assert "fastest mode, time constant" in text and "mass.v" in text
+
+
+@pytest.mark.slow
+def test_an_algebraic_node_that_fails_is_named():
+    """The two-copy quick-exhaust circuit with its node kept algebraic fails (both valves
+    shut: only leakage fixes the node) and the failure names the node's variables at the
+    quick exhaust, the component whose port it is."""
+    from pathlib import Path
+    net = sepp_net.load(Path(__file__).parent / "circuits" / "two_quick_exhaust_copies.yaml")
+    net.algebraic_nodes = True
+    with pytest.raises(sepp_net.SolverError) as err:
+        sepp_net.compile(net).simulate()
+    assert "qe_1.P.p" in str(err.value) and "pneumatic.QuickExhaust 'qe_1'" in str(err.value)
+    assert "the algebraic equations barely fix it" in str(err.value)
