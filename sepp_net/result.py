@@ -160,6 +160,11 @@ class Result:
                   names=list(data))
         res.events = [Event(float(r[1]), r[2], r[3]) for r in notes
                       if r[0] == "# event" and len(r) == 4]
+        failed = [",".join(r) for r in notes if r[0].startswith("# failed: ")]
+        stopped = re.search(r"stopped at t = (\S+) s", failed[0]) if failed else None
+        if stopped:          # a partial result: plot marks where the run failed
+            res.failure = {"time": float(stopped.group(1)),
+                           "message": failed[0].removeprefix("# failed: ")}
         return res
 
     def __repr__(self):

@@ -55,6 +55,8 @@ def test_solver_failure_exit_3_writes_the_points_up_to_it(netlist, tmp_path, cap
     rows = [tuple(map(float, r.split(","))) for r in lines[1:-1]]
     assert 0.5 < rows[-1][0] < 1.0
     assert all(x == pytest.approx(1.0 / (1.0 - t), rel=1e-3) for t, x in rows)
+    back = sepp_net.Result.from_csv(out)            # read back: the failure time too
+    assert back.failure["time"] == pytest.approx(rows[-1][0], abs=1e-9)
 
 
 def test_tolerance_flags_reach_the_run(netlist, tmp_path, capsys):
