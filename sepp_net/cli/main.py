@@ -149,7 +149,7 @@ def load_model(path, out: Outputs | None = None, settings: dict | None = None):
         out.protect(path, "netlist")
     net = load(path)
     if out is not None:
-        out.protect(net.source_files[1:], "subsystem or import file")
+        out.protect(net.source_files[1:], "file the netlist reads")
     net.simulation.update(settings or {})
     return compile(net)
 
@@ -211,8 +211,10 @@ def _say_run(model, res, args) -> None:
           f"wall, {m['steps']} steps, {len(res.time)} points"
           + (f", {len(res.events)} events (in the CSV footer)" if res.events else ""))
     if args.summary:
-        from ..analysis.energy import air_consumption_report
-        print(air_consumption_report(model, res))
+        from ..reports import report, reports_for
+        names = reports_for(model)        # the libraries' reports: the air report ...
+        print("\n".join(str(report(res, n)) for n in names) if names
+              else "--summary: no report applies to this model")
 
 
 def solver_settings(args) -> dict:
@@ -342,7 +344,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", help="figure file (PNG, PDF, SVG)")
     p.add_argument("--y", metavar="A,B,...", help="what --plot draws, one panel per "
                    "unit (default: the netlist's plot: panels, else its outputs by unit)")
-    p.add_argument("--summary", action="store_true", help="air consumption and energy")
+    p.add_argument("--summary", action="store_true",
+                   help="the reports that apply (air consumption and energy)")
     p.add_argument("--jit", action="store_true", help="compile the model to C (needs gcc)")
     solver_flags(p)
     p.set_defaults(func=cmd_simulate)
