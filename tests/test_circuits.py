@@ -15,7 +15,7 @@ leading ``# expect:`` comment what it must show, checked here:
   ``without`` and with ``set`` values (a Volume merged into a chamber equals a chamber
   with the volumes added, to the solver tolerance);
 * ``mass_closure``: the air drawn minus exhausted equals the change in stored mass, to
-  this fraction (sepp_net/analysis/energy.py).
+  this fraction (the library's air report, components/pneumatic/air.py).
 """
 from pathlib import Path
 
@@ -24,6 +24,7 @@ import pytest
 import yaml
 
 import sepp_net
+from sepp_net.reports import report as report_of
 
 HERE = Path(__file__).resolve().parent / "circuits"
 CIRCUITS = sorted(HERE.glob("*.yaml"))
@@ -91,5 +92,5 @@ def test_circuit(path):
             scale = np.abs(ref[name]).max()
             np.testing.assert_allclose(res[name], ref[name], rtol=0, atol=1e-4 * scale)
     if "mass_closure" in expect:
-        report = res.air_consumption()
+        report = report_of(res, "air")
         assert abs(report.closure_rel) <= float(expect["mass_closure"])
