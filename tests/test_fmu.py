@@ -53,6 +53,7 @@ inputs:
 outputs:
   p_tank: tank.a.p
   p_node: o1.b.p
+nodes: {algebraic: all}     # the node stays algebraic: the FMU's own Newton solves it
 simulation: {t_end: 1 s, output_step: 1 ms}
 """
 
