@@ -18,7 +18,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from . import guard
+from . import failure, guard
 from .compiler import DAE, compile_netlist
 from .component import Component
 from .errors import NetlistError, SolverError
@@ -29,8 +29,6 @@ from .units import named_unit_of
 from .values import split_overrides
 
 DEFAULTS = SIM_DEFAULTS          # the settings a netlist leaves out (owned by netlist.py)
-FAILURE_HINT = ("check the parameters of the components named first (a value in the wrong "
-                "unit: a bare number is SI); then tighter rtol or a smaller max_step")
 
 
 def compile(net: Netlist, *, frozen=None) -> "Model":  # noqa: A001 - the public name of the API
@@ -301,8 +299,8 @@ class Model:
                 found = re.findall(r"IDA_[A-Z_]+", str(exc))
                 flag = " with " + found[-1] if found else ""
                 raise SolverError(f"the integrator (IDAS) failed{flag} after t = {ta:g} s",
-                                  time=ta, culprits=self.dominant(ta, x, z, p, *opts[:2]),
-                                  hint=FAILURE_HINT) from None
+                                  time=ta, culprits=failure.dominant(self, ta, x, z, p),
+                                  hint=failure.HINT) from None
             steps[0] += int(stats.get("nsteps", 0))
             return xf, zf
 
@@ -317,7 +315,7 @@ class Model:
                 (T, X, Z, P), events = exc.recorded
                 exc.partial = self._recorded_result(T, X, Z, P, pvec)
                 exc.partial.events = list(events)
-                _mark_failure(exc)
+                failure.mark(exc)
             raise
         res = self._recorded_result(T, X, Z, P, pvec,
                                     {"wall_time": _time.perf_counter() - start,
@@ -363,7 +361,7 @@ class Model:
             return self.consistent_z(ta, x, pvec, guess=z)
         except SolverError as exc:
             exc.partial = self._result(np.array(T), np.hstack(X), np.hstack(Z), pvec, {})
-            _mark_failure(exc)
+            failure.mark(exc)
             raise
 
     def _failure(self, exc, ta, tb, seg, keep, x, z, pvec, T, X, Z, opts) -> SolverError:
@@ -389,97 +387,16 @@ class Model:
         partial = self._result(np.array(T), np.hstack(X), np.hstack(Z), pvec, {})
         err = SolverError(f"the integrator (IDAS) failed{' with ' + flag if flag else ''} in "
                           f"[{ta:g}, {tb:g}] s", time=t_last,
-                          culprits=self.dominant(t_last, x, z, pvec, *opts[:2]),
-                          hint=FAILURE_HINT, partial=partial)
-        return _mark_failure(err)
+                          culprits=failure.dominant(self, t_last, x, z, pvec),
+                          hint=failure.HINT, partial=partial)
+        return failure.mark(err)
 
-    def dominant(self, t, x, z, pvec, rtol, atol, *, most: int = 3) -> list[str]:
-        """The variables that dominate a failing step at the last good point (t, x, z),
-        each with its component and type: those with a non-finite derivative; else, when
-        the algebraic Jacobian dg/dz is (nearly) singular, the algebraic variables of its
-        null direction; else the states of the fastest mode, the eigenvector of the
-        largest eigenvalue of the scaled Jacobian d(dx/dt)/dx (z eliminated), which sets
-        the step IDAS can take (a stiff contact, a chamber of a wrong size)."""
-        fx, fz, gx, gz, rate = self._jacobians(t, x, z, pvec)
-        syms = list(self.dae.states)
-        values = np.asarray(x[:len(syms)], float)
-        bad = [k for k in range(len(syms)) if not np.isfinite(rate[k])]
-        if bad or not syms or not np.all(np.isfinite(fx)):
-            bad = bad or [k for k in range(len(syms)) if not np.all(np.isfinite(fx[k]))]
-            return [self._described(syms[k], values[k], "its derivative is not finite")
-                    for k in bad[:most]]
-        J = fx
-        if self.nz:
-            zs = np.array([s.nominal for s in self.dae.algebraics])
-            u, sv, vt = np.linalg.svd(gz * zs[None, :]) if np.all(np.isfinite(gz)) else \
-                (None, np.array([0.0]), None)
-            if sv[-1] <= 1e-9 * max(sv[0], 1e-300):       # cond > 1e9: Newton is lost
-                if vt is None:
-                    return []
-                w = np.abs(vt[-1])
-                order = np.argsort(-w)[:most]
-                return [self._described(self.dae.algebraics[k], z[k],
-                                        "the algebraic equations barely fix it")
-                        for k in order]
-            J = fx - fz @ np.linalg.solve(gz, gx)
-        scale = np.abs(values) + np.array([s.nominal for s in syms])
-        Js = J * scale[None, :] / scale[:, None]
-        lam, vec = np.linalg.eig(Js)
-        k = int(np.argmax(np.abs(lam)))
-        w = np.abs(vec[:, k])
-        order = [int(i) for i in np.argsort(-w)[:most] if w[i] > 1e-3 * w.max()]
-        tau = 1.0 / abs(lam[k]) if abs(lam[k]) > 0 else math.inf
-        return [self._described(syms[i], values[i], f"fastest mode, time constant {tau:.2g} s"
-                                if n == 0 else "same mode") for n, i in enumerate(order)]
-
-    def _jacobians(self, t, x, z, pvec):
-        """(df/dx, df/dz, dg/dx, dg/dz, f) at (t, x, z) as numpy arrays."""
-        if getattr(self, "_jac_function", None) is None:
-            d = self.dae
-            self._jac_function = ca.Function(
-                "jacobians", [d.t, self._x, d.z, d.p],
-                [ca.jacobian(self._ode, self._x), ca.jacobian(self._ode, d.z),
-                 ca.jacobian(d.alg, self._x), ca.jacobian(d.alg, d.z), self._ode])
-        with np.errstate(all="ignore"):
-            out = self._jac_function(t, x, z, pvec)
-        return [np.array(ca.DM(m).full(), float) for m in out[:4]] + \
-            [np.array(out[4]).ravel()]
-
-    def _described(self, sym, value, why: str) -> str:
-        """``mass.v = 0.1 m/s (example.Mass 'mass'; why)``: value, component, type."""
-        spec = self.netlist.components.get(sym.owner)
-        kind = f"{spec.type} '{sym.owner}'; " if spec is not None else ""
-        unit = f" {sym.unit}" if sym.unit not in ("1", "", "*") else ""
-        return f"{sym.name} = {value:.4g}{unit} ({kind}{why})"
-
-    def initialise(self, params: dict | None = None, *, rtol: float | None = None,
-                   atol: float | None = None, max_step: float | None = None) -> float:
-        """A consistent initialisation at t = 0 and IDAS's first steps (to 1e-6 s, or
-        the end time if shorter), as ``check`` runs it before any run: raises the
-        SolverError a run would, naming the dominating variables. Returns the time
-        reached."""
-        sim = self._settings({"rtol": rtol, "atol": atol, "max_step": max_step}, False)
-        pvec = self.param_vector(params)
-        x = self.initial_state(pvec)
-        z = self.consistent_z(0.0, x, pvec)
-        rate = self._jacobians(0.0, x, z, pvec)[4]
-        if not np.all(np.isfinite(rate[:len(self.dae.states)])):
-            raise SolverError("the derivatives at t = 0 are not finite", time=0.0,
-                              culprits=self.dominant(0.0, x, z, pvec, 1.0, 1.0),
-                              hint=FAILURE_HINT)
-        t1 = min(1e-6, sim["t_end"])
-        F = self._integrator(0.0, np.array([t1]), sim["rtol"], sim["atol"], sim["max_step"],
-                             False)
-        try:
-            _call_integrator(F, x, z, pvec, 1)
-        except RuntimeError as exc:
-            found = re.findall(r"IDA_[A-Z_]+", str(exc))
-            raise SolverError(f"the integrator (IDAS) fails at the start"
-                              f"{' with ' + found[-1] if found else ''}", time=0.0,
-                              culprits=self.dominant(0.0, x, z, pvec, sim["rtol"],
-                                                     sim["atol"]),
-                              hint=FAILURE_HINT) from None
-        return t1
+    def initialise(self, params: dict | None = None, **tolerances) -> Result:
+        """The start of a run as ``check`` makes it before any run: consistent values at
+        t = 0 and IDAS's first steps, to 1 µs (or t_end if shorter); raises the
+        SolverError a run would, naming what dominates the failing step."""
+        t1 = min(1e-6, {**DEFAULTS, **self.netlist.simulation}["t_end"])
+        return self.simulate(t_end=t1, output_step=t1, params=params, **tolerances)
 
     def _result(self, T, X, Z, pvec, meta) -> Result:
         """A Result whose variables are evaluated on demand (states are copied)."""
@@ -568,16 +485,6 @@ class Model:
         """Write an FMI 2.0 Model Exchange FMU of this model to ``path`` (docs/fmu.md)."""
         from .fmu import export_fmu
         return export_fmu(self, path)
-
-
-def _mark_failure(err: SolverError) -> SolverError:
-    """The partial result of a failed run says where and why it stopped (CSV footer,
-    a line on the figure)."""
-    if err.partial is not None:
-        t = err.time if err.time is not None else (err.partial.time[-1]
-                                                    if len(err.partial.time) else 0.0)
-        err.partial.failure = {"time": float(t), "message": str(err)}
-    return err
 
 
 @contextlib.contextmanager
