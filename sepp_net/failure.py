@@ -40,7 +40,7 @@ def mark(err: SolverError) -> SolverError:
 
 def dominant(model, t, x, z, p, *, most: int = 3) -> list[str]:
     """``most`` descriptions of the variables that dominate the failing step at (t, x, z)
-    (module docstring), e.g. ``cyl.p = 1.013e+05 Pa (pneumatic.Cylinder 'cyl'; ...)``."""
+    (module docstring), e.g. ``mass.v = 0.1 m/s (example.Mass 'mass'; ...)``."""
     dae = model.dae
     fx, fz, gx, gz, rate = jacobians(model, t, x, z, p)
     states = list(dae.states)
