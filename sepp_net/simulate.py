@@ -18,10 +18,11 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from . import failure, guard
+from . import guard
 from .compiler import DAE, compile_netlist
 from .component import Component
 from .errors import NetlistError, SolverError
+from .failure import HINT as FAILURE_HINT, dominant, mark
 from .netlist import SIM_DEFAULTS, Expr, Netlist
 from .result import Result
 from .names import internal_name
@@ -299,8 +300,8 @@ class Model:
                 found = re.findall(r"IDA_[A-Z_]+", str(exc))
                 flag = " with " + found[-1] if found else ""
                 raise SolverError(f"the integrator (IDAS) failed{flag} after t = {ta:g} s",
-                                  time=ta, culprits=failure.dominant(self, ta, x, z, p),
-                                  hint=failure.HINT) from None
+                                  time=ta, culprits=dominant(self, ta, x, z, p),
+                                  hint=FAILURE_HINT) from None
             steps[0] += int(stats.get("nsteps", 0))
             return xf, zf
 
@@ -315,7 +316,7 @@ class Model:
                 (T, X, Z, P), events = exc.recorded
                 exc.partial = self._recorded_result(T, X, Z, P, pvec)
                 exc.partial.events = list(events)
-                failure.mark(exc)
+                mark(exc)
             raise
         res = self._recorded_result(T, X, Z, P, pvec,
                                     {"wall_time": _time.perf_counter() - start,
@@ -361,7 +362,7 @@ class Model:
             return self.consistent_z(ta, x, pvec, guess=z)
         except SolverError as exc:
             exc.partial = self._result(np.array(T), np.hstack(X), np.hstack(Z), pvec, {})
-            failure.mark(exc)
+            mark(exc)
             raise
 
     def _failure(self, exc, ta, tb, seg, keep, x, z, pvec, T, X, Z, opts) -> SolverError:
@@ -387,9 +388,9 @@ class Model:
         partial = self._result(np.array(T), np.hstack(X), np.hstack(Z), pvec, {})
         err = SolverError(f"the integrator (IDAS) failed{' with ' + flag if flag else ''} in "
                           f"[{ta:g}, {tb:g}] s", time=t_last,
-                          culprits=failure.dominant(self, t_last, x, z, pvec),
-                          hint=failure.HINT, partial=partial)
-        return failure.mark(err)
+                          culprits=dominant(self, t_last, x, z, pvec),
+                          hint=FAILURE_HINT, partial=partial)
+        return mark(err)
 
     def initialise(self, params: dict | None = None, **tolerances) -> Result:
         """The start of a run as ``check`` makes it before any run: consistent values at

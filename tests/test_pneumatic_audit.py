@@ -99,8 +99,10 @@ def test_closed_orifice_between_storage_less_nodes_runs():
     """Supply - orifice - [node] - orifice of area 0 - [node] - orifice - tank: the closed
     orifice keeps a 1e-18 m² leak (flow.open_area), so both junctions are determined: the
     first sits at the supply pressure, the second at the tank's, and the tank stays at
-    1 atm (the leak is ~1e-15 kg/s)."""
+    1 atm (the leak is ~1e-15 kg/s). The junctions stay storage-less by choice (the node
+    rule would give each the fittings' 2 cm³)."""
     net = sepp_net.Netlist(name="zero")
+    net.algebraic_nodes = True
     net.add("supply", "pneumatic.PressureSource", p="6 bar")
     net.add("o1", "pneumatic.Orifice", area="1 mm^2")
     net.add("o0", "pneumatic.Orifice", area=0.0)
