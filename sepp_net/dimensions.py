@@ -9,10 +9,11 @@ component parameter the expression is bound to (:func:`check_bindings`).
 """
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from typing import Any
 
-from .units import ANY, UnitError, unit
+from .units import ANY, UnitError, is_gauge, unit
 
 
 @dataclass(frozen=True)
@@ -171,6 +172,14 @@ def check_bindings(net, dims: dict[str, Dim], problems) -> None:
             decl = params.get(key)
             if decl is None or decl.structural or not hasattr(value, "dimension"):
                 continue
+            gauge = [r for r in sorted(value.refs) if getattr(decl, "delta", False)
+                     and r in net.parameters and is_gauge(net.parameters[r].text)]
+            if gauge:
+                problems.add(f"parameter '{key}' is a difference, but ${gauge[0]} is the "
+                             f"gauge pressure {net.parameters[gauge[0]].text} (an absolute "
+                             "level)", spec.loc.file, spec.lines.get(key, spec.loc.line),
+                             spec.name, "write the difference without the g, e.g. '0.5 bar'")
+                continue
             try:
                 got = value.dimension({r: dims[r] for r in value.refs if r in dims})
                 if got.matches(decl.unit):
@@ -189,3 +198,56 @@ def _where_defined(net, refs) -> str | None:
              f"{net.parameters[r].loc.line})" for r in sorted(refs)
              if r in net.parameters and net.parameters[r].dim is not None]
     return "; ".join(found) or None
+
+
+# -- a bare netlist parameter's dimension, from its uses -----------------------------------
+def bare_ref(value) -> str | None:
+    """The netlist parameter (internal name) a value is bound to alone (``$kp``), else
+    None (a number, an expression)."""
+    if hasattr(value, "refs") and len(value.refs) == 1 and _BARE_REF.fullmatch(value.text):
+        return next(iter(value.refs))
+    return None
+
+
+def direct_uses(net, name: str) -> list:
+    """(spec, key) of every component parameter bound to netlist parameter ``name``
+    (internal name) alone: ``kp: $kp``."""
+    return [(spec, key) for spec in net.components.values()
+            for key, v in spec.values.items() if bare_ref(v) == name]
+
+
+def use_dims(net, name: str, param_units: dict | None = None):
+    """The dimension a netlist parameter written as a bare number takes from the component
+    parameters it feeds (``kp: 5`` bound to a PID's gain: the gain's unit, inferred for a
+    ``*`` parameter, ``param_units``), through expressions of it alone (``$kp * 2``);
+    None when no use, or disagreeing uses, decide it."""
+    found = set()
+    for spec in net.components.values():
+        params = spec.cls.of_kind("param")
+        for key, value in spec.values.items():
+            decl = params.get(key)
+            if decl is None or decl.structural or not hasattr(value, "refs") \
+                    or value.refs != {name}:
+                continue
+            target = decl.unit if decl.unit != ANY else \
+                (param_units or {}).get(f"{spec.name}.{key}")
+            dims = _solved(value, name, unit(target).dimensionality) if target else None
+            if dims is not None:
+                found.add(dims)
+    return found.pop() if len(found) == 1 else None
+
+
+def _solved(expr, name: str, target):
+    """The dimension of ``name`` that gives ``expr`` the dimension ``target``, or None."""
+    try:
+        rest = expr.dimension({name: Dim(DIMENSIONLESS)})
+        if rest.any:
+            return None
+        dims = target / rest.dims
+        return dims if expr.dimension({name: Dim(dims)}).dims == target else None
+    except UnitError:
+        return None
+
+
+_BARE_REF = re.compile(r"\s*\$\s*[A-Za-z_][\w.]*\s*")
+DIMENSIONLESS = unit("1").dimensionality

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .main import (MAX_JOBS, blame, checked_sets, count, duration, finite, load_model,
+from .main import (MAX_JOBS, blame, checked_sets, count, duration, finite, flagged, load_model,
                    non_negative, positive, solver_flags, solver_settings, wrote)
 from ..errors import UserError
 from ..outputs import Outputs
@@ -154,8 +154,9 @@ def _check_grid(model, grid: dict, params: dict, items: list[str]) -> None:
     for item, (name, values) in zip(items, grid.items()):
         blame(f"--vary {item}", check_param, model, name)
         for v in values:
-            blame(f"--vary {item}", split_overrides, model.netlist, model.param_names,
-                  {**params, name: v})
+            with flagged(f"--vary {item}"):
+                blame(f"--vary {item}", split_overrides, model.netlist, model.param_names,
+                      {**params, name: v}, model.dae.param_units)
 
 
 def _print_table(table, limit: int = 30):
@@ -195,13 +196,14 @@ def cmd_bode(args):
         f = log_frequencies(args.f_min, args.f_max, args.points)
         params = checked_sets(model, args.set)
         _check_io(model, args)
+        args.amplitude = _amplitude(model, args)
         ideal = _ideal(model, args)
         if args.method == "linear":
             if args.amplitude is not None:
                 print("note: --amplitude is ignored by the linear method")
-            res = bode_linear(model, args.input, args.output, f, params, ideal=ideal)
+            res = bode_linear(model, args.input, args.output, f, params=params, ideal=ideal)
         else:
-            res = bode_sweep(model, args.input, args.output, f, params,
+            res = bode_sweep(model, args.input, args.output, f, params=params,
                              amplitude=args.amplitude, jobs=args.jobs, backend=args.backend,
                              progress=False if args.no_progress else None, ideal=ideal)
         fc = res.cutoff()
@@ -264,6 +266,33 @@ def _check_io(model, args) -> None:
     blame(f"{flag} {args.output}", output_name, model, args.output)
 
 
+def _amplitude(model, args) -> float | None:
+    """``--amplitude`` in SI units of ``--input``: a number, or a quantity of the input's
+    dimension read as a difference (no gauge or degC offset); > 0, else exit 2."""
+    if args.amplitude is None:
+        return None
+    from ..units import ANY, UnitError, to_si
+    text = args.amplitude.strip().strip("'\"")
+    unit = model.unit(args.input)
+    try:
+        value = to_si(float(text) if _is_number(text) else text,
+                      ANY if unit in ("1", "") else unit, delta=True)
+    except UnitError as exc:
+        raise _user_error(f"--amplitude {text}: {exc} (the unit of --input {args.input} "
+                          f"is {unit})") from None
+    if value <= 0:
+        raise _user_error(f"--amplitude {text}: must be positive")
+    return value
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+        return True
+    except ValueError:
+        return False
+
+
 def _ideal(model, args):
     """The ``--ideal`` expression, checked (exit 2 naming the flag), or None."""
     if args.ideal is None:
@@ -308,7 +337,7 @@ def _steady_report(model, params, t, args):
     from ..analysis.linear import linearize
     from ..analysis.steady import steady_state
     tol = {k: v for k, v in solver_settings(args).items() if k != "max_step"}
-    op = steady_state(model, params, t=t, **tol)
+    op = steady_state(model, params=params, t=t, **tol)
     print(f"{model.netlist.name}: steady state at t = {op.t:g} s ({op.method}); largest "
           f"rate {op.rate:.2g} nominal/s, algebraic residual {op.residual:.2g}")
     shown = list(dict.fromkeys(list(model.dae.aliases) + list(op.state_names)))
@@ -316,7 +345,7 @@ def _steady_report(model, params, t, args):
     ev = None
     if model.dae.states:
         try:
-            ev = linearize(model, [], [], params, op=op).eigenvalues
+            ev = linearize(model, [], [], params=params, op=op).eigenvalues
         except Exception as exc:  # the operating point is the result; eigenvalues extra
             print(f"  (no eigenvalues: {exc})")
     if ev is not None:
@@ -432,13 +461,10 @@ def _si_unit(written: str) -> str:
     values): the unit itself when SI (``1/s``), Pa for a gauge pressure (``bar(g)``,
     ``psig``), else the SI unit of its dimension (mm -> m)."""
     from ..calibrate.data import si_conversion
-    from ..units import named_unit_of, unit
-    factor, offset = si_conversion(written)
-    if (factor, offset) == (1.0, 0.0):
-        return written
-    if offset:
-        return "Pa"                  # relative to the standard atmosphere
-    return named_unit_of(unit(written).dimensionality)
+    from ..units import named_unit_of, unit, unmarked
+    if si_conversion(written) == (1.0, 0.0):
+        return unmarked(written)                                     # Pa abs: Pa
+    return named_unit_of(unit(unmarked(written)).dimensionality)   # barg, degC: Pa, K
 
 
 def _plot_step(res, name: str, args, title: str) -> None:
@@ -448,10 +474,10 @@ def _plot_step(res, name: str, args, title: str) -> None:
     m = step_metrics(res.time, res[name], t_step=args.t_step)
     units = {"overshoot": " %", "final": "" if res.unit(name) == "1" else f" {res.unit(name)}"}
     print(f"{name}: " + ", ".join(f"{k} {v:.4g}{units.get(k, ' s')}"
-                                  for k, v in m.items() if k != "ss_error"))
+                                  for k, v in m.to_dict().items() if k != "ss_error"))
     for text in step_warnings(res.time, res[name], t_step=args.t_step):
         print(f"  warning: {name}: {text}")
-    plot_step(res.time, res[name], m, args.t_step, args.output,
+    plot_step(res.time, res[name], m, t_step=args.t_step, path=args.output,
               title=args.title or f"{title}: step response of {name}", name=name,
               unit=res.unit(name))
 
@@ -518,7 +544,8 @@ def register(sub) -> None:
     p.add_argument("--f-max", type=positive, default=10.0, help="[Hz] (default 10)")
     p.add_argument("--points", type=count(1, MAX_FREQUENCIES), default=30,
                    help=f"log-spaced frequencies (30; at most {MAX_FREQUENCIES})")
-    p.add_argument("--amplitude", type=positive, help="sine amplitude in input units (sweep)")
+    p.add_argument("--amplitude", help="sine amplitude in input units or with a unit, "
+                   "'0.1 bar' (a difference: 0.1 barg is 0.1 bar too) (sweep)")
     _ideal_flag(p)
     backends(p)
     p.set_defaults(func=_import_guard(cmd_bode))

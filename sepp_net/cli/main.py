@@ -7,11 +7,13 @@ No traceback unless ``--debug``.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import difflib
 import importlib
 import math
 import sys
 import traceback
+import warnings
 
 from ..errors import NetlistError, SolverError, UserError
 from ..outputs import Outputs
@@ -110,11 +112,11 @@ def parse_set(items: list[str] | None) -> dict:
     return out
 
 
-def blame(what: str, check, *args):
-    """``check(*args)``; its NetlistError becomes one UserError line ``what: message``:
+def blame(what: str, check, *args, **kw):
+    """``check(*args, **kw)``; its NetlistError becomes one UserError line ``what: message``:
     a value given on the command line is not a mistake on a line of the netlist."""
     try:
-        return check(*args)
+        return check(*args, **kw)
     except NetlistError as exc:
         prob = exc.problems[0]
         notes = [prob.hint] if prob.hint else []
@@ -124,6 +126,33 @@ def blame(what: str, check, *args):
         raise UserError(f"{what}: {prob.message}{hint}") from None
 
 
+@contextlib.contextmanager
+def flagged(what: str):
+    """Plausibility warnings of the values of a flag (``--set supply.p=6``: 6 Pa) printed
+    as ``sepp-net: warning: --set supply.p=6: ...``; other warnings pass on."""
+    from ..values import PlausibilityWarning
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", PlausibilityWarning)
+        yield
+    for w in caught:
+        if issubclass(w.category, PlausibilityWarning):
+            print(f"sepp-net: warning: {what}: {w.message}", file=sys.stderr)
+        else:
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    """A plausibility warning as one line, ``sepp-net: warning: FILE:LINE: ...``."""
+    from ..values import PlausibilityWarning
+    if issubclass(category, PlausibilityWarning):
+        print(f"sepp-net: warning: {message}", file=sys.stderr)
+    else:
+        _SHOW_WARNING(message, category, filename, lineno, file, line)
+
+
+_SHOW_WARNING = warnings.showwarning
+
+
 def checked_sets(model, items: list[str] | None) -> dict:
     """The ``--set`` overrides, each tried on the model: a mistake names the --set item,
     not a netlist line (the netlist itself is checked first, without overrides)."""
@@ -131,7 +160,8 @@ def checked_sets(model, items: list[str] | None) -> dict:
     model.parameter_values()
     for name, value in sets.items():
         shown = f"--set {name}={value:g}" if isinstance(value, float) else f"--set {name}={value}"
-        values = blame(shown, model.parameter_values, {name: value})
+        with flagged(shown):
+            values = blame(shown, model.parameter_values, params={name: value})
         bad = [k for k, v in values.items() if not math.isfinite(v)]
         if bad:
             raise UserError(f"{shown}: gives {bad[0]} = {values[bad[0]]} (a finite value is "
@@ -235,7 +265,10 @@ def solver_flags(p) -> None:
 
 
 def cmd_check(args):
-    model = load_model(args.netlist, settings=solver_settings(args))
+    from ..values import PlausibilityWarning
+    with warnings.catch_warnings():      # check lists them below, as notes
+        warnings.simplefilter("ignore", PlausibilityWarning)
+        model = load_model(args.netlist, settings=solver_settings(args))
     model.param_vector()          # every parameter value resolves and is within its bounds
     model.initialise()            # consistent values at t = 0 and IDAS's first steps
     c = model.dae.counts
@@ -250,8 +283,8 @@ def cmd_check(args):
     for imp in model.netlist.imports:    # imports run code: say which (docs/reliability.md)
         outside = " (outside the netlist's folder)" if imp.outside else ""
         print(f"{imp.loc.file}:{imp.loc.line}: runs code from {imp.path}{outside}")
-    from ..values import bare_number_notes
-    for note in bare_number_notes(model.netlist):   # p: 7 is 7 Pa: probably meant 7 bar
+    from ..values import plausibility_notes
+    for note in plausibility_notes(model.netlist, model.dae.param_units):   # p: 7 is 7 Pa
         print(f"{note} [note]")
 
 
@@ -295,6 +328,9 @@ def cmd_components(args):
         if p["min"] is not None or p["max"] is not None:
             bounds = f" [{'' if p['min'] is None else p['min']}..{'' if p['max'] is None else p['max']}]"
         default = "required" if p["default"] is None else repr(p["default"])
+        if p.get("plausible"):
+            bounds += " plausible " + "..".join("" if v is None else f"{v:g}"
+                                                for v in p["plausible"])
         print(f"  {k:14s} [{p.get('rule', p['unit'])}] default {default}{bounds}  {p['doc']}")
     if d["states"]:
         print("states:")
@@ -376,6 +412,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     parser = build_parser()
+    warnings.showwarning = _show_warning
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:          # --help (0) or a one-line argument error (2)
