@@ -36,7 +36,7 @@ def test_the_volume_is_the_sum_of_the_ports_capacities_and_follows_netlist_param
     d["components"]["qe_1"]["V_port"] = "$v"
     model = sepp_net.compile(sepp_net.load_document(d, CIRCUITS, "net"))
     assert model.parameters["node_qe_1_P.V"] == pytest.approx(4e-6)
-    assert model.parameter_values({"v": 5e-6})["node_qe_1_P.V"] == pytest.approx(6e-6)
+    assert model.parameter_values(params={"v": 5e-6})["node_qe_1_P.V"] == pytest.approx(6e-6)
 
 
 def test_the_users_netlist_is_not_edited():

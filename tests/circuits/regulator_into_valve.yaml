@@ -7,7 +7,7 @@ description: A pressure regulator (4 bar gauge) straight into a 3/2 valve and a 
 components:
   supply: {type: pneumatic.PressureSource, p: 7.01325 bar}
   ex:     {type: pneumatic.Atmosphere}
-  reg:    {type: pneumatic.PressureRegulator, p_set: 4 bar, qn: 200 l/min}
+  reg:    {type: pneumatic.PressureRegulator, p_set: 4 barg, qn: 200 l/min}
   coil:   {type: signal.Step, height: 1, t_step: 0.1 s}
   valve:  {type: pneumatic.Valve32, qn: 100 l/min, qn_ex: 100 l/min}
   cyl:    {type: pneumatic.SingleActingCylinder, bore: 25 mm, stroke: 50 mm}
