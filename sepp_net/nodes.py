@@ -272,8 +272,9 @@ def _add_storage(work: _Work, cls, members, flows, total, file, line) -> Note:
                      if d.kind == "port" and d.storage)
     name = _free_name(work.net, "node_" + "_".join(members[0]).replace(".", "_"))
     net = work.edit()
-    net.add(name, cls.type_name, _loc=Loc(file, line),
-            **{cap: total if isinstance(total, float) else total.text})
+    spec = net.add(name, cls.type_name, _loc=Loc(file, line),
+                   **{cap: total if isinstance(total, float) else total.text})
+    spec.bare.discard(cap)         # the rule's sum, not a bare number a user wrote
     net.connections.append(Connection([(name, port), members[0]], Loc(file, line)))
     ports = ", ".join(f"{c}.{p} {d.capacity}" for (c, p), d in flows)
     return Note("volume", f"node {_label(members)}: no storage; a "

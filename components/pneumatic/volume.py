@@ -63,7 +63,7 @@ class PortVolume(Component):
     of the sum of its ports' V_port (the node rule, docs/physics.md §Nodes). 1 cm³ is a
     push-in fitting with its port bore (G1/8, 4-6 mm tube); 0 leaves the node algebraic.
     """
-    V_port = Param("m^3", default=V_PORT, min=0,
+    V_port = Param("m^3", default=V_PORT, min=0, plausible=(None, 1e-3),
                    doc="volume of each port's fitting, given to a node without storage")
 
 
