@@ -356,7 +356,7 @@ class Model:
             error.points = (np.concatenate(done[0]), np.hstack(done[1]), np.hstack(done[2]), p)
         return error
 
-    def initialise(self, params: dict | None = None, **tolerances) -> Result:
+    def initialise(self, *, params: dict | None = None, **tolerances) -> Result:
         """The start of a run as ``check`` makes it before any run: consistent values at
         t = 0 and IDAS's first steps, to 1 µs (or t_end if shorter); raises the
         SolverError a run would, naming what dominates the failing step."""
