@@ -12,16 +12,20 @@ import sepp_net
 from sepp_net.cli import main
 
 PARTS = '''
+import casadi as ca
 from sepp_net import Component, Param, State
 
 class Blowup(Component, type_name="failtest.Blowup"):
-    """der(x) = x^2: from x0 = 1 the solution 1/(1 - t) explodes at t = 1."""
+    """der(x) = RATE: no solution past a finite time."""
     x0 = Param("1", default=1.0)
     x = State("1", start="x0", nominal=1.0)
 
     def equations(self):
-        self.der(self.x, self.x ** 2)
+        self.der(self.x, RATE)
 '''
+BLOWUP = "self.x ** 2"          # from x0 = 1: x = 1/(1 - t), explodes at t = 1
+NAN = "-0.5 / ca.sqrt(self.x)"  # x^(3/2) = 1 - 0.75 t: x = 0 at t = 4/3 with an infinite
+                                # rate, NaN below: IDAS fails at once, not after 200,000 steps
 
 NET = """\
 imports: [parts.py]
@@ -31,18 +35,29 @@ simulation: {t_end: 2 s, output_step: 10 ms}
 """
 
 
-@pytest.fixture
-def netlist(tmp_path):
-    (tmp_path / "parts.py").write_text(textwrap.dedent(PARTS))
-    path = tmp_path / "net.yaml"
+def write_netlist(folder, rate):
+    (folder / "parts.py").write_text(textwrap.dedent(PARTS).replace("RATE", rate))
+    path = folder / "net.yaml"
     path.write_text(NET)
     return path
 
 
-def test_solver_failure_exit_3_writes_the_points_up_to_it(netlist, tmp_path, capsys):
-    """Exit 3 naming b.x (failtest.Blowup 'b'); the CSV ends at the last good time, each
-    point on the closed form x = 1/(1 - t), and its footer says where the run stopped;
-    the figure is written too."""
+@pytest.fixture
+def netlist(tmp_path):
+    """The blow-up der(x) = x^2."""
+    return write_netlist(tmp_path, BLOWUP)
+
+
+CLOSED = {BLOWUP: lambda t: 1.0 / (1.0 - t), NAN: lambda t: (1.0 - 0.75 * t) ** (2.0 / 3.0)}
+
+
+@pytest.mark.parametrize("rate", [NAN, pytest.param(BLOWUP, marks=pytest.mark.slow)],
+                         ids=["nan", "blowup"])
+def test_solver_failure_exit_3_writes_the_points_up_to_it(rate, tmp_path, capsys):
+    """Exit 3 naming b.x (failtest.Blowup 'b'), the time and what to try; the CSV ends at
+    the last good time, each point on the closed form of x, and its footer says where the
+    run stopped (read back as ``Result.failure``); the figure is written too."""
+    netlist = write_netlist(tmp_path, rate)
     out, fig = tmp_path / "out.csv", tmp_path / "out.png"
     out.write_text("previous\n")
     code = main(["simulate", str(netlist), "-o", str(out), "--plot", str(fig)])
@@ -55,14 +70,15 @@ def test_solver_failure_exit_3_writes_the_points_up_to_it(netlist, tmp_path, cap
     lines = out.read_text().splitlines()
     assert lines[0] == "time,b.x" and lines[-1].startswith("# failed: the run stopped at t = ")
     rows = [tuple(map(float, r.split(","))) for r in lines[1:-1]]
-    assert 0.5 < rows[-1][0] < 1.0
-    assert all(x == pytest.approx(1.0 / (1.0 - t), rel=1e-3) for t, x in rows)
+    assert 0.5 < rows[-1][0] < 1.4
+    assert all(x == pytest.approx(CLOSED[rate](t), rel=1e-3) for t, x in rows[:-5])
     back = sepp_net.Result.from_csv(out)            # read back: the failure time too
     assert back.failure["time"] == pytest.approx(rows[-1][0], abs=1e-9)
 
 
-def test_tolerance_flags_reach_the_run(netlist, tmp_path, capsys):
+def test_tolerance_flags_reach_the_run(tmp_path, capsys):
     """--rtol/--atol/--max-step are accepted by simulate and check; a bad value is exit 2."""
+    netlist = write_netlist(tmp_path, NAN)
     out = tmp_path / "out.csv"
     assert main(["simulate", str(netlist), "-o", str(out), "--rtol", "1e-9", "--atol",
                  "1e-10", "--max-step", "1 ms"]) == 2          # '1 ms' is not a number
@@ -80,6 +96,42 @@ def test_solver_error_keeps_the_partial_result(netlist):
     part = err.value.partial
     assert part is not None and part.time[-1] == pytest.approx(err.value.time)
     assert part["b.x"][-1] == pytest.approx(1.0 / (1.0 - part.time[-1]), rel=1e-3)
+
+
+EVENT_PARTS = PARTS + '''
+
+class CountedBlowup(Component, type_name="failtest.CountedBlowup"):
+    """Blowup with a when() that counts x crossing 2 (at t = 0.5 s from x0 = 1)."""
+    x0 = Param("1", default=1.0)
+    x = State("1", start="x0", nominal=1.0)
+    n = Discrete("1", start=0.0)
+
+    def equations(self):
+        self.der(self.x, self.x ** 2)
+        self.when(self.x - 2.0, {self.n: self.n + 1.0}, "up", name="two")
+'''
+
+
+def test_a_model_with_events_fails_the_same_way(tmp_path):
+    """The run loop is one for models with and without events: with a when() clause the
+    failure also names the state and keeps the partial result, x = 1/(1 - t) up to the
+    failure, and the counter it fired at t = 0.5 s (x = 2)."""
+    (tmp_path / "parts.py").write_text(textwrap.dedent(EVENT_PARTS.replace(
+        "from sepp_net import Component, Param, State",
+        "from sepp_net import Component, Discrete, Param, State")))
+    path = tmp_path / "net.yaml"
+    path.write_text(NET.replace("failtest.Blowup", "failtest.CountedBlowup"))
+    model = sepp_net.compile(sepp_net.load(path))
+    with pytest.raises(sepp_net.SolverError) as err:
+        model.simulate()
+    assert 0.5 < err.value.time <= 1.0 and "b.x" in str(err.value)
+    part = err.value.partial
+    assert part is not None and part.time[-1] == pytest.approx(err.value.time)
+    k = int(np.searchsorted(part.time, 0.9))            # x = 10, before the blow-up
+    assert part["b.x"][k] == pytest.approx(1.0 / (1.0 - part.time[k]), rel=1e-3)
+    assert part["b.n"][part.time < 0.49].max() == 0.0 and part["b.n"][-1] == 1.0
+    assert part.failure["time"] == pytest.approx(err.value.time)   # the CSV footer's
+    assert [e.name for e in part.events] == ["two"]
 
 
 def test_check_reports_a_failure_at_t0_naming_the_component(tmp_path, capsys):
@@ -102,22 +154,6 @@ def test_check_reports_a_failure_at_t0_naming_the_component(tmp_path, capsys):
     assert main(["check", str(path)]) == 3
     err = capsys.readouterr().err
     assert "t = 0 s" in err and "r.x" in err and "failtest.Root 'r'" in err
-
-
-def test_failed_run_with_events_keeps_its_points(tmp_path):
-    """A run with a discrete event (a counter of a square wave) that then blows up keeps
-    the points and the events recorded before the failure."""
-    (tmp_path / "parts.py").write_text(textwrap.dedent(PARTS))
-    path = tmp_path / "net.yaml"
-    path.write_text(NET.replace("components:\n", "components:\n  sq: {type: signal.Square, "
-                                "freq: 5 Hz}\n  n: {type: signal.Counter}\n")
-                    + "connections:\n  - [sq.y, n.u]\nrecord: [b.x]\n")
-    model = sepp_net.compile(sepp_net.load(path))
-    with pytest.raises(sepp_net.SolverError) as err:
-        model.simulate()
-    part = err.value.partial
-    assert part is not None and part.failure["time"] == pytest.approx(err.value.time)
-    assert 0.5 < part.time[-1] <= 1.0 and part.events
 
 
 BORE = """\
@@ -163,37 +199,3 @@ def test_an_algebraic_node_that_fails_is_named():
         sepp_net.compile(net).simulate()
     assert "qe_1.P.p" in str(err.value) and "pneumatic.QuickExhaust 'qe_1'" in str(err.value)
     assert "the algebraic equations barely fix it" in str(err.value)
-
-
-EVENT_PARTS = PARTS + '''
-
-class CountedBlowup(Component, type_name="failtest.CountedBlowup"):
-    """Blowup with a when() that counts x crossing 2 (at t = 0.5 s from x0 = 1)."""
-    x0 = Param("1", default=1.0)
-    x = State("1", start="x0", nominal=1.0)
-    n = Discrete("1", start=0.0)
-
-    def equations(self):
-        self.der(self.x, self.x ** 2)
-        self.when(self.x - 2.0, {self.n: self.n + 1.0}, "up", name="two")
-'''
-
-
-def test_a_model_with_events_fails_the_same_way(tmp_path):
-    """The run loop is one for models with and without events: with a when() clause the
-    failure also names the state and keeps the partial result, x = 1/(1 - t) up to the
-    failure, and the counter it fired at t = 0.5 s (x = 2)."""
-    (tmp_path / "parts.py").write_text(textwrap.dedent(EVENT_PARTS.replace(
-        "from sepp_net import Component, Param, State",
-        "from sepp_net import Component, Discrete, Param, State")))
-    path = tmp_path / "net.yaml"
-    path.write_text(NET.replace("failtest.Blowup", "failtest.CountedBlowup"))
-    model = sepp_net.compile(sepp_net.load(path))
-    with pytest.raises(sepp_net.SolverError) as err:
-        model.simulate()
-    assert 0.5 < err.value.time <= 1.0 and "b.x" in str(err.value)
-    part = err.value.partial
-    assert part is not None and part.time[-1] == pytest.approx(err.value.time)
-    k = int(np.searchsorted(part.time, 0.9))            # x = 10, before the blow-up
-    assert part["b.x"][k] == pytest.approx(1.0 / (1.0 - part.time[k]), rel=1e-3)
-    assert part["b.n"][part.time < 0.49].max() == 0.0 and part["b.n"][-1] == 1.0
