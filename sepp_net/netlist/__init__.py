@@ -19,14 +19,20 @@ Format (see docs/netlist_format.md)::
 
 A subsystem netlist lists the ports it exposes under ``ports: {name: component.port}``;
 its ``parameters`` become the subsystem component's parameters.
+
+The modules: :mod:`.read` (YAML with lines), :mod:`.expr` (``$`` expressions),
+:mod:`.model` (:class:`Netlist` and its specs), :mod:`.load` (text -> validated model),
+:mod:`.edit` (the edit methods of a Netlist: they change its text and validate it again)
+and :mod:`.write` (a Netlist as YAML; a user's comments and layout kept).
 """
 
 from .expr import Expr
-from .load import SIM_DEFAULTS, import_parts, load, load_document
+from .load import SIM_DEFAULTS, import_parts, load, load_document, load_text
 from .model import (ComponentSpec, Connection, Import, Loc, NetParam, Netlist, PartRef,
                     net_param)
 from .read import Node, parse_yaml, plain
 
-__all__ = ["Expr", "SIM_DEFAULTS", "import_parts", "load", "load_document", "ComponentSpec",
+__all__ = ["Expr", "SIM_DEFAULTS", "import_parts", "load", "load_document", "load_text",
+           "ComponentSpec",
            "Connection", "Import", "Loc", "NetParam", "Netlist", "PartRef", "net_param",
            "Node", "parse_yaml", "plain"]

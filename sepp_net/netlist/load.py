@@ -5,6 +5,7 @@ import difflib
 import importlib.util
 import re
 import sys
+from collections.abc import Mapping
 from pathlib import Path
 
 import yaml
@@ -39,25 +40,39 @@ def _read(path: Path) -> str:
                            file=str(path)) from None
 
 
-def load(path: str | Path, *, _stack: tuple = ()) -> Netlist:
+def load(path: str | Path) -> Netlist:
     """Read and validate a YAML netlist; raises :class:`NetlistError` listing every mistake."""
-    path = Path(path)
-    net = _load_text(_read(path), path, str(path), _stack)
+    return _load_file(Path(path), ())
+
+
+def _load_file(path: Path, stack: tuple) -> Netlist:
+    """:func:`load`; ``stack``: the files of the subsystems being loaded (a file that
+    includes itself is an error, not a recursion)."""
+    net = _load_text(_read(path), path, str(path), stack)
     net.source_files.insert(0, path)
+    net.path = path
     return net
 
 
-def load_document(doc: dict, base_dir: str | Path, name: str = "document") -> Netlist:
-    """Validate a netlist given as a Python mapping (e.g. one a program generated).
+def load_document(doc: Mapping | str, base_dir: str | Path, name: str = "document") -> Netlist:
+    """Validate a netlist given as a Python mapping (e.g. one a program generated) or as
+    YAML text.
 
     ``imports:`` and subsystem files are relative to ``base_dir``; errors name the file
     ``<name>`` and the line of the document as YAML would print it.
     """
-    text = yaml.safe_dump(doc, sort_keys=False, allow_unicode=True)
+    text = doc if isinstance(doc, str) else yaml.safe_dump(dict(doc), sort_keys=False,
+                                                           allow_unicode=True)
     return _load_text(text, Path(base_dir) / f"{name}.yaml", f"<{name}>", ())
 
 
-def _load_text(text: str, path: Path, file: str, _stack: tuple) -> Netlist:
+def load_text(text: str, base_dir: str | Path, file: str) -> Netlist:
+    """The netlist of YAML ``text`` whose files are relative to ``base_dir``; messages
+    name ``file`` (how an edited netlist is validated again, :mod:`.edit`)."""
+    return _load_text(text, Path(base_dir) / "netlist.yaml", file, ())
+
+
+def _load_text(text: str, path: Path, file: str, stack: tuple) -> Netlist:
     root = parse_yaml(text, file)
     if not isinstance(root.value, dict):
         raise NetlistError("a netlist is a mapping with 'components:' and 'connections:'",
@@ -74,6 +89,8 @@ def _load_text(text: str, path: Path, file: str, _stack: tuple) -> Netlist:
                   _text(top.get("description", Node("", 1)), "'description'", file, problems)
                   or "", file)
     net.base_dir = path.parent
+    net.source = text
+    net.measured = plain(top["measured"]) if "measured" in top else None
     _read_imports(net, top.get("imports"), path, problems)
     _check_names(top.get("parameters"), "netlist parameter", file, problems)
 
@@ -113,8 +130,9 @@ def _load_text(text: str, path: Path, file: str, _stack: tuple) -> Netlist:
             type_name = _text(raw.pop("type"), "'type'", file, problems, name)
             if type_name is None:
                 continue
+            net.top_level[name] = type_name
             if type_name == "subsystem":
-                _add_subsystem(net, name, raw, loc, path, _stack, problems)
+                _add_subsystem(net, name, raw, loc, path, stack, problems)
             else:
                 net._make_component(name, type_name, raw, loc, problems)
 
@@ -132,8 +150,9 @@ def _load_text(text: str, path: Path, file: str, _stack: tuple) -> Netlist:
                     problems.add("a connection is a list of two or more ports", file, node.line,
                                  hint="- [valve.A, cylinder.A]")
                     continue
-                ends = [net._resolve_ref(plain(e), loc, problems) for e in node.value]
-                net.connections.append(Connection(ends, loc))
+                refs = [plain(e) for e in node.value]
+                ends = [net._resolve_ref(r, loc, problems) for r in refs]
+                net.connections.append(Connection(ends, loc, tuple(map(str, refs))))
 
     _read_outputs(net, top.get("outputs"), problems)
     _read_plot(net, top.get("plot"), problems)
@@ -390,7 +409,7 @@ def _add_subsystem(net: Netlist, name, raw: dict[str, Node], loc, path: Path, st
         problems.add(f"subsystem '{sub_path.name}' includes itself", loc.file, fnode.line, name)
         return
     try:
-        sub = load(sub_path, _stack=stack + (path.resolve(),))
+        sub = _load_file(sub_path, stack + (path.resolve(),))
     except NetlistError as exc:
         problems.items.extend(exc.problems)
         problems.add(f"subsystem file '{fnode.value}' has errors (listed above)", loc.file,

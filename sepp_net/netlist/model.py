@@ -14,8 +14,10 @@ from ..errors import Problems
 from ..units import ANY, UnitError, dimension_of, named_unit_of, to_si
 
 
+from .edit import Editing
 from .expr import Expr, _is_expr
 from .read import Node, plain
+from .write import Writing
 
 # -- the netlist --------------------------------------------------------------------------
 @dataclass
@@ -36,6 +38,7 @@ class ComponentSpec:
     # absent: a bare number (sepp_net/signal_units.py)
     dims: dict[str, Any] = field(default_factory=dict)
     bare: set = field(default_factory=set)      # values written as bare numbers (SI)
+    written: dict[str, Any] = field(default_factory=dict)   # the values as written (plain)
 
     def written_unit(self, key: str) -> str:
         """The SI unit parameter ``key``'s value is written in: its declared unit, or for
@@ -54,6 +57,9 @@ class PartRef:
 class Connection:
     ends: list[tuple[str, str]]          # (component, port)
     loc: Loc = field(default_factory=Loc)
+    # the refs as this netlist writes them ('valve.A'); () for the connections a composite
+    # component or a subsystem brings
+    written: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -75,6 +81,7 @@ class NetParam:
     max: float | None = None
     dim: Any = None                      # pint dimensionality of the quantity; None: bare number
     text: str = ""                       # as written (for messages)
+    written: Any = None                  # the value or mapping as written (plain)
 
     def check(self, value: float) -> str | None:
         """A message if ``value`` breaks the bounds, else None."""
@@ -90,7 +97,7 @@ class NetParam:
             raise ValueError(msg)
 
 
-class Netlist:
+class Netlist(Editing, Writing):
     """A validated netlist: the input of :func:`sepp_net.compile`.
 
     Built by :func:`load` from YAML or by hand::
@@ -98,6 +105,10 @@ class Netlist:
         net = Netlist("tank")
         net.add("src", "example.Source", p="8 bar")
         net.connect("src.port", "orf.a")
+
+    It is edited with its methods (:mod:`.edit`: ``set_values``, ``reroute``, ``join``,
+    ``remove``, ``set_output``, ``set_measured``; ``add`` and ``connect`` too) and written
+    with ``to_yaml`` / ``write`` (:mod:`.write`), a user's comments and layout kept.
     """
 
     def __init__(self, name: str = "netlist", description: str = "", file: str | None = None):
@@ -118,30 +129,44 @@ class Netlist:
         self.base_dir = Path(file).parent if file else Path.cwd()
         self.source_files: list[Path] = []   # files read: netlist, subsystems, imports
         self.imports: list[Import] = []   # Python files the netlist and its subsystems ran
+        # the components this netlist writes (name -> type, 'subsystem' included), in order;
+        # not the parts of composites nor the contents of subsystems
+        self.top_level: dict[str, str] = {}
+        self.measured: Any = None            # the ``measured:`` block as written (calibrate)
+        self.source: str | None = None       # the YAML text; None: built by hand
+        self.path: Path | None = None        # the file it was read from
 
     # -- building by hand ------------------------------------------------------------------
     def add(self, name: str, type: str, *, _loc: Loc | None = None, **values) -> ComponentSpec:
         """Add a component; values are numbers (SI), quantity strings or ``$expr``."""
+        if self.source is not None:          # a netlist with a text: edit the text
+            return self._add_written(name, type, values)
         problems = Problems()
         loc = _loc or Loc(self.file)
         spec = self._make_component(name, type, {k: Node(v, loc.line) for k, v in values.items()},
                                     loc, problems)
         problems.raise_if_any()
+        self.top_level[name] = type
         return spec
 
     def connect(self, *refs: str, _loc: Loc | None = None) -> None:
+        """Join the ports ``refs`` ('component.port') in one node."""
+        if self.source is not None:
+            return self._connect_written(refs)
         problems = Problems()
         loc = _loc or Loc(self.file)
         ends = [self._resolve_ref(r, loc, problems) for r in refs]
         problems.raise_if_any()
-        self.connections.append(Connection(ends, loc))
+        self.connections.append(Connection(ends, loc, tuple(refs)))
 
     def parameter(self, name: str, value, *, doc: str = "", min=None, max=None) -> None:
         """A netlist parameter: a number (SI), a quantity string or ``$expr``; optional
         bounds (numbers or quantities of the same dimension)."""
         raw = {"value": value, "doc": doc, "min": min, "max": max}
-        self.parameters[name] = net_param({k: v for k, v in raw.items() if v is not None},
-                                          Loc(self.file))
+        raw = {k: v for k, v in raw.items() if v not in (None, "")}
+        if self.source is not None:
+            return self._parameter_written(name, raw if len(raw) > 1 else value)
+        self.parameters[name] = net_param(raw if len(raw) > 1 else value, Loc(self.file))
 
     # -- internals -------------------------------------------------------------------------
     def _make_component(self, name, type_name, raw: dict[str, Node], loc, problems):
@@ -192,6 +217,7 @@ class Netlist:
                     continue
             spec.values[key] = value
             spec.lines[key] = line
+            spec.written[key] = plain(node)
             if isinstance(plain(node), (int, float)) and not isinstance(plain(node), bool):
                 spec.bare.add(key)
             if dims is not None:
@@ -269,6 +295,7 @@ _NET_PARAM_KEYS = ("value", "min", "max", "doc")
 def net_param(raw, loc: Loc) -> NetParam:
     """A :class:`NetParam` from its netlist form (a value, or the mapping ``{value:, min:,
     max:, doc:}``); UnitError/ValueError for a bad value or bound."""
+    written = raw
     if not isinstance(raw, dict):
         raw = {"value": raw}
     bad = sorted(set(raw) - set(_NET_PARAM_KEYS))
@@ -288,7 +315,8 @@ def net_param(raw, loc: Loc) -> NetParam:
                 raise UnitError(f"'{key}: {raw[key]}' is not of the dimension of "
                                 f"'{raw['value']}'")
             bounds[key] = b
-    p = NetParam(value, loc, str(raw.get("doc", "")), dim=dim, text=str(raw["value"]), **bounds)
+    p = NetParam(value, loc, str(raw.get("doc", "")), dim=dim, text=str(raw["value"]),
+                 written=written, **bounds)
     if not isinstance(value, Expr):
         msg = p.check(value)
         if msg:
