@@ -21,17 +21,16 @@ class Recalibrate(Effect, id="nominal.recalibrate", applies_to=(SOURCE, VALVE, M
     m_scale = EffectParam("1", 1.0, 0.2, 5.0, "factor on the moving mass", scale=0.1,
                           scan=(2.0,))
 
-    def targets(self, doc):
-        found = members(doc, (SOURCE, VALVE))
+    def targets(self, net):
+        found = members(net, (SOURCE, VALVE))
         return [NETLIST] if found[SOURCE] or found[VALVE] else []
 
-    def place(self, doc, at):
-        targets = members(doc, self.applies_to)
-        comps = doc.get("components") or {}
+    def place(self, net, at):
+        targets = members(net, self.applies_to)
         # edge areas given explicitly are scaled too; the others follow 'area'
         targets["edges"] = [f"{c}.{a}" for c in targets[VALVE] for a in EDGES
-                            if a in comps[c]]
-        return doc, Placement(self, NETLIST, targets=targets)
+                            if a in net.components[c].written]
+        return Placement(self, NETLIST, targets=targets)
 
     def bind(self, pl, v, base):
         out = {}

@@ -10,9 +10,7 @@ consumers). The laws are those of the components: docs/physics.md §pneumatic.
 """
 from __future__ import annotations
 
-import copy
-
-from sepp_net.calibrate import Effect, EffectParam, Placement, reroute, unique_name
+from sepp_net.calibrate import Effect, EffectParam, Placement
 
 CYLINDER, VALVE, SOURCE = "pneumatic.Cylinder", "pneumatic.ProportionalValve43", \
     "pneumatic.PressureSource"
@@ -89,10 +87,10 @@ class _CommandInsert(Effect):
     """Base of effects that put a block into the signal line driving ``valve.u``."""
     structural = True
 
-    def _insert(self, doc, at, block_in, block_out):
+    def _insert(self, net, at, block_in, block_out):
         """The driver of ``at.u`` now drives ``block_in``; ``block_out`` drives ``at.u``."""
-        reroute(doc, f"{at}.u", block_in, self.id)
-        doc["connections"].append([block_out, f"{at}.u"])
+        net.reroute(f"{at}.u", block_in)
+        net.connect(block_out, f"{at}.u")
 
 
 class ValveOffset(_CommandInsert, id="valve.offset", applies_to=VALVE,
@@ -104,15 +102,14 @@ class ValveOffset(_CommandInsert, id="valve.offset", applies_to=VALVE,
     offset = EffectParam("V", 0.1, -3.0, 3.0, "command bias (added to valve.u)", scale=0.1,
                          start=0.0)
 
-    def place(self, doc, at):
-        doc = copy.deepcopy(doc)
-        s = unique_name(doc, f"{at}_offset_sum")
-        b = unique_name(doc, f"{at}_offset")
-        doc["components"][s] = {"type": "signal.Sum", "k1": 1, "k2": 1}
-        doc["components"][b] = {"type": "signal.Constant", "k": 0.0}
-        self._insert(doc, at, f"{s}.u1", f"{s}.y")
-        doc["connections"].append([f"{b}.y", f"{s}.u2"])
-        return doc, Placement(self, at, {"sum": s, "bias": b})
+    def place(self, net, at):
+        s = net.unique_name(f"{at}_offset_sum")
+        net.add(s, "signal.Sum", k1=1, k2=1)
+        b = net.unique_name(f"{at}_offset")
+        net.add(b, "signal.Constant", k=0.0)
+        self._insert(net, at, f"{s}.u1", f"{s}.y")
+        net.connect(f"{b}.y", f"{s}.u2")
+        return Placement(self, at, {"sum": s, "bias": b})
 
     def bind(self, pl, v, base):
         return {f"{pl.names['bias']}.k": v["offset"]}
@@ -126,13 +123,11 @@ class ValveLag(_CommandInsert, id="valve.lag", applies_to=VALVE,
     tau = EffectParam("s", 0.02, 1e-4, 0.5, "time constant of the extra lag", show="ms",
                       scale=0.02, scan=(0.005, 0.08))
 
-    def place(self, doc, at):
-        doc = copy.deepcopy(doc)
-        lag = unique_name(doc, f"{at}_lag")
-        doc["components"][lag] = {"type": "signal.FirstOrder", "k": 1,
-                                  "tau": self.params["tau"].default}
-        self._insert(doc, at, f"{lag}.u", f"{lag}.y")
-        return doc, Placement(self, at, {"lag": lag})
+    def place(self, net, at):
+        lag = net.unique_name(f"{at}_lag")
+        net.add(lag, "signal.FirstOrder", k=1, tau=self.params["tau"].default)
+        self._insert(net, at, f"{lag}.u", f"{lag}.y")
+        return Placement(self, at, {"lag": lag})
 
     def bind(self, pl, v, base):
         return {f"{pl.names['lag']}.tau": v["tau"]}
@@ -166,19 +161,17 @@ class SupplyRestriction(Effect, id="supply.restriction", applies_to=SOURCE,
     area = EffectParam("m^2", 5e-6, 0.2e-6, 200e-6, "geometric area of the restriction",
                        show="mm^2", scale=5e-6, scan=(2e-6, 20e-6))
 
-    def place(self, doc, at):
-        doc = copy.deepcopy(doc)
-        orf = unique_name(doc, f"{at}_restriction")
-        vol = unique_name(doc, f"{at}_line")
-        src = doc["components"][at]
-        doc["components"][orf] = {"type": "pneumatic.Orifice",
-                                  "area": self.params["area"].default, "cd": self.CD}
-        doc["components"][vol] = {"type": "pneumatic.Volume", "V": self.LINE_VOLUME,
-                                  "p0": src.get("p", 700000.0), "T0": src.get("T", 293.15)}
-        reroute(doc, f"{at}.port", f"{vol}.a", self.id)
-        doc["connections"].append([f"{at}.port", f"{orf}.a"])
-        doc["connections"].append([f"{orf}.b", f"{vol}.b"])
-        return doc, Placement(self, at, {"orifice": orf, "line": vol})
+    def place(self, net, at):
+        src = net.components[at].written
+        orf = net.unique_name(f"{at}_restriction")
+        net.add(orf, "pneumatic.Orifice", area=self.params["area"].default, cd=self.CD)
+        vol = net.unique_name(f"{at}_line")
+        net.add(vol, "pneumatic.Volume", V=self.LINE_VOLUME, p0=src.get("p", 700000.0),
+                T0=src.get("T", 293.15))
+        net.reroute(f"{at}.port", f"{vol}.a")
+        net.connect(f"{at}.port", f"{orf}.a")
+        net.connect(f"{orf}.b", f"{vol}.b")
+        return Placement(self, at, {"orifice": orf, "line": vol})
 
     def bind(self, pl, v, base):
         return {f"{pl.names['orifice']}.area": v["area"]}

@@ -15,19 +15,16 @@ physics (pressures, forces, the command) -- see docs/diagnosis.md.
 """
 from __future__ import annotations
 
-import copy
-
-from sepp_net.calibrate import Effect, EffectParam, Placement, reroute, sensors, unique_name
+from sepp_net.calibrate import Effect, EffectParam, Placement, sensors
 from sepp_net.calibrate.measure import lattice_step, readings
 
 GAIN = "signal.Gain"
 BLOCKS = (GAIN, "signal.FirstOrder", "signal.TransportDelay", "signal.Sum")
 
 
-def _with_input(doc: dict) -> list[str]:
+def _with_input(net) -> list[str]:
     """The measured sensors whose input ``u`` is connected (a signal block)."""
-    conns = doc.get("connections") or []
-    return [s for s in sensors(doc) if any(f"{s}.u" in c for c in conns)]
+    return [s for s in sensors(net) if net.connected(f"{s}.u")]
 
 
 class SensorGain(Effect, id="sensor.gain", applies_to=GAIN, hints=("slow_slope",
@@ -39,16 +36,14 @@ class SensorGain(Effect, id="sensor.gain", applies_to=GAIN, hints=("slow_slope",
     error = EffectParam("1", 0.02, -0.5, 0.5, "relative gain error", show="%", scale=0.02,
                         start=0.0, scan=(0.05,))
 
-    def targets(self, doc):
-        comps = doc.get("components") or {}
-        return [s for s in sensors(doc) if (comps.get(s) or {}).get("type") == GAIN]
+    def targets(self, net):
+        return [s for s in sensors(net) if net.top_level.get(s) == GAIN]
 
     def bind(self, pl, v, base):
         return {f"{pl.at}.k": base[f"{pl.at}.k"] * (1.0 + v["error"])}
 
-    def caveat(self, doc, at):
-        out = f"{at}.y"
-        if not any(out in c and len(c) > 1 for c in doc.get("connections") or []):
+    def caveat(self, net, at):
+        if not net.connected(f"{at}.y"):
             return None
         return (f"the loop reads {at} too: a gain error of it does not show in the "
                 "reading (the loop drives the reading to the reference), only through "
@@ -60,19 +55,20 @@ class _SensorInsert(Effect):
     structural = True
     ROLE = ""
 
-    def targets(self, doc):
-        return _with_input(doc)
+    def targets(self, net):
+        return _with_input(net)
 
-    def block(self) -> dict:
+    def block(self) -> tuple[str, dict]:
+        """The type and values of the inserted block."""
         raise TypeError(f"{type(self).__name__} must define block()")
 
-    def place(self, doc, at):
-        doc = copy.deepcopy(doc)
-        name = unique_name(doc, f"{at}_{self.ROLE}")
-        doc["components"][name] = self.block()
-        reroute(doc, f"{at}.u", f"{name}.u", self.id)
-        doc["connections"].append([f"{name}.y", f"{at}.u"])
-        return doc, Placement(self, at, {self.ROLE: name})
+    def place(self, net, at):
+        name = net.unique_name(f"{at}_{self.ROLE}")
+        type_name, values = self.block()
+        net.add(name, type_name, **values)
+        net.reroute(f"{at}.u", f"{name}.u")
+        net.connect(f"{name}.y", f"{at}.u")
+        return Placement(self, at, {self.ROLE: name})
 
 
 class SensorLag(_SensorInsert, id="sensor.lag", applies_to=BLOCKS,
@@ -85,7 +81,7 @@ class SensorLag(_SensorInsert, id="sensor.lag", applies_to=BLOCKS,
                       scale=0.01, scan=(0.003, 0.04))
 
     def block(self):
-        return {"type": "signal.FirstOrder", "k": 1, "tau": self.params["tau"].default}
+        return "signal.FirstOrder", {"k": 1, "tau": self.params["tau"].default}
 
     def bind(self, pl, v, base):
         return {f"{pl.names['lag']}.tau": v["tau"]}
@@ -101,8 +97,7 @@ class SensorDeadTime(_SensorInsert, id="sensor.dead_time", applies_to=BLOCKS,
                     scan=(0.002, 0.02))
 
     def block(self):
-        return {"type": "signal.TransportDelay", "delay": self.params["T"].default,
-                "order": 2}
+        return "signal.TransportDelay", {"delay": self.params["T"].default, "order": 2}
 
     def bind(self, pl, v, base):
         return {f"{pl.names['delay']}.delay": v["T"]}
@@ -121,30 +116,26 @@ class SensorQuantisation(Effect, id="sensor.quantisation", applies_to="measured 
     step = EffectParam("*", 1e-4, 0.0, 1e12, "quantisation step of the reading, in "
                        "its unit", fit=False)
 
-    def targets(self, doc):
+    def targets(self, net):
         """Every measured column not quantised yet: the ``measured:`` entries and the
         netlist outputs (a plain output is read through an ideal sensor)."""
-        reads = readings(doc)
-        cols = list(dict.fromkeys([*reads, *(doc.get("outputs") or {})]))
+        reads = readings(net)
+        cols = list(dict.fromkeys([*reads, *net.outputs]))
         return [c for c in cols if c not in reads or reads[c].step == 0]
 
-    def estimate(self, doc, at, measured):
+    def estimate(self, net, at, measured):
         q = lattice_step(measured[at]) if at in measured else None
         return None if q is None else {"step": q}
 
-    def place(self, doc, at):
-        reading = readings(doc).get(at)
-        if reading is None or not _loop_reads(doc, reading.source):
-            return doc, Placement(self, at)
-        doc = copy.deepcopy(doc)
-        name = unique_name(doc, f"{reading.sensor}_quantizer")
-        doc["components"][name] = {"type": "signal.Quantizer", "q": reading.gain * 1e-4}
-        for i, conn in enumerate(doc["connections"]):
-            if reading.source in conn:
-                doc["connections"][i] = [f"{name}.y" if r == reading.source else r
-                                         for r in conn]
-        doc["connections"].append([reading.source, f"{name}.u"])
-        return doc, Placement(self, at, {"quantizer": name}, fixed={"gain": reading.gain})
+    def place(self, net, at):
+        reading = readings(net).get(at)
+        if reading is None or not net.connected(reading.source):
+            return Placement(self, at)
+        name = net.unique_name(f"{reading.sensor}_quantizer")
+        net.add(name, "signal.Quantizer", q=reading.gain * 1e-4)
+        net.reroute(reading.source, f"{name}.y")        # the loop reads the quantizer
+        net.connect(reading.source, f"{name}.u")
+        return Placement(self, at, {"quantizer": name}, fixed={"gain": reading.gain})
 
     def bind(self, pl, v, base):
         if "quantizer" not in pl.names:
@@ -153,8 +144,3 @@ class SensorQuantisation(Effect, id="sensor.quantisation", applies_to="measured 
 
     def measure(self, pl, v):
         return {pl.at: {"step": v["step"]}}
-
-
-def _loop_reads(doc: dict, source: str) -> bool:
-    """True if the sensor output ``source`` drives another component (a controller)."""
-    return any(source in conn and len(conn) > 1 for conn in doc.get("connections") or [])

@@ -5,9 +5,7 @@ transfer. The laws are those of the components: docs/physics.md §pneumatic and
 """
 from __future__ import annotations
 
-import copy
-
-from sepp_net.calibrate import Effect, EffectError, EffectParam, Placement, unique_name
+from sepp_net.calibrate import Effect, EffectError, EffectParam, Placement
 
 SPRING, FORCE = "mechanical.Spring", "mechanical.Force"
 CYLINDER, VALVE = "pneumatic.Cylinder", "pneumatic.ProportionalValve43"
@@ -65,18 +63,15 @@ class OrificeLeak(Effect, id="leakage.orifice", applies_to=CYLINDER,
     area = EffectParam("m^2", 0.02e-6, 1e-11, 2e-6, "effective leak area",
                        show="mm^2", scale=0.02e-6, scan=(0.1e-6,))
 
-    def place(self, doc, at):
-        doc = copy.deepcopy(doc)
-        orf = unique_name(doc, f"{at}_leak")
-        doc["components"][orf] = {"type": "pneumatic.Orifice",
-                                  "area": self.params["area"].default, "cd": self.CD}
-        for port, end in (("A", "a"), ("B", "b")):
-            node = next((c for c in doc.get("connections") or [] if f"{at}.{port}" in c),
-                        None)
-            if node is None:
+    def place(self, net, at):
+        for port in ("A", "B"):
+            if not net.connected(f"{at}.{port}"):
                 raise EffectError(f"effect '{self.id}': '{at}.{port}' is not connected")
-            node.append(f"{orf}.{end}")
-        return doc, Placement(self, at, {"orifice": orf})
+        orf = net.unique_name(f"{at}_leak")
+        net.add(orf, "pneumatic.Orifice", area=self.params["area"].default, cd=self.CD)
+        net.join(f"{at}.A", f"{orf}.a")
+        net.join(f"{at}.B", f"{orf}.b")
+        return Placement(self, at, {"orifice": orf})
 
     def bind(self, pl, v, base):
         return {f"{pl.names['orifice']}.area": v["area"]}

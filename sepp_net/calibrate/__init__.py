@@ -3,10 +3,12 @@
 The effect declaration API, for component libraries and users' own effects::
 
     from sepp_net.calibrate import Effect, EffectParam
+
+An effect's ``place`` edits the netlist with the methods of
+:class:`sepp_net.netlist.Netlist` (:mod:`sepp_net.netlist.edit`).
 """
-from .effect import (NETLIST, Effect, EffectError, EffectParam, Placement, members,
-                     reroute, signal_player, unique_name)
+from .effect import NETLIST, Effect, EffectError, EffectParam, Placement, members, signal_player
 from .measure import sensors
 
 __all__ = ["NETLIST", "Effect", "EffectError", "EffectParam", "Placement", "members",
-           "reroute", "sensors", "signal_player", "unique_name"]
+           "sensors", "signal_player"]

@@ -37,7 +37,6 @@ Baseline and final costs are computed on every sample, the fits on the fit grid.
 """
 from __future__ import annotations
 
-import copy
 import os
 import time as _time
 from dataclasses import dataclass, field
@@ -69,7 +68,7 @@ READING_MS = 2.0        # a signal's mean r^2 up to which its reading's rounding
 class Candidate:
     """An effect placed in the current model, its fit and its score in one round."""
     placement: Placement
-    doc: dict
+    netlist: object                  # the Netlist with the effect placed
     chain: Chain
     prior_rank: int                  # the place the findings gave it in the queue (1 ...)
     result: FitResult | None = None
@@ -134,7 +133,7 @@ def _rank(c: Candidate):
 class Current:
     """The model a round starts from: the nominal netlist plus the effects added so far
     (their values and standard errors by (item, parameter)), its cost and score."""
-    doc: dict
+    netlist: object                  # sepp_net.netlist.Netlist
     key: str
     cost: float
     ms: dict
@@ -159,8 +158,8 @@ class Comparison:
     features: dict
 
 
-def _structure_key(doc) -> str:
-    return fx.dump_netlist(doc)
+def _structure_key(net) -> str:
+    return net.to_yaml()
 
 
 class Diagnosis:
@@ -191,7 +190,7 @@ class Diagnosis:
         self.refine_count = 3     # at most this many candidates refined per round ...
         self.refine_margin = 30.0  # ... those within max(30, 5 % of the best's dBIC) of it
         self.models: dict[str, object] = {}
-        self.docs: dict[str, dict] = {}
+        self.docs: dict[str, str] = {}
         self.timing: dict[str, float] = {}
         self.context = FitContext(self.exp, self.models)
 
@@ -205,16 +204,13 @@ class Diagnosis:
         return len(self.exp.fit_index)
 
     # models per structure ------------------------------------------------------------
-    def model_for(self, doc) -> str:
+    def model_for(self, net) -> str:
         """The compiled model of a structure (compiled once; with jit, also compiled to C
         and run once on the fit grid here, so forked workers inherit it ready)."""
-        key = _structure_key(doc)
+        key = _structure_key(net)
         if key in self.models:
             return key
-        if not self.models:
-            model = self.nominal
-        else:
-            model = compile_model(fx.netlist_from_doc(doc, self.exp.base_dir, "candidate"))
+        model = compile_model(net) if self.models else self.nominal
         if self.exp.jit:
             try:
                 simulate_signals(model, self.exp, {}, self.exp.t_fit, jit=True)
@@ -224,10 +220,10 @@ class Diagnosis:
                 self.log(f"jit unavailable ({type(exc).__name__}); fits run interpreted")
                 self.exp.jit = False
         self.models[key] = model
-        self.docs[key] = doc
+        self.docs[key] = key             # the YAML text: what worker processes load
         return key
 
-    def placements(self, doc, added) -> list[tuple[dict, Placement]]:
+    def placements(self, net, added) -> list[tuple[object, Placement]]:
         """Every (netlist with the effect, placement) not added yet, library order."""
         done = {pl.key for pl, _ in added}
         measured = {s: self.exp.data.columns[s] for s in self.exp.signals}
@@ -236,14 +232,15 @@ class Diagnosis:
             eff = fx.get(eid)
             if eff.reading:
                 continue             # settled after the rounds (:meth:`measurement`)
-            for at in eff.targets(doc):
-                fixed = eff.estimate(doc, at, measured)    # None: the data show no sign
+            for at in eff.targets(net):
+                fixed = eff.estimate(net, at, measured)    # None: the data show no sign
                 if fixed is None:
                     continue
-                new_doc, pl = eff.place(doc, at)
+                new = net.copy()
+                pl = eff.place(new, at)
                 pl.fixed.update(fixed)
                 if pl.key not in done:
-                    out.append((new_doc, pl))
+                    out.append((new, pl))
         return out
 
     # the stages ------------------------------------------------------------------------
@@ -279,14 +276,14 @@ class Diagnosis:
         effects added before; sorted by unscaled score."""
         t0 = _time.perf_counter()
         cands = []
-        for prior, (doc, pl) in enumerate(order_candidates(self.placements(cur.doc, cur.added),
-                                                           features)):
-            key = self.model_for(doc)
+        for prior, (net, pl) in enumerate(order_candidates(
+                self.placements(cur.netlist, cur.added), features)):
+            key = self.model_for(net)
             items = [(p, dict(v)) for p, v in cur.added] + [(pl, pl.start(self.context.base(key)))]
             # every parameter free: the effects added before are refitted with the new one
             chain = Chain(key, items, [(i, p) for i, (e, _) in enumerate(items)
                                        for p in e.fitted])
-            cands.append(Candidate(pl, doc, chain, prior + 1))
+            cands.append(Candidate(pl, net, chain, prior + 1))
         self.timing[f"compile_{rnd}"] = _time.perf_counter() - t0
         self.log(f"round {rnd}: fitting {len(cands)} candidates, "
                  f"{runs_on(self.backend, self.jobs, self.remote)}")
@@ -394,7 +391,7 @@ class Diagnosis:
             if jr.ok and jr.cost <= best.cost:
                 added = [(pl, dict(v)) for (pl, _), v in zip(added, jr.values)]
                 stderr, r = dict(jr.stderr), jr
-        new = Current(best.doc, best.chain.key, r.cost, r.ms, 0.0, added, stderr,
+        new = Current(best.netlist, best.chain.key, r.cost, r.ms, 0.0, added, stderr,
                       cur.steps + [{**step, "ms": dict(r.ms)}])
         new.score = bic(self.exp, r.ms, new.k, self.n_fit)
         return new
@@ -408,8 +405,8 @@ class Diagnosis:
             eff = fx.get(eid)
             if not eff.reading:
                 continue
-            for at in eff.targets(cur.doc):
-                fixed = eff.estimate(cur.doc, at, measured)
+            for at in eff.targets(cur.netlist):
+                fixed = eff.estimate(cur.netlist, at, measured)
                 if fixed is None:
                     continue
                 if cur.ms.get(at, 0.0) > READING_MS:
@@ -417,7 +414,7 @@ class Diagnosis:
                              f"explain {at} to the noise (mean r^2 {cur.ms[at]:.3g})")
                     continue
                 pl = Placement(eff, at, fixed=dict(fixed))
-                cands.append(Candidate(pl, cur.doc, Chain(cur.key, [*cur.added,
+                cands.append(Candidate(pl, cur.netlist, Chain(cur.key, [*cur.added,
                                                                     (pl, pl.start({}))]), 0))
         return cands
 
@@ -451,7 +448,7 @@ class Diagnosis:
             return cur, cands
         added = cur.added + [(c.placement, c.placement.start({})) for c in keep]
         r = fit_chain(Chain(cur.key, added), self.context)
-        new = Current(cur.doc, cur.key, r.cost, r.ms, 0.0, added, dict(cur.stderr),
+        new = Current(cur.netlist, cur.key, r.cost, r.ms, 0.0, added, dict(cur.stderr),
                       cur.steps + [{"at_bound": [], "ms": dict(r.ms)} for _ in keep])
         new.score = bic(self.exp, r.ms, new.k, self.n_fit)
         return new, cands
@@ -470,10 +467,10 @@ class Diagnosis:
 
     def _run(self) -> dict:
         t0 = _time.perf_counter()
-        nominal_key = self.model_for(self.exp.doc)
+        nominal_key = self.model_for(self.exp.netlist)
         cmp = self.compare()
         self.timing["compare"] = _time.perf_counter() - t0
-        cur = Current(self.exp.doc, nominal_key, cmp.fit_cost["cost"], cmp.fit_cost["ms"],
+        cur = Current(self.exp.netlist, nominal_key, cmp.fit_cost["cost"], cmp.fit_cost["ms"],
                       bic(self.exp, cmp.fit_cost["ms"], 0, self.n_fit))
         rounds, self.stop = [], "max effects"
         for rnd in range(1, max(self.max_effects, 0) + 1):
@@ -519,8 +516,8 @@ class Diagnosis:
         (added, with its fitted values) or not."""
         done = {(a["effect"], a["at"]): a for a in added}
         notes = []
-        for _, pl in self.placements(self.exp.doc, []):
-            text = pl.effect.caveat(self.exp.doc, pl.at)
+        for _, pl in self.placements(self.exp.netlist, []):
+            text = pl.effect.caveat(self.exp.netlist, pl.at)
             if not text:
                 continue
             a = done.get((pl.effect.id, pl.at))
@@ -558,7 +555,7 @@ class Diagnosis:
 
     def make_report(self, cmp: Comparison, rounds: list[list[Candidate]],
                     cur: Current) -> dict:
-        """The report dict; keeps the repaired document and the series for the figures."""
+        """The report dict; keeps the repaired netlist and the series for the figures."""
         exp = self.exp
         final_sim, final_over, final_res = self._final(cmp, cur)
         final = evaluate(exp, final_sim)
@@ -588,30 +585,32 @@ class Diagnosis:
         report["readings"] = [c.to_dict() for c in self.readings_table]
         report["assessment"] = self._assess(cmp, cur, final, final_sim, final_res, added)
         report["verdict"] = report["assessment"]["verdict"]
-        self.final_doc = (fx.write_measured(
-            fx.write_values(cur.doc, final_over, fx.param_units(self.models[cur.key].netlist)),
-            Chain(cur.key, cur.added).measurement()) if cur.added else cur.doc)
+        self.final_netlist = cur.netlist.copy()
+        if cur.added:
+            fx.write_values(self.final_netlist, final_over, fx.param_units(cur.netlist))
+            fx.write_measured(self.final_netlist, Chain(cur.key, cur.added).measurement())
         self.series = {"time": exp.data.time, "nominal": cmp.sim, "final": final_sim}
         self.report = report
         return report
 
     def repaired_netlist(self, out_path=None) -> str:
-        """YAML text of the netlist with the added effects (driven inputs restored)."""
-        doc = copy.deepcopy(self.final_doc)
+        """YAML text of the netlist with the added effects (driven inputs restored), for
+        the file ``out_path`` (its relative file names rewritten for its folder); the
+        user's comments and layout kept."""
+        net = self.final_netlist.copy()
         for name, (player, target) in self.exp.drive_map.items():
-            played = doc["outputs"][name]            # the player's output
-            doc["components"].pop(player, None)
-            doc["connections"] = [[target if r == played else r for r in conn]
-                                  for conn in doc["connections"]]
-            doc["outputs"][name] = target
+            played = net.outputs[name][0]            # the player's output
+            if net.connected(played):
+                net.reroute(played, target)
+            net.set_output(name, target)
+            net.remove(player)
         header = [f"repaired by: sepp-net diagnose {self.exp.netlist_file} --data "
                   f"{self.exp.data.file}"]
         for a in self.report["added"]:
             header.append(f"added {a['effect']} at {a['at']}: {fmt_params(a, self.exp.units)}")
         header.append(self.report["assessment"]["message"])
-        out_dir = Path(out_path).parent if out_path else None
-        return fx.dump_netlist(fx.absolutize(doc, self.exp.base_dir, out_dir),
-                               "\n".join(header))
+        return net.to_yaml(header="\n".join(header),
+                           folder=Path(out_path).parent if out_path else None)
 
 
 def diagnose(netlist, data: Measured, **kw) -> tuple[dict, Diagnosis]:

@@ -28,9 +28,13 @@ Declarations:
 
 The netlist transform is two methods:
 
-1. :meth:`Effect.place` -- the structure (the default changes nothing). An effect
-   whose ``place`` inserts components and rewires says so with ``structural = True``
-   (the candidate netlist is then compiled as a model of its own).
+1. :meth:`Effect.place` -- the structure (the default changes nothing): it edits the
+   :class:`~sepp_net.netlist.Netlist` it is given (a copy the caller made for this
+   candidate) with the netlist's edit methods (``net.add``, ``net.connect``,
+   ``net.reroute``, ``net.join``, ``net.unique_name``: :mod:`sepp_net.netlist.edit`) and
+   returns the :class:`Placement`. An effect whose ``place`` inserts components and
+   rewires says so with ``structural = True`` (the candidate netlist is then compiled as
+   a model of its own).
 2. :meth:`Effect.bind` -- the values: ``{"component.param": SI value}`` for the effect's
    parameter values, given ``base``, the model's current parameter values (for additive
    effects: ``base[f"{at}.m"] + values["dm"]``). They are run-time parameters of the
@@ -46,8 +50,9 @@ declares ``reading = True``: the diagnosis settles the readings after the model'
 effects (its "readings" stage), with the reading changes alone (what :meth:`Effect.place` adds
 to the model besides, e.g. a quantizer in a loop, is for ``effects add``).
 
-Netlists are plain YAML documents here (``dict``); :func:`unique_name` and
-:func:`reroute` help a :meth:`~Effect.place` edit them.
+Every method is given the netlist as a :class:`~sepp_net.netlist.Netlist`; where it
+applies is read from its ``top_level`` components (name -> type), ``connected(ref)``,
+``outputs`` and, for sensors, :func:`.measure.readings`.
 """
 from __future__ import annotations
 
@@ -213,19 +218,19 @@ class Effect:
                 "params": {k: p.describe() for k, p in self.params.items()}}
 
     # where it applies -------------------------------------------------------------------
-    def targets(self, doc: dict) -> list[str]:
-        """Where in ``doc`` this effect can be placed: top-level components of a type in
+    def targets(self, net) -> list[str]:
+        """Where in ``net`` this effect can be placed: top-level components of a type in
         ``applies_to``, or ``["netlist"]`` for a whole-netlist effect with any of them."""
-        found = [n for names in members(doc, self.applies_to).values() for n in names]
+        found = {n for names in members(net, self.applies_to).values() for n in names}
         if self.whole_netlist:
             return [NETLIST] if found else []
-        return [n for n, c in (doc.get("components") or {}).items() if n in found]
+        return [n for n in net.top_level if n in found]
 
-    def resolve_at(self, doc: dict, at: str | None) -> str:
+    def resolve_at(self, net, at: str | None) -> str:
         """``at`` checked against :meth:`targets` (None: the only target)."""
         if self.whole_netlist:
-            return self._resolve_netlist(doc, at)
-        cands = self.targets(doc)
+            return self._resolve_netlist(net, at)
+        cands = self.targets(net)
         if at is None:
             if len(cands) == 1:
                 return cands[0]
@@ -235,30 +240,30 @@ class Effect:
             raise EffectError(f"effect '{self.id}' fits several components "
                               f"({', '.join(cands)}): choose one with --at")
         if at not in cands:
-            comps = doc.get("components") or {}
-            if at in comps:
+            if at in net.top_level:
                 raise EffectError(f"effect '{self.id}' applies to {', '.join(self.applies_to)}"
-                                  f", not to '{at}' ({comps[at].get('type')})",
+                                  f", not to '{at}' ({net.top_level[at]})",
                                   hint=f"candidates: {', '.join(cands) or 'none'}")
-            close = difflib.get_close_matches(at, list(comps), n=1)
+            close = difflib.get_close_matches(at, list(net.top_level), n=1)
             raise EffectError(f"no component '{at}' in the netlist",
                               hint=f"did you mean '{close[0]}'?" if close else
                               f"candidates: {', '.join(cands) or 'none'}")
         return at
 
-    def _resolve_netlist(self, doc, at):
+    def _resolve_netlist(self, net, at):
         if at not in (None, NETLIST):
             raise EffectError(f"effect '{self.id}' applies to the netlist as a whole "
                               f"(--at {NETLIST} or no --at)")
-        if not self.targets(doc):
+        if not self.targets(net):
             raise EffectError(f"effect '{self.id}' needs a "
                               + " or a ".join(self.applies_to))
         return NETLIST
 
     # the change -------------------------------------------------------------------------
-    def place(self, doc: dict, at: str) -> tuple[dict, Placement]:
-        """The netlist with the effect's structure (a copy when it changes), and where."""
-        return doc, Placement(self, at)
+    def place(self, net, at: str) -> Placement:
+        """Edit ``net`` (the caller's copy) into the netlist with the effect's structure;
+        where the effect sits. The default changes nothing."""
+        return Placement(self, at)
 
     def bind(self, placement: Placement, values: dict[str, float],
              base: dict[str, float]) -> dict[str, float]:
@@ -279,14 +284,14 @@ class Effect:
         ``{column: {"step": ...}}``; most effects change the model only: ``{}``."""
         return {}
 
-    def estimate(self, doc: dict, at: str, measured: dict) -> dict[str, float] | None:
+    def estimate(self, net, at: str, measured: dict) -> dict[str, float] | None:
         """Values of the ``fit=False`` parameters estimated from the compared measured
         signals ``measured`` ({column: values}); None: the data show no sign of the
         effect at ``at`` (it is not a candidate). Default: nothing to estimate."""
         return {}
 
-    def caveat(self, doc: dict, at: str) -> str | None:
-        """What the verdict should say about this effect at ``at`` in ``doc`` whether or
+    def caveat(self, net, at: str) -> str | None:
+        """What the verdict should say about this effect at ``at`` in ``net`` whether or
         not it is added (e.g. that the data cannot show it well); None: nothing."""
         return None
 
@@ -347,32 +352,10 @@ def get(effect_id: str) -> Effect:
                                 "run 'sepp-net effects' for the list")) from None
 
 
-# -- editing a netlist document in place() -------------------------------------------------
-def members(doc: dict, types) -> dict[str, list[str]]:
+# -- where effects apply -------------------------------------------------------------------
+def members(net, types) -> dict[str, list[str]]:
     """{type: [top-level component names of that type]} for each of ``types``."""
-    comps = doc.get("components") or {}
-    return {t: [n for n, c in comps.items() if isinstance(c, dict) and c.get("type") == t]
-            for t in types}
-
-
-def unique_name(doc: dict, wanted: str) -> str:
-    """``wanted``, or ``wanted_2``, ``wanted_3`` ... : a component name free in ``doc``."""
-    comps = doc.setdefault("components", {})
-    name, k = wanted, 2
-    while name in comps:
-        name, k = f"{wanted}_{k}", k + 1
-    return name
-
-
-def reroute(doc: dict, ref: str, new_ref: str, effect_id: str) -> None:
-    """In the connection that holds ``ref`` ('comp.port'), put ``new_ref`` in its place
-    (``ref`` is then free to be connected anew); an :class:`EffectError` when ``ref``
-    is not connected."""
-    for i, conn in enumerate(doc.setdefault("connections", [])):
-        if ref in conn:
-            doc["connections"][i] = [new_ref if r == ref else r for r in conn]
-            return
-    raise EffectError(f"effect '{effect_id}': '{ref}' is not connected")
+    return {t: [n for n, ty in net.top_level.items() if ty == t] for t in types}
 
 
 # -- a measured signal as a netlist component ------------------------------------------------

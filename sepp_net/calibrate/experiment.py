@@ -11,7 +11,6 @@ signal, every k-th sample).
 """
 from __future__ import annotations
 
-import copy
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -19,11 +18,11 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
+from ..netlist import load
 from ..simulate import compile as compile_model
-from . import effects as fx
 from .data import (STANDARD_ATMOSPHERE, DataError, Measured, check_unit, closest,
                    noise_sigma, signal_scale)
-from .effect import play_signal, unique_name
+from .effect import play_signal
 from .measure import Reading, lattice_step, quantised_sigma, readings
 
 FIT_POINTS = 1000       # samples per signal used by the fits
@@ -32,8 +31,9 @@ FIT_POINTS = 1000       # samples per signal used by the fits
 # -- the experiment -----------------------------------------------------------------------
 @dataclass
 class Experiment:
-    """A netlist document, the measured data and the signals compared."""
-    doc: dict
+    """A netlist (with the driven inputs, ``drive_map``), the measured data and the
+    signals compared."""
+    netlist: object                                   # sepp_net.netlist.Netlist
     base_dir: Path
     data: Measured
     signals: list[str]
@@ -41,7 +41,6 @@ class Experiment:
     sigma: dict[str, float]
     fit_index: np.ndarray
     netlist_file: str = ""
-    original_doc: dict | None = None
     drive_map: dict = field(default_factory=dict)     # output -> (table, original target)
     units: dict = field(default_factory=dict)
     jit: bool = False                                 # fits run the models compiled to C
@@ -100,41 +99,37 @@ def _rdp(t, y, tol, max_points=300):
         tol *= 1.5
 
 
-def _drive_doc(doc, data: Measured, name: str) -> dict:
-    """Replace the signal behind output ``name`` by the measured column, played by the
-    library's signal player (:func:`.effect.play_signal`) through the points of a
-    Ramer-Douglas-Peucker simplification of the column."""
-    target = _driven_output(doc, data, name)
+def _drive(net, data: Measured, name: str) -> tuple[str, str]:
+    """Replace the signal behind output ``name`` of ``net`` by the measured column, played
+    by the library's signal player (:func:`.effect.play_signal`) through the points of a
+    Ramer-Douglas-Peucker simplification of the column; (player, the output it replaced)."""
+    target = _driven_output(net, data, name)
     t, y = data.time, data.columns[name]
     tol = max(3 * noise_sigma(y, t), 1e-3 * max(signal_scale(y), 1e-12))
     idx = _rdp(t, y, tol)
-    doc = copy.deepcopy(doc)
-    player = unique_name(doc, f"drive_{name}")
-    doc["components"][player], port = play_signal(t[idx], y[idx])
+    player = net.unique_name(f"drive_{name}")
+    entry, port = play_signal(t[idx], y[idx])
+    net.add(player, entry["type"], **{k: v for k, v in entry.items() if k != "type"})
     out = f"{player}.{port}"
-    doc["connections"] = [[out if r == target else r for r in conn]
-                          for conn in doc.get("connections") or []]
-    doc["outputs"][name] = out
-    doc.setdefault("_drive", {})[name] = (player, target)
-    return doc
+    if net.connected(target):
+        net.reroute(target, out)
+    net.set_output(name, out)
+    return player, target
 
 
-def _driven_output(doc, data: Measured, name: str) -> str:
+def _driven_output(net, data: Measured, name: str) -> str:
     """'comp.output' behind the netlist output ``name``, checked to be drivable."""
-    from ..component import lookup
-    outputs = doc.get("outputs") or {}
-    if name not in outputs:
+    if name not in net.outputs:
         raise DataError(f"--drive {name}: the netlist has no output '{name}'"
-                        + closest(name, outputs))
+                        + closest(name, net.outputs))
     if name not in data.columns:
         raise DataError(f"--drive {name}: the data has no column '{name}'"
                         + closest(name, data.columns))
-    target = str(outputs[name])
+    target = str(net.outputs[name][0])
     comp, port = target.rsplit(".", 1) if "." in target else (target, "")
-    spec = (doc.get("components") or {}).get(comp)
     decl = None
-    if isinstance(spec, dict) and spec.get("type") not in (None, "subsystem"):
-        decl = lookup(spec["type"]).declarations.get(port)
+    if net.top_level.get(comp) not in (None, "subsystem"):
+        decl = net.components[comp].cls.declarations.get(port)
     if decl is None or decl.kind != "output":
         raise DataError(f"--drive {name}: '{target}' is not a signal output of a top-level "
                         "component; only signals (references, commands) can be driven")
@@ -201,15 +196,11 @@ def prepare(netlist: str | Path, data: Measured, signals: list[str] | None = Non
             drive: list[str] | None = None, fit_points: int = FIT_POINTS):
     """Check netlist and data against each other; the nominal model and the experiment."""
     path = Path(netlist)
-    doc = original = fx.read_doc(path)
+    net = load(path)
     drive = list(drive or [])
-    for name in drive:
-        doc = _drive_doc(doc, data, name)
-    drive_map = doc.pop("_drive", {})
-    net = fx.netlist_from_doc(doc, path.parent, path.stem) if drive else fx.load(path)
-    net.file = str(path)
+    drive_map = {name: _drive(net, data, name) for name in drive}
     model = compile_model(net)
-    reads = readings(doc, str(path))
+    reads = readings(net, str(path))
     for r in reads.values():
         if r.source not in model.dae.var_names and r.source not in model.dae.aliases:
             raise DataError(f"{path}: measured: {r.column}: the model has no variable "
@@ -224,8 +215,8 @@ def prepare(netlist: str | Path, data: Measured, signals: list[str] | None = Non
              model.dae.var_units.get(model.dae.aliases.get(s, s), "1") for s in signals}
     for s in signals:
         check_unit(data, s, units[s])
-    exp = Experiment(doc, path.parent, data, signals, drive, sigma,
-                     _fit_index(len(data.time), fit_points), str(path), original, drive_map,
+    exp = Experiment(net, path.parent, data, signals, drive, sigma,
+                     _fit_index(len(data.time), fit_points), str(path), drive_map,
                      units, readings={s: r for s, r in reads.items() if s in signals},
                      lattice=lattice)
     return exp, model

@@ -12,7 +12,7 @@ standard errors from the Jacobian at it: cov = s^2 (J^T J)^-1, s^2 = chi^2 / (N 
 (:mod:`sepp_net.analysis.parallel`): a forked pool, where each worker receives the
 :class:`FitContext` (the experiment and the compiled models) once, through the pool
 initializer, and nothing is pickled but the chains and the results; or a Dask cluster,
-whose workers compile the structures they fit once from their netlist documents.
+whose workers compile the structures they fit once from their netlists' YAML text.
 """
 from __future__ import annotations
 
@@ -297,7 +297,7 @@ _COMPILED: dict = {}     # (folder, structure key) -> model, in a worker process
 
 
 class _Compiled(dict):
-    """Models by structure key, compiled from their netlist documents when first used
+    """Models by structure key, compiled from their netlists' YAML text when first used
     (the fit context of a worker process that did not inherit the caller's models);
     a worker compiles each structure once, whatever the number of calls."""
 
@@ -306,19 +306,19 @@ class _Compiled(dict):
         self.docs, self.base_dir = docs, base_dir
 
     def __missing__(self, key):
+        from ..netlist import load_document
         from ..simulate import compile as compile_model
-        from .effects import netlist_from_doc
         where = (str(self.base_dir), key)
         if where not in _COMPILED:
-            _COMPILED[where] = compile_model(netlist_from_doc(self.docs[key], self.base_dir,
-                                                              "candidate"))
+            _COMPILED[where] = compile_model(load_document(self.docs[key], self.base_dir,
+                                                           "candidate"))
         self[key] = _COMPILED[where]
         return self[key]
 
 
 def worker_context(exp: Experiment, docs: dict) -> FitContext:
     """The fit context a fresh worker process builds (dask, spawned processes): the
-    experiment, and the models of ``docs`` ({structure key: netlist document}) compiled
+    experiment, and the models of ``docs`` ({structure key: netlist YAML text}) compiled
     there when a fit first needs them."""
     return FitContext(exp, _Compiled(docs, exp.base_dir))
 
@@ -332,7 +332,7 @@ def run_fits(chains: list[Chain], ctx: FitContext, jobs: int,
     the experiment and the compiled models, through the pool initializer: only chains
     and results are pickled) or ``dask`` (``scheduler``: an address, else a local
     cluster of ``jobs`` workers; each worker builds :func:`worker_context` from the
-    experiment and ``docs``, the netlist documents of the structures). The longest
+    experiment and ``docs``, the YAML texts of the structures' netlists). The longest
     fits (most parameters) are started first, then in the given order. ``done(n)``:
     called after each fit with the number finished so far."""
     from ..analysis.parallel import run_with
@@ -346,7 +346,7 @@ def run_fits(chains: list[Chain], ctx: FitContext, jobs: int,
                              and "fork" not in mp.get_all_start_methods()):
         if docs is None:
             raise ValueError(f"run_fits with backend '{backend}' needs docs (the "
-                             "netlist documents of the structures)")
+                             "YAML texts of the structures' netlists)")
         rebuild = (worker_context, (ctx.exp, {c.key: docs[c.key] for c in chains}))
     results, _ = run_with(ctx, _fit_task, [(chains[i], options[i]) for i in order],
                           jobs=jobs, backend=backend or "processes", scheduler=scheduler,

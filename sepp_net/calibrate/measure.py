@@ -63,17 +63,17 @@ class Reading:
         return replace(self, **changes)
 
 
-def readings(doc: dict, file: str = "<netlist>") -> dict[str, Reading]:
-    """The ``measured:`` block of a netlist document, checked (a :class:`UserError`
-    that names the entry)."""
-    block = doc.get("measured")
+def readings(net, file: str | None = None) -> dict[str, Reading]:
+    """The ``measured:`` block of a :class:`~sepp_net.netlist.Netlist`, checked (a
+    :class:`UserError` that names the entry and ``file``, by default the netlist's)."""
+    block, file = net.measured, file or net.file or "<netlist>"
     if block is None:
         return {}
     if not isinstance(block, dict):
         raise UserError(f"{file}: measured: must map data columns to "
                         "{sensor: component.output, gain: ..., unit: ..., step: ...}")
-    comps = doc.get("components") or {}
-    return {str(col): _reading(file, str(col), entry, comps) for col, entry in block.items()}
+    return {str(col): _reading(file, str(col), entry, net.top_level)
+            for col, entry in block.items()}
 
 
 def _reading(file: str, col: str, entry, comps) -> Reading:
@@ -110,10 +110,10 @@ def _reading(file: str, col: str, entry, comps) -> Reading:
     return Reading(col, source, float(gain), u, float(step))
 
 
-def sensors(doc: dict) -> list[str]:
+def sensors(net) -> list[str]:
     """The components named as sensors in ``measured:`` (where sensor effects go)."""
     try:
-        found = readings(doc)
+        found = readings(net)
     except UserError:
         return []
     return list(dict.fromkeys(r.sensor for r in found.values() if r.sensor))

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..netlist import load
 from ..result import write_atomic
 from . import effects as fx
 from .measure import readings
@@ -36,18 +37,17 @@ def synthesize(netlist, out_csv, effect: str | None = None, values: dict | None 
     """
     from .. import compile as compile_model
     src = Path(netlist)
-    doc = fx.read_doc(src)
+    net = load(src)
     over = {}
     if effect:
         eff = fx.get(effect)
-        doc, pl, over = fx.apply_effect(doc, eff, base_dir=src.parent, at=at,
+        net, pl, over = fx.apply_effect(net, eff, at=at,
                                          values=fx.parse_values(eff, values or {}))
-    net = fx.netlist_from_doc(doc, src.parent, "hidden")
     model = compile_model(net)
     res = model.simulate(output_step=output_step, params=dict(decoy or {}))
     rng = np.random.default_rng(seed)
     sd = {**NOISE, **(noise or {})}
-    reads = readings(doc, str(src))
+    reads = readings(net, str(src))
     cols = {}
     for s in signals:
         y = reads[s].raw(res) if s in reads else np.asarray(res[s], float)

@@ -185,6 +185,9 @@ class Editing:
     def set_values(self, values: dict[str, Any]) -> None:
         """Set ``{'component.param': value}`` (a number in SI, a quantity text such as
         ``"7 mm^2"`` or a ``$expression``) on components this netlist writes."""
+        if not values:
+            return
+
         def edit(t: Text):
             for full, value in values.items():
                 comp, _, key = full.rpartition(".")
