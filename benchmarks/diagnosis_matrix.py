@@ -25,7 +25,6 @@ payload on a spring), each with the effects that count as the right answer or
 from __future__ import annotations
 
 import argparse
-import copy
 import json
 import os
 import sys
@@ -36,6 +35,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+import sepp_net                                       # noqa: E402
 from sepp_net.calibrate import effects as fx          # noqa: E402
 from sepp_net.calibrate.data import read_csv          # noqa: E402
 from sepp_net.calibrate.diagnose import diagnose      # noqa: E402
@@ -131,63 +131,51 @@ def print_matrix(results, effects):
 
 
 # -- truths the library did not shape ------------------------------------------------------
-def _add(doc, name, entry, *conns):
-    doc["components"][name] = entry
-    doc["connections"].extend([list(c) for c in conns])
-
-
-def _node(doc, ref):
-    return next(c for c in doc["connections"] if ref in c)
-
-
-def orifice_leak(doc):
+def orifice_leak(net):
     """A piston leak through an orifice (cd 0.6, 0.05 mm^2): turbulent, not laminar."""
-    _add(doc, "gap", {"type": "pneumatic.Orifice", "area": 0.05e-6, "cd": 0.6})
-    _node(doc, "cylinder.A").append("gap.a")
-    _node(doc, "cylinder.B").append("gap.b")
+    net.add("gap", "pneumatic.Orifice", area=0.05e-6, cd=0.6)
+    net.join("cylinder.A", "gap.a")
+    net.join("cylinder.B", "gap.b")
 
 
-def lugre(doc):
+def lugre(net):
     """LuGre seal friction (bristles, f_c 120 N, f_s 160 N, v_s 10 mm/s) on the rod."""
-    _add(doc, "seal", {"type": "mechanical.LuGreFriction", "sigma0": 1e6, "sigma1": 2000,
-                       "sigma2": 0.0, "f_coulomb": 120.0, "f_static": 160.0,
-                       "v_stribeck": 0.01})
-    _node(doc, "cylinder.rod").append("seal.a")
-    _node(doc, "ground.flange").append("seal.b")
+    net.add("seal", "mechanical.LuGreFriction", sigma0=1e6, sigma1=2000, sigma2=0.0,
+            f_coulomb=120.0, f_static=160.0, v_stribeck=0.01)
+    net.join("cylinder.rod", "seal.a")
+    net.join("ground.flange", "seal.b")
 
 
-def sensor_filter(doc):
+def sensor_filter(net):
     """The transducer behind a 2nd-order filter (15 Hz, zeta 0.7), not a 1st-order lag."""
     w = 2 * 3.141592653589793 * 15.0
-    _add(doc, "filt", {"type": "signal.TransferFunction", "num": [w * w],
-                       "den": [1.0, 2 * 0.7 * w, w * w]})
-    conn = _node(doc, "sensor.x")
-    conn[conn.index("transducer.u")] = "filt.u"
-    doc["connections"].append(["filt.y", "transducer.u"])
+    net.add("filt", "signal.TransferFunction", num=[w * w], den=[1.0, 2 * 0.7 * w, w * w])
+    net.reroute("transducer.u", "filt.u")
+    net.connect("filt.y", "transducer.u")
 
 
-def disturbance(doc):
+def disturbance(net):
     """Outside the library: a periodic load force, 150 N at 1.5 Hz."""
-    _add(doc, "shake", {"type": "signal.Sine", "amplitude": 150.0, "freq": "1.5 Hz"})
-    _add(doc, "dist", {"type": "mechanical.Force", "F": 0.0}, ["shake.y", "dist.F_in"])
-    _node(doc, "cylinder.rod").append("dist.flange")
+    net.add("shake", "signal.Sine", amplitude=150.0, freq="1.5 Hz")
+    net.add("dist", "mechanical.Force", F=0.0)
+    net.connect("shake.y", "dist.F_in")
+    net.join("cylinder.rod", "dist.flange")
 
 
-def saturation(doc):
+def saturation(net):
     """Outside the library: the valve command limited to +-3 V (a drive amplifier)."""
-    _add(doc, "amp", {"type": "signal.Saturation", "y_min": -3.0, "y_max": 3.0})
-    conn = _node(doc, "valve.u")
-    conn[conn.index("valve.u")] = "amp.u"
-    doc["connections"].append(["amp.y", "valve.u"])
+    net.add("amp", "signal.Saturation", y_min=-3.0, y_max=3.0)
+    net.reroute("valve.u", "amp.u")
+    net.connect("amp.y", "valve.u")
 
 
-def payload(doc):
+def payload(net):
     """Outside the library: a 15 kg payload on a 6e4 N/m mount (about 10 Hz) on the rod."""
-    _add(doc, "pay", {"type": "mechanical.Mass", "m": 15.0},
-         ["pay.flange", "mount.b", "mount_d.b"])
-    _add(doc, "mount", {"type": "mechanical.Spring", "k": 6e4})
-    _add(doc, "mount_d", {"type": "mechanical.Damper", "d": 150.0})
-    _node(doc, "cylinder.rod").extend(["mount.a", "mount_d.a"])
+    net.add("pay", "mechanical.Mass", m=15.0)
+    net.add("mount", "mechanical.Spring", k=6e4)
+    net.add("mount_d", "mechanical.Damper", d=150.0)
+    net.connect("pay.flange", "mount.b", "mount_d.b")
+    net.join("cylinder.rod", "mount.a", "mount_d.a")
 
 
 UNEXPLAINED = "unexplained"
@@ -218,14 +206,13 @@ def make_unshaped(name, folder, seed):
     """Measured data of the UNSHAPED case ``name``: its truth netlist written next to
     the CSV (the diagnosis gets the CSV only)."""
     transform, hidden, decoy, opts, _ = UNSHAPED[name]
-    doc = copy.deepcopy(fx.read_doc(STAND))
+    net = sepp_net.load(STAND)
     if transform:
-        transform(doc)
+        transform(net)
     if hidden:
-        eff = fx.get(hidden[0])
-        doc, _, _ = fx.apply_effect(doc, eff, base_dir=STAND.parent, values=hidden[1])
+        net, _, _ = fx.apply_effect(net, fx.get(hidden[0]), values=hidden[1])
     truth = Path(folder) / "truth.yaml"
-    truth.write_text(fx.dump_netlist(fx.absolutize(doc, STAND.parent)))
+    net.write(truth)
     csv = Path(folder) / "measured.csv"
     colour = opts.get("colour")
     synthesize(truth, csv, seed=seed, decoy=decoy or None,

@@ -277,6 +277,14 @@ def test_diagnose_finds_a_hidden_dead_band(tmp_path, capsys):
     # the repaired netlist runs and carries the fitted overlap
     p = sepp_net.compile(sepp_net.load(fixed)).parameters
     assert p["valve.o_P"] == pytest.approx(report["added"][0]["params"]["overlap"], rel=1e-6)
+    # ... written through the netlist writer: every comment of the user's netlist is in
+    # it, and the lines it changed are those of the components the effects set
+    written = fixed.read_text().splitlines()
+    source = STAND.read_text().splitlines()
+    changed = [ln for ln in source if ln not in written]
+    assert written[0].startswith("# repaired by: sepp-net diagnose")
+    assert any(ln.startswith("  valve:") for ln in changed)
+    assert all(ln in written for ln in source if "#" in ln)
     assert md.read_text().startswith("# Diagnosis") and png.stat().st_size > 10000
     assert "valve.dead_band" in out
 
@@ -348,13 +356,6 @@ def test_effects_add_keeps_imports_working_from_another_folder(tmp_path, capsys)
     model = sepp_net.compile(sepp_net.load(out))
     res = model.simulate(t_end=1.0)
     assert np.all(np.isfinite(res["p"]))
-
-
-def test_dump_netlist_round_trip():
-    from sepp_net.netlist import parse_yaml, plain
-    doc = fx.read_doc(STAND)
-    again = plain(parse_yaml(fx.dump_netlist(doc), "x"))
-    assert again == doc
 
 
 @pytest.mark.slow

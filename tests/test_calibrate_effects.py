@@ -204,11 +204,11 @@ def test_fits_in_worker_processes_equal_fits_in_process(tmp_path, capsys):
     from sepp_net.calibrate.fit import Chain, FitOptions, run_fits
     csv = make_tank_data(tmp_path, capsys, fraction="0.5", seed=2)
     d = Diagnosis(TANK, read_csv(csv), jobs=2, jit=False)
-    key = d.model_for(d.exp.doc)
+    key = d.model_for(d.exp.netlist)
     chains = []
     for eid in ("custom.clogged_orifice", "nominal.recalibrate"):
         eff = fx.get(eid)
-        _, pl = eff.place(d.exp.doc, eff.targets(d.exp.doc)[0])
+        pl = eff.place(d.exp.netlist.copy(), eff.targets(d.exp.netlist)[0])
         chains.append(Chain(key, [(pl, pl.start(d.context.base(key)))],
                             [(0, p) for p in eff.params]))
     opts = [FitOptions(budget=30), FitOptions(budget=30)]

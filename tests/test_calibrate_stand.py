@@ -48,8 +48,7 @@ def gain_spring_csv(tmp_path_factory):
 def test_the_stand_measures_x_through_its_transducer():
     """measured: x = transducer.y / (25 V/m); nominal transducer: x_read = cylinder.x
     exactly (25 x / 25), and `sepp-net check` accepts the block."""
-    doc = fx.read_doc(STAND)
-    r = readings(doc, str(STAND))["x"]
+    r = readings(sepp_net.load(STAND))["x"]
     assert (r.source, r.gain, r.unit, r.sensor) == ("transducer.y", 25.0, "m", "transducer")
     res = sepp_net.compile(sepp_net.load(STAND)).simulate(t_end=2.0)
     assert np.max(np.abs(r.of(res) - res["x"])) < 1e-15
@@ -67,9 +66,8 @@ def test_a_transducer_effect_changes_reading_and_loop(tmp_path):
     exp, model = prepare(STAND, data)
     i = np.searchsorted(data.time, 3.4)
     assert data["x"][i] == pytest.approx(0.08, abs=0.004)       # the reading
-    doc, _, _ = fx.apply_effect(fx.read_doc(STAND), "sensor.gain", base_dir=STAND.parent,
-                                values={"error": 0.04})
-    res = sepp_net.compile(fx.netlist_from_doc(doc, STAND.parent)).simulate()
+    net, _, _ = fx.apply_effect(sepp_net.load(STAND), "sensor.gain", values={"error": 0.04})
+    res = sepp_net.compile(net).simulate()
     assert res["x"][i] * 26 / 25 == pytest.approx(data["x"][i], abs=1e-9)  # physical x
 
 
@@ -130,21 +128,20 @@ def test_every_bound_is_physical():
 def test_stand_effects_set_what_they_say(effect, values, expect):
     """Each new effect's override is its closed form (k x 3: 3000 N/m; F + dF; k (1 + e);
     areas x (1 +- a) of 7 mm^2), and the netlist with it compiles and runs."""
-    doc, _, over = fx.apply_effect(fx.read_doc(STAND), effect, base_dir=STAND.parent,
-                                   values=values)
+    net, _, over = fx.apply_effect(sepp_net.load(STAND), effect, values=values)
     for k, v in expect.items():
         assert over[k] == pytest.approx(v, rel=1e-12)
-    res = sepp_net.compile(fx.netlist_from_doc(doc, STAND.parent)).simulate(t_end=1.0)
+    res = sepp_net.compile(net).simulate(t_end=1.0)
     assert np.all(np.isfinite(res["x"]))
 
 
 def test_an_orifice_leak_equalises_the_chambers_at_rest():
     """leakage.orifice between A and B: at rest with the valve closed the chambers
     approach each other (the pressure difference shrinks versus the tight cylinder)."""
-    doc, _, _ = fx.apply_effect(fx.read_doc(STAND), "leakage.orifice", base_dir=STAND.parent,
+    net, _, _ = fx.apply_effect(sepp_net.load(STAND), "leakage.orifice",
                                 values={"area": 0.5e-6})
     tight = sepp_net.compile(sepp_net.load(STAND)).simulate(t_end=3.4)
-    leaky = sepp_net.compile(fx.netlist_from_doc(doc, STAND.parent)).simulate(t_end=3.4)
+    leaky = sepp_net.compile(net).simulate(t_end=3.4)
     assert abs(leaky["pA"][-1] - leaky["pB"][-1]) < abs(tight["pA"][-1] - tight["pB"][-1])
 
 

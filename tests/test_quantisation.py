@@ -14,6 +14,7 @@ import pytest
 
 import sepp_net
 from sepp_net.calibrate import effects as fx
+from sepp_net.netlist import load_document
 from sepp_net.calibrate.data import Measured, read_csv
 from sepp_net.calibrate.diagnose import diagnose, prepare
 from sepp_net.calibrate.measure import lattice_step, quantised_sigma, readings
@@ -31,7 +32,7 @@ def _ramp_quantizer(q):
                           "qz": {"type": "signal.Quantizer", "q": q}},
            "connections": [["r.y", "qz.u"]], "outputs": {"u": "r.y", "y": "qz.y"},
            "simulation": {"t_end": 10, "output_step": 0.001}}
-    return sepp_net.compile(fx.netlist_from_doc(doc, ROOT)).simulate()
+    return sepp_net.compile(load_document(doc, ROOT)).simulate()
 
 
 def test_quantizer_rounds_to_the_step_and_its_error_has_variance_q2_over_12():
@@ -91,34 +92,33 @@ def test_measured_step_rounds_the_reading_and_bad_steps_are_refused():
     """``measured: x: {..., step: 0.1 mm}`` rounds the reading: every value of it is a
     multiple of 1e-4 m, within 0.05 mm of the unrounded one; a sensor-less entry reads
     the output of its name; a negative step is a UserError naming the entry."""
-    doc = fx.read_doc(STAND)
-    doc["measured"]["x"]["step"] = "0.1 mm"
-    doc["measured"]["pA"] = {"step": f"{ADC12} Pa"}
-    reads = readings(doc, "stand")
+    net = sepp_net.load(STAND)
+    net.set_measured("x", step="0.1 mm")
+    net.set_measured("pA", step=f"{ADC12} Pa")
+    reads = readings(net, "stand")
     assert reads["x"].step == pytest.approx(1e-4) and reads["pA"].sensor == ""
-    res = sepp_net.compile(fx.netlist_from_doc(doc, STAND.parent)).simulate()
+    res = sepp_net.compile(net).simulate()
     x, raw = reads["x"].of(res), reads["x"].raw(res)
     assert np.allclose(x / 1e-4, np.round(x / 1e-4), atol=1e-9)
     assert np.max(np.abs(x - raw)) <= 0.5e-4 + 1e-12
     assert np.max(np.abs(reads["pA"].of(res) - res["pA"])) <= ADC12 / 2 + 1e-9
-    doc["measured"]["x"]["step"] = "-1 mm"
+    net.set_measured("x", step="-1 mm")
     with pytest.raises(UserError, match="measured: x: step"):
-        readings(doc, "stand")
+        readings(net, "stand")
 
 
 def test_effects_add_quantisation_puts_a_quantizer_before_the_loop():
     """At the position reading the loop reads too: a signal.Quantizer of 0.1 mm x 25 V/m
     = 2.5 mV between the transducer and the controller, and the step in ``measured:``;
     the netlist compiles, and the loop's view is a multiple of 2.5 mV."""
-    doc = fx.read_doc(STAND)
-    new, pl, over = fx.apply_effect(doc, "sensor.quantisation", base_dir=STAND.parent,
-                                    at="x", values={"step": 1e-4})
+    new, pl, over = fx.apply_effect(sepp_net.load(STAND), "sensor.quantisation", at="x",
+                                    values={"step": 1e-4})
     name = pl.names["quantizer"]
     assert over == {f"{name}.q": pytest.approx(2.5e-3)}
-    assert [f"{name}.y", "error.u2"] in new["connections"]
-    assert ["transducer.y", f"{name}.u"] in new["connections"]
-    assert new["measured"]["x"]["step"] == pytest.approx(1e-4)
-    model = sepp_net.compile(fx.netlist_from_doc(new, STAND.parent))
+    assert new.connected(f"{name}.y") == ["error.u2"]
+    assert new.connected("transducer.y") == [f"{name}.u"]
+    assert new.measured["x"]["step"] == pytest.approx(1e-4)
+    model = sepp_net.compile(new)
     y = model.simulate(t_end=3.0)[f"{name}.y"]
     assert np.allclose(y / 2.5e-3, np.round(y / 2.5e-3), atol=1e-9)
 

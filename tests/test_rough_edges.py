@@ -16,7 +16,7 @@ no ``simulate --output-step``                          test_ux::test_simulate_ou
 variable                                               test_ux::test_bode_old_output_flag_still_works_with_a_note,
                                                        test_output_means_a_file_in_every_command,
                                                        test_static_output_with_y_is_the_table (here)
-``apply_effect(doc, "netlists", eff, None, {...})``    test_ux::test_apply_effect_takes_its_options_by_keyword,
+``apply_effect(net, eff, None, {...})``                 test_ux::test_apply_effect_takes_its_options_by_keyword,
 bare positional arguments                              test_public_options_are_keyword_only (here)
 ``sepp_net.analysis.linearize`` hides the module       test_the_linearisation_module_is_not_hidden (here)
 ``check`` reports "4 connection sets" for 2            test_ux::test_check_explains_its_connection_sets
@@ -252,7 +252,7 @@ def test_every_library_component_counts_within_its_ports(type_name, tmp_path):
                    for k in range(scan.n_instructions()))
 
 
-# -- "effects.apply_effect(doc, "netlists", eff, None, {...}) takes bare positional
+# -- "effects.apply_effect(net, eff, None, {...}) takes bare positional
 #    arguments": every public function's options are keyword-only --------------------
 POSITIONAL = {   # option: why it may be given by position (the rest must be keywords)
     "params": "a run's parameters: the argument after the data in every analysis and "
@@ -268,9 +268,6 @@ POSITIONAL = {   # option: why it may be given by position (the rest must be key
     "BodeResult.cutoff.drop": "the one option of a one-number query",
     "StaticResult.hysteresis.points": "the one option of a one-number query",
     "load_document.name": "(doc, base_dir, name): the document, its folder, its name",
-    "netlist_from_doc.name": "as load_document",
-    "absolutize.out_dir": "(doc, base_dir, out_dir): from where to where",
-    "dump_netlist.header": "the one option of a writer",
     "synthesize.effect": "synthesize(netlist, csv, effect, values), as `effects add`",
     "synthesize.values": "the effect's values, with the effect",
 }

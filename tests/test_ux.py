@@ -309,18 +309,18 @@ def test_plot_of_a_csv_draws_an_alias_and_its_state_once(tmp_path, monkeypatch):
 
 
 def test_apply_effect_takes_its_options_by_keyword():
-    """effects.apply_effect(doc, effect, *, base_dir, at, values): the old bare positional
-    call (doc, "netlists", eff, None, {...}) is a TypeError, an effect id is accepted, and
-    the override is the effect's closed form (valve.lag: the spool time constant tau)."""
+    """effects.apply_effect(net, effect, *, at, values): the old bare positional call
+    (net, eff, None, {...}) is a TypeError, an effect id is accepted, and the override is
+    the effect's closed form (valve.lag: the spool time constant tau)."""
     from pathlib import Path
 
+    import sepp_net
     from sepp_net.calibrate import effects
     stand = Path(__file__).resolve().parent.parent / "netlists" / "test_stand.yaml"
-    doc = effects.read_doc(stand)
+    net = sepp_net.load(stand)
     with pytest.raises(TypeError):
-        effects.apply_effect(doc, stand.parent, effects.get("valve.lag"), None, {"tau": 0.03})
-    new_doc, placement, over = effects.apply_effect(doc, "valve.lag", base_dir=stand.parent,
-                                                    values={"tau": 0.03})
+        effects.apply_effect(net, effects.get("valve.lag"), None, {"tau": 0.03})
+    new, placement, over = effects.apply_effect(net, "valve.lag", values={"tau": 0.03})
     assert placement.effect.id == "valve.lag"
     assert 0.03 in over.values()
 

@@ -68,8 +68,10 @@ class Text:
             return self._flow_insert(mapping, f"{key}: {value}")
         first_key, first_value = mapping.value[0]
         width = first_value.start_mark.column - first_key.start_mark.column
+        aligned = first_value.start_mark.line == first_key.start_mark.line and \
+            width > len(str(first_key.value)) + 2      # the values written in a column
         label = f"{key}:"
-        if first_value.start_mark.line == first_key.start_mark.line and len(label) < width:
+        if aligned and len(label) < width:
             label = label.ljust(width - 1)
         self._line_after(mapping, " " * first_key.start_mark.column + f"{label} {value}")
 
@@ -77,9 +79,9 @@ class Text:
         """``item`` as the last element of the list ``seq``."""
         if seq.flow_style:
             return self._flow_insert(seq, item)
-        first = seq.value[0]
-        line_start = self.text.rindex("\n", 0, first.start_mark.index) + 1
-        self._line_after(seq, self.text[line_start:first.start_mark.index] + item)
+        dash = self.text.rindex("-", 0, seq.value[0].start_mark.index)
+        line_start = self.text.rindex("\n", 0, dash) + 1
+        self._line_after(seq, self.text[line_start:dash] + "- " + item)
 
     def delete(self, collection, index: int) -> None:
         """Remove entry ``index`` of a mapping or list (with its lines in block style)."""
@@ -306,7 +308,11 @@ class Editing:
         new text is a valid netlist."""
         from .load import load_text
         text = Text(self.to_yaml())
-        edit(text)
+        try:
+            edit(text)
+        except yaml.YAMLError as exc:      # a layout the splicing does not know
+            raise self._error(f"the edit cannot be written into this netlist's YAML ({exc})",
+                              "write the section in flow or plain block style") from None
         file = self.file if self.file and self.file.startswith("<") else \
             f"<edited {Path(self.file).name if self.file else self.name}>"
         new = load_text(text.text, self.base_dir, file)
