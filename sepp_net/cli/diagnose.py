@@ -113,7 +113,7 @@ def _effects_add(args, tx: Outputs) -> str:
     values = fx.parse_values(effect, parse_set(args.set))
     net, pl, over = fx.apply_effect(net, effect, at=args.at, values=values)
     out = Path(args.output)
-    tx.protect(net.source_files, "subsystem or import file")
+    tx.protect(net.source_files[1:], "subsystem or import file")
     model = compile_model(net)             # a runnable netlist, or nothing written
     from ..calibrate.measure import readings
     from ..calibrate.report import fmt_param

@@ -87,7 +87,10 @@ class Text:
         """Remove entry ``index`` of a mapping or list (with its lines in block style)."""
         spans = [_span(e) for e in collection.value]
         if not collection.flow_style:
-            start = self.text.rindex("\n", 0, spans[index][0]) + 1
+            first = spans[index][0]
+            if isinstance(collection, yaml.SequenceNode):      # from its dash
+                first = self.text.rindex("-", 0, first)
+            start = self.text.rindex("\n", 0, first) + 1
             return self.splice(start, self._line_end(_last(collection.value[index])), "")
         if index > 0:
             return self.splice(spans[index - 1][1], spans[index][1], "")
@@ -165,6 +168,17 @@ def flow(v) -> str:
 
 
 # -- the edits ---------------------------------------------------------------------------
+_READERS: list = []
+
+
+def reader(function):
+    """Declare (as a decorator) how a netlist's text becomes a validated Netlist: the
+    loader's :func:`~.load.load_text` declares itself, and every edit validates its
+    result with it (so this module needs no import of the loader)."""
+    _READERS.append(function)
+    return function
+
+
 class Editing:
     """The edits of a :class:`~.model.Netlist` (see the module docstring)."""
 
@@ -282,7 +296,7 @@ class Editing:
     @staticmethod
     def _set_entry(t: Text, section: str, key: str, value: str) -> None:
         node = t.get(section)
-        if isinstance(node, yaml.MappingNode) and node.value:
+        if isinstance(node, yaml.MappingNode) and (node.value or node.flow_style):
             t.set_key(node, key, value)
         else:
             t.add_section(section, {key: value})
@@ -290,7 +304,7 @@ class Editing:
     @staticmethod
     def _append_entry(t: Text, section: str, item: str) -> None:
         node = t.get(section)
-        if isinstance(node, yaml.SequenceNode) and node.value:
+        if isinstance(node, yaml.SequenceNode) and (node.value or node.flow_style):
             t.append(node, item)
         else:
             t.add_section(section, [item])
@@ -306,7 +320,6 @@ class Editing:
     def _edit(self, edit) -> None:
         """Apply ``edit`` to the text and validate the result; self changes only if the
         new text is a valid netlist."""
-        from .load import load_text
         text = Text(self.to_yaml())
         try:
             edit(text)
@@ -315,7 +328,7 @@ class Editing:
                               "write the section in flow or plain block style") from None
         file = self.file if self.file and self.file.startswith("<") else \
             f"<edited {Path(self.file).name if self.file else self.name}>"
-        new = load_text(text.text, self.base_dir, file)
+        new = _READERS[-1](text.text, self.base_dir, file)
         new.path = self.path
         if self.path is not None:
             new.source_files.insert(0, self.path)

@@ -16,6 +16,7 @@ from ..errors import NetlistError, Problems
 from ..names import internal_name
 from ..units import UnitError, described, to_si
 
+from .edit import reader
 from .expr import Expr
 from .model import (Connection, Import, Loc, NetParam, Netlist, net_param)
 from .read import Node, parse_yaml, plain
@@ -66,6 +67,7 @@ def load_document(doc: Mapping | str, base_dir: str | Path, name: str = "documen
     return _load_text(text, Path(base_dir) / f"{name}.yaml", f"<{name}>", ())
 
 
+@reader
 def load_text(text: str, base_dir: str | Path, file: str) -> Netlist:
     """The netlist of YAML ``text`` whose files are relative to ``base_dir``; messages
     name ``file`` (how an edited netlist is validated again, :mod:`.edit`)."""
