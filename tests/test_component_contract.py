@@ -60,7 +60,7 @@ def test_the_model_asks_breakpoints_through_the_contract():
     net.add("p", "contract.Probe", t_step=0.25)
     model = sepp_net.compile(net)
     assert model.breakpoints(model.param_vector(), 1.0) == [0.25]
-    assert model.breakpoints(model.param_vector({"p.t_step": 0.75}), 1.0) == [0.75]
+    assert model.breakpoints(model.param_vector(params={"p.t_step": 0.75}), 1.0) == [0.75]
 
 
 ROOT = Path(sepp_net.__file__).resolve().parent
@@ -78,7 +78,7 @@ def test_no_module_reaches_into_private_attributes():
             for m in re.finditer(r"\b(\w+)\.(_[a-z]\w*)", line):
                 if m.group(1) not in OWN and not line.lstrip().startswith("#"):
                     found.append(f"{path.relative_to(ROOT)}:{n}: {m.group(0)}")
-    allowed = {"netlist.py"}               # the loader builds its Netlist (same module)
+    allowed = {"netlist/load.py"}         # the loader builds its Netlist (same package)
     found = [f for f in found if f.split(":")[0] not in allowed]
     assert found == []
 

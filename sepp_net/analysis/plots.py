@@ -2,12 +2,11 @@
 legend entry, the model's name in the title, one curve per quantity)."""
 from __future__ import annotations
 
-import re
-
 import numpy as np
 
+from ..domains import port_variable
 from ..plot import display, figure, finish, labelled, plain_log_ticks, saved, titled
-from ..units import to_si
+from ..units import number_of, to_si, written_unit
 
 
 def _amount(value: float, unit: str, fmt: str = ".3g") -> str:
@@ -113,10 +112,12 @@ def plot_sweep(table, varied: list[str], path=None, title: str = "", units=None)
     groups: dict[tuple, list[dict]] = {}
     for row in table:
         groups.setdefault(tuple(row.get(o) for o in others), []).append(row)
+    written = written_unit(r.get(x_name) for r in table)    # kp in V/bar stays V/bar
     fx, _ = display(units.get(x_name, "1"))
     for ax, col in zip(axes, metric_cols):
         for key, rows in groups.items():
-            xs = np.array([_num(r.get(x_name)) for r in rows]) * fx
+            xs = np.array([number_of(r.get(x_name)) if written else
+                           _num(r.get(x_name)) * fx for r in rows])
             ys = np.array([_num(r.get(col)) for r in rows])
             order = np.argsort(xs)
             label = ", ".join(_value_label(o, v, units) for o, v in zip(others, key)) or None
@@ -127,39 +128,41 @@ def plot_sweep(table, varied: list[str], path=None, title: str = "", units=None)
     for ax in axes[len(metric_cols):]:
         ax.set_visible(False)
     for ax in axes[max(0, len(metric_cols) - ncols):len(metric_cols)]:
-        ax.set_xlabel(labelled(x_name, units.get(x_name, "1")))
+        ax.set_xlabel(f"{x_name} [{written}]" if written else
+                      labelled(x_name, units.get(x_name, "1")))
         ax.tick_params(labelbottom=True)   # the lowest panel of a column, above a hidden one
     if title:
         fig.suptitle(title)
     return saved(fig, path)
 
 
-def plot_step(t, y, metrics: dict, t_step: float = 0.0, path=None, title: str = "",
+def plot_step(t, y, metrics, *, t_step: float = 0.0, path=None, title: str = "",
               name: str = "y", unit: str = "1"):
-    """A step response with its T63, T90, Td and Ts marked (metrics from step_metrics)."""
+    """A step response with its T63, T90, Td and Ts marked (``metrics``: the
+    :class:`~sepp_net.analysis.metrics.StepMetrics` of ``y``)."""
     f, label = display(unit)
     t, y = np.asarray(t), np.asarray(y) * f
     fig = figure()
     ax = fig.subplots()
     ax.plot(t, y, color="C2", label=labelled(name, unit))
-    final = metrics["final"] * f
+    final = metrics.final * f
     before = np.nonzero(t <= t_step)[0]
     y0 = y[before[-1]] if len(before) else y[0]
     change = final - y0
     for key, frac in [("Td", 0.05), ("T63", 0.632), ("T90", 0.90)]:
-        tk = metrics.get(key)
-        if tk is not None and np.isfinite(tk):
+        tk = getattr(metrics, key)
+        if np.isfinite(tk):
             ax.plot([t_step + tk], [y0 + frac * change], "ko", ms=4)
             ax.annotate(f"{key} = {tk:.3g} s", (t_step + tk, y0 + frac * change),
                         textcoords="offset points", xytext=(6, -10), fontsize="small")
-    ts = metrics.get("Ts")
-    if ts is not None and np.isfinite(ts):
+    ts = metrics.Ts
+    if np.isfinite(ts):
         ax.axvline(t_step + ts, ls=":", lw=1, color="gray")
         ax.axhspan(final - 0.02 * abs(change), final + 0.02 * abs(change), color="gray",
                    alpha=0.15, label="2 % band")
         ax.annotate(f"Ts = {ts:.3g} s", (t_step + ts, y0 + 0.3 * change),
                     textcoords="offset points", xytext=(4, 0), fontsize="small")
-    over = metrics.get("overshoot", 0)
+    over = metrics.overshoot
     ax.set_title((title or f"step response of {name}")
                  + (f", overshoot {over:.3g} %" if over > 0.05 else ""))
     finish(ax, "time [s]", labelled(name, unit))
@@ -198,25 +201,14 @@ def _num(v):
 
 
 # -- units of CSV columns ----------------------------------------------------------------
-_RULES = [
-    (r"(^|\.)(p|p[A-Z0-9_].*|pressure)$", "Pa"),
-    (r"(^|\.)T$", "K"),
-    (r"(^|\.)(x|pos|position|s)$", "m"),
-    (r"(^|\.)(v|vel|velocity)$", "m/s"),
-    (r"(^|\.)m_flow$", "kg/s"),
-    (r"(^|\.)(f|F|force)$", "N"),
-    (r"(^|\.)(u|ref|y|e|error|cmd|u_ref)$", "V"),
-    (r"(^|\.)(phi|angle|theta)$", "rad"),
-    (r"(^|\.)m$", "kg"),
-]
-
-
 def guess_unit(name: str, values=None) -> str:
-    """A unit for a CSV column from its name (``pA`` -> Pa, ``x`` -> m ...): CSV files
-    carry no units. Pressures are only guessed when the values look like Pa (> 1000)."""
-    for pattern, unit in _RULES:
-        if re.search(pattern, name):
-            if unit == "Pa" and values is not None and np.nanmax(np.abs(values)) < 1e3:
-                continue
-            return unit
-    return "1"
+    """A unit for a CSV column that carries none, from the registered domains'
+    declarations (no netlist given): a column whose last part names a port variable of a
+    domain (``cylinder.A.p`` -> Pa, ``x`` -> m, ``valve.A.m_flow`` -> kg/s) takes its unit,
+    unless its values stay below 1e-3 of the variable's nominal scale (a ``p`` of 0.5 is
+    no pressure in Pa); any other column is a pure number ("1")."""
+    v = port_variable(name)
+    if v is None:
+        return "1"
+    peak = float(np.nanmax(np.abs(values))) if values is not None and len(values) else 0.0
+    return "1" if 0.0 < peak < 1e-3 * v.nominal else v.unit

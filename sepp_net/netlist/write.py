@@ -16,6 +16,7 @@ from pathlib import Path
 
 import yaml
 
+from ..units import P_ATM
 from .edit import Text, flow, scalar
 from .expr import Expr
 
@@ -78,6 +79,8 @@ def _generated(net) -> str:
     doc = {"name": net.name}
     if net.description:
         doc["description"] = net.description
+    if net.ambient != P_ATM:
+        doc["ambient"] = {"p": net.ambient}
     if net.parameters:
         doc["parameters"] = {k: p.written if p.written is not None else
                              (p.value.text if isinstance(p.value, Expr) else p.value)
