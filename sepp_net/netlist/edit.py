@@ -7,13 +7,13 @@ netlist is validated and everything the edit did not touch -- comments, key orde
 or block style, alignment, line breaks -- is as the user wrote it. A netlist built by
 hand gets its text first (:mod:`.write`). The edits::
 
-    net.add("lag", "signal.FirstOrder", k=1, tau="20 ms")   # a component
-    net.connect("lag.y", "valve.u")                          # a new node
-    net.reroute("valve.u", "lag.u")        # lag.u where valve.u was connected
-    net.join("cylinder.A", "leak.a")       # leak.a into the node of cylinder.A
-    net.set_values({"valve.area": "7 mm^2"})
-    net.set_output("x", "cylinder.x")
-    net.set_measured("x", step=1e-4)       # a field of a ``measured:`` entry
+    net.add("lag", "example.Lag", tau="20 ms")   # a component
+    net.reroute("plant.u", "lag.u")        # lag.u where plant.u was connected
+    net.connect("lag.y", "plant.u")        # a new node
+    net.join("tank.a", "leak.a")           # leak.a into the node of tank.a
+    net.set_values({"orf.size": "2 mm"})
+    net.set_output("y", "plant.y")
+    net.set_measured("y", step=1e-4)       # a field of a ``measured:`` entry
     net.remove("lag")                      # with its connection ends
 
 Each either succeeds or raises :class:`~sepp_net.errors.NetlistError` and leaves the
