@@ -78,6 +78,9 @@ class _Work:
     def edit(self):
         if not self.copied:
             new = copy.copy(self.net)
+            new.source = None            # the compiled view: edited in memory, never written
+            new.compiled_from = self.net  # the user's netlist, as loaded
+            new.top_level = dict(self.net.top_level)
             new.components = dict(self.net.components)
             new.connections = list(self.net.connections)
             new.outputs = dict(self.net.outputs)

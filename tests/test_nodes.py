@@ -112,3 +112,16 @@ def test_zero_port_volumes_leave_the_node_algebraic(capsys, tmp_path):
     path.write_text(yaml.safe_dump(d, sort_keys=False))
     assert main(["check", str(path)]) == 0
     assert "its port volumes are 0" in capsys.readouterr().out
+
+
+def test_the_node_rule_leaves_the_users_netlist_as_loaded():
+    """compile() adds node volumes to a copy: the loaded netlist keeps its text and
+    components, writes unchanged, and a Model still stands for its file (diagnose)."""
+    from sepp_net.calibrate.inputs import netlist_file
+    path = Path(__file__).resolve().parent.parent / "netlists" / "reciprocating_cylinder.yaml"
+    net = sepp_net.load(path)
+    before = (dict(net.top_level), list(net.components), net.to_yaml())
+    model = sepp_net.compile(net)
+    assert any(n.startswith("node_") for n in model.netlist.components)
+    assert (dict(net.top_level), list(net.components), net.to_yaml()) == before
+    assert netlist_file(model) == path

@@ -22,6 +22,7 @@ def netlist_file(model_or_netlist) -> Path:
     if isinstance(model_or_netlist, (str, Path)):
         return Path(model_or_netlist)
     net = getattr(model_or_netlist, "netlist", model_or_netlist)
+    net = getattr(net, "compiled_from", None) or net    # a Model's: before the node rule
     if not isinstance(net, Netlist):
         raise UserError(f"diagnose: the model is a netlist path, a Netlist or a Model, not "
                         f"{type(model_or_netlist).__name__}")

@@ -142,6 +142,7 @@ class Netlist(Editing, Writing):
         self.top_level: dict[str, str] = {}
         self.measured: Any = None            # the ``measured:`` block as written (calibrate)
         self.source: str | None = None       # the YAML text; None: built by hand
+        self.compiled_from: Netlist | None = None   # the node rule's view: the user's netlist
         self.path: Path | None = None        # the file it was read from
 
     # -- building by hand ------------------------------------------------------------------
