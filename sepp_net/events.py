@@ -134,7 +134,7 @@ class EventRunner:
                              for k, t in enumerate(times)], dtype=bool)
             if keep.any():
                 rec.add(np.asarray(times)[keep], xf[:, keep], zf[:, keep], p_fail)
-            exc.record = rec
+            exc.record, exc.events = rec, events      # the partial result keeps both
             raise
         return rec, events
 

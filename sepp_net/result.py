@@ -55,6 +55,7 @@ class Result:
         self.units = dict(units or {})
         self.meta = dict(meta or {})
         self.events: list[Event] = []  # discrete events of the run, in order of time
+        self.failure: dict | None = None   # a failed run's {"time", "message"} (partial)
 
     @property
     def names(self) -> list[str]:
@@ -103,7 +104,8 @@ class Result:
         """CSV with header ``time,`` + names (SI units); written atomically if ``path``.
         ``units=True`` writes each header as ``name [unit]`` (``time [s],x [m],p [Pa abs]``);
         :meth:`from_csv` reads both forms. A run with discrete events ends with a commented
-        footer, one line per event: ``# event,TIME,COMPONENT,NAME``."""
+        footer, one line per event: ``# event,TIME,COMPONENT,NAME``; the partial result of a
+        failed run ends with ``# failed: the run stopped at t = ... s; ...``."""
         names = list(names or self.recorded)
         self.load(names)
         cols = [self.time] + [self[n] for n in names]
@@ -117,6 +119,11 @@ class Result:
             buf.write("# events: time [s], component, event\n")
             buf.writelines(f"# event,{e.time:.12g},{e.component},{e.name}\n"
                            for e in self.events)
+        if self.failure:
+            last = f"{self.time[-1]:.12g}" if len(self.time) else "none"
+            buf.write(f"# failed: the run stopped at t = {self.failure['time']:.12g} s; the "
+                      f"last point written is t = {last} s; "
+                      f"{self.failure['message'].replace(chr(10), ' ')}\n")
         text = buf.getvalue()
         if path is not None:
             write_atomic(path, text)
@@ -147,6 +154,11 @@ class Result:
                   names=list(data))
         res.events = [Event(float(r[1]), r[2], r[3]) for r in notes
                       if r[0] == "# event" and len(r) == 4]
+        failed = [",".join(r) for r in notes if r[0].startswith("# failed: ")]
+        stopped = re.search(r"stopped at t = (\S+) s", failed[0]) if failed else None
+        if stopped:          # a partial result: plot marks where the run failed
+            res.failure = {"time": float(stopped.group(1)),
+                           "message": failed[0].removeprefix("# failed: ")}
         return res
 
     def __repr__(self):

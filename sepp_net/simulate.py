@@ -23,6 +23,7 @@ from .compiler import DAE, compile_netlist
 from .component import Component
 from .errors import NetlistError, SolverError
 from .events import EventRunner
+from .failure import HINT as FAILURE_HINT, dominant, mark
 from .netlist import SIM_DEFAULTS, Expr, Netlist
 from .result import Result
 from .names import internal_name
@@ -41,7 +42,7 @@ def compile(net: Netlist, *, frozen=None) -> "Model":  # noqa: A001 - the public
     :class:`~sepp_net.values.PlausibilityWarning`, once."""
     dae = compile_netlist(net)
     warn_once(net, plausibility_notes(net, dae.param_units))
-    return Model(net, dae, frozen=frozen)
+    return Model(dae.netlist or net, dae, frozen=frozen)   # with the node rule's volumes
 
 
 def _frozen_dae(dae: DAE, frozen):
@@ -310,6 +311,8 @@ class Model:
         except SolverError as exc:
             if getattr(exc, "record", None) is not None:
                 exc.partial = self._result(*exc.record.arrays(full), {})
+                exc.partial.events = list(getattr(exc, "events", []))
+                mark(exc)           # the CSV footer and the figure say where it stopped
             raise
         meta = {"wall_time": _time.perf_counter() - start, "steps": steps[0], "t_end": t_end,
                 "segments": len(cuts) - 1, "rtol": sim["rtol"]}
@@ -400,19 +403,19 @@ class Model:
             for lst, v in zip(done, (times[idx], xf, zf)):
                 lst.append(v)
             x, z, t_last = xf[:, -1], zf[:, -1], float(times[idx][-1])
-        culprits = []
-        if self.dae.states:
-            f = ca.Function("f", [self.dae.t, self._x, self.dae.z, self.dae.p], [self._ode])
-            rate = np.abs(np.array(f(t_last, x, z, p)).ravel()) / self.nominal[:self.nx]
-            bad = np.where(~np.isfinite(rate))[0].tolist() or np.argsort(-rate)[:3].tolist()
-            culprits = [f"{self.dae.states[k].name} = {x[k]:.4g}" for k in bad]
         error = SolverError(f"the integrator (IDAS) failed{' with ' + flag if flag else ''} "
-                            f"in [{ta:g}, {times[-1]:g}] s", time=t_last, culprits=culprits,
-                            hint="tighter rtol, a smaller max_step, or check the parameters "
-                                 "of the components named")
+                            f"in [{ta:g}, {times[-1]:g}] s", time=t_last,
+                            culprits=dominant(self, t_last, x, z, p), hint=FAILURE_HINT)
         if done[0]:
             error.points = (np.concatenate(done[0]), np.hstack(done[1]), np.hstack(done[2]), p)
         return error
+
+    def initialise(self, *, params: dict | None = None, **tolerances) -> Result:
+        """The start of a run as ``check`` makes it before any run: consistent values at
+        t = 0 and IDAS's first steps, to 1 µs (or t_end if shorter); raises the
+        SolverError a run would, naming what dominates the failing step."""
+        t1 = min(1e-6, {**DEFAULTS, **self.netlist.simulation}["t_end"])
+        return self.simulate(t_end=t1, output_step=t1, params=params, **tolerances)
 
     def _result(self, T, X, Z, pvec, meta) -> Result:
         """A Result whose variables are evaluated on demand (states are copied)."""
@@ -455,10 +458,12 @@ class Model:
         return out
 
     def recorded(self) -> list[str]:
-        """What the CSV holds: outputs aliases, then the record list or the states."""
+        """What the CSV holds: outputs aliases, then the record list or the states (but
+        those of the node storages the node rule added: record them by name)."""
         names = list(self.dae.aliases)
-        rest = self.netlist.record if self.netlist.record is not None else list(
-            self._state_names)
+        added = tuple(f"{n.component}." for n in self.dae.node_notes if n.component)
+        rest = self.netlist.record if self.netlist.record is not None else [
+            n for n in self._state_names if not (added and n.startswith(added))]
         return names + [n for n in rest if n not in names]
 
     @property

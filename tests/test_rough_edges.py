@@ -16,7 +16,7 @@ no ``simulate --output-step``                          test_ux::test_simulate_ou
 variable                                               test_ux::test_bode_old_output_flag_still_works_with_a_note,
                                                        test_output_means_a_file_in_every_command,
                                                        test_static_output_with_y_is_the_table (here)
-``apply_effect(doc, "netlists", eff, None, {...})``    test_ux::test_apply_effect_takes_its_options_by_keyword,
+``apply_effect(net, eff, None, {...})``                 test_ux::test_apply_effect_takes_its_options_by_keyword,
 bare positional arguments                              test_api_style::test_every_option_is_keyword_only
 ``sepp_net.analysis.linearize`` hides the module       test_the_linearisation_module_is_not_hidden (here)
 ``check`` reports "4 connection sets" for 2            test_ux::test_check_explains_its_connection_sets

@@ -5,6 +5,7 @@ import difflib
 import importlib.util
 import re
 import sys
+from collections.abc import Mapping
 from pathlib import Path
 
 import yaml
@@ -15,13 +16,14 @@ from ..errors import NetlistError, Problems
 from ..names import internal_name
 from ..units import UnitError, described, is_gauge, to_si
 
+from .edit import reader
 from .expr import Expr
 from .model import (Connection, Import, Loc, NetParam, Netlist, net_param)
 from .read import Node, parse_yaml, plain
 
 # -- loading ------------------------------------------------------------------------------
 _TOP_KEYS = ("name", "description", "imports", "parameters", "components", "connections",
-             "outputs", "inputs", "record", "simulation", "ports", "plot", "ambient",
+             "outputs", "inputs", "record", "simulation", "ports", "plot", "ambient", "nodes",
              "measured")        # read by the diagnosis: sepp_net/calibrate/measure.py
 _SIM_KEYS = {"t_end": "s", "output_step": "s", "rtol": "1", "atol": "1", "max_step": "s"}
 # the values of the settings a netlist leaves out (docs/netlist_format.md, simulation)
@@ -39,25 +41,40 @@ def _read(path: Path) -> str:
                            file=str(path)) from None
 
 
-def load(path: str | Path, *, _stack: tuple = ()) -> Netlist:
+def load(path: str | Path) -> Netlist:
     """Read and validate a YAML netlist; raises :class:`NetlistError` listing every mistake."""
-    path = Path(path)
-    net = _load_text(_read(path), path, str(path), _stack)
+    return _load_file(Path(path), ())
+
+
+def _load_file(path: Path, stack: tuple) -> Netlist:
+    """:func:`load`; ``stack``: the files of the subsystems being loaded (a file that
+    includes itself is an error, not a recursion)."""
+    net = _load_text(_read(path), path, str(path), stack)
     net.source_files.insert(0, path)
+    net.path = path
     return net
 
 
-def load_document(doc: dict, base_dir: str | Path, name: str = "document") -> Netlist:
-    """Validate a netlist given as a Python mapping (e.g. one a program generated).
+def load_document(doc: Mapping | str, base_dir: str | Path, name: str = "document") -> Netlist:
+    """Validate a netlist given as a Python mapping (e.g. one a program generated) or as
+    YAML text.
 
     ``imports:`` and subsystem files are relative to ``base_dir``; errors name the file
     ``<name>`` and the line of the document as YAML would print it.
     """
-    text = yaml.safe_dump(doc, sort_keys=False, allow_unicode=True)
+    text = doc if isinstance(doc, str) else yaml.safe_dump(dict(doc), sort_keys=False,
+                                                           allow_unicode=True)
     return _load_text(text, Path(base_dir) / f"{name}.yaml", f"<{name}>", ())
 
 
-def _load_text(text: str, path: Path, file: str, _stack: tuple) -> Netlist:
+@reader
+def load_text(text: str, base_dir: str | Path, file: str) -> Netlist:
+    """The netlist of YAML ``text`` whose files are relative to ``base_dir``; messages
+    name ``file`` (how an edited netlist is validated again, :mod:`.edit`)."""
+    return _load_text(text, Path(base_dir) / "netlist.yaml", file, ())
+
+
+def _load_text(text: str, path: Path, file: str, stack: tuple) -> Netlist:
     root = parse_yaml(text, file)
     if not isinstance(root.value, dict):
         raise NetlistError("a netlist is a mapping with 'components:' and 'connections:'",
@@ -74,6 +91,8 @@ def _load_text(text: str, path: Path, file: str, _stack: tuple) -> Netlist:
                   _text(top.get("description", Node("", 1)), "'description'", file, problems)
                   or "", file=file)
     net.base_dir = path.parent
+    net.source = text
+    net.measured = plain(top["measured"]) if "measured" in top else None
     _read_imports(net, top.get("imports"), path, problems)
     _read_ambient(net, top.get("ambient"), problems)      # before any value is read
     _check_names(top.get("parameters"), "netlist parameter", file, problems)
@@ -115,8 +134,9 @@ def _load_text(text: str, path: Path, file: str, _stack: tuple) -> Netlist:
             type_name = _text(raw.pop("type"), "'type'", file, problems, name)
             if type_name is None:
                 continue
+            net.top_level[name] = type_name
             if type_name == "subsystem":
-                _add_subsystem(net, name, raw, loc, path, _stack, problems)
+                _add_subsystem(net, name, raw, loc, path, stack, problems)
             else:
                 net._make_component(name, type_name, raw, loc, problems)
 
@@ -134,8 +154,9 @@ def _load_text(text: str, path: Path, file: str, _stack: tuple) -> Netlist:
                     problems.add("a connection is a list of two or more ports", file, node.line,
                                  hint="- [valve.A, cylinder.A]")
                     continue
-                ends = [net._resolve_ref(plain(e), loc, problems) for e in node.value]
-                net.connections.append(Connection(ends, loc))
+                refs = [plain(e) for e in node.value]
+                ends = [net._resolve_ref(r, loc, problems) for r in refs]
+                net.connections.append(Connection(ends, loc, tuple(map(str, refs))))
 
     _read_outputs(net, top.get("outputs"), problems)
     _read_plot(net, top.get("plot"), problems)
@@ -143,6 +164,7 @@ def _load_text(text: str, path: Path, file: str, _stack: tuple) -> Netlist:
     _read_record(net, top.get("record"), problems)
     _read_ports(net, top.get("ports"), problems)
     _read_simulation(net, top.get("simulation"), problems)
+    _read_nodes(net, top.get("nodes"), problems)
     check_bindings(net, parameter_dims(net), problems)
     problems.raise_if_any()
     return net
@@ -323,6 +345,28 @@ def _read_simulation(net: Netlist, node, problems):
                          hint="a larger output_step or a shorter t_end")
 
 
+def _read_nodes(net: Netlist, node, problems):
+    """``nodes: {algebraic: all}`` or ``{algebraic: [valve.A, ...]}`` (one port of each
+    node): nodes the node rule leaves without a port volume (sepp_net/nodes.py)."""
+    nodes = _section(node, dict, "'nodes' must be a mapping, e.g. nodes: {algebraic: all}",
+                     net.file, problems, "nodes: {algebraic: all} or {algebraic: [valve.A]}")
+    for key, item in (nodes or {}).items():
+        if key != "algebraic":
+            problems.add(f"unknown nodes setting '{key}'", net.file, item.line,
+                         hint="allowed: algebraic (all, or a list of one port per node)")
+            continue
+        value = plain(item)
+        net.nodes_line = item.line
+        if value == "all":
+            net.algebraic_nodes = True
+        elif isinstance(value, list):
+            loc = Loc(net.file, item.line)
+            net.algebraic_nodes = {net._resolve_ref(v, loc, problems) for v in value}
+        else:
+            problems.add(f"nodes: algebraic must be 'all' or a list of ports, not {value!r}",
+                         net.file, item.line, hint="nodes: {algebraic: [valve.A]}")
+
+
 def _read_ambient(net: Netlist, node, problems):
     """``ambient: {p: 1.013 bar}`` -- the absolute pressure the netlist's gauge values
     (``barg``, ``psig``) are read against; default 1 atm (docs/netlist_format.md,
@@ -429,7 +473,7 @@ def _add_subsystem(net: Netlist, name, raw: dict[str, Node], loc, path: Path, st
         problems.add(f"subsystem '{sub_path.name}' includes itself", loc.file, fnode.line, name)
         return
     try:
-        sub = load(sub_path, _stack=stack + (path.resolve(),))
+        sub = _load_file(sub_path, stack + (path.resolve(),))
     except NetlistError as exc:
         problems.items.extend(exc.problems)
         problems.add(f"subsystem file '{fnode.value}' has errors (listed above)", loc.file,
