@@ -1,9 +1,7 @@
 """Result of a run: time series by name, CSV export (atomic), run metadata."""
 from __future__ import annotations
 
-import csv
 import io
-import re
 from pathlib import Path
 
 from dataclasses import dataclass
@@ -12,9 +10,6 @@ import numpy as np
 
 from .errors import UserError, unknown_name
 from .outputs import write_atomic  # noqa: F401 (re-exported: the one way files are written)
-
-
-_HEADER_UNIT = re.compile(r"(.*?)(?: \[([^\]]*)\])?")    # "x [m]" -> x, m; "x" -> x
 
 
 def pandas():
@@ -138,21 +133,25 @@ class Result:
                             index=pd.Index(self.time, name="time"))
 
     @classmethod
-    def from_csv(cls, path: str | Path) -> "Result":
-        """Read a CSV written by :meth:`to_csv` (or measured data of that shape)."""
-        with open(path, newline="") as fh:
-            rows = list(csv.reader(fh))
-        notes = [r for r in rows if r and r[0].startswith("#")]
-        rows = [r for r in rows if not (r and r[0].startswith("#"))]
-        header, body = rows[0], np.array(rows[1:], dtype=float)
-        split = [_HEADER_UNIT.fullmatch(h.strip()) for h in header]
-        header = [m.group(1) for m in split]
-        units = {m.group(1): m.group(2) for m in split if m.group(2) and m.group(1) != "time"}
-        data = {n: body[:, i] for i, n in enumerate(header) if n != "time"}
-        res = cls(body[:, header.index("time")], data, {}, list(data), units=units,
-                  names=list(data))
-        res.events = [Event(float(r[1]), r[2], r[3]) for r in notes
-                      if r[0] == "# event" and len(r) == 4]
+    def from_csv(cls, path: str | Path, *, units: dict[str, str] | None = None,
+                 rename: dict[str, str] | None = None) -> "Result":
+        """Read a CSV written by :meth:`to_csv`, or measured data of that shape: a
+        ``time`` column [s], values in SI unless the header says ``x [mm]`` or ``units``
+        does (``{"x": "mm", "pA": "barg"}``), converted to SI when read; ``rename`` maps
+        the file's column names to the ones wanted (``{"Pos_mm": "x"}``). The events of
+        the footer come back as ``events``; ``meta`` says where the data came from
+        (``file``, ``header_line``, ``written_units``, ``lines``). Every mistake is a
+        :class:`~sepp_net.csvdata.DataError` naming the file, line and column
+        (:mod:`sepp_net.csvdata`)."""
+        from .csvdata import read_table, si_unit
+        table = read_table(path, units=units, rename=rename)
+        names = list(table.columns)
+        res = cls(table.time, table.columns, {}, names, names=names,
+                  units={n: si_unit(u) for n, u in table.written.items()},
+                  meta={"file": table.file, "header_line": table.header_line,
+                        "written_units": dict(table.written), "lines": table.lines})
+        res.events = [Event(float(r[1]), r[2], r[3]) for r in table.comments
+                      if len(r) == 4 and r[0] == "# event"]
         return res
 
     def __repr__(self):

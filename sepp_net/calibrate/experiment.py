@@ -21,8 +21,8 @@ import numpy as np
 
 from ..simulate import compile as compile_model
 from . import effects as fx
-from .data import (STANDARD_ATMOSPHERE, DataError, Measured, check_unit, closest,
-                   noise_sigma, signal_scale)
+from ..csvdata import STANDARD_ATMOSPHERE, DataError, closest
+from .data import Measured, check_unit, measured, noise_sigma, signal_scale
 from .effect import play_signal, unique_name
 from .measure import Reading, lattice_step, quantised_sigma, readings
 
@@ -197,9 +197,11 @@ def _fit_index(n: int, fit_points: int) -> np.ndarray:
     return index if index[-1] == n - 1 else np.append(index, n - 1)
 
 
-def prepare(netlist: str | Path, data: Measured, signals: list[str] | None = None,
+def prepare(netlist: str | Path, data, signals: list[str] | None = None,
             drive: list[str] | None = None, fit_points: int = FIT_POINTS):
-    """Check netlist and data against each other; the nominal model and the experiment."""
+    """Check netlist and data (a :class:`~sepp_net.Result`, e.g. ``Result.from_csv``,
+    or :class:`.Measured`) against each other; the nominal model and the experiment."""
+    data = measured(data)
     path = Path(netlist)
     doc = original = fx.read_doc(path)
     drive = list(drive or [])

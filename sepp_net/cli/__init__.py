@@ -1,6 +1,8 @@
-"""The ``sepp-net`` command: one module per command family (``main``: simulate, check,
-components; ``analysis``: sweep, bode, steady, static, plot; ``diagnose``: effects,
-diagnose; ``fmu``: export). Nothing outside this package imports it."""
-from .main import main
+"""The ``sepp-net`` command: one module per command family (``simulate``, ``check``,
+``components``, ``sweep``; ``analysis``: bode, steady, static; ``plot``; ``effects``;
+``diagnose``; ``export``), the shared parser, argument types and common flags in
+``common``, the registry and the exit codes in ``main``. Nothing outside this package
+imports it (tests/test_imports.py)."""
+from .main import build_parser, main
 
-__all__ = ["main"]
+__all__ = ["build_parser", "main"]

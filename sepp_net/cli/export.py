@@ -1,12 +1,13 @@
-"""Subcommand ``sepp-net export NETLIST --fmu model.fmu`` (docs/fmu.md)."""
+"""``sepp-net export NETLIST -o MODEL.fmu``: an FMI 2.0 FMU (docs/fmu.md)."""
 from __future__ import annotations
+
+from .common import add_output, load_model
 
 
 def cmd_export(args) -> None:
-    from .. import compile, load
     from ..fmu import export_fmu
-    model = compile(load(args.netlist))
-    path = export_fmu(model, args.fmu)
+    model = load_model(args.netlist)
+    path = export_fmu(model, args.output)
     counts = model.dae.counts
     print(f"wrote {path}: FMI 2.0 Model Exchange and Co-Simulation, "
           f"{counts['states']} states, {len(model.dae.aliases)} outputs, "
@@ -14,11 +15,9 @@ def cmd_export(args) -> None:
 
 
 def register(sub) -> None:
-    """Add ``export`` to the ``sepp-net`` parser."""
     p = sub.add_parser("export", help="export a netlist as an FMI 2.0 FMU",
                        description="Write an FMI 2.0 FMU (Model Exchange and Co-Simulation) "
                        "compiled from the model's CasADi C code (needs a C compiler).")
     p.add_argument("netlist")
-    p.add_argument("-o", "--output", "--fmu", dest="fmu", required=True, metavar="MODEL.fmu",
-                   help="the FMU file to write (-o/--output as in every command; --fmu)")
+    add_output(p, "MODEL.fmu", "the FMU file to write", required=True)
     p.set_defaults(func=cmd_export)

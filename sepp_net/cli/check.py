@@ -1,0 +1,38 @@
+"""``sepp-net check NETLIST``: validate a netlist and print its size."""
+from __future__ import annotations
+
+from .common import load_model
+
+
+def cmd_check(args):
+    model = load_model(args.netlist)
+    model.param_vector()          # every parameter value resolves and is within its bounds
+    c = model.dae.counts
+    print(f"{args.netlist}: ok: " + ", ".join(f"{v} {k}" for k, v in c.items())
+          + f", {len(model.param_names)} parameters")
+    joined = joined_sets(model.netlist)
+    print(f"  {c['connection sets']} connection sets: {joined} joined by connections:, "
+          f"{c['connection sets'] - joined} other (a port left open, or joined inside a "
+          "composite, is a set of its own)")
+    for imp in model.netlist.imports:    # imports run code: say which (docs/reliability.md)
+        outside = " (outside the netlist's folder)" if imp.outside else ""
+        print(f"{imp.loc.file}:{imp.loc.line}: runs code from {imp.path}{outside}")
+    from ..values import bare_number_notes
+    for note in bare_number_notes(model.netlist):   # p: 7 is 7 Pa: probably meant 7 bar
+        print(f"{note} [note]")
+
+
+def joined_sets(net) -> int:
+    """How many connection sets the netlist's ``connections:`` make (entries sharing a
+    port are one set)."""
+    import networkx as nx
+    graph = nx.Graph()
+    for conn in net.connections:
+        nx.add_path(graph, conn.ends)
+    return nx.number_connected_components(graph)
+
+
+def register(sub) -> None:
+    p = sub.add_parser("check", help="validate a netlist and print its size")
+    p.add_argument("netlist")
+    p.set_defaults(func=cmd_check)

@@ -1,0 +1,47 @@
+"""``sepp-net simulate NETLIST``: run, write the recorded variables (CSV) and a figure."""
+from __future__ import annotations
+
+from .common import (add_output, add_plot, add_set, add_t_end, add_y, checked_sets, duration,
+                     known, load_model, transaction, wrote)
+
+
+def cmd_simulate(args):
+    with transaction(args) as out:
+        model = load_model(args.netlist, out)
+        params = checked_sets(model, args.set)
+        if args.plot and not args.y:
+            from ..plot import check_panels
+            check_panels(model)              # a wrong plot: entry stops before the run
+        y = known(model.names, args.y, "--y") if args.plot else []   # and so does a wrong --y
+        res = model.simulate(t_end=args.t_end, output_step=args.output_step, params=params,
+                             jit=args.jit)
+        m = res.meta
+        print(f"{model.netlist.name}: simulated {m['t_end']:g} s in {m['wall_time']:.3f} s "
+              f"wall, {m['steps']} steps, {len(res.time)} points"
+              + (f", {len(res.events)} events (in the CSV footer)" if res.events else ""))
+        if args.summary:
+            from ..analysis.energy import air_consumption_report
+            print(air_consumption_report(model, res))
+        if args.output:
+            res.to_csv(args.output, units=args.header_units)
+        if args.plot:
+            res.plot(args.plot, names=y or None)
+    wrote(args.output, args.plot)
+
+
+def register(sub) -> None:
+    p = sub.add_parser("simulate", help="simulate a netlist")
+    p.add_argument("netlist")
+    add_output(p, "OUT.csv", "write the recorded variables (CSV)")
+    add_set(p)
+    add_t_end(p)
+    p.add_argument("--output-step", type=duration, help="output grid step [s] (default: "
+                   "the netlist's simulation: output_step)")
+    p.add_argument("--header-units", action="store_true", help="CSV header 'name [unit]' "
+                   "(time [s],x [m],...) instead of the bare names")
+    add_plot(p)
+    add_y(p, "what --plot draws, one panel per unit (default: the netlist's plot: panels, "
+          "else its outputs by unit)")
+    p.add_argument("--summary", action="store_true", help="air consumption and energy")
+    p.add_argument("--jit", action="store_true", help="compile the model to C (needs gcc)")
+    p.set_defaults(func=cmd_simulate)

@@ -1,0 +1,254 @@
+"""Time-series CSV files: read, validate and convert to SI (one reader for every command).
+
+:meth:`sepp_net.Result.from_csv` is the public way in; ``plot`` reads a result CSV and
+``diagnose`` measured data through it.
+
+Format: a header line with a ``time`` column [s] and one column per signal; any sampling
+(need not be uniform; time increases strictly); lines starting with ``#`` are comments
+(kept: a result's event footer is one). Values are in SI units (m, Pa absolute, V, m/s)
+unless a column says its unit in the header, ``x [mm]``, ``pA [bar]``, or ``pA [bar(g)]``
+/ ``pA [barg]`` for gauge pressure (relative to the standard atmosphere, 101325 Pa), or
+``units=`` gives it (``--units x=mm,pA=barg``); ``rename=`` maps the file's column names
+to the ones wanted (``--map Pos_mm=x``). The values are converted to SI when read. Every
+mistake is a :class:`DataError` (exit status 2) that names the file, the line and the
+column.
+"""
+from __future__ import annotations
+
+import csv
+import difflib
+import math
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .errors import UserError
+from .units import ANY, UnitError, named_unit_of, to_si, unit, ureg
+
+STANDARD_ATMOSPHERE = 101325.0   # Pa (ISO 2533): the zero of a gauge pressure
+_UNIT_IN_HEADER = re.compile(r"^(.*?)\s*\[([^\]]*)\]$")
+_GAUGE = re.compile(r"^(.*?)\s*(?:\(g\)|g)$")
+
+
+class DataError(UserError):
+    """A mistake in a data file (exit status 2)."""
+
+
+@dataclass
+class Table:
+    """A CSV file as read: ``time`` and ``columns`` in SI, where each came from."""
+    file: str
+    header_line: int               # the file's line that names the columns
+    time: np.ndarray
+    columns: dict[str, np.ndarray]
+    written: dict[str, str]        # the unit a column was written in (header or units=)
+    lines: np.ndarray              # the file's line of each row
+    comments: list[list[str]]      # the '#' lines, as CSV cells
+
+
+def read_table(path: str | Path, *, units: dict | None = None,
+               rename: dict | None = None) -> Table:
+    """Read and validate a time-series CSV; raises :class:`DataError` saying where.
+    ``units`` / ``rename``: see the module docstring."""
+    file = str(path)
+    rows, lines, comments = _rows(Path(path))
+    hline = lines[0]
+    header, written = _names_and_units(file, rows[0], hline, dict(rename or {}))
+    written.update(_checked_units(file, hline, header, units or {}, dict(rename or {})))
+    _check_header(file, header, hline)
+    body = rows[1:]
+    if len(body) < 2:
+        raise DataError(f"{file}: need at least 2 data rows, found {len(body)}")
+    values = _numbers(file, header, body, lines[1:])
+    rowlines = np.array(lines[1:])
+    for k, name in enumerate(header):
+        if written.get(name):
+            values[:, k] = _to_si(file, hline, name, written[name], values[:, k])
+    t = values[:, header.index("time")]
+    check_time(file, t, rowlines)
+    cols = {h: values[:, k].copy() for k, h in enumerate(header) if h != "time"}
+    if not cols:
+        raise DataError(f"{file}:{hline}: no columns besides 'time'")
+    return Table(file, hline, t.copy(), cols,
+                 {h: u for h, u in written.items() if u and h in cols}, rowlines, comments)
+
+
+def _to_si(file, hline, name, written, values):
+    try:
+        factor, offset = si_conversion(written)
+    except UnitError:
+        raise DataError(f"{file}:{hline}: column '{name}': unknown unit '{written}' (write "
+                        "e.g. 'x [mm]', 'pA [bar]', 'pA [barg]')") from None
+    return values * factor + offset
+
+
+def si_conversion(unit_text: str) -> tuple[float, float]:
+    """(factor, offset): SI value = written value * factor + offset for a unit as
+    written in a header or ``--units`` ("mm", "bar", "bar(g)", "barg", "psig", "degC"
+    ...); a gauge pressure is relative to the standard atmosphere; a temperature in
+    degC or degF is an affine map: the factor the size of one degree (1 K, 5/9 K), the
+    offset the SI value of 0 (273.15 K, 255.372 K). UnitError if unknown."""
+    text = unit_text.strip()
+    base = _gauge_base(text)
+    if base:
+        return to_si(f"1 {base}", "Pa"), STANDARD_ATMOSPHERE
+    offset = to_si(f"0 {text}", ANY)
+    if offset == 0.0:
+        return to_si(f"1 {text}", ANY), 0.0
+    return _degree(text), offset
+
+
+def _gauge_base(text: str) -> str | None:
+    """The pressure unit of a gauge pressure ("bar" of "barg" or "bar(g)"), else None
+    (a g that is not gauge: kg)."""
+    gauge = _GAUGE.match(text)
+    if gauge and gauge.group(1):
+        try:
+            to_si(f"1 {gauge.group(1)}", "Pa")
+            return gauge.group(1)
+        except UnitError:
+            pass
+    return None
+
+
+def si_unit(written: str) -> str:
+    """The SI unit a column written in ``written`` is read into (the values are
+    converted): the unit itself when SI (``1/s``), Pa for a gauge pressure (``bar(g)``,
+    ``psig``), else the SI unit of its dimension (mm -> m)."""
+    factor, offset = si_conversion(written)
+    if (factor, offset) == (1.0, 0.0):
+        return written.strip()
+    if offset:
+        return "Pa" if _gauge_base(written.strip()) else "K"
+    return named_unit_of(unit(written).dimensionality)
+
+
+def _degree(text: str) -> float:
+    """The SI size of one step of an offset unit (1 degC = 1 K): the difference of two
+    of its quantities is a multiplicative one (pint's delta_degC), exact."""
+    u = unit(text)
+    step = ureg.Quantity(1.0, u) - ureg.Quantity(0.0, u)
+    return float(step.to_base_units().magnitude)
+
+
+def _names_and_units(file, header, hline, rename) -> tuple[list[str], dict[str, str]]:
+    """Header cells split into names and units (``x [mm]``), names renamed."""
+    names, units = [], {}
+    for cell in header:
+        m = _UNIT_IN_HEADER.match(cell)
+        name, written = (m.group(1).strip(), m.group(2).strip()) if m else (cell, "")
+        name = rename.pop(name, name)
+        names.append(name)
+        if written:
+            units[name] = written
+    if rename:
+        old = next(iter(rename))
+        raise DataError(f"{file}:{hline}: --map {old}={rename[old]}: the data have no column "
+                        f"'{old}'" + closest(old, [c for c in header]))
+    return names, units
+
+
+def _checked_units(file, hline, names, units, rename) -> dict[str, str]:
+    """``units`` ({column: unit}) checked: known columns (by the netlist's name or the
+    file's, renamed by ``rename``); the units are checked when converted."""
+    out = {}
+    for name, text in units.items():
+        new = name if name in names else rename.get(name)
+        if new not in names:
+            raise DataError(f"{file}:{hline}: --units {name}={text}: the data have no "
+                            f"column '{name}'" + closest(name, names))
+        out[new] = text
+    return out
+
+
+def _rows(path: Path) -> tuple[list[list[str]], list[int], list[list[str]]]:
+    """The non-empty, non-comment CSV rows (cells stripped), their line numbers, and
+    the comment rows."""
+    file = str(path)
+    try:
+        text = path.read_text(encoding="utf-8-sig")     # a spreadsheet's byte order mark
+    except FileNotFoundError:
+        raise DataError(f"{file}: data file not found") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise DataError(f"{file}: cannot read the data: {exc}") from None
+    rows, lines, comments = [], [], []
+    for lineno, row in enumerate(csv.reader(text.splitlines()), start=1):
+        if row and row[0].lstrip().startswith("#"):
+            comments.append([c.strip() for c in row])
+            continue
+        if not row or all(not c.strip() for c in row):
+            continue
+        rows.append([c.strip() for c in row])
+        lines.append(lineno)
+    if not rows:
+        raise DataError(f"{file}: the data file is empty")
+    sep = next((c for c in (";", "\t") if len(rows[0]) == 1 and c in rows[0][0]), None)
+    if sep:
+        raise DataError(f"{file}:{lines[0]}: the columns are separated by "
+                        f"{'tabs' if sep == chr(9) else repr(sep)}, not commas (write the "
+                        "file as comma-separated values, with '.' as the decimal point)")
+    return rows, lines, comments
+
+
+def _check_header(file: str, header: list[str], hline: int) -> None:
+    """Every column named once, one of them 'time' (a hint when it is called 't' ...)."""
+    seen = {}
+    for k, name in enumerate(header):
+        if not name:
+            raise DataError(f"{file}:{hline}: column {k + 1} has no name")
+        if name in seen:
+            raise DataError(f"{file}:{hline}: column '{name}' appears twice "
+                            f"(columns {seen[name] + 1} and {k + 1})")
+        seen[name] = k
+    if "time" in header:
+        return
+    lower = [h.lower() for h in header]
+    close = difflib.get_close_matches("time", lower, n=1, cutoff=0.5)
+    likely = [h for h, lo in zip(header, lower)
+              if lo in ("t", "t [s]", "t_s", "time [s]", "time_s", "seconds", "sec", "s")]
+    hint = ""
+    if close or likely:
+        name = header[lower.index(close[0])] if close else likely[0]
+        hint = f"; rename '{name}' to 'time' (in seconds) or --map {name}=time"
+    raise DataError(f"{file}:{hline}: no 'time' column (columns: {', '.join(header)})"
+                    + (hint or "; the first line must name the columns, one of them "
+                               "'time' in seconds (or --map COLUMN=time)"))
+
+
+def _numbers(file: str, header: list[str], body: list[list[str]], lines: list[int]):
+    """The data rows as a float array (rows x columns), every cell a finite number."""
+    m = len(header)
+    values = np.empty((len(body), m))
+    for i, (row, lineno) in enumerate(zip(body, lines)):
+        if len(row) != m:
+            raise DataError(f"{file}:{lineno}: {len(row)} values, the header has {m} columns")
+        for k, cell in enumerate(row):
+            try:
+                v = float(cell)
+            except ValueError:
+                what = "is empty" if cell == "" else f"is not a number ('{cell}')"
+                raise DataError(f"{file}:{lineno}: column '{header[k]}' {what}") from None
+            if not math.isfinite(v):
+                raise DataError(f"{file}:{lineno}: column '{header[k]}' is {cell} "
+                                "(NaN or infinite values are not allowed: drop or "
+                                "interpolate the sample)")
+            values[i, k] = v
+    return values
+
+
+def check_time(file: str, t: np.ndarray, rowlines: np.ndarray) -> None:
+    """Time increases strictly."""
+    bad = np.where(np.diff(t) <= 0)[0]
+    if len(bad):
+        i = bad[0] + 1
+        how = "repeats" if t[i] == t[i - 1] else "goes backwards"
+        raise DataError(f"{file}:{rowlines[i]}: time {how}: t = {t[i]:g} s after "
+                        f"t = {t[i - 1]:g} s on line {rowlines[i - 1]} (time must increase "
+                        "strictly)")
+
+
+def closest(name: str, choices) -> str:
+    close = difflib.get_close_matches(name, list(choices), n=1)
+    return f" (did you mean '{close[0]}'?)" if close else ""
