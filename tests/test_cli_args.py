@@ -8,7 +8,8 @@ import time
 import pytest
 
 import sepp_net.simulate
-from sepp_net.cli.analysis import MAX_FREQUENCIES, MAX_RUNS
+from sepp_net.cli.analysis import MAX_FREQUENCIES
+from sepp_net.cli.sweep import MAX_RUNS
 from sepp_net.cli import main
 from test_cli_errors import GOOD
 
@@ -28,8 +29,8 @@ def run(capsys, *args):
     return code, out.out, out.err
 
 
-BODE = ["bode", "tank.yaml", "--input", "supply.p", "--output", "p"]
-STATIC = ["static", "tank.yaml", "--input", "supply.p", "--output", "p", "--range", "6e5:8e5"]
+BODE = ["bode", "tank.yaml", "--input", "supply.p", "--y", "p"]
+STATIC = ["static", "tank.yaml", "--input", "supply.p", "--y", "p", "--range", "6e5:8e5"]
 SWEEP = ["sweep", "tank.yaml", "--vary", "supply.p=7 bar,8 bar"]
 
 CASES = [
@@ -77,11 +78,18 @@ CASES = [
                                                          "did you mean 'supply.p'"]),
     (["sweep", "tank.yaml", "--vary", "supply.p=6 bar,7 m"], ["--vary", "dimension"]),
     (SWEEP + ["--metric", "pp"], ["--metric pp", "did you mean 'p'"]),
-    (["bode", "tank.yaml", "--input", "supply.pp", "--output", "p"], ["--input supply.pp"]),
-    (["bode", "tank.yaml", "--input", "supply.p", "--output", "pp"], ["--output pp"]),
-    (["static", "tank.yaml", "--input", "kpp", "--output", "p", "--range", "1:2"],
+    (["bode", "tank.yaml", "--input", "supply.pp", "--y", "p"], ["--input supply.pp"]),
+    (["bode", "tank.yaml", "--input", "supply.p", "--y", "pp"], ["--y pp", "'p'"]),
+    (["static", "tank.yaml", "--input", "kpp", "--y", "p", "--range", "1:2"],
      ["--input kpp", "did you mean 'kp'"]),
-    (["bode", "tank.yaml", "--input", "supply.p"], ["required", "--output"]),
+    (["bode", "tank.yaml", "--input", "supply.p"], ["required", "--y"]),
+    (BODE[:-1] + ["p,p"], ["--y p,p", "one output"]),
+    (["bode", "tank.yaml", "--input", "supply.p", "--y", ","], ["--y", "names separated"]),
+    (["simulate", "tank.yaml", "--plot", "f.png", "--y", "p,nope"], ["--y nope"]),
+    (["effects", "--json"], ["--json", "expected one argument"]),
+    (["sweep", "tank.yaml", "--no-progress"], ["unrecognized", "--no-progress"]),
+    (["export", "tank.yaml", "-o", "m.fmu", "--fmu", "n.fmu"], ["unrecognized", "--fmu"]),
+    (["simulate", "tank.yaml", "--units"], ["unrecognized", "--units"]),
     (["simulate", "tank.yaml", "--frobnicate"], ["unrecognized", "--frobnicate"]),
 ]
 

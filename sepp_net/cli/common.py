@@ -213,17 +213,18 @@ def load_model(path, out: Outputs | None = None):
     return compile(net)
 
 
-def known(choices, names: list[str] | None, flag: str, what: str = "a variable"
-          ) -> list[str]:
+def known(choices, names: list[str] | None, flag: str, what: str = "a variable", *,
+          shown: str | None = None) -> list[str]:
     """``names`` (given with ``flag``), each one of ``choices`` (the ``names`` of a model or
     a result: variables and output aliases; its ``parameters``); else exit 2 with the
-    nearest."""
+    nearest, on a line that starts with ``shown`` (default: ``FLAG NAME``)."""
     choices = list(choices)
     for n in names or []:
         if n not in choices:
             close = difflib.get_close_matches(n, choices, n=3)
-            raise UserError(f"{flag} {n}: not {what} of the model"
-                            + (f" (did you mean {' or '.join(close)}?)" if close else ""))
+            hint = " or ".join(f"'{c}'" for c in close)
+            raise UserError(f"{shown or f'{flag} {n}'}: not {what} of the model"
+                            + (f" (did you mean {hint}?)" if close else ""))
     return list(names or [])
 
 

@@ -92,7 +92,7 @@ def _check_grid(model, grid: dict, params: dict, items: list[str]) -> None:
     per run: a value out of bounds is a failed row of the table)."""
     from ..values import split_overrides
     for item, (name, values) in zip(items, grid.items()):
-        known(model.parameters, [name], f"--vary {item}:", "a parameter")
+        known(model.parameters, [name], "--vary", "a parameter", shown=f"--vary {item}")
         for v in values:
             blame(f"--vary {item}", split_overrides, model.netlist, model.param_names,
                   {**params, name: v})
