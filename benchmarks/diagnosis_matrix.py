@@ -37,7 +37,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from sepp_net.calibrate import effects as fx          # noqa: E402
-from sepp_net.calibrate.data import read_csv          # noqa: E402
+from sepp_net import Result                           # noqa: E402
 from sepp_net.calibrate.diagnose import diagnose      # noqa: E402
 from sepp_net.calibrate.synth import synthesize       # noqa: E402
 
@@ -100,7 +100,7 @@ def run_case(case, tmp, jobs):
     synthesize(STAND, csv, effect=case["effect"], values=case["values"], seed=case["seed"],
                decoy=case["decoy"] or None)
     t0 = time.perf_counter()
-    report, _ = diagnose(STAND, read_csv(csv), jobs=jobs)
+    report, _ = diagnose(STAND, Result.from_csv(csv), jobs=jobs)
     wall = time.perf_counter() - t0
     top = report["candidates"][0]["effect"] if report["candidates"] else None
     return {**case, "top": top, "added": [a["effect"] for a in report["added"]],
@@ -241,11 +241,12 @@ def _colour_noise(csv, rho, seed):
     deviations (0.1 mm, 2 kPa, 5 mV) on every column but time and ref."""
     import numpy as np
     from sepp_net.calibrate.synth import NOISE
-    data = read_csv(csv)
+    data = Result.from_csv(csv)
     rng = np.random.default_rng(seed)
     sd = {"x": NOISE["m"], "pA": NOISE["Pa"], "pB": NOISE["Pa"], "u": NOISE["V"]}
     cols = {}
-    for name, y in data.columns.items():
+    for name in data.names:
+        y = data[name]
         if name in sd:
             w = rng.normal(0, 1, len(y))
             e = np.zeros_like(w)
@@ -279,7 +280,7 @@ def run_unshaped(jobs, seed=1):
         for name, (_, _, _, _, right) in UNSHAPED.items():
             csv = make_unshaped(name, tmp, seed)
             t0 = time.perf_counter()
-            report, _ = diagnose(STAND, read_csv(csv), jobs=jobs)
+            report, _ = diagnose(STAND, Result.from_csv(csv), jobs=jobs)
             wall = time.perf_counter() - t0
             named = [a["effect"] for a in report["added"]]
             verdict = report["verdict"]

@@ -186,7 +186,7 @@ def test_cutoff_of_a_first_order_response():
 def test_cli_bode_both_methods(tmp_path, capsys):
     net = write_yaml(tmp_path, MSD_YAML)
     out, fig = tmp_path / "bode.csv", tmp_path / "bode.png"
-    assert main(["bode", str(net), "--input", "F0", "--output", "x", "--f-min", "0.5",
+    assert main(["bode", str(net), "--input", "F0", "--y", "x", "--f-min", "0.5",
                  "--f-max", "5", "--points", "5", "-o", str(out), "--plot", str(fig)]) == 0
     rows = list(csv.reader(out.open()))
     assert rows[0] == ["f_Hz", "gain_dB", "phase_deg"] and len(rows) == 6
@@ -194,7 +194,7 @@ def test_cli_bode_both_methods(tmp_path, capsys):
     g = np.array([float(r[1]) for r in rows[1:]])
     np.testing.assert_allclose(g, 20 * np.log10(np.abs(msd_G(f, d=4.0))), atol=1e-6)
     assert fig.stat().st_size > 10_000
-    assert main(["bode", str(net), "--input", "src.offset", "--output", "x", "--method",
+    assert main(["bode", str(net), "--input", "src.offset", "--y", "x", "--method",
                  "sweep", "--f-min", "1", "--f-max", "2", "--points", "2",
                  "--amplitude", "0.5", "-o", str(out)]) == 0
     text = capsys.readouterr().out
@@ -202,8 +202,8 @@ def test_cli_bode_both_methods(tmp_path, capsys):
     rows = list(csv.reader(out.open()))
     g = np.array([float(r[1]) for r in rows[1:]])
     np.testing.assert_allclose(g, 20 * np.log10(np.abs(msd_G([1.0, 2.0], d=4.0))), atol=0.02)
-    assert main(["bode", str(net), "--input", "nope", "--output", "x"]) == 2
-    assert main(["bode", str(net), "--input", "F0", "--output", "x", "--f-min", "2",
+    assert main(["bode", str(net), "--input", "nope", "--y", "x"]) == 2
+    assert main(["bode", str(net), "--input", "F0", "--y", "x", "--f-min", "2",
                  "--f-max", "1"]) == 2
 
 

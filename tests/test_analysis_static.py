@@ -53,7 +53,7 @@ def test_coulomb_friction_makes_a_hysteresis_of_2_fc_over_k():
 def test_cli_static_writes_table_and_figure(tmp_path, capsys):
     net = write_yaml(tmp_path, MSD_YAML)
     out, fig = tmp_path / "static.csv", tmp_path / "static.png"
-    assert main(["static", str(net), "--input", "F0", "--output", "x", "--range", "0:2",
+    assert main(["static", str(net), "--input", "F0", "--y", "x", "--range", "0:2",
                  "--period", "10", "-o", str(out), "--plot", str(fig)]) == 0
     rows = list(csv.reader(out.open()))
     assert rows[0] == ["time", "F0", "x", "direction"]
@@ -62,5 +62,5 @@ def test_cli_static_writes_table_and_figure(tmp_path, capsys):
     np.testing.assert_allclose(body[-1, 2], 0.0, atol=2e-3)
     assert fig.stat().st_size > 10_000
     assert "hysteresis" in capsys.readouterr().out
-    assert main(["static", str(net), "--input", "F0", "--output", "x", "--range", "1"]) == 2
-    assert main(["static", str(net), "--input", "F9", "--output", "x", "--range", "0:1"]) == 2
+    assert main(["static", str(net), "--input", "F0", "--y", "x", "--range", "1"]) == 2
+    assert main(["static", str(net), "--input", "F9", "--y", "x", "--range", "0:1"]) == 2

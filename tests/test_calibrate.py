@@ -15,7 +15,8 @@ import pytest
 
 import sepp_net
 from sepp_net.calibrate import effects as fx
-from sepp_net.calibrate.data import noise_sigma, read_csv
+from sepp_net import Result
+from sepp_net.calibrate.data import noise_sigma
 from sepp_net.calibrate.synth import synthesize
 from sepp_net.cli import main
 
@@ -50,10 +51,10 @@ def test_test_stand_runs_and_has_the_outputs():
 
 
 # -- effects ------------------------------------------------------------------------------
-def test_effects_json_lists_the_library(capsys):
-    code, out, err = run(capsys, "effects", "--json")
+def test_effects_json_lists_the_library(capsys, tmp_path):
+    code, out, err = run(capsys, "effects", "--json", tmp_path / "effects.json")
     assert code == 0, err
-    lib = json.loads(out)
+    lib = json.loads((tmp_path / "effects.json").read_text())
     ids = [e["id"] for e in lib]
     for eid in REQUIRED + ["nominal.recalibrate"]:
         assert eid in ids
@@ -329,7 +330,7 @@ def test_diagnose_nominal_data_adds_nothing(tmp_path, capsys):
 def test_drive_replaces_the_reference_by_the_measurement(tmp_path, capsys):
     csv = make_data(tmp_path, capsys, "sensor.offset", {"offset": "3 mm"})
     from sepp_net.calibrate.diagnose import prepare
-    exp, model = prepare(STAND, read_csv(csv), drive=["ref"])
+    exp, model = prepare(STAND, Result.from_csv(csv), drive=["ref"])
     assert "ref" not in exp.signals and exp.drive == ["ref"]
     table = [n for n in model.netlist.components if n.startswith("drive_ref")]
     assert table
@@ -386,8 +387,8 @@ def test_a_simulate_csv_is_accepted_as_data(tmp_path):
     res = sepp_net.compile(sepp_net.load(STAND)).simulate(t_end=2.0, output_step=0.01)
     path = tmp_path / "sim.csv"
     res.to_csv(path)
-    data = read_csv(path)
-    assert "cylinder.pA" in data.columns
+    data = Result.from_csv(path)
+    assert "cylinder.pA" in data.names
     exp, _ = prepare(STAND, data)
     assert set(exp.signals) == {"x", "v", "pA", "pB", "u"}     # ref is time only
     assert "cylinder.pA" not in exp.data.columns

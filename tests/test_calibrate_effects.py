@@ -60,9 +60,9 @@ def test_a_user_effect_from_the_netlist_imports_is_listed_and_diagnosed(tmp_path
     """The docs example: the effect declared in tank_effects.py is listed by
     `sepp-net effects --netlist`, inserted by `effects add` (area = 0.6 x 1 mm^2) and
     named by `sepp-net diagnose` with the hidden fraction 0.6 (within 2 %)."""
-    code, out, err = run(capsys, "effects", "--netlist", TANK, "--json")
+    code, out, err = run(capsys, "effects", "--netlist", TANK, "--json", tmp_path / "fx.json")
     assert code == 0, err
-    listed = {e["id"]: e for e in json.loads(out)}
+    listed = {e["id"]: e for e in json.loads((tmp_path / "fx.json").read_text())}
     assert listed["custom.clogged_orifice"]["applies_to"] == ["pneumatic.Orifice"]
     assert "friction.coulomb" in listed
     hidden = tmp_path / "h.yaml"
@@ -132,10 +132,11 @@ def test_a_user_library_entry_point_adds_effects(tmp_path, capsys):
     (data with a 60 % orifice: the tank-volume effect fits worse than the clogged one)."""
     env = user_library(tmp_path)
     cli = [sys.executable, "-m", "sepp_net.cli"]
-    out = subprocess.run(cli + ["effects", "--json"], env=env, capture_output=True,
-                         text=True, timeout=120)
+    listing = tmp_path / "effects.json"
+    out = subprocess.run(cli + ["effects", "--json", str(listing)], env=env,
+                         capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
-    ids = [e["id"] for e in json.loads(out.stdout)]
+    ids = [e["id"] for e in json.loads(listing.read_text())]
     shipped = [e for e, eff in fx.EFFECTS.items()
                if type(eff).__module__.startswith("sepp_net.components.effects")]
     assert "userlib.tank_volume" in ids and len(ids) == len(set(ids)) == len(shipped) + 1
@@ -199,11 +200,10 @@ def test_localisation_reads_the_declared_travel():
 def test_fits_in_worker_processes_equal_fits_in_process(tmp_path, capsys):
     """run_fits with 2 forked workers (set up by the pool initializer) gives the same
     results as in-process fits: the workers see the same experiment and models."""
-    from sepp_net.calibrate.data import read_csv
     from sepp_net.calibrate.diagnose import Diagnosis
     from sepp_net.calibrate.fit import Chain, FitOptions, run_fits
     csv = make_tank_data(tmp_path, capsys, fraction="0.5", seed=2)
-    d = Diagnosis(TANK, read_csv(csv), jobs=2, jit=False)
+    d = Diagnosis(TANK, sepp_net.Result.from_csv(csv), jobs=2, jit=False)
     key = d.model_for(d.exp.doc)
     chains = []
     for eid in ("custom.clogged_orifice", "nominal.recalibrate"):

@@ -13,7 +13,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sepp_net.calibrate.data import read_csv, si_conversion
+from sepp_net import Result
+from sepp_net.calibrate.data import measured
+from sepp_net.csvdata import si_conversion
 from sepp_net.calibrate.diagnose import diagnose
 from sepp_net.calibrate.synth import synthesize
 from sepp_net.calibrate.verdict import NEGLIGIBLE, assess, lag1
@@ -73,7 +75,7 @@ def test_diagnosis_of_an_exactly_quantised_reading_is_explained(tmp_path):
     unexplained, by the round-off's lag-1 of 0.88)."""
     csv = tmp_path / "m.csv"
     synthesize(STAND, csv, seed=11, noise={"m": 0.0}, steps={"x": ENCODER})
-    rep, _ = diagnose(STAND, read_csv(csv), jobs=1, max_effects=0, jit=False,
+    rep, _ = diagnose(STAND, Result.from_csv(csv), jobs=1, max_effects=0, jit=False,
                       effects=["sensor.quantisation"])
     assert [(a["effect"], a["at"]) for a in rep["added"]] == [("sensor.quantisation", "x")]
     assert rep["final"]["rmse"]["x"] < NEGLIGIBLE * rep["sigma"]["x"]
@@ -100,9 +102,9 @@ def test_a_temperature_column_in_degc_is_read_in_kelvin(tmp_path):
     with 32 and 212: the same 273.15 K and 373.15 K."""
     csv = tmp_path / "m.csv"
     csv.write_text("time,T [degC]\n0,20\n1,100\n")
-    assert read_csv(csv).columns["T"] == pytest.approx([293.15, 373.15], rel=1e-12)
+    assert Result.from_csv(csv)["T"] == pytest.approx([293.15, 373.15], rel=1e-12)
     csv.write_text("time,T\n0,32\n1,212\n")
-    assert read_csv(csv, units={"T": "degF"}).columns["T"] == pytest.approx(
+    assert Result.from_csv(csv, units={"T": "degF"})["T"] == pytest.approx(
         [273.15, 373.15], rel=1e-12)
 
 
@@ -237,8 +239,8 @@ def test_units_may_name_the_file_column_a_map_renames(tmp_path):
     to time, shifted from 1000 s to 0."""
     csv = _user_csv(tmp_path / "log.csv")
     rename = {"Zeit": "time", "Pos_mm": "x", "P_A": "pA", "P_B": "pB"}
-    a = read_csv(csv, units={"Pos_mm": "mm", "P_B": "barg"}, rename=rename)
-    b = read_csv(csv, units={"x": "mm", "pB": "barg"}, rename=rename)
+    a = measured(Result.from_csv(csv, units={"Pos_mm": "mm", "P_B": "barg"}, rename=rename))
+    b = measured(Result.from_csv(csv, units={"x": "mm", "pB": "barg"}, rename=rename))
     for d in (a, b):
         assert d.time[0] == 0.0 and d.t_shift == 1000.0
         assert d.columns["x"] == pytest.approx(0.1 * d.time, abs=1e-12)
@@ -290,17 +292,17 @@ def test_a_spreadsheet_export_is_read_or_refused_with_the_fix(tmp_path):
     """A UTF-8 byte order mark (a spreadsheet's 'CSV UTF-8') is read: 'time' is found;
     columns separated by ';' or tabs (a European export) are a DataError at the header's
     line naming the separator and the fix (commas, '.' decimal point)."""
-    from sepp_net.calibrate.data import DataError
+    from sepp_net.csvdata import DataError
     text = "# export\ntime,x\n0,0.1\n0.5,0.2\n"
     bom = tmp_path / "bom.csv"
     bom.write_text(text, encoding="utf-8-sig")
-    assert read_csv(bom).columns["x"] == pytest.approx([0.1, 0.2])
+    assert Result.from_csv(bom)["x"] == pytest.approx([0.1, 0.2])
     for sep, said in ((";", "';'"), ("\t", "tabs")):
         f = tmp_path / "sep.csv"
         f.write_text(text.replace(",", sep))
         with pytest.raises(DataError, match=f"sep.csv:2: the columns are separated by "
                                             f"{said}, not commas .*'.' as the decimal point"):
-            read_csv(f)
+            Result.from_csv(f)
 
 
 def test_the_summary_says_what_was_done_to_the_data():

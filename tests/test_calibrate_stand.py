@@ -15,7 +15,9 @@ import pytest
 
 import sepp_net
 from sepp_net.calibrate import effects as fx
-from sepp_net.calibrate.data import Measured, read_csv, si_conversion
+from sepp_net import Result
+from sepp_net.calibrate.data import Measured, measured
+from sepp_net.csvdata import si_conversion
 from sepp_net.calibrate.diagnose import Diagnosis, prepare
 from sepp_net.calibrate.fit import Chain, FitContext, run_fits
 from sepp_net.calibrate.measure import readings
@@ -63,7 +65,7 @@ def test_a_transducer_effect_changes_reading_and_loop(tmp_path):
     csv = tmp_path / "m.csv"
     synthesize(STAND, csv, "sensor.gain", {"error": 0.04}, signals=("x", "ref"),
                noise={"m": 0.0})
-    data = read_csv(csv)
+    data = measured(Result.from_csv(csv))
     exp, model = prepare(STAND, data)
     i = np.searchsorted(data.time, 3.4)
     assert data["x"][i] == pytest.approx(0.08, abs=0.004)       # the reading
@@ -301,7 +303,7 @@ def test_header_units_map_and_time_shift(tmp_path):
     not."""
     p = tmp_path / "d.csv"
     p.write_text("time [s],Pos [mm],pA [bar(g)],pB\n100,10,1,2\n100.5,20,2,3\n101,30,3,4\n")
-    d = read_csv(p, units={"pB": "barg"}, rename={"Pos": "x"})
+    d = measured(Result.from_csv(p, units={"pB": "barg"}, rename={"Pos": "x"}))
     assert d.names == ["x", "pA", "pB"] and d.t_shift == 100.0
     assert list(d.time) == [0.0, 0.5, 1.0]
     assert d["x"] == pytest.approx([0.01, 0.02, 0.03])
@@ -309,8 +311,8 @@ def test_header_units_map_and_time_shift(tmp_path):
     assert d["pB"] == pytest.approx([2e5 + ATM, 3e5 + ATM, 4e5 + ATM])
     assert d.units == {"x": "mm", "pA": "bar(g)", "pB": "barg"}
     p.write_text("time,x\n0.01,0\n0.5,0\n1.0,0\n")
-    assert read_csv(p).time[0] == 0.01
-    assert read_csv(p, from_zero=False).t_shift == 0.0
+    assert measured(Result.from_csv(p)).time[0] == 0.01
+    assert measured(Result.from_csv(p)).t_shift == 0.0
 
 
 @pytest.mark.parametrize("text, extra, words", [
@@ -333,7 +335,7 @@ def test_data_in_mm_without_a_unit_warns(tmp_path):
     gauge read as absolute: 1 atm below the model: 'is pA gauge?'."""
     csv = tmp_path / "m.csv"
     synthesize(STAND, csv, seed=2, signals=("x", "pA"))
-    d = read_csv(csv)
+    d = measured(Result.from_csv(csv))
     d.columns["x"] = d.columns["x"] * 1e3
     d.columns["pA"] = d.columns["pA"] - ATM
     diag = Diagnosis(STAND, d, jobs=1, jit=False)
@@ -395,7 +397,7 @@ def test_a_refused_netlist_leaves_every_file_byte_identical(gain_spring_csv, tmp
 def quick(csv, effects, max_effects=1, **kw):
     """A diagnosis of the stand with only ``effects`` as candidates (the slow tests below
     run the whole library)."""
-    return Diagnosis(STAND, read_csv(csv), jobs=2, effects=effects,
+    return Diagnosis(STAND, Result.from_csv(csv), jobs=2, effects=effects,
                      max_effects=max_effects, **kw).run()
 
 
@@ -480,7 +482,7 @@ def test_fast_data_in_mm_and_barg_diagnose_as_si(tmp_path, capsys):
 def _user_file(si, user):
     """The SI measurement written the way a stand's logger might: another time column
     name starting at 100 s, x in mm without a header unit, gauge bar."""
-    d = read_csv(si)
+    d = Result.from_csv(si)
     rows = ["Zeit [s],Pos_mm,pA [barg],pB [bar(g)],u,ref"]
     for i, t in enumerate(d.time):
         rows.append(f"{t + 100:.6f},{d['x'][i] * 1e3:.7g},{(d['pA'][i] - ATM) / 1e5:.8g},"

@@ -77,9 +77,9 @@ def test_figures_are_committed():
 
 
 def test_fmu_export_of_an_event_circuit_is_a_user_error(tmp_path, capsys):
-    """sepp-net export --fmu refuses a netlist with events: exit 2, one clear line."""
+    """sepp-net export -o M.fmu refuses a netlist with events: exit 2, one clear line."""
     code = main(["export", str(ROOT / "netlists" / "reciprocating_cylinder.yaml"),
-                 "--fmu", str(tmp_path / "m.fmu")])
+                 "-o", str(tmp_path / "m.fmu")])
     assert code == 2
     assert "events not yet supported by the exporter" in capsys.readouterr().err
     assert not (tmp_path / "m.fmu").exists()

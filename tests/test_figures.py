@@ -1,7 +1,7 @@
 """Every figure-making path draws in the one style of sepp_net/plot.py (issue 14): the
 model's name in the title, a unit on every axis, no curve drawn twice, the reference and
 the response it commands on one axis; the static characteristic has its ideal line, the
-Bode gain can be normalised to the ideal one; ``plot`` reads a ``--units`` CSV; the
+Bode gain can be normalised to the ideal one; ``plot`` reads a ``--header-units`` CSV; the
 netlist's ``plot:`` key is validated like every other key."""
 from pathlib import Path
 
@@ -178,12 +178,12 @@ def test_adding_the_x_V_output_leaves_the_other_columns_as_they_were(loop_run):
 
 # -- plot RESULT.csv -----------------------------------------------------------------------
 def test_plot_reads_a_units_csv_and_its_units(saved, tmp_path):
-    """`simulate --units` writes 'x [m],valve.vs [1/s],...': plot reads it and labels
+    """`simulate --header-units` writes 'x [m],valve.vs [1/s],...': plot reads it and labels
     each axis with the header's unit (valve.vs, whose name says nothing, in 1/s); a
     column written in mm is read as m and shown in mm at the same value, a gauge
     pressure 5 bar(g) as 6.01325 bar absolute (+ 1 standard atmosphere)."""
     csv = tmp_path / "u.csv"
-    assert main(["simulate", str(LOOP), "--t-end", "0.3", "-o", str(csv), "--units"]) == 0
+    assert main(["simulate", str(LOOP), "--t-end", "0.3", "-o", str(csv), "--header-units"]) == 0
     assert csv.read_text().startswith("time [s],x [m],")
     assert main(["plot", str(csv), "--y", "x,pA,valve.vs", "-o", str(tmp_path / "a.png")]) == 0
     fig = saved[0]
@@ -264,7 +264,7 @@ def test_sweep_steady_and_air_figures(loop, saved, tmp_path):
     eigenvalues) and the air-consumption figure: units everywhere, the model's name in
     every title."""
     assert main(["sweep", str(LOOP), "--vary", "kp=3,5", "--vary", "u_ref=1,10",
-                 "--t-end", "3", "--ref", "$u_ref / 25", "--no-progress",
+                 "--t-end", "3", "--ref", "$u_ref / 25", "--quiet",
                  "--plot", str(tmp_path / "w.png")]) == 0
     assert main(["steady", str(LOOP), "--plot", str(tmp_path / "e.png")]) == 0
     sweep_fig, poles = saved

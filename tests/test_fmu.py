@@ -251,11 +251,11 @@ def test_model_description_carries_the_inferred_signal_units(closed_loop):
 
 
 def test_cli_export_writes_the_fmu_atomically(tmp_path, capsys):
-    """`sepp-net export NETLIST --fmu PATH` exits 0, replaces an existing file, leaves no
+    """`sepp-net export NETLIST -o PATH` exits 0, replaces an existing file, leaves no
     temporary file behind."""
     out = tmp_path / "cl.fmu"
     out.write_text("old")
-    assert main(["export", str(NETLISTS / "closed_loop.yaml"), "--fmu", str(out)]) == 0
+    assert main(["export", str(NETLISTS / "closed_loop.yaml"), "-o", str(out)]) == 0
     assert "wrote" in capsys.readouterr().out
     assert zipfile.is_zipfile(out)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["cl.fmu"]
@@ -266,18 +266,18 @@ def test_cli_export_errors_exit_2(tmp_path, capsys, monkeypatch):
     compiler: one line, exit 2."""
     net = tmp_path / "net.fmu"
     net.write_text((NETLISTS / "closed_loop.yaml").read_text())
-    assert main(["export", str(net), "--fmu", str(net)]) == 2
+    assert main(["export", str(net), "-o", str(net)]) == 2
     assert "overwrite the netlist" in capsys.readouterr().err
-    assert main(["export", str(NETLISTS / "closed_loop.yaml"), "--fmu",
+    assert main(["export", str(NETLISTS / "closed_loop.yaml"), "-o",
                  str(tmp_path / "x.zip")]) == 2
     assert "ends in .fmu" in capsys.readouterr().err
     clash = tmp_path / "clash.yaml"           # a netlist parameter named like an output
     clash.write_text((NETLISTS / "closed_loop.yaml").read_text()
                      .replace("  kp: 5 ", "  kp: 5\n  ref: 1 ", 1))
-    assert main(["export", str(clash), "--fmu", str(tmp_path / "c.fmu")]) == 2
+    assert main(["export", str(clash), "-o", str(tmp_path / "c.fmu")]) == 2
     assert "two variables named 'ref'" in capsys.readouterr().err
     monkeypatch.setattr("sepp_net.jit.find_compiler", lambda: None)
-    assert main(["export", str(NETLISTS / "closed_loop.yaml"), "--fmu",
+    assert main(["export", str(NETLISTS / "closed_loop.yaml"), "-o",
                  str(tmp_path / "x.fmu")]) == 2
     err = capsys.readouterr().err
     assert "no C compiler" in err and "Traceback" not in err

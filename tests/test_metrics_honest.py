@@ -112,7 +112,7 @@ def test_sweep_prints_the_warning_and_measures_against_the_reference(capsys):
     lets it less than 0.1 % past."""
     from sepp_net import cli
     assert cli.main(["sweep", str(NETLISTS / "open_loop_abt_square.yaml"), "--vary",
-                     "u_amp=10", "--no-progress", "--ref", "0.4", "--relative-to", "ref"]) == 0
+                     "u_amp=10", "--quiet", "--ref", "0.4", "--relative-to", "ref"]) == 0
     out = capsys.readouterr().out
     assert "  warning: not a step response" in out
     row = next(ln for ln in out.splitlines() if ln.lstrip().startswith("10 "))

@@ -78,9 +78,9 @@ def snapshot(folder):
 WRITERS = [
     ("simulate", ["simulate", "main.yaml", "-o", "TARGET"]),
     ("sweep", ["sweep", "main.yaml", "--vary", "p_s=7 bar,8 bar", "-o", "TARGET"]),
-    ("bode", ["bode", "main.yaml", "--input", "p_s", "--output", "p", "-o", "TARGET"]),
+    ("bode", ["bode", "main.yaml", "--input", "p_s", "--y", "p", "-o", "TARGET"]),
     ("steady", ["steady", "main.yaml", "-o", "TARGET"]),
-    ("static", ["static", "main.yaml", "--input", "p_s", "--output", "p", "--range",
+    ("static", ["static", "main.yaml", "--input", "p_s", "--y", "p", "--range",
                 "6e5:8e5", "-o", "TARGET"]),
     ("effects add", ["effects", "add", "main.yaml", "supply.restriction", "-o", "TARGET"]),
     ("diagnose --write-netlist", ["diagnose", "main.yaml", "--data", "data.csv",
@@ -135,8 +135,8 @@ def test_a_figure_that_is_an_input_is_refused(case, capsys, monkeypatch, argv):
     ["diagnose", "main.yaml", "--data", "data.csv"],
     ["steady", "main.yaml"],
     ["sweep", "main.yaml", "--vary", "p_s=7 bar,8 bar"],
-    ["bode", "main.yaml", "--input", "p_s", "--output", "p"],
-    ["static", "main.yaml", "--input", "p_s", "--output", "p", "--range", "6e5:8e5"],
+    ["bode", "main.yaml", "--input", "p_s", "--y", "p"],
+    ["static", "main.yaml", "--input", "p_s", "--y", "p", "--range", "6e5:8e5"],
     ["plot", "data.csv", "-o", "fig.xyz"],
 ])
 def test_a_figure_format_matplotlib_cannot_write_stops_before_the_run(case, capsys,

@@ -14,7 +14,8 @@ import pytest
 
 import sepp_net
 from sepp_net.calibrate import effects as fx
-from sepp_net.calibrate.data import Measured, read_csv
+from sepp_net import Result
+from sepp_net.calibrate.data import Measured
 from sepp_net.calibrate.diagnose import diagnose, prepare
 from sepp_net.calibrate.measure import lattice_step, quantised_sigma, readings
 from sepp_net.calibrate.synth import synthesize
@@ -139,7 +140,7 @@ def test_diagnosis_names_the_quantisation_of_each_reading(quantised_csv):
     (0.1 mm, 244.140625 Pa, to 1e-8); the noise of x is at least q/sqrt(12);
     the progress callback sees the readings stage; the verdict is explained."""
     seen = []
-    rep, diag = diagnose(STAND, read_csv(quantised_csv), jobs=1, max_effects=0,
+    rep, diag = diagnose(STAND, Result.from_csv(quantised_csv), jobs=1, max_effects=0,
                          effects=["sensor.quantisation"], jit=False,
                          progress=lambda stage, done, total: seen.append((stage, done, total)))
     steps = {a["at"]: a["params"]["step"] for a in rep["added"]}
@@ -162,7 +163,7 @@ def test_an_encoder_the_loop_reads_too_is_named_with_its_step(tmp_path):
     csv = tmp_path / "m.csv"
     synthesize(STAND, csv, "sensor.quantisation", {"step": "0.1 mm"}, at="x", seed=9,
                noise={"m": 0.0, "Pa": 2e3})
-    rep, _ = diagnose(STAND, read_csv(csv), jobs=1, max_effects=0,
+    rep, _ = diagnose(STAND, Result.from_csv(csv), jobs=1, max_effects=0,
                       effects=["sensor.quantisation"], jit=False)
     assert set(rep["lattice"]) == {"x"}          # the noisy pressures are not quantised
     [a] = rep["added"]
@@ -179,7 +180,7 @@ def test_quantisation_is_named_after_the_missing_effect(tmp_path):
     synthesize(STAND, csv, "friction.coulomb", {"f_c": "150 N"}, seed=4,
                noise={"m": ENCODER / 20, "Pa": ADC12 / 20},
                steps={"x": ENCODER, "pA": ADC12, "pB": ADC12})
-    rep, _ = diagnose(STAND, read_csv(csv), jobs=1, max_effects=1, jit=False,
+    rep, _ = diagnose(STAND, Result.from_csv(csv), jobs=1, max_effects=1, jit=False,
                       effects=["friction.coulomb", "load.force", "sensor.quantisation"])
     added = [(a["effect"], a["at"]) for a in rep["added"]]
     assert added[0] == ("friction.coulomb", "cylinder")
@@ -196,9 +197,9 @@ def test_unquantised_data_give_no_quantisation_candidate(tmp_path):
     """Data with white noise, not rounded: no lattice, no reading candidate."""
     csv = tmp_path / "m.csv"
     synthesize(STAND, csv, seed=6)
-    exp, _ = prepare(STAND, read_csv(csv))
+    exp, _ = prepare(STAND, Result.from_csv(csv))
     assert exp.lattice == {}
-    rep, _ = diagnose(STAND, read_csv(csv), jobs=1, max_effects=0,
+    rep, _ = diagnose(STAND, Result.from_csv(csv), jobs=1, max_effects=0,
                       effects=["sensor.quantisation"], jit=False)
     assert rep["readings"] == [] and rep["added"] == []
 
@@ -214,8 +215,8 @@ def test_diagnosis_on_a_dask_local_cluster_equals_the_serial_one(tmp_path):
     synthesize(STAND, csv, "friction.coulomb", {"f_c": "150 N"}, seed=8)
     kw = dict(max_effects=1, effects=["friction.coulomb", "load.force"], jit=False,
               fit_points=300)
-    ser, _ = diagnose(STAND, read_csv(csv), jobs=1, **kw)
-    par, _ = diagnose(STAND, read_csv(csv), jobs=2, backend="dask", **kw)
+    ser, _ = diagnose(STAND, Result.from_csv(csv), jobs=1, **kw)
+    par, _ = diagnose(STAND, Result.from_csv(csv), jobs=2, backend="dask", **kw)
     assert par["backend"] == "dask" and ser["backend"] == "serial"
     assert [a["effect"] for a in par["added"]] == [a["effect"] for a in ser["added"]] \
         == ["friction.coulomb"]

@@ -283,7 +283,7 @@ def public_callables():
     import inspect
 
     import sepp_net.calibrate
-    from sepp_net.calibrate import data, diagnose, effects, synth
+    from sepp_net.calibrate import diagnose, effects, synth
     out = []
     for mod in (sepp_net, sepp_net.analysis, sepp_net.calibrate, effects):
         names = getattr(mod, "__all__", None) or [n for n in vars(mod) if not n.startswith("_")]
@@ -294,7 +294,7 @@ def public_callables():
             elif inspect.isclass(obj) and obj.__module__.startswith("sepp_net"):
                 out += [(f"{n}.{m}", f) for m, f in vars(obj).items()
                         if inspect.isfunction(f) and not m.startswith("_")]
-    out += [("read_csv", data.read_csv), ("synthesize", synth.synthesize),
+    out += [("synthesize", synth.synthesize),
             ("diagnose", diagnose.diagnose)]
     return out
 
@@ -378,9 +378,9 @@ def subcommands(parser, prefix=""):
 
 
 def test_output_means_a_file_in_every_command():
-    """In every subcommand, -o and a shown --output are a file (a FILE.ext metavar or a
-    help naming the file); the variable an analysis measures is --y. Only bode and static
-    keep a hidden --output, read as a variable when --y is absent (the old spelling)."""
+    """In every subcommand, -o/--output is a file (a FILE.ext metavar or a help naming
+    the file); the variable an analysis measures is --y. No command hides an --output
+    of another meaning (the old variable-name spelling of bode and static is gone)."""
     import argparse
     hidden = []
     for name, sub in subcommands(cli.build_parser()):
@@ -393,7 +393,7 @@ def test_output_means_a_file_in_every_command():
                 continue
             text = f"{a.metavar or ''} {a.help or ''}".lower()
             assert "." in (a.metavar or "") or "file" in text or "yaml" in text, (name, a)
-    assert sorted(hidden) == ["bode", "static"]
+    assert hidden == []
 
 
 def test_static_output_with_y_is_the_table(spring, tmp_path):
@@ -408,13 +408,6 @@ def test_static_output_with_y_is_the_table(spring, tmp_path):
     assert static.read_text().startswith("time,F0,x,")
     assert len(rows) > 100 and all(float(r[2]) == pytest.approx(float(r[1]) / 100, abs=5e-5)
                                    for r in rows)
-
-
-def test_o_and_output_naming_two_files_is_exit_2(spring, tmp_path, capsys):
-    """-o A and --output B with --y: both are the table, so one line and exit 2."""
-    assert cli.main(["bode", spring, "--input", "F0", "--y", "x", "-o",
-                     str(tmp_path / "a.csv"), "--output", str(tmp_path / "b.csv")]) == 2
-    assert "give one" in capsys.readouterr().err
 
 
 # -- "no simulate --y to choose what is plotted" ------------------------------------------

@@ -132,7 +132,7 @@ def test_an_open_input_takes_the_unit_of_the_parameter_it_defaults_to():
 def test_closed_loop_csv_headers_carry_volts():
     """closed_loop.yaml: ref (a step of $u_ref = 10 V) and u (the P controller's output,
     kp·u with kp a pure number) are V; the transducer's y = 25 V/m · m is V; the CLI's
-    --units writes them in the header."""
+    --header-units writes them in the header."""
     model = sepp_net.compile(sepp_net.load(ROOT / "netlists" / "closed_loop.yaml"))
     assert model.unit("transducer.y") == "V" and model.unit("transducer.k") == "V/m"
     res = model.simulate(t_end=0.01)
@@ -142,10 +142,10 @@ def test_closed_loop_csv_headers_carry_volts():
 
 
 def test_cli_units_header_of_closed_loop(tmp_path, capsys):
-    """`simulate closed_loop.yaml --units -o out.csv` writes 'ref [V]' and 'u [V]'."""
+    """`simulate closed_loop.yaml --header-units -o out.csv` writes 'ref [V]' and 'u [V]'."""
     out = tmp_path / "o.csv"
     assert cli.main(["simulate", str(ROOT / "netlists" / "closed_loop.yaml"), "-o", str(out),
-                     "--units", "--t-end", "0.01"]) == 0
+                     "--header-units", "--t-end", "0.01"]) == 0
     header = out.read_text().splitlines()[0]
     assert "ref [V]" in header and "u [V]" in header
 

@@ -93,10 +93,12 @@ def test_bode_y_names_the_variable_and_o_the_file(spring, tmp_path, capsys, flag
     assert "deprecated" not in capsys.readouterr().out
 
 
-def test_bode_old_output_flag_still_works_with_a_note(spring, capsys):
-    """The old `--output x` still selects the variable, and says to use --y."""
-    assert cli.main(["bode", spring, "--input", "F0", "--output", "x", "--points", "2"]) == 0
-    assert "use --y NAME" in capsys.readouterr().out
+def test_bode_output_is_the_table_not_the_variable(spring, tmp_path, capsys):
+    """`--output x` is the table file as `-o` (the old variable-name spelling is gone):
+    without --y, exit 2 naming --y, and no file written."""
+    assert cli.main(["bode", spring, "--input", "F0", "--output", str(tmp_path / "x"),
+                     "--points", "2"]) == 2
+    assert "required: --y" in capsys.readouterr().err and not (tmp_path / "x").exists()
 
 
 def test_bode_without_y_is_exit_2(spring, capsys):
@@ -333,7 +335,7 @@ def test_a_misspelt_y_stops_simulate_before_the_run(tmp_path, capsys):
     fig = tmp_path / "f.png"
     assert cli.main(["simulate", net, "--y", "xx", "--plot", str(fig)]) == 2
     out, err = capsys.readouterr()
-    assert "--y xx: not a variable of the model (did you mean x" in err
+    assert "--y xx: not a variable of the model (did you mean 'x'" in err
     assert "simulated" not in out and not fig.exists()
 
 
@@ -392,17 +394,17 @@ def test_a_port_variable_spelt_out_suggests_its_symbol(tmp_path, capsys):
 def test_plot_says_when_it_guessed_the_units_from_column_names(tmp_path, capsys):
     """`plot run.csv` of a bare-header CSV reads a spool's valve.x as m like a rod's x:
     it says the units were guessed and how to get exact ones; with --netlist, or a CSV
-    written with --units, it says nothing of the kind."""
+    written with --header-units, it says nothing of the kind."""
     from pathlib import Path
     net = str(Path(__file__).resolve().parents[1] / "netlists" / "single_acting_cylinder.yaml")
     bare, with_units = tmp_path / "run.csv", tmp_path / "runu.csv"
     assert cli.main(["simulate", net, "-o", str(bare), "--t-end", "0.2"]) == 0
-    assert cli.main(["simulate", net, "-o", str(with_units), "--units", "--t-end", "0.2"]) == 0
+    assert cli.main(["simulate", net, "-o", str(with_units), "--header-units", "--t-end", "0.2"]) == 0
     capsys.readouterr()
     assert cli.main(["plot", str(bare), "--y", "x,valve.x", "-o", str(tmp_path / "a.png")]) == 0
     out = capsys.readouterr().out
     assert "units guessed from the column names: x [m], valve.x [m]" in out
-    assert "--netlist NETLIST, or a CSV written by simulate --units" in out
+    assert "--netlist NETLIST, or a CSV written by simulate --header-units" in out
     for args in (["--netlist", net], []):
         src = bare if args else with_units
         assert cli.main(["plot", str(src), "--y", "x,valve.x", "-o",
