@@ -1,7 +1,7 @@
 """FMI 2.0 export of a compiled model: Model Exchange and Co-Simulation (docs/fmu.md).
 
 ``export_fmu(model, "model.fmu")`` (or ``model.export_fmu(...)``, or ``sepp-net export
-NETLIST --fmu model.fmu``) writes an FMU whose binary is compiled from the CasADi C code
+NETLIST -o model.fmu``) writes an FMU whose binary is compiled from the CasADi C code
 of the model's DAE, its outputs and its initial values, with a C wrapper implementing the
 FMI 2.0 Model Exchange and Co-Simulation interfaces and the embedded solver of
 Co-Simulation (``c/fmu.c``). Modules:
