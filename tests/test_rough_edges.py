@@ -13,8 +13,8 @@ no ``simulate --output-step``                          test_ux::test_simulate_ou
                                                        test_ux::test_to_dataframe_without_pandas_says_which_extra,
                                                        test_pandas_is_in_its_own_extra_and_the_test_extra (here)
 ``sweep --output x`` a file, ``bode --output x`` a     test_ux::test_bode_y_names_the_variable_and_o_the_file,
-variable                                               test_ux::test_bode_old_output_flag_still_works_with_a_note,
-                                                       test_output_means_a_file_in_every_command,
+variable                                               test_ux::test_bode_output_is_the_table_not_the_variable,
+                                                       test_cli_flags (every common flag, README's table),
                                                        test_static_output_with_y_is_the_table (here)
 ``apply_effect(doc, "netlists", eff, None, {...})``    test_ux::test_apply_effect_takes_its_options_by_keyword,
 bare positional arguments                              test_public_options_are_keyword_only (here)
@@ -368,34 +368,6 @@ def test_nearest_falls_back_to_the_spelling():
 
 
 # -- "sweep --output x writes a file named xx while bode --output x means a variable" ------
-def subcommands(parser, prefix=""):
-    import argparse
-    for action in parser._actions:
-        if isinstance(action, argparse._SubParsersAction):
-            for name, sub in action.choices.items():
-                yield f"{prefix}{name}", sub
-                yield from subcommands(sub, f"{prefix}{name} ")
-
-
-def test_output_means_a_file_in_every_command():
-    """In every subcommand, -o/--output is a file (a FILE.ext metavar or a help naming
-    the file); the variable an analysis measures is --y. No command hides an --output
-    of another meaning (the old variable-name spelling of bode and static is gone)."""
-    import argparse
-    hidden = []
-    for name, sub in subcommands(cli.build_parser()):
-        for a in sub._actions:
-            flags = set(a.option_strings) & {"-o", "--output"}
-            if not flags:
-                continue
-            if a.help == argparse.SUPPRESS:
-                hidden.append(name)
-                continue
-            text = f"{a.metavar or ''} {a.help or ''}".lower()
-            assert "." in (a.metavar or "") or "file" in text or "yaml" in text, (name, a)
-    assert hidden == []
-
-
 def test_static_output_with_y_is_the_table(spring, tmp_path):
     """`static --y x --output FILE` writes its table FILE, as -o does (and as --output
     does in sweep and simulate; bode: test_ux::test_bode_y_names_the_variable_and_o_the_file):
