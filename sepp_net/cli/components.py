@@ -21,7 +21,11 @@ def cmd_components(args):
         close = exc.args[1] if len(exc.args) > 1 else []
         raise UserError(f"unknown component type '{args.type}'"
                         + (f" (did you mean {' or '.join(close)}?)" if close else "")) from None
-    d = cls.describe()
+    _describe(cls.describe())
+
+
+def _describe(d: dict) -> None:
+    """Print one type's ports, parameters, states and outputs, with their units."""
     print(f"{d['type']}\n  {d['doc']}\n")
     print("ports:")
     for k, p in d["ports"].items():
