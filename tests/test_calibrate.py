@@ -17,7 +17,7 @@ import sepp_net
 from sepp_net.calibrate import effects as fx
 from sepp_net import Result
 from sepp_net.calibrate.data import noise_sigma
-from sepp_net.calibrate.synth import synthesize
+from stand_records import synthesize
 from sepp_net.cli import main
 
 ROOT = Path(__file__).parent.parent

@@ -17,7 +17,7 @@ from sepp_net import Result
 from sepp_net.calibrate.data import measured
 from sepp_net.csvdata import si_conversion
 from sepp_net.calibrate.diagnose import diagnose
-from sepp_net.calibrate.synth import synthesize
+from stand_records import synthesize
 from sepp_net.calibrate.verdict import NEGLIGIBLE, assess, lag1
 
 ROOT = Path(__file__).parent.parent

@@ -18,7 +18,7 @@ from sepp_net import Result
 from sepp_net.calibrate.data import Measured
 from sepp_net.calibrate.diagnose import diagnose, prepare
 from sepp_net.calibrate.measure import lattice_step, quantised_sigma, readings
-from sepp_net.calibrate.synth import synthesize
+from stand_records import synthesize
 from sepp_net.errors import UserError
 
 ROOT = Path(__file__).parent.parent

@@ -91,7 +91,7 @@ def _claim_outputs(args, tx: Outputs) -> None:
         tx.claim(path, flag, figure=fig)
     tx.protect(args.netlist, "netlist")
     tx.protect(args.data, "measured data")
-    tx.protect(load(args.netlist).source_files[1:], "subsystem or import file")
+    tx.protect(load(args.netlist).source_files[1:], "file the netlist reads")
 
 
 def _diagnose(args, tx: Outputs) -> list[str]:

@@ -64,7 +64,7 @@ def _effects_add(args, tx: Outputs) -> str:
     out = Path(args.output)
     # a runnable netlist, or nothing written
     net = fx.netlist_from_doc(fx.absolutize(new_doc, src.parent), src.parent, out.stem)
-    tx.protect(net.source_files, "subsystem or import file")
+    tx.protect(net.source_files, "file the netlist reads")
     model = compile_model(net)
     from ..calibrate.measure import readings
     from ..calibrate.report import fmt_param

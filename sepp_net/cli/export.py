@@ -1,12 +1,15 @@
 """``sepp-net export NETLIST -o MODEL.fmu``: an FMI 2.0 FMU (docs/fmu.md)."""
 from __future__ import annotations
 
+from ..outputs import Outputs
 from .common import add_output, load_model
 
 
 def cmd_export(args) -> None:
     from ..fmu import export_fmu
-    model = load_model(args.netlist)
+    with Outputs() as out:          # refuses an FMU path that is a file the netlist reads
+        out.claim(args.output, "-o")
+        model = load_model(args.netlist, out)
     path = export_fmu(model, args.output)
     counts = model.dae.counts
     print(f"wrote {path}: FMI 2.0 Model Exchange and Co-Simulation, "
