@@ -1,4 +1,5 @@
-"""Result of a run: time series by name, CSV export (atomic), run metadata."""
+"""Result of a run: time series by name, CSV export (atomic) and reading (one reader:
+:mod:`sepp_net.csvdata`), run metadata."""
 from __future__ import annotations
 
 import io
