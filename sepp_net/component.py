@@ -100,8 +100,15 @@ from .domains import Domain, domain as _domain
 from .libraries import load_library
 from .guard import finite_problem
 from .unit_rules import check_rules, show
+from .units import P_ATM, dimension_of, to_si
 
 REQUIRED = object()   # marker: a Param without default must be given in the netlist
+
+
+def _is_quantity(default) -> bool:
+    """A default written as a quantity ("4 barg"), not the name of another parameter."""
+    return isinstance(default, str) and default[:1].isdigit() and \
+        dimension_of(default) is not None
 
 
 class Declaration:
@@ -126,7 +133,7 @@ class Declaration:
 class Port(Declaration):
     kind = "port"
 
-    def __init__(self, domain: str | Domain, doc: str = "", required: bool = True,
+    def __init__(self, domain: str | Domain, doc: str = "", *, required: bool = True,
                  storage: bool = False):
         self.domain = _domain(domain)
         self.doc, self.required, self.storage = doc, required, storage
@@ -135,7 +142,7 @@ class Port(Declaration):
 class Input(Declaration):
     kind = "input"
 
-    def __init__(self, unit: str = "1", doc: str = "", default: Any = REQUIRED,
+    def __init__(self, unit: str = "1", doc: str = "", *, default: Any = REQUIRED,
                  rule: str | None = None):
         self.unit, self.doc, self.default, self.rule = unit, doc, default, rule
         self.domain = _domain("signal")
@@ -148,7 +155,7 @@ class Input(Declaration):
 class Output(Declaration):
     kind = "output"
 
-    def __init__(self, unit: str = "1", doc: str = "", nominal: float = 1.0,
+    def __init__(self, unit: str = "1", doc: str = "", *, nominal: float = 1.0,
                  rule: str | None = None):
         self.unit, self.doc, self.nominal, self.rule = unit, doc, nominal, rule
         self.domain = _domain("signal")
@@ -156,21 +163,35 @@ class Output(Declaration):
 
 
 class Param(Declaration):
+    """A parameter: unit, default, hard bounds (``min``/``max``: a value outside refuses
+    the run), a ``plausible`` range (SI ``(lo, hi)``, either None: a value outside is
+    warned about, never refused), ``delta`` for a difference (a band, a cracking
+    pressure pa − pb, a temperature rise: ``0.5 barg`` is 0.5 bar, ``5 degC`` is 5 K).
+    A default may be a quantity (``default="4 barg"``): read with the netlist's ambient."""
     kind = "param"
 
-    def __init__(self, unit: str = "1", default: Any = REQUIRED, min: float | None = None,
+    def __init__(self, unit: str = "1", default: Any = REQUIRED, *, min: float | None = None,
                  max: float | None = None, doc: str = "", structural: bool = False,
                  choices: tuple | None = None, min_open: bool = False,
                  rule: str | None = None, above: str | None = None,
-                 at_least: str | None = None):
-        self.unit, self.default, self.min, self.max = unit, default, min, max
-        self.rule = rule
+                 at_least: str | None = None, plausible: tuple | None = None,
+                 delta: bool = False):
+        self.unit, self.min, self.max = unit, min, max
+        self.rule, self.plausible, self.delta = rule, plausible, delta
         self.doc, self.structural, self.choices = doc, structural, choices
         self.min_open = min_open   # True: value must be > min, not >= min
         # ordered with a sibling parameter, checked on every run's values
         # (sepp_net/values.py): ``hi = Param(..., above="lo")`` (>),
         # ``on = Param(..., at_least="off")`` (>=)
         self.above, self.at_least = above, at_least
+        self.default_text = default if _is_quantity(default) and not structural else None
+        self.default = self.default_at() if self.default_text else default
+
+    def default_at(self, ambient: float = P_ATM):
+        """The default in SI; a gauge default (``"4 barg"``) read with ``ambient``."""
+        if self.default_text is None:
+            return self.default
+        return to_si(self.default_text, self.unit, ambient=ambient, delta=self.delta)
 
     @property
     def ordered(self) -> tuple[str, bool] | None:
@@ -226,7 +247,7 @@ class Part(Declaration):
 class State(Declaration):
     kind = "state"
 
-    def __init__(self, unit: str = "1", start: float | str = 0.0, nominal: float = 1.0,
+    def __init__(self, unit: str = "1", start: float | str = 0.0, *, nominal: float = 1.0,
                  doc: str = "", rule: str | None = None):
         self.unit, self.start, self.nominal, self.doc = unit, start, nominal, doc
         self.rule = rule
@@ -235,7 +256,7 @@ class State(Declaration):
 class Var(Declaration):
     kind = "var"
 
-    def __init__(self, unit: str = "1", nominal: float = 1.0, start: float | None = None,
+    def __init__(self, unit: str = "1", nominal: float = 1.0, *, start: float | None = None,
                  doc: str = "", rule: str | None = None):
         self.unit, self.nominal, self.doc, self.rule = unit, nominal, doc, rule
         self.start = nominal if start is None else start
@@ -246,7 +267,7 @@ class Discrete(Declaration):
     ``start`` is a number or the name of a Param."""
     kind = "discrete"
 
-    def __init__(self, unit: str = "1", start: float | str = 0.0, doc: str = "",
+    def __init__(self, unit: str = "1", start: float | str = 0.0, *, doc: str = "",
                  rule: str | None = None):
         self.unit, self.start, self.doc, self.nominal = unit, start, doc, 1.0
         self.rule = rule
@@ -416,7 +437,7 @@ class Component:
         def unit_default(d):
             if d.default is REQUIRED:
                 return None
-            return d.default
+            return getattr(d, "default_text", None) or d.default
         out = {"type": cls.type_name, "doc": inspect.cleandoc(cls.__doc__ or ""), "ports": {},
                "params": {}, "states": {}, "outputs": {}}
         for k, d in cls.declarations.items():
@@ -432,7 +453,8 @@ class Component:
             elif d.kind == "param":
                 out["params"][k] = {"unit": d.unit, "default": unit_default(d), "min": d.min,
                                     "max": d.max, "doc": d.doc, "structural": d.structural,
-                                    "choices": d.choices, **rule}
+                                    "choices": d.choices, "plausible": d.plausible,
+                                    "delta": d.delta, **rule}
             elif d.kind in ("state", "discrete"):
                 doc = d.doc if d.kind == "state" else f"discrete, changes at events: {d.doc}"
                 out["states"][k] = {"unit": d.unit, "start": d.start, "nominal": d.nominal,

@@ -1,7 +1,8 @@
 """Time-series CSV files: read, validate and convert to SI (one reader for every command).
 
 :meth:`sepp_net.Result.from_csv` is the public way in; ``plot`` reads a result CSV and
-``diagnose`` measured data through it.
+``diagnose`` measured data through it, and the columns of a DataFrame or Result given to
+:func:`sepp_net.diagnose` are checked as a file's are (:func:`table_of_columns`).
 
 Format: a header line with a ``time`` column [s] and one column per signal; any sampling
 (need not be uniform; time increases strictly); lines starting with ``#`` are comments
@@ -25,11 +26,9 @@ from pathlib import Path
 import numpy as np
 
 from .errors import UserError
-from .units import ANY, UnitError, named_unit_of, to_si, unit, ureg
+from .units import UnitError, named_unit_of, si_conversion, unit, unmarked
 
-STANDARD_ATMOSPHERE = 101325.0   # Pa (ISO 2533): the zero of a gauge pressure
 _UNIT_IN_HEADER = re.compile(r"^(.*?)\s*\[([^\]]*)\]$")
-_GAUGE = re.compile(r"^(.*?)\s*(?:\(g\)|g)$")
 
 
 class DataError(UserError):
@@ -54,15 +53,46 @@ def read_table(path: str | Path, *, units: dict | None = None,
     ``units`` / ``rename``: see the module docstring."""
     file = str(path)
     rows, lines, comments = _rows(Path(path))
-    hline = lines[0]
-    header, written = _names_and_units(file, rows[0], hline, dict(rename or {}))
-    written.update(_checked_units(file, hline, header, units or {}, dict(rename or {})))
-    _check_header(file, header, hline)
+    header, written = _header(file, rows[0], lines[0], units, rename)
     body = rows[1:]
     if len(body) < 2:
         raise DataError(f"{file}: need at least 2 data rows, found {len(body)}")
     values = _numbers(file, header, body, lines[1:])
-    rowlines = np.array(lines[1:])
+    return _table(file, lines[0], header, written, values, np.array(lines[1:]), comments)
+
+
+def table_of_columns(columns: dict, *, file: str, units: dict | None = None,
+                     rename: dict | None = None) -> Table:
+    """``columns`` ({name: values}, a ``time`` column among them; a name may carry its
+    unit, ``"x [mm]"``) checked and converted as a file's are (row k is line k + 1 of
+    the messages)."""
+    header, written = _header(file, [str(c) for c in columns], 1, units, rename)
+    try:
+        values = np.column_stack([np.asarray(v, dtype=float).ravel()
+                                  for v in columns.values()])
+    except ValueError as exc:
+        raise DataError(f"{file}: the columns are not numbers of one length ({exc})") from None
+    if len(values) < 2:
+        raise DataError(f"{file}: need at least 2 data rows, found {len(values)}")
+    bad = np.argwhere(~np.isfinite(values))
+    if len(bad):
+        raise DataError(f"{file}:{bad[0][0] + 1}: column '{header[bad[0][1]]}' is "
+                        f"{values[tuple(bad[0])]} (NaN or infinite values are not allowed: "
+                        "drop or interpolate the sample)")
+    return _table(file, 1, header, written, values, np.arange(1, len(values) + 1), [])
+
+
+def _header(file, cells, hline, units, rename) -> tuple[list[str], dict[str, str]]:
+    """The header ``cells`` as names (renamed) and the units they were written in
+    (header or ``units``), checked: every column named once, one of them 'time'."""
+    header, written = _names_and_units(file, cells, hline, dict(rename or {}))
+    written.update(_checked_units(file, hline, header, units or {}, dict(rename or {})))
+    _check_header(file, header, hline)
+    return header, written
+
+
+def _table(file, hline, header, written, values, rowlines, comments) -> Table:
+    """The ``values`` (rows x columns) converted to SI, time checked, as a Table."""
     for k, name in enumerate(header):
         if written.get(name):
             values[:, k] = _to_si(file, hline, name, written[name], values[:, k])
@@ -84,53 +114,13 @@ def _to_si(file, hline, name, written, values):
     return values * factor + offset
 
 
-def si_conversion(unit_text: str) -> tuple[float, float]:
-    """(factor, offset): SI value = written value * factor + offset for a unit as
-    written in a header or ``--units`` ("mm", "bar", "bar(g)", "barg", "psig", "degC"
-    ...); a gauge pressure is relative to the standard atmosphere; a temperature in
-    degC or degF is an affine map: the factor the size of one degree (1 K, 5/9 K), the
-    offset the SI value of 0 (273.15 K, 255.372 K). UnitError if unknown."""
-    text = unit_text.strip()
-    base = _gauge_base(text)
-    if base:
-        return to_si(f"1 {base}", "Pa"), STANDARD_ATMOSPHERE
-    offset = to_si(f"0 {text}", ANY)
-    if offset == 0.0:
-        return to_si(f"1 {text}", ANY), 0.0
-    return _degree(text), offset
-
-
-def _gauge_base(text: str) -> str | None:
-    """The pressure unit of a gauge pressure ("bar" of "barg" or "bar(g)"), else None
-    (a g that is not gauge: kg)."""
-    gauge = _GAUGE.match(text)
-    if gauge and gauge.group(1):
-        try:
-            to_si(f"1 {gauge.group(1)}", "Pa")
-            return gauge.group(1)
-        except UnitError:
-            pass
-    return None
-
-
 def si_unit(written: str) -> str:
     """The SI unit a column written in ``written`` is read into (the values are
-    converted): the unit itself when SI (``1/s``), Pa for a gauge pressure (``bar(g)``,
-    ``psig``), else the SI unit of its dimension (mm -> m)."""
-    factor, offset = si_conversion(written)
-    if (factor, offset) == (1.0, 0.0):
-        return written.strip()
-    if offset:
-        return "Pa" if _gauge_base(written.strip()) else "K"
-    return named_unit_of(unit(written).dimensionality)
-
-
-def _degree(text: str) -> float:
-    """The SI size of one step of an offset unit (1 degC = 1 K): the difference of two
-    of its quantities is a multiplicative one (pint's delta_degC), exact."""
-    u = unit(text)
-    step = ureg.Quantity(1.0, u) - ureg.Quantity(0.0, u)
-    return float(step.to_base_units().magnitude)
+    converted, :func:`sepp_net.units.si_conversion`): the unit itself when SI (``1/s``,
+    ``Pa abs`` -> Pa), else the SI unit of its dimension (mm -> m, barg -> Pa, degC -> K)."""
+    if si_conversion(written) == (1.0, 0.0):
+        return unmarked(written)
+    return named_unit_of(unit(unmarked(written)).dimensionality)
 
 
 def _names_and_units(file, header, hline, rename) -> tuple[list[str], dict[str, str]]:

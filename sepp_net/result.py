@@ -11,6 +11,7 @@ import numpy as np
 
 from .errors import UserError, unknown_name
 from .outputs import write_atomic  # noqa: F401 (re-exported: the one way files are written)
+from .units import level_unit
 
 
 def pandas():
@@ -96,7 +97,7 @@ class Result:
     def to_csv(self, path: str | Path | None = None, names: list[str] | None = None, *,
                units: bool = False) -> str:
         """CSV with header ``time,`` + names (SI units); written atomically if ``path``.
-        ``units=True`` writes each header as ``name [unit]`` (``time [s],x [m],...``);
+        ``units=True`` writes each header as ``name [unit]`` (``time [s],x [m],p [Pa abs]``);
         :meth:`from_csv` reads both forms. A run with discrete events ends with a commented
         footer, one line per event: ``# event,TIME,COMPONENT,NAME``."""
         names = list(names or self.recorded)
@@ -104,7 +105,7 @@ class Result:
         cols = [self.time] + [self[n] for n in names]
         header = ["time"] + names
         if units:
-            header = ["time [s]"] + [f"{n} [{self.unit(n)}]" for n in names]
+            header = ["time [s]"] + [f"{n} [{level_unit(self.unit(n))}]" for n in names]
         buf = io.StringIO()
         buf.write(",".join(header) + "\n")
         np.savetxt(buf, np.column_stack(cols), fmt="%.10g", delimiter=",")

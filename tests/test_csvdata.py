@@ -13,7 +13,8 @@ import pytest
 import sepp_net
 from sepp_net import Result
 from sepp_net.calibrate.data import Measured, measured
-from sepp_net.csvdata import STANDARD_ATMOSPHERE, DataError
+from sepp_net.csvdata import DataError
+from sepp_net.units import P_ATM as STANDARD_ATMOSPHERE
 
 LOOP = "netlists/closed_loop.yaml"
 
@@ -71,7 +72,7 @@ def test_measured_moves_a_late_clock_to_zero_and_keeps_a_run(tmp_path):
     t = np.linspace(0, 1, 11)
     run = Result(t, {"x": t ** 2}, {}, ["x"])
     m = measured(run)
-    assert m.t_shift == 0.0 and np.array_equal(m["x"], t ** 2) and m.file == "<data>"
+    assert m.t_shift == 0.0 and np.array_equal(m["x"], t ** 2) and m.file == "<Result>"
     assert measured(m) is m and isinstance(m, Measured)
 
 

@@ -6,7 +6,7 @@ import numpy as np
 
 from ..domains import port_variable
 from ..plot import display, figure, finish, labelled, plain_log_ticks, saved, titled
-from ..units import to_si
+from ..units import number_of, to_si, written_unit
 
 
 def _amount(value: float, unit: str, fmt: str = ".3g") -> str:
@@ -112,10 +112,12 @@ def plot_sweep(table, varied: list[str], path=None, title: str = "", units=None)
     groups: dict[tuple, list[dict]] = {}
     for row in table:
         groups.setdefault(tuple(row.get(o) for o in others), []).append(row)
+    written = written_unit(r.get(x_name) for r in table)    # kp in V/bar stays V/bar
     fx, _ = display(units.get(x_name, "1"))
     for ax, col in zip(axes, metric_cols):
         for key, rows in groups.items():
-            xs = np.array([_num(r.get(x_name)) for r in rows]) * fx
+            xs = np.array([number_of(r.get(x_name)) if written else
+                           _num(r.get(x_name)) * fx for r in rows])
             ys = np.array([_num(r.get(col)) for r in rows])
             order = np.argsort(xs)
             label = ", ".join(_value_label(o, v, units) for o, v in zip(others, key)) or None
@@ -126,39 +128,41 @@ def plot_sweep(table, varied: list[str], path=None, title: str = "", units=None)
     for ax in axes[len(metric_cols):]:
         ax.set_visible(False)
     for ax in axes[max(0, len(metric_cols) - ncols):len(metric_cols)]:
-        ax.set_xlabel(labelled(x_name, units.get(x_name, "1")))
+        ax.set_xlabel(f"{x_name} [{written}]" if written else
+                      labelled(x_name, units.get(x_name, "1")))
         ax.tick_params(labelbottom=True)   # the lowest panel of a column, above a hidden one
     if title:
         fig.suptitle(title)
     return saved(fig, path)
 
 
-def plot_step(t, y, metrics: dict, t_step: float = 0.0, path=None, title: str = "",
+def plot_step(t, y, metrics, *, t_step: float = 0.0, path=None, title: str = "",
               name: str = "y", unit: str = "1"):
-    """A step response with its T63, T90, Td and Ts marked (metrics from step_metrics)."""
+    """A step response with its T63, T90, Td and Ts marked (``metrics``: the
+    :class:`~sepp_net.analysis.metrics.StepMetrics` of ``y``)."""
     f, label = display(unit)
     t, y = np.asarray(t), np.asarray(y) * f
     fig = figure()
     ax = fig.subplots()
     ax.plot(t, y, color="C2", label=labelled(name, unit))
-    final = metrics["final"] * f
+    final = metrics.final * f
     before = np.nonzero(t <= t_step)[0]
     y0 = y[before[-1]] if len(before) else y[0]
     change = final - y0
     for key, frac in [("Td", 0.05), ("T63", 0.632), ("T90", 0.90)]:
-        tk = metrics.get(key)
-        if tk is not None and np.isfinite(tk):
+        tk = getattr(metrics, key)
+        if np.isfinite(tk):
             ax.plot([t_step + tk], [y0 + frac * change], "ko", ms=4)
             ax.annotate(f"{key} = {tk:.3g} s", (t_step + tk, y0 + frac * change),
                         textcoords="offset points", xytext=(6, -10), fontsize="small")
-    ts = metrics.get("Ts")
-    if ts is not None and np.isfinite(ts):
+    ts = metrics.Ts
+    if np.isfinite(ts):
         ax.axvline(t_step + ts, ls=":", lw=1, color="gray")
         ax.axhspan(final - 0.02 * abs(change), final + 0.02 * abs(change), color="gray",
                    alpha=0.15, label="2 % band")
         ax.annotate(f"Ts = {ts:.3g} s", (t_step + ts, y0 + 0.3 * change),
                     textcoords="offset points", xytext=(4, 0), fontsize="small")
-    over = metrics.get("overshoot", 0)
+    over = metrics.overshoot
     ax.set_title((title or f"step response of {name}")
                  + (f", overshoot {over:.3g} %" if over > 0.05 else ""))
     finish(ax, "time [s]", labelled(name, unit))

@@ -2,16 +2,19 @@
 t = 0, its units checked against the model's, its noise estimated.
 
 Files are read by :meth:`sepp_net.Result.from_csv` (the format, the units in the header,
-``units=`` and ``rename=``: :mod:`sepp_net.csvdata`); :func:`measured` turns such a result
-(or any :class:`~sepp_net.Result`) into :class:`Measured`.
+``units=`` and ``rename=``: :mod:`sepp_net.csvdata`); :func:`measured` turns a path, such a
+result, a run's or a DataFrame into :class:`Measured`.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
-from ..csvdata import DataError, check_time, si_unit
+from ..csvdata import DataError, check_time, si_unit, table_of_columns
+from ..errors import UserError
+from ..result import Result
 from ..units import ANY, display_unit, named_unit_of, unit
 
 
@@ -37,28 +40,61 @@ class Measured:
         return len(self.time)
 
 
-def measured(data) -> Measured:
-    """``data`` as :class:`Measured` (a Measured is returned as it is). A
-    :class:`~sepp_net.Result` (``Result.from_csv("measured.csv")``, or a run) is compared
-    with a model run from t = 0: a record whose clock starts before 0, or later than 10 %
-    of its duration (a logger's clock), is shifted to start at t = 0
+def measured(data, *, units: dict | None = None, rename: dict | None = None) -> Measured:
+    """``data`` as :class:`Measured` (a Measured is returned as it is): a CSV path, read by
+    :meth:`Result.from_csv` (the one reader); a :class:`~sepp_net.Result` (a run's, or one
+    read from a CSV: its file, lines and written units kept); a pandas DataFrame (a
+    ``time`` column or index). ``units`` / ``rename`` as for :meth:`Result.from_csv`
+    (with a Result or a DataFrame they apply to its columns, checked as a file's are).
+    Compared with a model run from t = 0, a record whose clock starts before 0, or later
+    than 10 % of its duration (a logger's clock), is shifted to start at t = 0
     (``Measured.t_shift``); one that starts shortly after 0 (a cropped start) keeps its
     times."""
     if isinstance(data, Measured):
         return data
-    meta = data.meta
-    file = meta.get("file", "<data>")
-    t = np.asarray(data.time, float)
-    lines = np.asarray(meta.get("lines", np.arange(len(t)) + 2))
+    if isinstance(data, (str, Path)):
+        return _of_result(Result.from_csv(data, units=units, rename=rename))
+    if isinstance(data, Result):
+        if not (units or rename):
+            return _of_result(data)
+        columns = {"time": data.time, **{n: data[n] for n in data.recorded}}
+        return from_columns(columns, file="<Result>", units=units, rename=rename)
+    if type(data).__module__.split(".")[0] == "pandas" and hasattr(data, "columns"):
+        frame = data if "time" in data.columns else data.reset_index()
+        columns = {str(c): frame[c].to_numpy() for c in frame.columns}
+        return from_columns(columns, file="<DataFrame>", units=units, rename=rename)
+    raise UserError(f"diagnose: the data are a CSV path, a Result or a pandas DataFrame, "
+                    f"not {type(data).__name__}")
+
+
+def _of_result(res: Result) -> Measured:
+    """A Result's recorded columns as Measured, where it was read from kept."""
+    meta = res.meta
+    file = meta.get("file", "<Result>")
+    t = np.asarray(res.time, float)
     if len(t) < 2:
         raise DataError(f"{file}: need at least 2 data rows, found {len(t)}")
+    lines = np.asarray(meta.get("lines", np.arange(1, len(t) + 1)))
     check_time(file, t, lines)
-    cols = {n: np.asarray(data[n], float) for n in data.names}
+    cols = {n: np.asarray(res[n], float) for n in res.recorded}
     if not cols:
         raise DataError(f"{file}: no measured signals besides 'time'")
+    return _shifted(t, cols, file, lines, dict(meta.get("written_units", {})),
+                    meta.get("header_line", 1))
+
+
+def from_columns(columns: dict, *, file: str = "<data>", units: dict | None = None,
+                 rename: dict | None = None) -> Measured:
+    """Measured data from arrays: ``columns`` {name: values} with a ``time`` column,
+    checked and converted as a file is (:func:`sepp_net.csvdata.table_of_columns`)."""
+    table = table_of_columns(columns, file=file, units=units, rename=rename)
+    return _shifted(table.time, table.columns, file, table.lines, table.written, 1)
+
+
+def _shifted(t, cols, file, lines, written, header_line) -> Measured:
+    """:class:`Measured`, its clock moved to start at 0 when it is a logger's."""
     shift = float(t[0]) if t[0] < 0 or t[0] > 0.1 * (t[-1] - t[0]) else 0.0
-    return Measured(t - shift, cols, file, lines, dict(meta.get("written_units", {})),
-                    shift, meta.get("header_line", 1))
+    return Measured(t - shift, cols, file, lines, written, shift, header_line)
 
 
 def check_unit(data: Measured, column: str, si: str) -> None:

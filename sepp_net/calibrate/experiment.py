@@ -21,7 +21,8 @@ import numpy as np
 
 from ..simulate import compile as compile_model
 from . import effects as fx
-from ..csvdata import STANDARD_ATMOSPHERE, DataError, closest
+from ..csvdata import DataError, closest
+from ..units import P_ATM
 from .data import Measured, check_unit, measured, noise_sigma, signal_scale
 from .effect import play_signal, unique_name
 from .measure import Reading, lattice_step, quantised_sigma, readings
@@ -255,7 +256,7 @@ def unit_warnings(exp: Experiment, sim: dict[str, np.ndarray]) -> list[str]:
                        f"({u}){guess}: declare the column's unit, '{s} [unit]' in the "
                        f"header or --units {s}=UNIT")
             continue
-        atm = STANDARD_ATMOSPHERE
+        atm = P_ATM
         if u == "Pa":
             off = float(np.median(model - meas))
             if abs(off - atm) < 0.2 * atm and span_s < 20 * atm:

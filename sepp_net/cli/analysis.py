@@ -35,6 +35,31 @@ def _input_output(model, args) -> tuple[str, str]:
     return args.input, known(model.names, args.y, "--y")[0]
 
 
+def _amplitude(model, args) -> float | None:
+    """``--amplitude`` in SI units of ``--input``: a number, or a quantity of the input's
+    dimension read as a difference (no gauge or degC offset); > 0, else exit 2."""
+    if args.amplitude is None:
+        return None
+    from ..units import ANY, UnitError, to_si
+    text = args.amplitude.strip().strip("'\"")
+    unit = model.unit(args.input)
+    try:
+        value = to_si(_number_or_text(text), ANY if unit in ("1", "") else unit, delta=True)
+    except UnitError as exc:
+        raise UserError(f"--amplitude {text}: {exc} (the unit of --input {args.input} "
+                        f"is {unit})") from None
+    if value <= 0:
+        raise UserError(f"--amplitude {text}: must be positive")
+    return value
+
+
+def _number_or_text(text: str):
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
 def _ideal(model, args):
     """The ``--ideal`` expression, checked (exit 2 naming the flag), or None."""
     if args.ideal is None:
@@ -63,6 +88,7 @@ def cmd_bode(args):
         f = log_frequencies(args.f_min, args.f_max, args.points)
         params = checked_sets(model, args.set)
         u, y = _input_output(model, args)
+        args.amplitude = _amplitude(model, args)
         ideal = _ideal(model, args)
         if args.method == "linear":
             if args.amplitude is not None:
@@ -193,7 +219,8 @@ def register(sub) -> None:
     p.add_argument("--f-max", type=positive, default=10.0, help="[Hz] (default 10)")
     p.add_argument("--points", type=count(1, MAX_FREQUENCIES), default=30,
                    help=f"log-spaced frequencies (30; at most {MAX_FREQUENCIES})")
-    p.add_argument("--amplitude", type=positive, help="sine amplitude in input units (sweep)")
+    p.add_argument("--amplitude", help="sine amplitude in input units or with a unit, "
+                   "'0.1 bar' (a difference: 0.1 barg is 0.1 bar too) (sweep)")
     add_parallel(p, 1, "parallel runs of --method sweep (default 1)", scheduler=False)
     add_quiet(p)
     p.set_defaults(func=user_errors(cmd_bode))

@@ -1,11 +1,16 @@
 """``sepp-net check NETLIST``: validate a netlist and print its size."""
 from __future__ import annotations
 
+import warnings
+
 from .common import load_model
 
 
 def cmd_check(args):
-    model = load_model(args.netlist)
+    from ..values import PlausibilityWarning
+    with warnings.catch_warnings():      # check lists them below, as notes
+        warnings.simplefilter("ignore", PlausibilityWarning)
+        model = load_model(args.netlist)
     model.param_vector()          # every parameter value resolves and is within its bounds
     c = model.dae.counts
     print(f"{args.netlist}: ok: " + ", ".join(f"{v} {k}" for k, v in c.items())
@@ -17,8 +22,8 @@ def cmd_check(args):
     for imp in model.netlist.imports:    # imports run code: say which (docs/reliability.md)
         outside = " (outside the netlist's folder)" if imp.outside else ""
         print(f"{imp.loc.file}:{imp.loc.line}: runs code from {imp.path}{outside}")
-    from ..values import bare_number_notes
-    for note in bare_number_notes(model.netlist):   # p: 7 is 7 Pa: probably meant 7 bar
+    from ..values import plausibility_notes
+    for note in plausibility_notes(model.netlist, model.dae.param_units):   # p: 7 is 7 Pa
         print(f"{note} [note]")
 
 

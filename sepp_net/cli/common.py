@@ -8,8 +8,11 @@ status 2); :mod:`.main` turns errors into exit codes.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import difflib
 import math
+import sys
+import warnings
 
 from ..errors import NetlistError, UserError
 from ..outputs import Outputs
@@ -172,11 +175,11 @@ def parse_set(items: list[str] | None) -> dict:
     return out
 
 
-def blame(what: str, check, *args):
-    """``check(*args)``; its NetlistError becomes one UserError line ``what: message``:
+def blame(what: str, check, *args, **kw):
+    """``check(*args, **kw)``; its NetlistError becomes one UserError line ``what: message``:
     a value given on the command line is not a mistake on a line of the netlist."""
     try:
-        return check(*args)
+        return check(*args, **kw)
     except NetlistError as exc:
         prob = exc.problems[0]
         notes = [prob.hint] if prob.hint else []
@@ -186,6 +189,34 @@ def blame(what: str, check, *args):
         raise UserError(f"{what}: {prob.message}{hint}") from None
 
 
+@contextlib.contextmanager
+def flagged(what: str):
+    """Plausibility warnings of the values of a flag (``--set supply.p=6``: 6 Pa) printed
+    as ``sepp-net: warning: --set supply.p=6: ...``; other warnings pass on."""
+    from ..values import PlausibilityWarning
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", PlausibilityWarning)
+        yield
+    for w in caught:
+        if issubclass(w.category, PlausibilityWarning):
+            print(f"sepp-net: warning: {what}: {w.message}", file=sys.stderr)
+        else:
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+
+
+def show_warning(message, category, filename, lineno, file=None, line=None):
+    """``warnings.showwarning`` of the command: a plausibility warning as one line,
+    ``sepp-net: warning: FILE:LINE: ...``; any other as Python shows it."""
+    from ..values import PlausibilityWarning
+    if issubclass(category, PlausibilityWarning):
+        print(f"sepp-net: warning: {message}", file=sys.stderr)
+    else:
+        _SHOW_WARNING(message, category, filename, lineno, file, line)
+
+
+_SHOW_WARNING = warnings.showwarning
+
+
 def checked_sets(model, items: list[str] | None) -> dict:
     """The ``--set`` overrides, each tried on the model: a mistake names the --set item,
     not a netlist line (the netlist itself is checked first, without overrides)."""
@@ -193,7 +224,8 @@ def checked_sets(model, items: list[str] | None) -> dict:
     model.parameter_values()
     for name, value in sets.items():
         shown = f"--set {name}={value:g}" if isinstance(value, float) else f"--set {name}={value}"
-        values = blame(shown, model.parameter_values, {name: value})
+        with flagged(shown):
+            values = blame(shown, model.parameter_values, params={name: value})
         bad = [k for k, v in values.items() if not math.isfinite(v)]
         if bad:
             raise UserError(f"{shown}: gives {bad[0]} = {values[bad[0]]} (a finite value is "

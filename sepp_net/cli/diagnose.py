@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 
 from ..errors import UserError
-from ..outputs import Outputs, write_atomic
+from ..outputs import Outputs
 from .common import add_json, add_parallel, add_plot, add_quiet, count
 
 MAX_EFFECTS = 20            # diagnose --max-effects (the library has a dozen effects)
@@ -96,62 +96,55 @@ def _claim_outputs(args, tx: Outputs) -> None:
 
 def _diagnose(args, tx: Outputs) -> list[str]:
     """Run the diagnosis, print its summary, write the outputs asked for."""
-    from ..calibrate.report import summary
-    from ..result import Result
     _claim_outputs(args, tx)
-    data = Result.from_csv(args.data, units=_pairs(args.units, "--units"),
-                           rename=_pairs(args.map, "--map"))
-    diag, report = _run(args, data)
-    print(summary(report))
-    return _write(args, diag, report)
+    diag = _run(args)
+    print(diag.summary())
+    return _write(args, diag)
 
 
-def _run(args, data):
-    """(the Diagnosis, its report), with a progress bar per stage unless --quiet."""
-    from ..calibrate.diagnose import Diagnosis
+def _run(args):
+    """The :class:`~sepp_net.calibrate.diagnosis.Diagnosis` of the netlist against the
+    data (read by ``Result.from_csv``), a progress bar per stage unless --quiet."""
+    from ..calibrate.diagnose import diagnose
     bar = _ProgressBar() if not args.quiet else None
 
     def log(msg):
         if bar is not None:
             bar.close()
             print(msg, file=sys.stderr, flush=True)
-    diag = Diagnosis(args.netlist, data, signals=_split(args.signals),
-                     drive=_split(args.drive), jobs=args.jobs, max_effects=args.max_effects,
-                     log=log, effects=_split(args.effects), progress=bar,
-                     backend=args.backend, scheduler=args.scheduler)
     try:
-        return diag, diag.run()
+        return diagnose(args.netlist, args.data, units=_pairs(args.units, "--units"),
+                        rename=_pairs(args.map, "--map"), signals=_split(args.signals),
+                        drive=_split(args.drive), jobs=args.jobs,
+                        max_effects=args.max_effects, log=log, effects=_split(args.effects),
+                        progress=bar, backend=args.backend, scheduler=args.scheduler)
     finally:
         if bar is not None:
             bar.close()
 
 
-def _write(args, diag, report) -> list[str]:
+def _write(args, diag) -> list[str]:
     """The outputs (in the open transaction); the files written, in order."""
-    from ..calibrate.report import plot_parts, plot_report, to_markdown, write_json
-    from ..calibrate.verdict import writable
-    data = diag.exp.data            # as compared: on the model's clock (from t = 0)
     written = []
     if args.json:
-        write_json(report, args.json)
+        diag.to_json(args.json)
         written.append(args.json)
     if args.plot:
-        plot_report(report, diag.series, data, args.plot)
+        diag.plot(args.plot)
         written.append(args.plot)
     if args.figures:
-        written += plot_parts(report, diag.series, data, args.figures)
+        written += diag.plot_parts(args.figures)
     if args.report:
         fig = None
         if args.plot:
             import os
             fig = os.path.relpath(Path(args.plot).resolve(), Path(args.report).resolve().parent)
-        write_atomic(args.report, to_markdown(report, fig))
+        diag.to_markdown(args.report, figure=fig)
         written.append(args.report)
     if args.write_netlist:
-        why = writable(report["assessment"])
-        if why and not args.force:
-            raise RefusedNetlist(args.write_netlist, why, written)
-        write_atomic(args.write_netlist, diag.repaired_netlist(args.write_netlist))
+        if diag.refusal and not args.force:
+            raise RefusedNetlist(args.write_netlist, diag.refusal, written)
+        diag.repaired_netlist(args.write_netlist)
         written.append(args.write_netlist)
     return written
 

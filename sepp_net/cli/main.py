@@ -10,10 +10,11 @@ import argparse
 import os
 import sys
 import traceback
+import warnings
 
 from ..errors import NetlistError, SolverError, UserError
 from . import analysis, check, components, diagnose, effects, export, plot, simulate, sweep
-from .common import Parser
+from .common import Parser, show_warning
 
 # the command families, in the order ``sepp-net --help`` lists them; each module's
 # register(subparsers) adds its subcommands
@@ -31,6 +32,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     parser = build_parser()
+    warnings.showwarning = show_warning
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:          # --help (0) or a one-line argument error (2)

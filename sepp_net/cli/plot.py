@@ -93,10 +93,10 @@ def _plot_step(res, name: str, args, title: str) -> None:
     m = step_metrics(res.time, res[name], t_step=args.t_step)
     units = {"overshoot": " %", "final": "" if res.unit(name) == "1" else f" {res.unit(name)}"}
     print(f"{name}: " + ", ".join(f"{k} {v:.4g}{units.get(k, ' s')}"
-                                  for k, v in m.items() if k != "ss_error"))
+                                  for k, v in m.to_dict().items() if k != "ss_error"))
     for text in step_warnings(res.time, res[name], t_step=args.t_step):
         print(f"  warning: {name}: {text}")
-    plot_step(res.time, res[name], m, args.t_step, args.output,
+    plot_step(res.time, res[name], m, t_step=args.t_step, path=args.output,
               title=args.title or f"{title}: step response of {name}", name=name,
               unit=res.unit(name))
 

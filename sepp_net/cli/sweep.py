@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from ..errors import UserError
 from .common import (add_output, add_parallel, add_plot, add_quiet, add_set, add_t_end, blame,
-                     checked_sets, known, load_model, number, transaction, user_errors, wrote)
+                     checked_sets, flagged, known, load_model, number, transaction, user_errors, wrote)
 
 MAX_RUNS = 100_000          # runs of one sweep (the product of the --vary counts)
 
@@ -94,8 +94,9 @@ def _check_grid(model, grid: dict, params: dict, items: list[str]) -> None:
     for item, (name, values) in zip(items, grid.items()):
         known(model.parameters, [name], "--vary", "a parameter", shown=f"--vary {item}")
         for v in values:
-            blame(f"--vary {item}", split_overrides, model.netlist, model.param_names,
-                  {**params, name: v})
+            with flagged(f"--vary {item}"):
+                blame(f"--vary {item}", split_overrides, model.netlist, model.param_names,
+                      {**params, name: v}, model.dae.param_units)
 
 
 def _print_table(table, limit: int = 30):
