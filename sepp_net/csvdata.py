@@ -44,7 +44,7 @@ class Table:
     columns: dict[str, np.ndarray]
     written: dict[str, str]        # the unit a column was written in (header or units=)
     lines: np.ndarray              # the file's line of each row
-    comments: list[list[str]]      # the '#' lines, as CSV cells
+    comments: list[str]            # the '#' lines, as written
 
 
 def read_table(path: str | Path, *, units: dict | None = None,
@@ -153,9 +153,9 @@ def _checked_units(file, hline, names, units, rename) -> dict[str, str]:
     return out
 
 
-def _rows(path: Path) -> tuple[list[list[str]], list[int], list[list[str]]]:
+def _rows(path: Path) -> tuple[list[list[str]], list[int], list[str]]:
     """The non-empty, non-comment CSV rows (cells stripped), their line numbers, and
-    the comment rows."""
+    the comment lines."""
     file = str(path)
     try:
         text = path.read_text(encoding="utf-8-sig")     # a spreadsheet's byte order mark
@@ -164,9 +164,10 @@ def _rows(path: Path) -> tuple[list[list[str]], list[int], list[list[str]]]:
     except (OSError, UnicodeDecodeError) as exc:
         raise DataError(f"{file}: cannot read the data: {exc}") from None
     rows, lines, comments = [], [], []
-    for lineno, row in enumerate(csv.reader(text.splitlines()), start=1):
+    raw = text.splitlines()
+    for lineno, row in enumerate(csv.reader(raw), start=1):
         if row and row[0].lstrip().startswith("#"):
-            comments.append([c.strip() for c in row])
+            comments.append(raw[lineno - 1].strip())
             continue
         if not row or all(not c.strip() for c in row):
             continue

@@ -109,7 +109,7 @@ class EventRunner:
                              for t in times], dtype=bool)
             if keep.any():
                 rec.add(np.asarray(times)[keep], xf[:, keep], zf[:, keep], p_fail)
-            exc.record = rec
+            exc.record, exc.events = rec, events      # the partial result keeps both
             raise
         return rec, events
 

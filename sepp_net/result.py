@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+import re
 from pathlib import Path
 
 from dataclasses import dataclass
@@ -51,6 +52,7 @@ class Result:
         self.units = dict(units or {})
         self.meta = dict(meta or {})
         self.events: list[Event] = []  # discrete events of the run, in order of time
+        self.failure: dict | None = None   # a failed run's {"time", "message"} (partial)
 
     @property
     def names(self) -> list[str]:
@@ -99,7 +101,8 @@ class Result:
         """CSV with header ``time,`` + names (SI units); written atomically if ``path``.
         ``units=True`` writes each header as ``name [unit]`` (``time [s],x [m],p [Pa abs]``);
         :meth:`from_csv` reads both forms. A run with discrete events ends with a commented
-        footer, one line per event: ``# event,TIME,COMPONENT,NAME``."""
+        footer, one line per event: ``# event,TIME,COMPONENT,NAME``; the partial result of a
+        failed run ends with ``# failed: the run stopped at t = ... s; ...``."""
         names = list(names or self.recorded)
         self.load(names)
         cols = [self.time] + [self[n] for n in names]
@@ -113,6 +116,11 @@ class Result:
             buf.write("# events: time [s], component, event\n")
             buf.writelines(f"# event,{e.time:.12g},{e.component},{e.name}\n"
                            for e in self.events)
+        if self.failure:
+            last = f"{self.time[-1]:.12g}" if len(self.time) else "none"
+            buf.write(f"# failed: the run stopped at t = {self.failure['time']:.12g} s; the "
+                      f"last point written is t = {last} s; "
+                      f"{self.failure['message'].replace(chr(10), ' ')}\n")
         text = buf.getvalue()
         if path is not None:
             write_atomic(path, text)
@@ -133,7 +141,8 @@ class Result:
         ``time`` column [s], values in SI unless the header says ``x [mm]`` or ``units``
         does (``{"x": "mm", "pA": "barg"}``), converted to SI when read; ``rename`` maps
         the file's column names to the ones wanted (``{"Pos_mm": "x"}``). The events of
-        the footer come back as ``events``; ``meta`` says where the data came from
+        the footer come back as ``events`` (and a failed run's footer as ``failure``);
+        ``meta`` says where the data came from
         (``file``, ``header_line``, ``written_units``, ``lines``). Every mistake is a
         :class:`~sepp_net.csvdata.DataError` naming the file, line and column
         (:mod:`sepp_net.csvdata`)."""
@@ -144,8 +153,14 @@ class Result:
                   units={n: si_unit(u) for n, u in table.written.items()},
                   meta={"file": table.file, "header_line": table.header_line,
                         "written_units": dict(table.written), "lines": table.lines})
-        res.events = [Event(float(r[1]), r[2], r[3]) for r in table.comments
+        cells = [[c.strip() for c in line.split(",")] for line in table.comments]
+        res.events = [Event(float(r[1]), r[2], r[3]) for r in cells
                       if len(r) == 4 and r[0] == "# event"]
+        failed = [line for line in table.comments if line.startswith("# failed: ")]
+        stopped = re.search(r"stopped at t = (\S+) s", failed[0]) if failed else None
+        if stopped:          # a partial result: plot marks where the run failed
+            res.failure = {"time": float(stopped.group(1)),
+                           "message": failed[0].removeprefix("# failed: ")}
         return res
 
     def __repr__(self):

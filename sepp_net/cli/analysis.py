@@ -6,9 +6,9 @@ from __future__ import annotations
 import math
 
 from ..errors import UserError
-from .common import (add_output, add_parallel, add_plot, add_quiet, add_set, add_y, blame,
-                     checked_sets, count, duration, known, load_model, non_negative, number,
-                     positive, transaction, user_errors, wrote)
+from .common import (add_output, add_parallel, add_plot, add_quiet, add_set, add_solver, add_y,
+                     blame, checked_sets, count, duration, known, load_model, non_negative,
+                     number, positive, solver_settings, transaction, user_errors, wrote)
 
 MAX_FREQUENCIES = 10_000    # bode --points
 MAX_CYCLES = 1_000          # static --cycles
@@ -84,7 +84,7 @@ def cmd_bode(args):
     if args.f_min >= args.f_max:
         raise UserError(f"--f-min {args.f_min:g} must be below --f-max {args.f_max:g}")
     with transaction(args) as out:
-        model = load_model(args.netlist, out)
+        model = load_model(args.netlist, out, solver_settings(args))
         f = log_frequencies(args.f_min, args.f_max, args.points)
         params = checked_sets(model, args.set)
         u, y = _input_output(model, args)
@@ -120,9 +120,9 @@ def _say_bode(model, res, args, u, y, f) -> None:
 # -- steady ---------------------------------------------------------------------------------
 def cmd_steady(args):
     with transaction(args) as out:
-        model = load_model(args.netlist, out)
+        model = load_model(args.netlist, out, solver_settings(args))
         params = checked_sets(model, args.set)
-        op, shown, ev = _steady_report(model, params, args.t)
+        op, shown, ev = _steady_report(model, params, args.t, args)
         if args.output:
             from ..outputs import write_atomic
             lines = ["name,value,unit"] + [f"{n},{op.values[n]:.12g},{op.units.get(n, '')}"
@@ -137,11 +137,13 @@ def cmd_steady(args):
     wrote(args.output, args.plot)
 
 
-def _steady_report(model, params, t):
-    """Solve and print the steady state and its eigenvalues: (op, names shown, ev)."""
+def _steady_report(model, params, t, args):
+    """Solve and print the steady state and its eigenvalues: (op, names shown, ev);
+    --rtol/--atol set the pseudo-transient's tolerances."""
     from ..analysis.linear import linearize
     from ..analysis.steady import steady_state
-    op = steady_state(model, params=params, t=t)
+    tol = {k: v for k, v in solver_settings(args).items() if k != "max_step"}
+    op = steady_state(model, params=params, t=t, **tol)
     print(f"{model.netlist.name}: steady state at t = {op.t:g} s ({op.method}); largest "
           f"rate {op.rate:.2g} nominal/s, algebraic residual {op.residual:.2g}")
     shown = list(dict.fromkeys(list(model.dae.aliases) + list(op.state_names)))
@@ -177,7 +179,7 @@ def cmd_static(args):
     from ..analysis.static import static_characteristic
     lo, hi = parse_range(args.range)
     with transaction(args) as out:
-        model = load_model(args.netlist, out)
+        model = load_model(args.netlist, out, solver_settings(args))
         u, y = _input_output(model, args)
         params = checked_sets(model, args.set)
         sr = static_characteristic(model, u, y, lo, hi, period=args.period,
@@ -201,6 +203,7 @@ def _io_flags(p, table: str) -> None:
           metavar="NAME")
     add_output(p, table, "write the table (CSV)")
     add_plot(p)
+    add_solver(p)
     p.add_argument("--ideal", metavar="'$EXPR'", help="the output the input commands, an "
                    "expression of netlist parameters using the input (e.g. '$u_ref / 25' "
                    "for a 25 V/m transducer): static draws it as the ideal line, bode "
@@ -235,6 +238,7 @@ def register(sub) -> None:
                    "(default: the netlist's t_end)")
     add_output(p, "STEADY.csv", "write the name,value,unit table (CSV)")
     add_plot(p, "write the eigenvalues' figure (PNG, PDF, SVG)")
+    add_solver(p)
     p.set_defaults(func=user_errors(cmd_steady))
 
     p = sub.add_parser("static", help="static characteristic: slow triangle of an input")

@@ -3,15 +3,16 @@ from __future__ import annotations
 
 import warnings
 
-from .common import load_model
+from .common import add_solver, load_model, solver_settings
 
 
 def cmd_check(args):
     from ..values import PlausibilityWarning
     with warnings.catch_warnings():      # check lists them below, as notes
         warnings.simplefilter("ignore", PlausibilityWarning)
-        model = load_model(args.netlist)
+        model = load_model(args.netlist, settings=solver_settings(args))
     model.param_vector()          # every parameter value resolves and is within its bounds
+    model.initialise()            # consistent values at t = 0 and IDAS's first steps
     c = model.dae.counts
     print(f"{args.netlist}: ok: " + ", ".join(f"{v} {k}" for k, v in c.items())
           + f", {len(model.param_names)} parameters")
@@ -19,6 +20,8 @@ def cmd_check(args):
     print(f"  {c['connection sets']} connection sets: {joined} joined by connections:, "
           f"{c['connection sets'] - joined} other (a port left open, or joined inside a "
           "composite, is a set of its own)")
+    for note in model.dae.node_notes:    # port volumes added, storages merged (nodes.py)
+        print(note)
     for imp in model.netlist.imports:    # imports run code: say which (docs/reliability.md)
         outside = " (outside the netlist's folder)" if imp.outside else ""
         print(f"{imp.loc.file}:{imp.loc.line}: runs code from {imp.path}{outside}")
@@ -37,6 +40,8 @@ def joined_sets(net) -> int:
 
 
 def register(sub) -> None:
-    p = sub.add_parser("check", help="validate a netlist and print its size")
+    p = sub.add_parser("check", help="validate a netlist, print its size and the node rule's "
+                       "decisions, and start it at t = 0")
     p.add_argument("netlist")
+    add_solver(p)
     p.set_defaults(func=cmd_check)

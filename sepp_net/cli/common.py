@@ -145,6 +145,24 @@ def add_t_end(p, what: str = "simulated time [s] (or '500 ms')") -> None:
     p.add_argument("--t-end", type=duration, help=what)
 
 
+def add_solver(p) -> None:
+    """``--rtol``, ``--atol``, ``--max-step``: the integrator's settings, for a command
+    that integrates."""
+    p.add_argument("--rtol", type=positive, help="relative tolerance (default: the "
+                   "netlist's simulation: rtol, else 1e-6)")
+    p.add_argument("--atol", type=positive, help="absolute tolerance, scaled by each "
+                   "state's nominal value (default: simulation: atol, else 1e-6)")
+    p.add_argument("--max-step", type=non_negative, help="largest integrator step [s] "
+                   "(0: no limit; default: simulation: max_step)")
+
+
+def solver_settings(args) -> dict:
+    """``--rtol``, ``--atol``, ``--max-step`` of a command that integrates (None: the
+    netlist's ``simulation:`` value)."""
+    return {k: getattr(args, k, None) for k in ("rtol", "atol", "max_step")
+            if getattr(args, k, None) is not None}
+
+
 # -- helpers -------------------------------------------------------------------------------
 def number(text: str, item: str) -> float:
     """A finite number of an item of a list flag (``--vary``, ``--range``); ValueError
@@ -233,15 +251,18 @@ def checked_sets(model, items: list[str] | None) -> dict:
     return sets
 
 
-def load_model(path, out: Outputs | None = None):
+def load_model(path, out: Outputs | None = None, settings: dict | None = None):
     """Load and compile a netlist; ``out`` learns its files (netlist, subsystems,
-    imports) as inputs, so that no output can overwrite one of them."""
+    imports) as inputs, so that no output can overwrite one of them. ``settings``
+    (``--rtol``, ``--atol``, ``--max-step``: :func:`solver_settings`) replace the
+    netlist's ``simulation:`` values for every run of the command."""
     from .. import compile, load
     if out is not None:
         out.protect(path, "netlist")
     net = load(path)
     if out is not None:
         out.protect(net.source_files[1:], "file the netlist reads")
+    net.simulation.update(settings or {})
     return compile(net)
 
 

@@ -3,8 +3,9 @@ step metrics per run; the table on stdout, in a CSV (``-o``) and a figure (``--p
 from __future__ import annotations
 
 from ..errors import UserError
-from .common import (add_output, add_parallel, add_plot, add_quiet, add_set, add_t_end, blame,
-                     checked_sets, flagged, known, load_model, number, transaction, user_errors, wrote)
+from .common import (add_output, add_parallel, add_plot, add_quiet, add_set, add_solver,
+                     add_t_end, blame, checked_sets, flagged, known, load_model, number,
+                     solver_settings, transaction, user_errors, wrote)
 
 MAX_RUNS = 100_000          # runs of one sweep (the product of the --vary counts)
 
@@ -65,7 +66,7 @@ def cmd_sweep(args):
     if not grid:
         raise UserError("sweep needs at least one --vary NAME=V1,V2,...")
     with transaction(args) as out:
-        model = load_model(args.netlist, out)
+        model = load_model(args.netlist, out, solver_settings(args))
         params = checked_sets(model, args.set)
         _check_grid(model, grid, params, args.vary)
         known(model.names, [args.metric] if args.metric else [], "--metric")
@@ -147,6 +148,7 @@ def register(sub) -> None:
     add_t_end(p, "simulated time per run [s] (or '500 ms')")
     add_output(p, "TABLE.csv", "write the table (CSV)")
     add_plot(p)
+    add_solver(p)
     add_parallel(p, 1, "parallel runs (default 1)")
     add_quiet(p)
     p.set_defaults(func=user_errors(cmd_sweep))
