@@ -9,7 +9,7 @@ from types import SimpleNamespace
 import pytest
 
 import sepp_net
-from sepp_net.calibrate.data import si_conversion
+from sepp_net.units import si_conversion
 from sepp_net.errors import NetlistError, UserError
 from sepp_net.result import Result
 from sepp_net.units import P_ATM, UnitError, dimension_of, to_si

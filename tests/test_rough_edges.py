@@ -13,8 +13,8 @@ no ``simulate --output-step``                          test_ux::test_simulate_ou
                                                        test_ux::test_to_dataframe_without_pandas_says_which_extra,
                                                        test_pandas_is_in_its_own_extra_and_the_test_extra (here)
 ``sweep --output x`` a file, ``bode --output x`` a     test_ux::test_bode_y_names_the_variable_and_o_the_file,
-variable                                               test_ux::test_bode_old_output_flag_still_works_with_a_note,
-                                                       test_output_means_a_file_in_every_command,
+variable                                               test_ux::test_bode_output_is_the_table_not_the_variable,
+                                                       test_cli_flags (every common flag, README's table),
                                                        test_static_output_with_y_is_the_table (here)
 ``apply_effect(net, eff, None, {...})``                 test_ux::test_apply_effect_takes_its_options_by_keyword,
 bare positional arguments                              test_api_style::test_every_option_is_keyword_only
@@ -280,34 +280,6 @@ def test_nearest_falls_back_to_the_spelling():
 
 
 # -- "sweep --output x writes a file named xx while bode --output x means a variable" ------
-def subcommands(parser, prefix=""):
-    import argparse
-    for action in parser._actions:
-        if isinstance(action, argparse._SubParsersAction):
-            for name, sub in action.choices.items():
-                yield f"{prefix}{name}", sub
-                yield from subcommands(sub, f"{prefix}{name} ")
-
-
-def test_output_means_a_file_in_every_command():
-    """In every subcommand, -o and a shown --output are a file (a FILE.ext metavar or a
-    help naming the file); the variable an analysis measures is --y. Only bode and static
-    keep a hidden --output, read as a variable when --y is absent (the old spelling)."""
-    import argparse
-    hidden = []
-    for name, sub in subcommands(cli.build_parser()):
-        for a in sub._actions:
-            flags = set(a.option_strings) & {"-o", "--output"}
-            if not flags:
-                continue
-            if a.help == argparse.SUPPRESS:
-                hidden.append(name)
-                continue
-            text = f"{a.metavar or ''} {a.help or ''}".lower()
-            assert "." in (a.metavar or "") or "file" in text or "yaml" in text, (name, a)
-    assert sorted(hidden) == ["bode", "static"]
-
-
 def test_static_output_with_y_is_the_table(spring, tmp_path):
     """`static --y x --output FILE` writes its table FILE, as -o does (and as --output
     does in sweep and simulate; bode: test_ux::test_bode_y_names_the_variable_and_o_the_file):
@@ -320,13 +292,6 @@ def test_static_output_with_y_is_the_table(spring, tmp_path):
     assert static.read_text().startswith("time,F0,x,")
     assert len(rows) > 100 and all(float(r[2]) == pytest.approx(float(r[1]) / 100, abs=5e-5)
                                    for r in rows)
-
-
-def test_o_and_output_naming_two_files_is_exit_2(spring, tmp_path, capsys):
-    """-o A and --output B with --y: both are the table, so one line and exit 2."""
-    assert cli.main(["bode", spring, "--input", "F0", "--y", "x", "-o",
-                     str(tmp_path / "a.csv"), "--output", str(tmp_path / "b.csv")]) == 2
-    assert "give one" in capsys.readouterr().err
 
 
 # -- "no simulate --y to choose what is plotted" ------------------------------------------

@@ -630,7 +630,8 @@ def diagnose(model_or_netlist, data, *, signals: list[str] | None = None,
     replaced by their measured column. ``options`` are :class:`Diagnoser`'s (``jobs``,
     ``max_effects``, ``effects``, ``backend``, ``progress`` ...). Returns one
     :class:`~.diagnosis.Diagnosis`."""
-    from .inputs import measured, netlist_file
+    from .data import measured
+    from .inputs import netlist_file
     path = netlist_file(model_or_netlist)
     return Diagnoser(path, measured(data, units=units, rename=rename), signals=signals,
                      drive=drive, **options).run()

@@ -20,8 +20,9 @@ import numpy as np
 
 from ..netlist import load
 from ..simulate import compile as compile_model
-from .data import (STANDARD_ATMOSPHERE, DataError, Measured, check_unit, closest,
-                   noise_sigma, signal_scale)
+from ..csvdata import DataError, closest
+from ..units import P_ATM
+from .data import Measured, check_unit, measured, noise_sigma, signal_scale
 from .effect import play_signal
 from .measure import Reading, lattice_step, quantised_sigma, readings
 
@@ -192,9 +193,11 @@ def _fit_index(n: int, fit_points: int) -> np.ndarray:
     return index if index[-1] == n - 1 else np.append(index, n - 1)
 
 
-def prepare(netlist: str | Path, data: Measured, signals: list[str] | None = None,
+def prepare(netlist: str | Path, data, signals: list[str] | None = None,
             drive: list[str] | None = None, fit_points: int = FIT_POINTS):
-    """Check netlist and data against each other; the nominal model and the experiment."""
+    """Check netlist and data (a :class:`~sepp_net.Result`, e.g. ``Result.from_csv``,
+    or :class:`.Measured`) against each other; the nominal model and the experiment."""
+    data = measured(data)
     path = Path(netlist)
     net = load(path)
     drive = list(drive or [])
@@ -244,7 +247,7 @@ def unit_warnings(exp: Experiment, sim: dict[str, np.ndarray]) -> list[str]:
                        f"({u}){guess}: declare the column's unit, '{s} [unit]' in the "
                        f"header or --units {s}=UNIT")
             continue
-        atm = STANDARD_ATMOSPHERE
+        atm = P_ATM
         if u == "Pa":
             off = float(np.median(model - meas))
             if abs(off - atm) < 0.2 * atm and span_s < 20 * atm:

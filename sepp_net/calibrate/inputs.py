@@ -1,5 +1,5 @@
-"""What :func:`sepp_net.diagnose` accepts: the model as a netlist path, a :class:`Netlist`
-or a :class:`Model`; the data as a CSV path, a :class:`Result` or a pandas DataFrame.
+"""What :func:`sepp_net.diagnose` accepts as the model: a netlist path, a :class:`Netlist`
+or a :class:`Model` (the data: :func:`.data.measured`).
 
 A Netlist or a Model stands for the netlist file it was loaded from: the diagnosis
 edits and writes that file's document. One built in Python (no file) or changed since
@@ -12,8 +12,6 @@ from pathlib import Path
 
 from ..errors import UserError
 from ..netlist import Netlist, load
-from ..result import Result
-from .data import Measured, from_columns, read_csv
 
 
 def netlist_file(model_or_netlist) -> Path:
@@ -46,22 +44,3 @@ def _summary(net: Netlist) -> tuple:
     return (comps, [c.ends for c in net.connections], params,
             sorted((k, v[0]) for k, v in net.outputs.items()),
             sorted(net.simulation.items()), net.record)
-
-
-def measured(data, *, units: dict | None = None, rename: dict | None = None) -> Measured:
-    """The data as :class:`Measured`: read from a CSV path, or taken from a Result
-    (its recorded columns, SI) or a DataFrame (a ``time`` column or index), checked and
-    converted to SI as a file is (``units`` / ``rename`` as for :func:`.data.read_csv`)."""
-    if isinstance(data, Measured):
-        return data
-    if isinstance(data, (str, Path)):
-        return read_csv(data, units=units, rename=rename)
-    if isinstance(data, Result):
-        columns = {"time": data.time, **{n: data[n] for n in data.recorded}}
-        return from_columns(columns, file="<Result>", units=units, rename=rename)
-    if type(data).__module__.split(".")[0] == "pandas" and hasattr(data, "columns"):
-        frame = data if "time" in data.columns else data.reset_index()
-        columns = {str(c): frame[c].to_numpy() for c in frame.columns}
-        return from_columns(columns, file="<DataFrame>", units=units, rename=rename)
-    raise UserError(f"diagnose: the data are a CSV path, a Result or a pandas DataFrame, "
-                    f"not {type(data).__name__}")
