@@ -26,9 +26,9 @@ A crossing is one event wherever it lands (on an output time, a midpoint, a samp
 t = 0): the run carries every condition's side from point to point, a clause that fired
 is held on its far side until g leaves its integration noise (:func:`_sides`), and at a
 stop the conditions are taken at its left limit, so that a source's jump there is an
-event at the stop itself (:meth:`EventRunner._jumped`). With when-clauses, the calls are
+event at the stop itself (the jump step of :class:`EventRunner`). With when-clauses, the calls are
 chunks whose lengths divide one normalised-time grid, so one IDAS integrator serves the
-whole run (sepp_net/simulate.py, ``Model._scaled_integrator``).
+whole run (the scaled integrator of the Model, sepp_net/simulate.py).
 
 Limits (docs/design_notes.md, "Discrete events" and "Event detection"): a root pair is
 found when g over each half output step is resolved by its cubic Hermite interpolant to
