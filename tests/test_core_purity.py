@@ -270,7 +270,8 @@ def test_the_two_storage_hint_names_the_registered_two_port_elements():
     parameter, a Spring 2; a Pipe 5, an Orifice 8; test components may come first); a
     domain without one keeps its text."""
     from sepp_net.component import storage_hint, two_port_types
-    assert two_port_types("translational") == ["mechanical.Damper", "mechanical.Spring"]
+    mech = [t for t in two_port_types("translational", most=100) if t.startswith("mechanical.")]
+    assert mech[:2] == ["mechanical.Damper", "mechanical.Spring"]   # whatever tests ran before
     library = [t for t in two_port_types("pneumatic", most=100) if t.startswith("pneumatic.")]
     assert library[:2] == ["pneumatic.Pipe", "pneumatic.Orifice"]
     from sepp_net.components.pneumatic.domain import PNEUMATIC
