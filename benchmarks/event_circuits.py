@@ -3,7 +3,7 @@
     python benchmarks/event_circuits.py      # writes docs/figures/circuit_reciprocating.png
                                              # and docs/figures/circuit_sequence.png
 
-Hand estimate of a meter-out stroke (used by tests/test_event_circuits.py). The driving
+Hand estimate of a meter-out stroke (used by tests/test_events_circuits.py). The driving
 chamber is at supply pressure (free flow through the check); the exhausting chamber
 settles where the piston forces balance and is choked against the atmosphere, so its
 throttle passes ``ṁ = C ρ0 p sqrt(T0/T)`` (ISO 6358-1:2013, choked) while the piston

@@ -2,7 +2,7 @@
 
     python benchmarks/textbook_circuits.py          # writes docs/figures/circuit_*.png
 
-The hand computations below are also used by ``tests/test_textbook_circuits.py``:
+The hand computations below are also used by ``tests/test_circuits_textbook.py``:
 
 * single-acting cylinder on a 3/2 valve: quasi-static extension and return of an
   adiabatic chamber (energy balance d(pV) + (k−1) p dV = k R Ts dm with a choked ISO 6358

@@ -5,7 +5,7 @@ description: >
   leaves the valve when the coil is energised and reaches the cylinder L/c = 5 m / 343 m/s
   = 14.6 ms later; the cylinder then extends against its spring. Valve qn 300 l/min,
   2 ms switching time constant; cylinder D 40 mm, stroke 100 mm, spring 60 N + 600 N/m,
-  1 kg, 5 N Coulomb friction; 6 bar gauge supply. tests/test_textbook_circuits.py checks
+  1 kg, 5 N Coulomb friction; 6 bar gauge supply. tests/test_circuits_textbook.py checks
   the delay within 5 % (docs/circuits.md).
 parameters:
   length: 5 m        # hose length

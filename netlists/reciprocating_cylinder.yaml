@@ -8,7 +8,7 @@ description: >
   the home switch -- a free-running cycle whose period the needle openings set. D 32 mm,
   rod 12 mm, stroke 100 mm, 2 kg, 6 bar gauge; throttles qn_thr 100 l/min fully open,
   opened to $throttle. The stroke times are checked against the choked meter-out speed
-  v = C_thr rho0 R T / A_exhaust by tests/test_textbook_circuits.py (docs/circuits.md).
+  v = C_thr rho0 R T / A_exhaust by tests/test_circuits_textbook.py (docs/circuits.md).
 parameters:
   throttle: 0.3      # needle opening of both flow controls (0 shut, 1 full)
   qn_thr: 100 l/min  # throttle nominal flow when fully open

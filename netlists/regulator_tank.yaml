@@ -6,7 +6,7 @@ description: >
   draws air all the time; at t_step a second consumer (a 2/2 valve of qn 150 l/min venting
   to the atmosphere) opens for t_use. The receiver pressure droops from its first steady
   value to a lower one (the regulator's proportional band) and recovers when the demand
-  ends; tests/test_textbook_circuits.py checks both steady pressures against the hand
+  ends; tests/test_circuits_textbook.py checks both steady pressures against the hand
   balance and the droop time against the linearised regulator-tank model (docs/circuits.md).
   The receiver is isothermal (a steel tank at ambient temperature).
 parameters:

@@ -7,7 +7,7 @@ description: >
   reached again, resets LA (A-). D 32 mm, rod 12 mm, stroke 100 mm, 2 kg each, 6 bar
   gauge, throttles at $throttle of 100 l/min. The four stroke times are checked against
   the choked meter-out speed v = C_thr rho0 R T / A_exhaust by
-  tests/test_event_circuits.py (docs/circuits.md).
+  tests/test_events_circuits.py (docs/circuits.md).
 parameters:
   throttle: 0.3      # needle opening of every flow control
   qn_thr: 100 l/min  # throttle nominal flow when fully open

@@ -6,7 +6,7 @@ description: >
   spring returns the rod. D 40 mm, stroke 100 mm, spring preload 60 N and rate 600 N/m,
   1 kg moving mass, 5 N Coulomb friction; valve qn 30 l/min for 1 -> 2 and 60 l/min for
   2 -> 3 (b = 0.3), 5 ms switching time constant; 6 bar gauge supply. The extend and return times are checked against a
-  quasi-static hand computation by tests/test_textbook_circuits.py (docs/circuits.md).
+  quasi-static hand computation by tests/test_circuits_textbook.py (docs/circuits.md).
 parameters:
   h: 50 W/(m^2*K)    # chamber wall heat transfer (0: adiabatic, as in the hand computation)
   qn: 30 l/min       # standard nominal flow of the 3/2 valve, 1 -> 2

@@ -1,7 +1,7 @@
 """The Component base class, its declarations, and the registry of component types.
 
 A component is a small class that reads like the physics (this example runs as a
-doctest, see tests/test_component_contract.py)::
+doctest, see tests/test_compile_component_contract.py)::
 
     >>> from sepp_net import Component, Netlist, Param, Part, Port, State, compile
     >>> class Spring(Component, type_name="example.Spring"):

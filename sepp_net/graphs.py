@@ -4,7 +4,7 @@
 Small and in pure Python on purpose: importing networkx cost about a quarter of a new
 process's import + load + compile. The orders are those networkx gives for the same
 insertion order (nodes in order, successors in the order their edges were added), so a
-compile orders equations and tears as it did with networkx (tests/test_graphs.py checks
+compile orders equations and tears as it did with networkx (tests/test_compile_graphs.py checks
 both against networkx).
 
 A directed graph is ``succ``: a list, for each node 0..n-1, of a dict of its successors

@@ -10,7 +10,7 @@ the lower unknown index).
 In pure Python on purpose: the causalisation of a compile needs only this, and loading
 ``scipy.sparse.csgraph`` for it costs more than the whole compile of a thesis netlist
 (0.15-0.3 s per process). When the optimum is unique (every shipped netlist, checked by
-tests/test_matching.py) the result is the one any exact solver returns.
+tests/test_compile_matching.py) the result is the one any exact solver returns.
 """
 from __future__ import annotations
 

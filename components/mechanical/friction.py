@@ -113,7 +113,7 @@ class LuGreFriction(_Bristles, type_name="mechanical.LuGreFriction"):
     (2·sqrt(σ0·m) is critical damping with a mass m). The defaults are the paper's
     simulation values. Source: C. Canudas de Wit, H. Olsson, K. J. Åström, P. Lischinsky,
     "A new model for control of systems with friction", IEEE TAC 40(3), 1995, eqs.
-    (1)-(4) and their simulation parameters. Reference tests (tests/test_friction.py): hold below breakaway
+    (1)-(4) and their simulation parameters. Reference tests (tests/test_mechanical_friction.py): hold below breakaway
     (x_p in closed form, no drift in 10 s), breakaway force under a slow ramp within a few % of F_S,
     the steady Stribeck curve in closed form. Stiffer than mechanical.Friction (time
     constant ~σ1/σ0, bristle period 2π·sqrt(m/σ0)); see docs/friction.md.
@@ -138,7 +138,7 @@ class ElastoPlasticFriction(_Bristles, type_name="mechanical.ElastoPlasticFricti
     slides as LuGre: breakaway at F_S, the Stribeck curve at steady velocity. Keep
     z_ba < F_C/σ0 (it is capped at 0.99 z_max). Source: P. Dupont, V. Hayward, B.
     Armstrong, F. Altpeter, "Single state elastoplastic friction models", IEEE TAC 47(5),
-    2002. Reference tests (tests/test_friction.py): held displacement F/σ0,
+    2002. Reference tests (tests/test_mechanical_friction.py): held displacement F/σ0,
     no drift under an oscillating force, breakaway, Stribeck curve. See docs/friction.md.
     """
     z_ba = Param("m", default=5e-6, min=0, doc="breakaway displacement (elastic up to it, < F_C/σ0)")

@@ -95,7 +95,7 @@ class SingleActingCylinder(Chambers, LinearStops, type_name="pneumatic.SingleAct
     Drives" §4 (single-acting cylinders). Reference tests: static force balance
     (p − p_atm) A = F0 + k x and the extend/return times of netlists/single_acting_cylinder.yaml
     vs a quasi-static hand computation (tests/test_pneumatic_actuators.py,
-    tests/test_textbook_circuits.py).
+    tests/test_circuits_textbook.py).
     """
     A = Port("pneumatic", storage=True, capacity="V0", doc="chamber port")
     rod = Port("translational", doc="rod (x = 0 retracted, + = extension)")

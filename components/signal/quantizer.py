@@ -19,7 +19,7 @@ class Quantizer(SISO, type_name="signal.Quantizer"):
     quantisation"). Source: Simulink Quantizer block (``y = q·round(u/q)``); Widrow &
     Kollár, "Quantization Noise" (2008), §1.2. Reference test: a ramp is rounded to the
     nearest multiple of q, and over many steps its error has mean 0 and mean square
-    q²/12 (tests/test_quantisation.py).
+    q²/12 (tests/test_diagnosis_quantisation.py).
     """
     q = Param("*", default=1.0, min=0, min_open=True, doc="quantisation step (the unit of u)")
 

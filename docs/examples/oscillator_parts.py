@@ -1,5 +1,5 @@
 """A composite component: a mass on a spring to a fixed point, built from library parts
-(docs/custom_components.md, "Composite components"; tests/test_composition.py runs it)."""
+(docs/custom_components.md, "Composite components"; tests/test_compile_composition.py runs it)."""
 from sepp_net import Component, Param, Part, Port
 
 

@@ -2,7 +2,7 @@
 verdict, physical effect parameters, the stand's effects, data in the user's units and
 names, progress.
 
-The data are made as in tests/test_calibrate.py: hidden changes in
+The data are made as in tests/test_diagnosis.py: hidden changes in
 netlists/test_stand.yaml, simulate, sensor noise, only the measured columns; the
 measured x is what the transducer reported (the stand's ``measured:`` block).
 """

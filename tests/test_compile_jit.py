@@ -84,8 +84,8 @@ def test_a_new_process_hits_the_cache(cache):
     """
     code = (
         f"import sys; sys.path.insert(0, {TESTS!r})\n"
-        "import sepp_net, test_jit\nfrom sepp_net import jit\n"
-        "m = sepp_net.compile(test_jit.build())\n"
+        "import sepp_net, test_compile_jit\nfrom sepp_net import jit\n"
+        "m = sepp_net.compile(test_compile_jit.build())\n"
         "jit.compile_function(m.dae_function)\n"
         "i = jit.last_info(m.dae_function)\n"
         "print(i.key, i.cache_hit)\n")
@@ -159,8 +159,8 @@ def test_jacobian_blocks(cache):
 
 # -- a cache that is damaged, unwritable, attacked or left behind by a crash -------------
 SCRIPT = (f"import sys, warnings; sys.path.insert(0, {TESTS!r})\n"
-          "import sepp_net, test_jit\nfrom sepp_net import jit\n"
-          "m = sepp_net.compile(test_jit.build())\n"
+          "import sepp_net, test_compile_jit\nfrom sepp_net import jit\n"
+          "m = sepp_net.compile(test_compile_jit.build())\n"
           "r = m.simulate(t_end=0.2, jit=True)\n"
           "i = jit.last_info(m.dae_function)\n"
           "print(i.path if i else '-', float(r['mass.x'][-1]))\n")

@@ -1,4 +1,6 @@
-"""A new user's rough edges (issue 14): each one a test of what the user sees."""
+"""What a user sees on the command line and in Result: messages in words, --y and
+--output-step, times with units, bare-gain hints, blame at the user's line (the first-hour
+review of issue 14, each one a test of what the user sees)."""
 from __future__ import annotations
 
 import builtins

@@ -1,38 +1,40 @@
-"""Issue 14's "API and CLI rough edges" and "Messages that mislead": one test per bullet.
+"""Edges of the Python API and the command line where they meet: Result.plot, --y,
+--output-step, to_dataframe, the messages a misuse of either gets (issue 14's "rough
+edges" and "messages that mislead", one test per bullet).
 
 Bullets already covered elsewhere are not repeated here; this table says where:
 
 =====================================================  =======================================
 bullet (issue 14)                                      test
 =====================================================  =======================================
-no ``Result.plot()``                                   test_ux::test_result_plot_draws_alias_and_state_once
-no ``simulate --y`` to choose what is plotted          test_ux::test_simulate_y_unknown_is_exit_2,
+no ``Result.plot()``                                   test_cli_messages::test_result_plot_draws_alias_and_state_once
+no ``simulate --y`` to choose what is plotted          test_cli_messages::test_simulate_y_unknown_is_exit_2,
                                                        test_simulate_y_chooses_the_plotted_curves (here)
-no ``simulate --output-step``                          test_ux::test_simulate_output_step_sets_the_grid
-``to_dataframe()`` keeps time as a column              test_ux::test_to_dataframe_is_indexed_by_time,
-                                                       test_ux::test_to_dataframe_without_pandas_says_which_extra,
+no ``simulate --output-step``                          test_cli_messages::test_simulate_output_step_sets_the_grid
+``to_dataframe()`` keeps time as a column              test_cli_messages::test_to_dataframe_is_indexed_by_time,
+                                                       test_cli_messages::test_to_dataframe_without_pandas_says_which_extra,
                                                        test_pandas_is_in_its_own_extra_and_the_test_extra (here)
-``sweep --output x`` a file, ``bode --output x`` a     test_ux::test_bode_y_names_the_variable_and_o_the_file,
-variable                                               test_ux::test_bode_output_is_the_table_not_the_variable,
+``sweep --output x`` a file, ``bode --output x`` a     test_cli_messages::test_bode_y_names_the_variable_and_o_the_file,
+variable                                               test_cli_messages::test_bode_output_is_the_table_not_the_variable,
                                                        test_cli_flags (every common flag, README's table),
                                                        test_static_output_with_y_is_the_table (here)
-``apply_effect(net, eff, None, {...})``                 test_ux::test_apply_effect_takes_its_options_by_keyword,
-bare positional arguments                              test_api_style::test_every_option_is_keyword_only
+``apply_effect(net, eff, None, {...})``                 test_cli_messages::test_apply_effect_takes_its_options_by_keyword,
+bare positional arguments                              test_layout_api_style::test_every_option_is_keyword_only
 ``sepp_net.analysis.linearize`` hides the module       test_the_linearisation_module_is_not_hidden (here)
-``check`` reports "4 connection sets" for 2            test_ux::test_check_explains_its_connection_sets
-``components --import parts.py``                       test_ux::test_components_import_lists_a_custom_type,
-                                                       test_ux::test_components_import_missing_file_is_exit_2
+``check`` reports "4 connection sets" for 2            test_cli_messages::test_check_explains_its_connection_sets
+``components --import parts.py``                       test_cli_messages::test_components_import_lists_a_custom_type,
+                                                       test_cli_messages::test_components_import_missing_file_is_exit_2
 a missing equation blamed on ``ground.flange.f``       test_a_custom_component_short_of_an_equation_is_blamed,
                                                        test_the_ground_is_not_blamed_for_a_custom_spring,
                                                        test_no_shipped_component_is_out_of_balance,
                                                        test_every_library_component_counts_within_its_ports (here)
-a Python ``if`` on a symbol: CasADi's RuntimeError    test_ux::test_python_if_on_a_symbol_names_the_line_and_the_fix
-``cyl.position`` suggests ``cyl.F_friction``           test_ux::test_a_misnamed_output_suggests_the_variable_the_word_describes,
+a Python ``if`` on a symbol: CasADi's RuntimeError    test_cli_messages::test_python_if_on_a_symbol_names_the_line_and_the_fix
+``cyl.position`` suggests ``cyl.F_friction``           test_cli_messages::test_a_misnamed_output_suggests_the_variable_the_word_describes,
                                                        test_nearest_prefers_what_the_word_describes (here)
 (its neighbour) ``math.sqrt`` of a symbol: silent NaN  test_math_sqrt_of_a_symbol_is_named_at_the_component (here)
 =====================================================  =======================================
 
-Deliver 4 (honest metrics) is tests/test_metrics_honest.py.
+Deliver 4 (honest metrics) is tests/test_analysis_metrics_warnings.py.
 """
 from __future__ import annotations
 
@@ -47,7 +49,7 @@ import pytest
 import sepp_net
 import sepp_net.analysis
 from sepp_net import cli
-from test_ux import spring  # noqa: F401  (the fixture: a mass on a spring, k = 100 N/m)
+from test_cli_messages import spring  # noqa: F401  (the fixture: a mass on a spring, k = 100 N/m)
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "docs" / "examples"
@@ -282,7 +284,7 @@ def test_nearest_falls_back_to_the_spelling():
 # -- "sweep --output x writes a file named xx while bode --output x means a variable" ------
 def test_static_output_with_y_is_the_table(spring, tmp_path):
     """`static --y x --output FILE` writes its table FILE, as -o does (and as --output
-    does in sweep and simulate; bode: test_ux::test_bode_y_names_the_variable_and_o_the_file):
+    does in sweep and simulate; bode: test_cli_messages::test_bode_y_names_the_variable_and_o_the_file):
     x = F0/k at each F0 of a slow ramp (0..2 N over 100 s, so the damper's lag
     d/k = 0.1 s costs 0.02 N/s x 0.1 s / k = 2e-5 m)."""
     static = tmp_path / "static.csv"

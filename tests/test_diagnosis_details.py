@@ -1,4 +1,4 @@
-"""Loose ends of the diagnosis: round-off residuals are white, offset units in the data,
+"""Details of the diagnosis verdict and report: round-off residuals are white, offset units in the data,
 the structure a verdict leaves shown in the summary, markdown and figures, units of the
 quantisation steps, the backend named, clean errors of the CLI.
 
@@ -110,11 +110,11 @@ def test_a_temperature_column_in_degc_is_read_in_kelvin(tmp_path):
 
 # -- 2. the structure left, the steps' units, the backend in the report ---------------------
 def _unexplained_case(coloured=False):
-    """The hand-made report of tests/test_calibrate_report.py made unexplained: a 7 Hz
+    """The hand-made report of tests/test_diagnosis_report.py made unexplained: a 7 Hz
     oscillation left in x (4.6 x the median), its hatched pA window 6.0-6.2 s not
     touched by the repair (50 sigma RMS, 55 before), pA fitted worse; ``coloured``: a
     partly explained one consistent with coloured noise instead."""
-    from test_calibrate_report import make_case
+    from test_diagnosis_report import make_case
     report, series, data = make_case()
     a = report["assessment"]
     if coloured:
@@ -159,7 +159,7 @@ def test_the_figures_show_the_structure_left(tmp_path):
     7 Hz'), 'fitted worse' on pA's signal axes, pA's untouched window framed (gid
     windows_left, legend 'not touched by the repair') besides hatched; the coloured
     case's title says 'consistent with coloured noise'."""
-    from test_calibrate_report import check_figure, draw
+    from test_diagnosis_report import check_figure, draw
     figs = draw(_unexplained_case(), tmp_path)
     res, sig = figs["residuals"].axes, figs["signals"].axes
     assert [t.get_text() for t in res[0].texts if t.get_gid() == "modes"] == [
@@ -190,7 +190,7 @@ def test_quantisation_steps_are_shown_in_the_unit_of_their_reading():
     assert rp.fmt_param(q, "step", 0.01, None, "V") == "step = 10 mV"
     assert rp.fmt_param(q, "step", 1e-4) == "step = 0.0001"
     assert rp.fmt_param("friction.coulomb", "f_c", 150.0, None, "m") == "f_c = 150 N"
-    from test_calibrate_report import make_case
+    from test_diagnosis_report import make_case
     report, _, _ = make_case()
     entry = {"effect": q, "at": "pA", "params": {"step": 10e5 / 4096}, "stderr": {},
              "cost": 0.9, "delta_score": -101.4, "status": "ok"}
@@ -212,7 +212,7 @@ def test_quantisation_steps_are_shown_in_the_unit_of_their_reading():
     (None, 2, None, "backend processes (2 workers)")])      # a report without "backend"
 def test_the_time_line_says_the_backend(backend, jobs, scheduler, said):
     """The summary's last line and the markdown's time line name where the fits ran."""
-    from test_calibrate_report import make_case
+    from test_diagnosis_report import make_case
 
     from sepp_net.calibrate import report as rp
     report, _, _ = make_case()
@@ -309,7 +309,7 @@ def test_the_summary_says_what_was_done_to_the_data():
     """A report with data_units {x: mm, pA: bar(g)} and time_shift 1000 s: a 'data:'
     line under the first one, 'converted to SI from x [mm], pA [bar(g)]; time shifted by
     -1000 s', in the markdown too; SI data from t = 0: no such line."""
-    from test_calibrate_report import make_case
+    from test_diagnosis_report import make_case
 
     from sepp_net.calibrate import report as rp
     report, _, _ = make_case()
@@ -325,7 +325,7 @@ def test_a_diagnosis_without_candidates_says_none_were_tried():
     """--max-effects 0: 'candidates: none tried (--max-effects 0 ...)' and 'added:
     nothing', not the heading of an empty list nor 'no candidate explains the data'
     (none was tried)."""
-    from test_calibrate_report import make_case
+    from test_diagnosis_report import make_case
 
     from sepp_net.calibrate import report as rp
     report, _, _ = make_case(added=0)
@@ -339,7 +339,7 @@ def test_a_diagnosis_without_candidates_says_none_were_tried():
 def test_an_effect_added_at_several_readings_is_named_once_in_the_titles():
     """A dead band plus the quantisation of x, pA and pB: the title's second line ends
     'added: valve.dead_band, sensor.quantisation (x, pA, pB)', not the id three times."""
-    from test_calibrate_report import make_case
+    from test_diagnosis_report import make_case
 
     from sepp_net.calibrate import report as rp
     report, _, _ = make_case(added=1)
