@@ -36,10 +36,10 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 import sepp_net                                       # noqa: E402
-from sepp_net.calibrate import effects as fx          # noqa: E402
+from sepp_net.diagnosis import effects as fx          # noqa: E402
 from sepp_net import Result                           # noqa: E402
-from sepp_net.calibrate.diagnose import diagnose      # noqa: E402
-from sepp_net.calibrate.synth import synthesize       # noqa: E402
+from sepp_net.diagnosis.diagnose import diagnose      # noqa: E402
+from sepp_net.diagnosis.synth import synthesize       # noqa: E402
 
 STAND = ROOT / "netlists" / "test_stand.yaml"
 RECORDED = {"signals": ("x", "pA", "pB", "u", "ref"), "noiseless": ("ref",)}   # the stand's
@@ -228,7 +228,7 @@ def _colour_noise(csv, rho, seed):
     """AR(1) sensor noise e_i = rho e_(i-1) + w_i, scaled to the usual standard
     deviations (0.1 mm, 2 kPa, 5 mV) on every column but time and ref."""
     import numpy as np
-    from sepp_net.calibrate.synth import NOISE
+    from sepp_net.diagnosis.synth import NOISE
     data = Result.from_csv(csv)
     rng = np.random.default_rng(seed)
     sd = {"x": NOISE["m"], "pA": NOISE["Pa"], "pB": NOISE["Pa"], "u": NOISE["V"]}

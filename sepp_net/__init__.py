@@ -23,9 +23,9 @@ def __getattr__(name):
     """``diagnose`` and ``Diagnosis``, imported on first use (PEP 562): a script that
     only simulates does not import the diagnosis engine."""
     if name == "diagnose":
-        from .calibrate.diagnose import diagnose as value
+        from .diagnosis.diagnose import diagnose as value
     elif name == "Diagnosis":
-        from .calibrate.diagnosis import Diagnosis as value
+        from .diagnosis.diagnosis import Diagnosis as value
     else:
         raise AttributeError(f"module 'sepp_net' has no attribute '{name}'")
     globals()[name] = value

@@ -4,7 +4,7 @@ command, the reference) and the reference written without noise, as a controller
 computes it. Any keyword given overrides these."""
 from functools import partial
 
-from sepp_net.calibrate.synth import synthesize as _synthesize
+from sepp_net.diagnosis.synth import synthesize as _synthesize
 
 STAND_SIGNALS = ("x", "pA", "pB", "u", "ref")
 

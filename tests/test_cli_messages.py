@@ -319,7 +319,7 @@ def test_apply_effect_takes_its_options_by_keyword():
     from pathlib import Path
 
     import sepp_net
-    from sepp_net.calibrate import effects
+    from sepp_net.diagnosis import effects
     stand = Path(__file__).resolve().parent.parent / "netlists" / "test_stand.yaml"
     net = sepp_net.load(stand)
     with pytest.raises(TypeError):

@@ -212,7 +212,7 @@ def test_every_output_of_diagnose_joins_the_transaction(case, capsys, monkeypatc
     """diagnose writes JSON, report, netlist and figures: a failing last figure leaves
     none of them (they are renamed together)."""
     monkeypatch.chdir(case)
-    from sepp_net.calibrate import report
+    from sepp_net.diagnosis import report
     monkeypatch.setattr(report, "plot_parts", lambda *a: report._save(
         report._fig(), "parts_signals.png") or _failing_savefig())
     code, out, err = run(capsys, "diagnose", "main.yaml", "--data", "data.csv",

@@ -72,7 +72,7 @@ def test_no_module_reaches_into_private_attributes():
     (module names such as ``ca._`` aside, none exist)."""
     found = []
     for path in ROOT.rglob("*.py"):
-        if "calibrate" in path.parts:       # the diagnosis is reworked separately
+        if "diagnosis" in path.parts:       # the diagnosis is reworked separately
             continue
         for n, line in enumerate(path.read_text().splitlines(), 1):
             for m in re.finditer(r"\b(\w+)\.(_[a-z]\w*)", line):

@@ -71,7 +71,7 @@ def test_a_registered_report_is_made_from_a_result(tmp_path):
 def test_synthesize_writes_every_output_by_default(tmp_path):
     """Without ``signals`` the record has one column per netlist output (x, v of the
     mass-spring-damper), none kept noiseless; with zero noise it is the simulation."""
-    from sepp_net.calibrate.synth import synthesize
+    from sepp_net.diagnosis.synth import synthesize
     net = write_yaml(tmp_path, MSD_YAML)
     csv = tmp_path / "rec.csv"
     synthesize(net, csv, seed=1, noise={"m": 0.0, "m/s": 0.0})

@@ -117,7 +117,7 @@ def test_zero_port_volumes_leave_the_node_algebraic(capsys, tmp_path):
 def test_the_node_rule_leaves_the_users_netlist_as_loaded():
     """compile() adds node volumes to a copy: the loaded netlist keeps its text and
     components, writes unchanged, and a Model still stands for its file (diagnose)."""
-    from sepp_net.calibrate.inputs import netlist_file
+    from sepp_net.diagnosis.inputs import netlist_file
     path = Path(__file__).resolve().parent.parent / "netlists" / "reciprocating_cylinder.yaml"
     net = sepp_net.load(path)
     before = (dict(net.top_level), list(net.components), net.to_yaml())

@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 
 import sepp_net
-from sepp_net.calibrate import effects as fx
+from sepp_net.diagnosis import effects as fx
 from sepp_net import Result
-from sepp_net.calibrate.data import noise_sigma
+from sepp_net.diagnosis.data import noise_sigma
 from stand_records import synthesize
 from sepp_net.cli import main
 
@@ -363,7 +363,7 @@ def test_drive_replaces_the_reference_by_the_measurement(tmp_path, capsys, stand
     the model, which then follows it within 0.02 V (on the first 9.5 s of the stand)."""
     csv = make_data(tmp_path, capsys, "sensor.offset", {"offset": "3 mm"},
                     stand=stand_until(9.5))
-    from sepp_net.calibrate.diagnose import prepare
+    from sepp_net.diagnosis.diagnose import prepare
     exp, model = prepare(STAND, Result.from_csv(csv), drive=["ref"])
     assert "ref" not in exp.signals and exp.drive == ["ref"]
     table = [n for n in model.netlist.components if n.startswith("drive_ref")]
@@ -410,7 +410,7 @@ def test_the_docs_list_every_effect():
 def test_a_simulate_csv_is_accepted_as_data(tmp_path):
     """`sepp-net simulate -o` also writes the states (cylinder.pA, ...): those columns are
     model variables and are left out of the comparison; the outputs are compared."""
-    from sepp_net.calibrate.diagnose import prepare
+    from sepp_net.diagnosis.diagnose import prepare
     res = sepp_net.compile(sepp_net.load(STAND)).simulate(t_end=2.0, output_step=0.01)
     path = tmp_path / "sim.csv"
     res.to_csv(path)

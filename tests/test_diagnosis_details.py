@@ -14,11 +14,11 @@ import numpy as np
 import pytest
 
 from sepp_net import Result
-from sepp_net.calibrate.data import measured
+from sepp_net.diagnosis.data import measured
 from sepp_net.units import si_conversion
-from sepp_net.calibrate.diagnose import diagnose
+from sepp_net.diagnosis.diagnose import diagnose
 from stand_records import synthesize
-from sepp_net.calibrate.verdict import NEGLIGIBLE, assess, lag1
+from sepp_net.diagnosis.verdict import NEGLIGIBLE, assess, lag1
 
 ROOT = Path(__file__).parent.parent
 STAND = ROOT / "netlists" / "test_stand.yaml"
@@ -134,7 +134,7 @@ def test_the_summary_and_markdown_name_the_structure_left():
     RMS now and before) and the signal fitted worse (its RMSE before -> after, 3 -> 2.5
     kPa shown in bar); in the summary under the verdict and as markdown bullets. Partly
     explained with coloured noise: the coloured-noise remark with lag-1 0.91 -> 0.02."""
-    from sepp_net.calibrate import report as rp
+    from sepp_net.diagnosis import report as rp
     report, _, _ = _unexplained_case()
     want = ["left: an oscillation the model does not have in x: 7 Hz, 4.6 x the residual "
             "spectrum's median, 1.2 noise variances",
@@ -183,7 +183,7 @@ def test_quantisation_steps_are_shown_in_the_unit_of_their_reading():
     the display unit bar and below: one step finer), 0.01 V 'step = 10 mV'; without a
     unit the bare number (a foreign report); the summary's readings lines and added
     lines say them so."""
-    from sepp_net.calibrate import report as rp
+    from sepp_net.diagnosis import report as rp
     q = "sensor.quantisation"
     assert rp.fmt_param(q, "step", 1e-4, None, "m") == "step = 0.1 mm"
     assert rp.fmt_param(q, "step", 10e5 / 4096, None, "Pa") == "step = 2.441 mbar"
@@ -214,7 +214,7 @@ def test_the_time_line_says_the_backend(backend, jobs, scheduler, said):
     """The summary's last line and the markdown's time line name where the fits ran."""
     from test_diagnosis_report import make_case
 
-    from sepp_net.calibrate import report as rp
+    from sepp_net.diagnosis import report as rp
     report, _, _ = make_case()
     report.update({"backend": backend, "jobs": jobs, "scheduler": scheduler})
     assert rp.summary(report).splitlines()[-1] == f"time 1.0 s, {said}"
@@ -311,7 +311,7 @@ def test_the_summary_says_what_was_done_to_the_data():
     -1000 s', in the markdown too; SI data from t = 0: no such line."""
     from test_diagnosis_report import make_case
 
-    from sepp_net.calibrate import report as rp
+    from sepp_net.diagnosis import report as rp
     report, _, _ = make_case()
     assert not [ln for ln in rp.summary(report).splitlines() if ln.startswith("data:")]
     report.update({"data_units": {"x": "mm", "pA": "bar(g)"}, "time_shift": 1000.0})
@@ -327,7 +327,7 @@ def test_a_diagnosis_without_candidates_says_none_were_tried():
     (none was tried)."""
     from test_diagnosis_report import make_case
 
-    from sepp_net.calibrate import report as rp
+    from sepp_net.diagnosis import report as rp
     report, _, _ = make_case(added=0)
     report["rounds"], report["candidates"] = [], []
     lines = rp.summary(report).splitlines()
@@ -341,7 +341,7 @@ def test_an_effect_added_at_several_readings_is_named_once_in_the_titles():
     'added: valve.dead_band, sensor.quantisation (x, pA, pB)', not the id three times."""
     from test_diagnosis_report import make_case
 
-    from sepp_net.calibrate import report as rp
+    from sepp_net.diagnosis import report as rp
     report, _, _ = make_case(added=1)
     report["added"] += [{"effect": "sensor.quantisation", "at": s, "params": {"step": 1.0}}
                         for s in ("x", "pA", "pB")]

@@ -16,8 +16,8 @@ import numpy as np
 import pytest
 
 import sepp_net
-from sepp_net.calibrate import Effect, EffectParam
-from sepp_net.calibrate import effects as fx
+from sepp_net.diagnosis import Effect, EffectParam
+from sepp_net.diagnosis import effects as fx
 from stand_records import synthesize
 from sepp_net.cli import main
 
@@ -98,7 +98,7 @@ def test_a_user_effect_from_the_netlist_imports_is_listed_and_diagnosed(tmp_path
 
 USER_LIBRARY = '''
 """A user's component library with one effect (found by its entry point)."""
-from sepp_net.calibrate import Effect, EffectParam
+from sepp_net.diagnosis import Effect, EffectParam
 
 
 class TankVolume(Effect, id="userlib.tank_volume", applies_to="pneumatic.Volume",
@@ -178,7 +178,7 @@ def test_bad_effect_declarations_say_what_is_wrong(tmp_path, capsys):
             """No values."""
     assert "test.nodoc" not in fx.EFFECTS and "test.clash" not in fx.EFFECTS
     (tmp_path / "bad_effects.py").write_text(textwrap.dedent('''
-        from sepp_net.calibrate import Effect
+        from sepp_net.diagnosis import Effect
         class Bad(Effect, id="test.bad", applies_to="pneumatic.Orifice"):
             pass
         '''))
@@ -192,7 +192,7 @@ def test_bad_effect_declarations_say_what_is_wrong(tmp_path, capsys):
 def test_localisation_reads_the_declared_travel():
     """The cylinder declares travel = its stroke parameter: 0.4 m on the test stand; a
     netlist whose components declare none has no travel (no end-stop regime)."""
-    from sepp_net.calibrate.localise import travel
+    from sepp_net.diagnosis.localise import travel
     assert travel(sepp_net.compile(sepp_net.load(STAND))) == pytest.approx(0.4)
     assert travel(sepp_net.compile(sepp_net.load(TANK))) is None
 
@@ -200,8 +200,8 @@ def test_localisation_reads_the_declared_travel():
 def test_fits_in_worker_processes_equal_fits_in_process(tmp_path, capsys):
     """run_fits with 2 forked workers (set up by the pool initializer) gives the same
     results as in-process fits: the workers see the same experiment and models."""
-    from sepp_net.calibrate.diagnose import Diagnoser
-    from sepp_net.calibrate.fit import Chain, FitOptions, run_fits
+    from sepp_net.diagnosis.diagnose import Diagnoser
+    from sepp_net.diagnosis.fit import Chain, FitOptions, run_fits
     csv = make_tank_data(tmp_path, capsys, fraction="0.5", seed=2)
     d = Diagnoser(TANK, sepp_net.Result.from_csv(csv), jobs=2, jit=False)
     key = d.model_for(d.exp.netlist)

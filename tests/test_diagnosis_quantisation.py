@@ -13,12 +13,12 @@ import numpy as np
 import pytest
 
 import sepp_net
-from sepp_net.calibrate import effects as fx
+from sepp_net.diagnosis import effects as fx
 from sepp_net import Result
 from sepp_net.netlist import load_document
-from sepp_net.calibrate.data import Measured
-from sepp_net.calibrate.diagnose import diagnose, prepare
-from sepp_net.calibrate.measure import lattice_step, quantised_sigma, readings
+from sepp_net.diagnosis.data import Measured
+from sepp_net.diagnosis.diagnose import diagnose, prepare
+from sepp_net.diagnosis.measure import lattice_step, quantised_sigma, readings
 from stand_records import synthesize
 from sepp_net.errors import UserError
 

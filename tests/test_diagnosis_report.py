@@ -1,4 +1,4 @@
-"""The diagnosis figures and reports (sepp_net/calibrate/report.py, issue 14 "Figures").
+"""The diagnosis figures and reports (sepp_net/diagnosis/report.py, issue 14 "Figures").
 
 A diagnosis report is built by hand (its JSON shape is docs/diagnosis.md's): a model
 ``tiny_stand`` whose measured position x is 5 mm above the nominal model between 2 and
@@ -12,8 +12,8 @@ import shutil
 import numpy as np
 import pytest
 
-from sepp_net.calibrate import report as rp
-from sepp_net.calibrate.data import Measured
+from sepp_net.diagnosis import report as rp
+from sepp_net.diagnosis.data import Measured
 
 UNIT = re.compile(r"\[[^\]]+\]")
 

@@ -14,15 +14,15 @@ import numpy as np
 import pytest
 
 import sepp_net
-from sepp_net.calibrate import effects as fx
+from sepp_net.diagnosis import effects as fx
 from sepp_net import Result
-from sepp_net.calibrate.data import Measured, measured
+from sepp_net.diagnosis.data import Measured, measured
 from sepp_net.units import si_conversion
-from sepp_net.calibrate.diagnose import Diagnoser, prepare
-from sepp_net.calibrate.fit import Chain, FitContext, run_fits
-from sepp_net.calibrate.measure import readings
+from sepp_net.diagnosis.diagnose import Diagnoser, prepare
+from sepp_net.diagnosis.fit import Chain, FitContext, run_fits
+from sepp_net.diagnosis.measure import readings
 from stand_records import synthesize
-from sepp_net.calibrate.verdict import (PEAK_POWER, PEAK_RATIO, assess, caveat_tail, flags,
+from sepp_net.diagnosis.verdict import (PEAK_POWER, PEAK_RATIO, assess, caveat_tail, flags,
                                         identified, lag1, residual_mode, whitened,
                                         writable)
 from sepp_net.cli import main

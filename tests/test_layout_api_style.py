@@ -4,7 +4,7 @@
   two parameters (after ``self``) may be given by position when they have a default
   (``model.simulate(5.0)``, ``res.to_csv("out.csv")``), and ``params`` is keyword-only
   wherever it appears. The walk covers ``sepp_net.__all__``, ``sepp_net.analysis.__all__``,
-  ``sepp_net.calibrate.__all__``, ``sepp_net.fmu.__all__``, the methods of their classes
+  ``sepp_net.diagnosis.__all__``, ``sepp_net.fmu.__all__``, the methods of their classes
   (Model, Result, the analyses' results, Diagnosis) and the diagnosis engine, and the
   checker is shown to flag a positional option, so the test fails when one is added.
 * Analyses return dataclasses, with ``to_dataframe()`` where they are tables (checked
@@ -26,9 +26,9 @@ import pytest
 
 import sepp_net
 import sepp_net.analysis
-import sepp_net.calibrate
+import sepp_net.diagnosis
 import sepp_net.fmu
-from sepp_net.calibrate.diagnose import Diagnoser
+from sepp_net.diagnosis.diagnose import Diagnoser
 from sepp_net.errors import UserError
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -45,7 +45,7 @@ POSITIONAL = {
 def public_callables() -> list[tuple[str, object]]:
     """(qualified name, function) of the documented Python API."""
     out = []
-    for mod in (sepp_net, sepp_net.analysis, sepp_net.calibrate, sepp_net.fmu):
+    for mod in (sepp_net, sepp_net.analysis, sepp_net.diagnosis, sepp_net.fmu):
         for n in mod.__all__:
             obj = getattr(mod, n)
             if inspect.isfunction(obj):
@@ -192,7 +192,7 @@ def test_tabular_results_are_dataframes(tmp_path):
 @pytest.fixture(scope="module")
 def measured(tmp_path_factory):
     """Noisy data of the nominal test stand on a 50 ms grid (a short record)."""
-    from sepp_net.calibrate.synth import synthesize
+    from sepp_net.diagnosis.synth import synthesize
     csv = tmp_path_factory.mktemp("api") / "m.csv"
     synthesize(STAND, csv, seed=3, output_step=0.05)
     return csv
@@ -248,8 +248,8 @@ def test_diagnose_is_imported_on_first_use():
     attribute brings it (PEP 562), and an unknown attribute is an AttributeError."""
     import subprocess
     import sys
-    code = ("import sys, sepp_net; a = 'sepp_net.calibrate.diagnose' in sys.modules; "
-            "sepp_net.diagnose; print(a, 'sepp_net.calibrate.diagnose' in sys.modules)")
+    code = ("import sys, sepp_net; a = 'sepp_net.diagnosis.diagnose' in sys.modules; "
+            "sepp_net.diagnose; print(a, 'sepp_net.diagnosis.diagnose' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True).stdout.split()
     assert out == ["False", "True"]

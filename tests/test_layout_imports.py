@@ -126,10 +126,10 @@ def test_string_imports_are_followed():
     tree = ast.parse("import importlib\n"
                      "def f():\n"
                      "    importlib.import_module('sepp_net.units')\n"
-                     "    importlib.import_module('.fit', 'sepp_net.calibrate')\n"
+                     "    importlib.import_module('.fit', 'sepp_net.diagnosis')\n"
                      "    __import__('sepp_net.errors')\n")
     found = {m for _, m in string_imports(tree, "sepp_net.cli")}
-    assert found == {"sepp_net.units", "sepp_net.calibrate.fit", "sepp_net.errors"}
+    assert found == {"sepp_net.units", "sepp_net.diagnosis.fit", "sepp_net.errors"}
 
 
 def test_every_string_import_names_its_module():

@@ -204,7 +204,7 @@ def test_a_failed_edit_says_why_and_leaves_the_netlist_as_it_was():
 def test_effects_add_keeps_the_users_comments(tmp_path, capsys):
     """`effects add` writes the stand with the lag inserted: every comment line of the
     source is in it, and it loads to the model apply_effect builds."""
-    from sepp_net.calibrate import effects as fx
+    from sepp_net.diagnosis import effects as fx
     out = tmp_path / "lagged.yaml"
     assert main(["effects", "add", str(STAND), "valve.lag", "-o", str(out)]) == 0
     capsys.readouterr()

@@ -12,7 +12,7 @@ import pytest
 
 import sepp_net
 from sepp_net import Result
-from sepp_net.calibrate.data import Measured, measured
+from sepp_net.diagnosis.data import Measured, measured
 from sepp_net.csvdata import DataError
 from sepp_net.units import P_ATM as STANDARD_ATMOSPHERE
 

@@ -5,6 +5,6 @@ Importing this package registers every effect, in the order the diagnosis queues
 the pneumatic ones (cylinder seals and volumes, valve, supply), the mechanical ones
 (sensor, load), then ``nominal.recalibrate``, then the effects added with the
 measurement model and for real test stands (:mod:`.sensor`, :mod:`.stand`). :mod:`.signal` tells ``diagnose --drive``
-how to play a measured signal. The declaration API is :mod:`sepp_net.calibrate.effect`.
+how to play a measured signal. The declaration API is :mod:`sepp_net.diagnosis.effect`.
 """
 from . import pneumatic, mechanical, nominal, signal, sensor, stand  # noqa: F401

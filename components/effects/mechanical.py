@@ -1,7 +1,7 @@
 """Effects of the mechanical components: transducer offset, extra moving mass."""
 from __future__ import annotations
 
-from sepp_net.calibrate import Effect, EffectParam
+from sepp_net.diagnosis import Effect, EffectParam
 
 
 class SensorOffset(Effect, id="sensor.offset", applies_to="mechanical.PositionSensor",

@@ -1,7 +1,7 @@
 """``nominal.recalibrate``: wrong nominal values, not a missing effect."""
 from __future__ import annotations
 
-from sepp_net.calibrate import NETLIST, Effect, EffectParam, Placement, members
+from sepp_net.diagnosis import NETLIST, Effect, EffectParam, Placement, members
 
 SOURCE, VALVE, MASS = "pneumatic.PressureSource", "pneumatic.ProportionalValve43", \
     "mechanical.Mass"

@@ -10,7 +10,7 @@ consumers). The laws are those of the components: docs/physics.md §pneumatic.
 """
 from __future__ import annotations
 
-from sepp_net.calibrate import Effect, EffectParam, Placement
+from sepp_net.diagnosis import Effect, EffectParam, Placement
 
 CYLINDER, VALVE, SOURCE = "pneumatic.Cylinder", "pneumatic.ProportionalValve43", \
     "pneumatic.PressureSource"

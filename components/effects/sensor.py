@@ -1,4 +1,4 @@
-"""Effects of the sensors a netlist's ``measured:`` block names (sepp_net.calibrate.measure).
+"""Effects of the sensors a netlist's ``measured:`` block names (sepp_net.diagnosis.measure).
 
 They are placed at the sensor component of a reading (``measured: x: {sensor:
 transducer.y, ...}`` -> ``transducer``), so they change what the data column is compared
@@ -15,8 +15,8 @@ physics (pressures, forces, the command) -- see docs/diagnosis.md.
 """
 from __future__ import annotations
 
-from sepp_net.calibrate import Effect, EffectParam, Placement, sensors
-from sepp_net.calibrate.measure import lattice_step, readings
+from sepp_net.diagnosis import Effect, EffectParam, Placement, sensors
+from sepp_net.diagnosis.measure import lattice_step, readings
 
 GAIN = "signal.Gain"
 BLOCKS = (GAIN, "signal.FirstOrder", "signal.TransportDelay", "signal.Sum")

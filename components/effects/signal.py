@@ -1,7 +1,7 @@
 """A measured signal played into a netlist (``sepp-net diagnose --drive``)."""
 from __future__ import annotations
 
-from sepp_net.calibrate import signal_player
+from sepp_net.diagnosis import signal_player
 
 
 @signal_player

@@ -5,7 +5,7 @@ transfer. The laws are those of the components: docs/physics.md §pneumatic and
 """
 from __future__ import annotations
 
-from sepp_net.calibrate import Effect, EffectError, EffectParam, Placement
+from sepp_net.diagnosis import Effect, EffectError, EffectParam, Placement
 
 SPRING, FORCE = "mechanical.Spring", "mechanical.Force"
 CYLINDER, VALVE = "pneumatic.Cylinder", "pneumatic.ProportionalValve43"

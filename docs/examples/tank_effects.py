@@ -4,7 +4,7 @@ Loaded by a netlist with ``imports: [tank_effects.py]`` (docs/diagnosis.md, "Add
 own effects"); written exactly as the library writes its effects
 (sepp_net/components/effects/).
 """
-from sepp_net.calibrate import Effect, EffectParam
+from sepp_net.diagnosis import Effect, EffectParam
 
 
 class CloggedOrifice(Effect, id="custom.clogged_orifice", applies_to="pneumatic.Orifice",

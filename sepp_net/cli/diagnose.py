@@ -103,9 +103,9 @@ def _diagnose(args, tx: Outputs) -> list[str]:
 
 
 def _run(args):
-    """The :class:`~sepp_net.calibrate.diagnosis.Diagnosis` of the netlist against the
+    """The :class:`~sepp_net.diagnosis.diagnosis.Diagnosis` of the netlist against the
     data (read by ``Result.from_csv``), a progress bar per stage unless --quiet."""
-    from ..calibrate.diagnose import diagnose
+    from ..diagnosis.diagnose import diagnose
     bar = _ProgressBar() if not args.quiet else None
 
     def log(msg):

@@ -11,7 +11,7 @@ from .common import add_json, add_output, add_set, parse_set, wrote
 
 
 def cmd_effects(args):
-    from ..calibrate import effects as fx
+    from ..diagnosis import effects as fx
     if getattr(args, "effects_command", None) == "add":
         return cmd_effects_add(args)
     with Outputs() as tx:
@@ -22,7 +22,7 @@ def cmd_effects(args):
             load(args.from_netlist)              # its imports: may declare effects
         _print_effects(fx.EFFECTS.values())
         if args.json:
-            from ..calibrate.report import to_json
+            from ..diagnosis.report import to_json
             write_atomic(args.json, to_json([e.describe() for e in fx.EFFECTS.values()]))
     wrote(args.json)
 
@@ -53,7 +53,7 @@ def cmd_effects_add(args):
 
 def _effects_add(args, tx: Outputs) -> str:
     from .. import compile as compile_model
-    from ..calibrate import effects as fx
+    from ..diagnosis import effects as fx
     src = Path(args.netlist)
     tx.claim(args.output, "-o")
     tx.protect(src, "input netlist")
@@ -65,8 +65,8 @@ def _effects_add(args, tx: Outputs) -> str:
     out = Path(args.output)
     tx.protect(net.source_files[1:], "file the netlist reads")
     model = compile_model(net)             # a runnable netlist, or nothing written
-    from ..calibrate.measure import readings
-    from ..calibrate.report import fmt_param
+    from ..diagnosis.measure import readings
+    from ..diagnosis.report import fmt_param
     read = readings(net).get(pl.at)        # the unit of a reading (as the diagnosis)
     unit = read.unit if read and read.sensor else (
         model.unit(pl.at) if pl.at in net.outputs else None)

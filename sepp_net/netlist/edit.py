@@ -265,7 +265,7 @@ class Editing:
 
     def set_measured(self, column: str, **fields) -> None:
         """Fields of the ``measured:`` entry of data column ``column`` (e.g. ``step=1e-4``,
-        in SI; sepp_net/calibrate/measure.py reads the block)."""
+        in SI; sepp_net/diagnosis/measure.py reads the block)."""
         def edit(t: Text):
             entry = t.get("measured", column)
             if isinstance(entry, yaml.MappingNode) and entry.value:

@@ -24,7 +24,7 @@ from .read import Node, parse_yaml, plain
 # -- loading ------------------------------------------------------------------------------
 _TOP_KEYS = ("name", "description", "imports", "parameters", "components", "connections",
              "outputs", "inputs", "record", "simulation", "ports", "plot", "ambient", "nodes",
-             "measured")        # read by the diagnosis: sepp_net/calibrate/measure.py
+             "measured")        # read by the diagnosis: sepp_net/diagnosis/measure.py
 _SIM_KEYS = {"t_end": "s", "output_step": "s", "rtol": "1", "atol": "1", "max_step": "s"}
 # the values of the settings a netlist leaves out (docs/netlist_format.md, simulation)
 SIM_DEFAULTS = {"t_end": 1.0, "output_step": 1e-3, "rtol": 1e-6, "atol": 1e-6, "max_step": 0.0}

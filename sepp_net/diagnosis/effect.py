@@ -376,5 +376,5 @@ def play_signal(t, y) -> tuple[dict, str]:
     load_library()
     if not _PLAYERS:
         raise EffectError("no installed component library declares a signal player "
-                          "(sepp_net.calibrate.signal_player)", hint="--drive needs one")
+                          "(sepp_net.diagnosis.signal_player)", hint="--drive needs one")
     return _PLAYERS[-1](t, y)

@@ -4,7 +4,7 @@ A diagnosis is run by ``sepp_net.diagnose(model_or_netlist, data, ...)``, which 
 :class:`~.diagnosis.Diagnosis` (not imported here: the effect API below stays light).
 The effect declaration API, for component libraries and users' own effects::
 
-    from sepp_net.calibrate import Effect, EffectParam
+    from sepp_net.diagnosis import Effect, EffectParam
 
 An effect's ``place`` edits the netlist with the methods of
 :class:`sepp_net.netlist.Netlist` (:mod:`sepp_net.netlist.edit`).
