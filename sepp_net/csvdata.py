@@ -114,7 +114,7 @@ def _to_si(file, hline, name, written, values):
     return values * factor + offset
 
 
-def si_unit(written: str) -> str:
+def column_si_unit(written: str) -> str:
     """The SI unit a column written in ``written`` is read into (the values are
     converted, :func:`sepp_net.units.si_conversion`): the unit itself when SI (``1/s``,
     ``Pa abs`` -> Pa), else the SI unit of its dimension (mm -> m, barg -> Pa, degC -> K)."""

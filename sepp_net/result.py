@@ -146,11 +146,11 @@ class Result:
         (``file``, ``header_line``, ``written_units``, ``lines``). Every mistake is a
         :class:`~sepp_net.csvdata.DataError` naming the file, line and column
         (:mod:`sepp_net.csvdata`)."""
-        from .csvdata import read_table, si_unit
+        from .csvdata import column_si_unit, read_table
         table = read_table(path, units=units, rename=rename)
         names = list(table.columns)
         res = cls(table.time, table.columns, {}, names, names=names,
-                  units={n: si_unit(u) for n, u in table.written.items()},
+                  units={n: column_si_unit(u) for n, u in table.written.items()},
                   meta={"file": table.file, "header_line": table.header_line,
                         "written_units": dict(table.written), "lines": table.lines})
         cells = [[c.strip() for c in line.split(",")] for line in table.comments]

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..csvdata import DataError, check_time, si_unit, table_of_columns
+from ..csvdata import DataError, check_time, column_si_unit, table_of_columns
 from ..errors import UserError
 from ..result import Result
 from ..units import ANY, display_unit, named_unit_of, unit
@@ -104,7 +104,7 @@ def check_unit(data: Measured, column: str, si: str) -> None:
     written = data.units.get(column)
     if not written or si in ("", "1", "-", ANY):
         return
-    read_as = unit(si_unit(written)).dimensionality
+    read_as = unit(column_si_unit(written)).dimensionality
     if read_as == unit(si).dimensionality:
         return
     example = display_unit(si)[1] or si
